@@ -1,0 +1,222 @@
+//! Instance, adapter and device selection, feature detection and error scopes.
+
+use std::sync::{Arc, Mutex};
+
+/// What can go wrong while getting or using a GPU.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    /// No adapter matched the backends and name asked for.
+    #[error(
+        "no GPU adapter found ({wanted}).\n\
+         rastertoy needs a Vulkan or OpenGL driver; without a GPU, Mesa's software \
+         Vulkan driver works: on Debian/Ubuntu run `apt-get install mesa-vulkan-drivers`.\n\
+         Adapters seen: {seen}"
+    )]
+    NoAdapter { wanted: String, seen: String },
+    /// The adapter refused the device.
+    #[error("could not open the GPU device on {adapter}: {message}")]
+    Device { adapter: String, message: String },
+    /// A wgpu validation or out-of-memory error inside an error scope.
+    #[error("GPU error while {what}: {message}")]
+    Scope { what: String, message: String },
+    /// 64-bit atomics were forced but the device lacks them.
+    #[error(
+        "--atomics 64 needs SHADER_INT64 and SHADER_INT64_ATOMIC_MIN_MAX; {adapter} lacks {missing}"
+    )]
+    MissingFeatures { adapter: String, missing: String },
+    /// Mapping a buffer for readback failed.
+    #[error("GPU readback failed: {0}")]
+    Readback(String),
+}
+
+/// Which visibility path to use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Atomics {
+    /// 64-bit when the device has it, else 32-bit.
+    #[default]
+    Auto,
+    /// One 64-bit atomicMin of (depth | id).
+    Bits64,
+    /// A depth pass, then an id pass, with 32-bit atomics.
+    Bits32,
+}
+
+impl std::str::FromStr for Atomics {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "auto" => Ok(Atomics::Auto),
+            "64" => Ok(Atomics::Bits64),
+            "32" => Ok(Atomics::Bits32),
+            _ => Err(format!("expected auto, 64 or 32, not {s:?}")),
+        }
+    }
+}
+
+/// The features the 64-bit visibility key needs.
+pub const ATOMICS64: wgpu::Features =
+    wgpu::Features::SHADER_INT64.union(wgpu::Features::SHADER_INT64_ATOMIC_MIN_MAX);
+
+/// An open device, with what we learnt about it.
+pub struct Gpu {
+    pub adapter: wgpu::Adapter,
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub info: wgpu::AdapterInfo,
+    /// The device was opened with [`ATOMICS64`].
+    pub has_atomics64: bool,
+    uncaptured: Arc<Mutex<Vec<String>>>,
+}
+
+fn backend_rank(b: wgpu::Backend) -> u32 {
+    match b {
+        wgpu::Backend::Vulkan => 0,
+        wgpu::Backend::Metal | wgpu::Backend::Dx12 => 1,
+        wgpu::Backend::Gl => 2,
+        _ => 3,
+    }
+}
+
+fn type_rank(t: wgpu::DeviceType) -> u32 {
+    match t {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Cpu => 3,
+        wgpu::DeviceType::Other => 4,
+    }
+}
+
+fn describe(info: &wgpu::AdapterInfo) -> String {
+    format!("{} ({:?})", info.name, info.backend)
+}
+
+impl Gpu {
+    /// Opens the best adapter: Vulkan before GL, hardware before software.
+    /// `WGPU_BACKEND` (e.g. `vulkan`, `gl`) and `WGPU_ADAPTER_NAME` (a substring)
+    /// narrow the choice.
+    pub fn new() -> Result<Gpu, GpuError> {
+        Gpu::with_backends(wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::GL))
+    }
+
+    /// Opens the best adapter among `backends` (`WGPU_ADAPTER_NAME` still applies).
+    pub fn with_backends(backends: wgpu::Backends) -> Result<Gpu, GpuError> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        desc.backends = backends;
+        let instance = wgpu::Instance::new(desc);
+        let name = std::env::var("WGPU_ADAPTER_NAME").ok().map(|n| n.to_lowercase());
+        let adapters = pollster::block_on(instance.enumerate_adapters(backends));
+        let seen = if adapters.is_empty() {
+            "none".to_string()
+        } else {
+            adapters.iter().map(|a| describe(&a.get_info())).collect::<Vec<_>>().join(", ")
+        };
+        let adapter = adapters
+            .into_iter()
+            .filter(|a| {
+                let info = a.get_info();
+                name.as_ref().is_none_or(|n| info.name.to_lowercase().contains(n))
+            })
+            .min_by_key(|a| {
+                let info = a.get_info();
+                (backend_rank(info.backend), type_rank(info.device_type))
+            });
+        let Some(adapter) = adapter else {
+            let mut wanted = format!("backends {backends:?}");
+            if let Some(n) = &name {
+                wanted.push_str(&format!(", WGPU_ADAPTER_NAME containing {n:?}"));
+            }
+            return Err(GpuError::NoAdapter { wanted, seen });
+        };
+        let info = adapter.get_info();
+        let has_atomics64 = adapter.features().contains(ATOMICS64);
+        let required_features = if has_atomics64 { ATOMICS64 } else { wgpu::Features::empty() };
+        let required_limits = adapter.limits();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("rastertoy"),
+            required_features,
+            required_limits,
+            ..Default::default()
+        }))
+        .map_err(|e| GpuError::Device { adapter: describe(&info), message: e.to_string() })?;
+        // wgpu's default handler panics; keep errors as data and log them instead.
+        let uncaptured = Arc::new(Mutex::new(Vec::new()));
+        let sink = uncaptured.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            log::error!("uncaptured GPU error: {e}");
+            if let Ok(mut v) = sink.lock() {
+                v.push(e.to_string());
+            }
+        }));
+        Ok(Gpu { adapter, device, queue, info, has_atomics64, uncaptured })
+    }
+
+    /// Resolves `--atomics` against what the device has.
+    pub fn atomics(&self, wanted: Atomics) -> Result<bool, GpuError> {
+        match wanted {
+            Atomics::Auto => Ok(self.has_atomics64),
+            Atomics::Bits32 => Ok(false),
+            Atomics::Bits64 if self.has_atomics64 => Ok(true),
+            Atomics::Bits64 => Err(GpuError::MissingFeatures {
+                adapter: describe(&self.info),
+                missing: format!("{:?}", ATOMICS64 - self.adapter.features()),
+            }),
+        }
+    }
+
+    /// Runs `f` inside validation and out-of-memory error scopes.
+    pub fn scoped<T>(&self, what: &str, f: impl FnOnce() -> T) -> Result<T, GpuError> {
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let out = f();
+        let v = pollster::block_on(validation.pop());
+        let o = pollster::block_on(oom.pop());
+        match v.or(o) {
+            Some(e) => Err(GpuError::Scope { what: what.to_string(), message: e.to_string() }),
+            None => Ok(out),
+        }
+    }
+
+    /// Errors that escaped every scope since the last call.
+    pub fn take_uncaptured(&self) -> Vec<String> {
+        self.uncaptured.lock().map(|mut v| std::mem::take(&mut *v)).unwrap_or_default()
+    }
+
+    /// One line: adapter, backend, driver.
+    pub fn summary(&self) -> String {
+        format!(
+            "{} — {:?} ({:?}), driver {} {}",
+            self.info.name,
+            self.info.backend,
+            self.info.device_type,
+            self.info.driver,
+            self.info.driver_info
+        )
+    }
+
+    /// Blocks until the queue is idle.
+    pub fn wait(&self) -> Result<(), GpuError> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map(|_| ())
+            .map_err(|e| GpuError::Readback(e.to_string()))
+    }
+
+    /// Reads a whole buffer that has MAP_READ usage.
+    pub fn read_buffer(&self, buffer: &wgpu::Buffer) -> Result<Vec<u8>, GpuError> {
+        let slice = buffer.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.wait()?;
+        match rx.recv() {
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => return Err(GpuError::Readback(e.to_string())),
+            Err(_) => return Err(GpuError::Readback("map callback never ran".into())),
+        }
+        let data = slice.get_mapped_range().map_err(|e| GpuError::Readback(e.to_string()))?.to_vec();
+        buffer.unmap();
+        Ok(data)
+    }
+}

@@ -1,0 +1,335 @@
+//! The rastertoy command line.
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand, ValueEnum};
+use glam::Vec3;
+use rastertoy::{shader, Atomics, CameraSpec, Cull, DrawOptions, Gpu, Mesh, Renderer, UserShader, View};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+
+#[derive(Parser)]
+#[command(
+    name = "rastertoy",
+    version,
+    about = "A live WGSL shader playground whose pixels come from a compute-shader rasterizer",
+    long_about = "rastertoy rasterizes triangle meshes in compute shaders: a visibility buffer \
+                  written with 64-bit atomicMin of (depth | triangle id), then your WGSL \
+                  fragment() once per covered pixel.\n\n\
+                  Environment: WGPU_BACKEND (vulkan, gl) and WGPU_ADAPTER_NAME pick the adapter; \
+                  RUST_LOG=debug shows more."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a shader on a mesh to PNG (one image, or a frame sequence), headless.
+    Render(RenderArgs),
+    /// Validate shader files without rendering; exit 0 when all are valid, 1 otherwise.
+    Check(CheckArgs),
+    /// Print the adapter, backend and driver, and whether 64-bit atomics are in use.
+    Info,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum CullArg {
+    None,
+    Back,
+    Front,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ViewArg {
+    /// your fragment()
+    Shaded,
+    /// NDC depth as grey
+    Depth,
+    /// normalised interpolated normal n as n·0.5+0.5
+    Normal,
+    /// (u, v, 0)
+    Uv,
+    /// perspective-correct (α, β, γ) as RGB
+    Barycentric,
+    /// RGB = (id+1) as a 24-bit big-endian number, black background
+    TriangleId,
+    /// fragments per pixel (no depth test) as a heatmap
+    Overdraw,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum AtomicsArg {
+    /// 64-bit when the adapter has it
+    Auto,
+    #[value(name = "64")]
+    B64,
+    #[value(name = "32")]
+    B32,
+}
+
+#[derive(clap::Args)]
+struct SceneArgs {
+    /// Mesh: an OBJ file, or builtin:cube, builtin:sphere[:N] (about N² triangles), builtin:plane[:N] (2N² triangles)
+    #[arg(long, default_value = "builtin:sphere")]
+    mesh: String,
+    /// Image size in pixels, WxH (at most 16384 each way)
+    #[arg(long, default_value = "800x600", value_parser = parse_size)]
+    size: (u32, u32),
+    /// Camera position x,y,z. Given --eye or --target, nothing is re-framed; given neither, the camera frames the mesh's bounding sphere
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    eye: Option<Vec3>,
+    /// Point the camera looks at, x,y,z [default: the bounding sphere's centre]
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    target: Option<Vec3>,
+    /// Up direction x,y,z
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true, default_value = "0,1,0")]
+    up: Vec3,
+    /// Vertical field of view in degrees
+    #[arg(long, default_value_t = 45.0)]
+    fov: f32,
+    /// Near plane distance [default: max((d−r)/2, r/1000), d = eye to sphere centre, r = radius]
+    #[arg(long)]
+    near: Option<f32>,
+    /// Far plane distance [default: 2(d + r)]
+    #[arg(long)]
+    far: Option<f32>,
+    /// Face culling; counter-clockwise as seen from the camera is the front
+    #[arg(long, value_enum, default_value = "none")]
+    cull: CullArg,
+    /// What to write: your shader, or a built-in debug view
+    #[arg(long, value_enum, default_value = "shaded")]
+    view: ViewArg,
+    /// Visibility path: one 64-bit atomicMin, or a 32-bit depth pass then id pass
+    #[arg(long, value_enum, default_value = "auto")]
+    atomics: AtomicsArg,
+}
+
+#[derive(clap::Args)]
+struct RenderArgs {
+    /// The .wgsl file with fn fragment(in: Fragment) -> vec4<f32> [default: the embedded playground/default.wgsl]
+    shader: Option<PathBuf>,
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Shader time in seconds (of the first frame)
+    #[arg(long, default_value_t = 0.0)]
+    time: f32,
+    /// Number of frames; with more than one, {frame} in --output is the frame number (else -NNNN is added)
+    #[arg(long, default_value_t = 1)]
+    frames: u32,
+    /// Frames per second of a sequence (time step 1/fps)
+    #[arg(long, default_value_t = 30.0)]
+    fps: f32,
+    /// Output PNG
+    #[arg(short, long, default_value = "rastertoy.png")]
+    output: PathBuf,
+}
+
+#[derive(clap::Args)]
+struct CheckArgs {
+    /// Shader files to validate
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("expected WxH, like 800x600, not {s:?}"))?;
+    let w: u32 = w.trim().parse().map_err(|_| format!("bad width in {s:?}"))?;
+    let h: u32 = h.trim().parse().map_err(|_| format!("bad height in {s:?}"))?;
+    let max = rastertoy::raster::MAX_SIZE;
+    if w == 0 || h == 0 || w > max || h > max {
+        return Err(format!("each side must be 1..={max}, got {w}x{h}"));
+    }
+    Ok((w, h))
+}
+
+fn parse_vec3(s: &str) -> Result<Vec3, String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if parts.len() != 3 {
+        return Err(format!("expected x,y,z, not {s:?}"));
+    }
+    let mut v = [0.0f32; 3];
+    for (slot, p) in v.iter_mut().zip(&parts) {
+        *slot = p.trim().parse().map_err(|_| format!("{p:?} is not a number"))?;
+        if !slot.is_finite() {
+            return Err(format!("{p:?} is not finite"));
+        }
+    }
+    Ok(Vec3::from_array(v))
+}
+
+fn open_gpu() -> Result<Arc<Gpu>> {
+    Ok(Arc::new(Gpu::new()?))
+}
+
+fn frame_path(output: &std::path::Path, frame: u32, frames: u32) -> PathBuf {
+    if frames <= 1 {
+        return output.to_path_buf();
+    }
+    let s = output.to_string_lossy();
+    if s.contains("{frame}") {
+        return PathBuf::from(s.replace("{frame}", &format!("{frame:04}")));
+    }
+    let stem = output.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
+    let ext = output.extension().map(|e| e.to_string_lossy().to_string()).unwrap_or_else(|| "png".into());
+    output.with_file_name(format!("{stem}-{frame:04}.{ext}"))
+}
+
+fn load_shader(path: Option<&PathBuf>) -> Result<UserShader, Vec<shader::Diagnostic>> {
+    match path {
+        Some(p) => UserShader::load(p).map_err(|d| vec![d]),
+        None => Ok(UserShader::default_shader()),
+    }
+}
+
+fn render(args: RenderArgs) -> Result<ExitCode> {
+    let s = &args.scene;
+    if args.frames == 0 {
+        bail!("--frames must be at least 1");
+    }
+    if !(args.fps > 0.0 && args.fps.is_finite()) {
+        bail!("--fps must be a positive number");
+    }
+    let user = match load_shader(args.shader.as_ref()) {
+        Ok(u) => u,
+        Err(d) => {
+            eprint!("{}", shader::diagnostics::render_all(&d));
+            return Ok(ExitCode::from(1));
+        }
+    };
+    let mesh = Mesh::load(&s.mesh)?;
+    let gpu = open_gpu()?;
+    let atomics64 = gpu.atomics(match s.atomics {
+        AtomicsArg::Auto => Atomics::Auto,
+        AtomicsArg::B64 => Atomics::Bits64,
+        AtomicsArg::B32 => Atomics::Bits32,
+    })?;
+    let module = match shader::compose(&user, shader::compose::capabilities(gpu.device.features())) {
+        Ok(m) => m,
+        Err(d) => {
+            eprint!("{}", shader::diagnostics::render_all(&d));
+            return Ok(ExitCode::from(1));
+        }
+    };
+    let mut renderer = Renderer::new(gpu.clone(), atomics64)?;
+    renderer.set_shader(&module)?;
+    renderer.set_mesh(&mesh)?;
+    let (w, h) = s.size;
+    renderer.resize(w, h)?;
+    let spec = CameraSpec {
+        eye: s.eye,
+        target: s.target,
+        up: Some(s.up),
+        fov_y_deg: Some(s.fov),
+        near: s.near,
+        far: s.far,
+    };
+    let camera = spec.resolve(&mesh, w as f32 / h as f32);
+    if !(camera.near > 0.0 && camera.far > camera.near) {
+        bail!("need 0 < near < far, got near {} and far {}", camera.near, camera.far);
+    }
+    let opts = DrawOptions {
+        cull: match s.cull {
+            CullArg::None => Cull::None,
+            CullArg::Back => Cull::Back,
+            CullArg::Front => Cull::Front,
+        },
+        view: match s.view {
+            ViewArg::Shaded => View::Shaded,
+            ViewArg::Depth => View::Depth,
+            ViewArg::Normal => View::Normal,
+            ViewArg::Uv => View::Uv,
+            ViewArg::Barycentric => View::Barycentric,
+            ViewArg::TriangleId => View::TriangleId,
+            ViewArg::Overdraw => View::Overdraw,
+        },
+        ..Default::default()
+    };
+    let mut frame = rastertoy::frame_for(&mesh, camera, args.time);
+    for i in 0..args.frames {
+        frame.frame = i;
+        frame.time = args.time + i as f32 / args.fps;
+        frame.delta = if i == 0 { 0.0 } else { 1.0 / args.fps };
+        renderer.render(&frame, &opts)?;
+        let image = renderer.read_rgba()?;
+        let path = frame_path(&args.output, i, args.frames);
+        image.save(&path).with_context(|| format!("cannot write {}", path.display()))?;
+        if args.frames == 1 {
+            eprintln!(
+                "wrote {} ({w}x{h}, {} triangles, {})",
+                path.display(),
+                mesh.triangle_count(),
+                if atomics64 { "64-bit atomics" } else { "32-bit atomics" }
+            );
+        }
+    }
+    if args.frames > 1 {
+        eprintln!("wrote {} frames to {}", args.frames, frame_path(&args.output, 0, args.frames).display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn check(args: CheckArgs) -> Result<ExitCode> {
+    // Validate against what this machine's device would accept, when there is one.
+    let caps = match Gpu::new() {
+        Ok(g) => shader::compose::capabilities(g.device.features()),
+        Err(_) => naga::valid::Capabilities::default(),
+    };
+    let mut ok = true;
+    for f in &args.files {
+        let result = UserShader::load(f).map_err(|d| vec![d]).and_then(|u| shader::compose(&u, caps));
+        match result {
+            Ok(m) => {
+                eprint!("{}", shader::diagnostics::render_all(&m.warnings));
+                println!("{}: ok", f.display());
+            }
+            Err(d) => {
+                ok = false;
+                eprint!("{}", shader::diagnostics::render_all(&d));
+            }
+        }
+    }
+    Ok(if ok { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
+fn info() -> Result<ExitCode> {
+    let gpu = open_gpu()?;
+    println!("adapter:  {}", gpu.info.name);
+    println!("backend:  {:?}", gpu.info.backend);
+    println!("type:     {:?}", gpu.info.device_type);
+    println!("driver:   {} {}", gpu.info.driver, gpu.info.driver_info);
+    println!(
+        "atomics:  {}",
+        if gpu.has_atomics64 {
+            "64-bit (SHADER_INT64 + SHADER_INT64_ATOMIC_MIN_MAX): one atomicMin of (depth | id)"
+        } else {
+            "32-bit: a depth pass, then an id pass (no 64-bit atomics on this adapter)"
+        }
+    );
+    let limits = gpu.device.limits();
+    println!("max storage binding: {} MiB", limits.max_storage_buffer_binding_size / (1 << 20));
+    Ok(ExitCode::SUCCESS)
+}
+
+fn main() -> ExitCode {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Some(Command::Render(a)) => render(a),
+        Some(Command::Check(a)) => check(a),
+        Some(Command::Info) => info(),
+        None => {
+            use clap::CommandFactory;
+            let _ = Cli::command().print_help();
+            Ok(ExitCode::SUCCESS)
+        }
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}

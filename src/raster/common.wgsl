@@ -1,0 +1,356 @@
+// Triangle setup and coverage, shared by the setup pass (small triangles) and the
+// tile pass (binned large triangles). cpu.rs is the reference port of this file.
+
+@group(0) @binding(0) var<uniform> params: RtParams;
+@group(0) @binding(1) var<storage, read> vertices: array<RtVertexRecord>;
+@group(0) @binding(2) var<storage, read> indices: array<u32>;
+// binding 3 is the visibility buffer, declared by the visibility snippet
+@group(0) @binding(4) var<storage, read_write> records: array<u32>;
+@group(0) @binding(5) var<storage, read_write> items: array<vec2<u32>>;
+// [0] records reserved, [1] tile items reserved
+@group(0) @binding(6) var<storage, read_write> counts: array<atomic<u32>, 4>;
+
+const SUBPIXEL: f32 = 256.0;
+// Guard band in NDC units: geometry beyond |x|,|y| > GUARD·w is clipped, which
+// keeps snapped coordinates below 2^27 for targets up to 16384 pixels wide.
+const GUARD: f32 = 32.0;
+const TILE: u32 = 16u;
+const RECORD_WORDS: u32 = 16u;
+// Largest edge extent (in 1/256 px) for which the 32-bit edge functions are exact.
+const SMALL_EXTENT: i32 = 16384;
+const NO_RECORD: u32 = 0xffffffffu;
+
+struct Tri {
+    v0: vec2<i32>,
+    v1: vec2<i32>,
+    v2: vec2<i32>,
+    z: vec3<f32>,
+    inv_area: f32,
+    lo: vec2<u32>,
+    hi: vec2<u32>,
+    id: u32,
+}
+
+// Top-left rule (Direct3D) in y-down screen space for an edge a→b of a
+// triangle with positive area: a top edge is horizontal with the interior
+// below it (dy == 0, dx > 0), a left edge goes up (dy < 0).
+fn is_top_left(a: vec2<i32>, b: vec2<i32>) -> bool {
+    let d = b - a;
+    return d.y < 0 || (d.y == 0 && d.x > 0);
+}
+
+// E_ab(p) = (b.x − a.x)(p.y − a.y) − (b.y − a.y)(p.x − a.x), exact in 32 bits for small triangles
+fn edge_small(a: vec2<i32>, b: vec2<i32>, p: vec2<i32>) -> i32 {
+    return (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
+}
+
+fn edge_wide(a: vec2<i32>, b: vec2<i32>, p: vec2<i32>) -> vec2<u32> {
+    return wide_sub(wide_mul(b.x - a.x, p.y - a.y), wide_mul(b.y - a.y, p.x - a.x));
+}
+
+fn pixel_centre(x: u32, y: u32) -> vec2<i32> {
+    return vec2<i32>(i32(x) * 256 + 128, i32(y) * 256 + 128);
+}
+
+// Depth is NDC z interpolated linearly in screen space:
+// z = z0 + b1·(z1 − z0) + b2·(z2 − z0), with b_k = E_k / area.
+fn emit(t: Tri, pixel: vec2<u32>, e1: f32, e2: f32) {
+    let b1 = e1 * t.inv_area;
+    let b2 = e2 * t.inv_area;
+    let z = t.z.x + b1 * (t.z.y - t.z.x) + b2 * (t.z.z - t.z.x);
+    if !(z >= 0.0 && z <= 1.0) {
+        return;
+    }
+    // z ≥ 0 here, so clearing the sign bit only folds −0 into +0
+    vis_write(pixel.y * params.width + pixel.x, bitcast<u32>(z) & 0x7fffffffu, t.id);
+}
+
+fn raster_pixel_wide(t: Tri, x: u32, y: u32) {
+    let p = pixel_centre(x, y);
+    let e0 = edge_wide(t.v1, t.v2, p);
+    let e1 = edge_wide(t.v2, t.v0, p);
+    let e2 = edge_wide(t.v0, t.v1, p);
+    let in0 = !wide_is_neg(e0) && (!wide_is_zero(e0) || is_top_left(t.v1, t.v2));
+    let in1 = !wide_is_neg(e1) && (!wide_is_zero(e1) || is_top_left(t.v2, t.v0));
+    let in2 = !wide_is_neg(e2) && (!wide_is_zero(e2) || is_top_left(t.v0, t.v1));
+    if in0 && in1 && in2 {
+        emit(t, vec2<u32>(x, y), wide_to_f32(e1), wide_to_f32(e2));
+    }
+}
+
+// One thread walks the bounding box of a small triangle. Coordinates are taken
+// relative to v0 so that every product fits in 32 bits.
+fn walk_small(t: Tri) {
+    let r1 = t.v1 - t.v0;
+    let r2 = t.v2 - t.v0;
+    let r0 = vec2<i32>(0, 0);
+    let tl0 = is_top_left(r1, r2);
+    let tl1 = is_top_left(r2, r0);
+    let tl2 = is_top_left(r0, r1);
+    for (var y = t.lo.y; y <= t.hi.y; y++) {
+        for (var x = t.lo.x; x <= t.hi.x; x++) {
+            let p = pixel_centre(x, y) - t.v0;
+            let e0 = edge_small(r1, r2, p);
+            let e1 = edge_small(r2, r0, p);
+            let e2 = edge_small(r0, r1, p);
+            if (e0 > 0 || (e0 == 0 && tl0)) && (e1 > 0 || (e1 == 0 && tl1)) && (e2 > 0 || (e2 == 0 && tl2)) {
+                emit(t, vec2<u32>(x, y), f32(e1), f32(e2));
+            }
+        }
+    }
+}
+
+fn walk_wide(t: Tri) {
+    for (var y = t.lo.y; y <= t.hi.y; y++) {
+        for (var x = t.lo.x; x <= t.hi.x; x++) {
+            raster_pixel_wide(t, x, y);
+        }
+    }
+}
+
+fn store_record(r: u32, t: Tri) {
+    let o = r * RECORD_WORDS;
+    records[o + 0u] = bitcast<u32>(t.v0.x);
+    records[o + 1u] = bitcast<u32>(t.v0.y);
+    records[o + 2u] = bitcast<u32>(t.v1.x);
+    records[o + 3u] = bitcast<u32>(t.v1.y);
+    records[o + 4u] = bitcast<u32>(t.v2.x);
+    records[o + 5u] = bitcast<u32>(t.v2.y);
+    records[o + 6u] = bitcast<u32>(t.z.x);
+    records[o + 7u] = bitcast<u32>(t.z.y);
+    records[o + 8u] = bitcast<u32>(t.z.z);
+    records[o + 9u] = bitcast<u32>(t.inv_area);
+    records[o + 10u] = t.lo.x | (t.lo.y << 16u);
+    records[o + 11u] = t.hi.x | (t.hi.y << 16u);
+    records[o + 12u] = t.id;
+}
+
+fn load_record(r: u32) -> Tri {
+    let o = r * RECORD_WORDS;
+    var t: Tri;
+    t.v0 = vec2<i32>(bitcast<i32>(records[o + 0u]), bitcast<i32>(records[o + 1u]));
+    t.v1 = vec2<i32>(bitcast<i32>(records[o + 2u]), bitcast<i32>(records[o + 3u]));
+    t.v2 = vec2<i32>(bitcast<i32>(records[o + 4u]), bitcast<i32>(records[o + 5u]));
+    t.z = vec3<f32>(bitcast<f32>(records[o + 6u]), bitcast<f32>(records[o + 7u]), bitcast<f32>(records[o + 8u]));
+    t.inv_area = bitcast<f32>(records[o + 9u]);
+    let lo = records[o + 10u];
+    let hi = records[o + 11u];
+    t.lo = vec2<u32>(lo & 0xffffu, lo >> 16u);
+    t.hi = vec2<u32>(hi & 0xffffu, hi >> 16u);
+    t.id = records[o + 12u];
+    return t;
+}
+
+// Large triangles go to a record and one work item per touched 16×16 tile. If the
+// buffers are full, the thread walks the triangle itself: slower, never wrong.
+fn bin_large(t: Tri) {
+    let t0 = t.lo / TILE;
+    let t1 = t.hi / TILE;
+    let n = (t1.x - t0.x + 1u) * (t1.y - t0.y + 1u);
+    let r = atomicAdd(&counts[0], 1u);
+    if r < params.record_capacity {
+        let base = atomicAdd(&counts[1], n);
+        if base < params.item_capacity {
+            let fits = n <= params.item_capacity - base;
+            let rec = select(NO_RECORD, r, fits);
+            if fits {
+                store_record(r, t);
+            }
+            let end = min(base + n, params.item_capacity);
+            let w = t1.x - t0.x + 1u;
+            for (var i = base; i < end; i++) {
+                let k = i - base;
+                let tile = t0 + vec2<u32>(k % w, k / w);
+                items[i] = vec2<u32>(rec, tile.x | (tile.y << 16u));
+            }
+            if fits {
+                return;
+            }
+        }
+    }
+    walk_wide(t);
+}
+
+struct Screen {
+    xy: vec2<i32>,
+    z: f32,
+}
+
+// Screen x = (ndc.x·0.5 + 0.5)·W, screen y = (0.5 − ndc.y·0.5)·H, snapped to 1/256 px.
+fn project(c: vec4<f32>) -> Screen {
+    let ndc = c.xyz / c.w;
+    let sx = (ndc.x * 0.5 + 0.5) * f32(params.width);
+    let sy = (0.5 - ndc.y * 0.5) * f32(params.height);
+    var s: Screen;
+    s.xy = vec2<i32>(i32(floor(sx * SUBPIXEL + 0.5)), i32(floor(sy * SUBPIXEL + 0.5)));
+    s.z = ndc.z;
+    return s;
+}
+
+fn raster_triangle(s0: Screen, s1: Screen, s2: Screen, id: u32) {
+    let a = s1.xy - s0.xy;
+    let b = s2.xy - s0.xy;
+    // twice the signed area; negative is counter-clockwise in NDC, a front face
+    let area = wide_sub(wide_mul(a.x, b.y), wide_mul(b.x, a.y));
+    if wide_is_zero(area) {
+        return;
+    }
+    let front = wide_is_neg(area);
+    if (params.cull == 1u && !front) || (params.cull == 2u && front) {
+        return;
+    }
+    var t: Tri;
+    t.id = id;
+    t.v0 = s0.xy;
+    if front {
+        t.v1 = s2.xy;
+        t.v2 = s1.xy;
+        t.z = vec3<f32>(s0.z, s2.z, s1.z);
+    } else {
+        t.v1 = s1.xy;
+        t.v2 = s2.xy;
+        t.z = vec3<f32>(s0.z, s1.z, s2.z);
+    }
+    let abs_area = select(area, wide_neg(area), front);
+    t.inv_area = 1.0 / wide_to_f32(abs_area);
+    let mn = min(min(t.v0, t.v1), t.v2);
+    let mx = max(max(t.v0, t.v1), t.v2);
+    // pixels whose centre X·256+128 lies in [mn, mx]
+    let plo = max((mn + vec2<i32>(127)) >> vec2<u32>(8u), vec2<i32>(0));
+    let phi = min((mx - vec2<i32>(128)) >> vec2<u32>(8u), vec2<i32>(i32(params.width) - 1, i32(params.height) - 1));
+    if plo.x > phi.x || plo.y > phi.y {
+        return;
+    }
+    t.lo = vec2<u32>(plo);
+    t.hi = vec2<u32>(phi);
+    let extent = mx - mn;
+    let pixels = (t.hi.x - t.lo.x + 1u) * (t.hi.y - t.lo.y + 1u);
+    if extent.x <= SMALL_EXTENT && extent.y <= SMALL_EXTENT && pixels <= params.small_area {
+        walk_small(t);
+    } else {
+        bin_large(t);
+    }
+}
+
+fn plane_distance(plane: u32, c: vec4<f32>) -> f32 {
+    switch plane {
+        case 0u: { return c.z; }
+        case 1u: { return GUARD * c.w - c.x; }
+        case 2u: { return GUARD * c.w + c.x; }
+        case 3u: { return GUARD * c.w - c.y; }
+        default: { return GUARD * c.w + c.y; }
+    }
+}
+
+// Lexicographic order, so that both triangles sharing an edge compute the very
+// same intersection point (watertight clipping).
+fn before(a: vec4<f32>, b: vec4<f32>) -> bool {
+    if a.x != b.x { return a.x < b.x; }
+    if a.y != b.y { return a.y < b.y; }
+    if a.z != b.z { return a.z < b.z; }
+    return a.w < b.w;
+}
+
+fn intersect(a: vec4<f32>, b: vec4<f32>, da: f32, db: f32) -> vec4<f32> {
+    if before(b, a) {
+        return b + (a - b) * (db / (db - da));
+    }
+    return a + (b - a) * (da / (da - db));
+}
+
+fn finite(c: vec4<f32>) -> bool {
+    return all(abs(c) < vec4<f32>(1e30));
+}
+
+fn setup_triangle(tri: u32) {
+    let c0 = vertices[indices[3u * tri + 0u]].clip;
+    let c1 = vertices[indices[3u * tri + 1u]].clip;
+    let c2 = vertices[indices[3u * tri + 2u]].clip;
+    if !(finite(c0) && finite(c1) && finite(c2)) {
+        return;
+    }
+    // all three outside one frustum plane: nothing to draw
+    if (c0.x > c0.w && c1.x > c1.w && c2.x > c2.w) || (c0.x < -c0.w && c1.x < -c1.w && c2.x < -c2.w)
+        || (c0.y > c0.w && c1.y > c1.w && c2.y > c2.w) || (c0.y < -c0.w && c1.y < -c1.w && c2.y < -c2.w)
+        || (c0.z < 0.0 && c1.z < 0.0 && c2.z < 0.0) || (c0.z > c0.w && c1.z > c1.w && c2.z > c2.w) {
+        return;
+    }
+    var inside = true;
+    for (var p = 0u; p < 5u; p++) {
+        inside = inside && plane_distance(p, c0) >= 0.0 && plane_distance(p, c1) >= 0.0 && plane_distance(p, c2) >= 0.0;
+    }
+    if inside {
+        raster_triangle(project(c0), project(c1), project(c2), tri);
+        return;
+    }
+    // Sutherland–Hodgman against the near plane and the guard band, in homogeneous space.
+    var poly: array<vec4<f32>, 8>;
+    var n = 3u;
+    poly[0] = c0;
+    poly[1] = c1;
+    poly[2] = c2;
+    for (var p = 0u; p < 5u; p++) {
+        var out: array<vec4<f32>, 8>;
+        var m = 0u;
+        for (var i = 0u; i < n; i++) {
+            let a = poly[i];
+            let b = poly[(i + 1u) % n];
+            let da = plane_distance(p, a);
+            let db = plane_distance(p, b);
+            if da >= 0.0 {
+                out[m] = a;
+                m++;
+            }
+            if (da >= 0.0) != (db >= 0.0) {
+                out[m] = intersect(a, b, da, db);
+                m++;
+            }
+        }
+        poly = out;
+        n = m;
+        if n < 3u {
+            return;
+        }
+    }
+    for (var i = 0u; i < n; i++) {
+        if !(poly[i].w > 0.0) {
+            return;
+        }
+    }
+    let s0 = project(poly[0]);
+    var s1 = project(poly[1]);
+    for (var i = 2u; i < n; i++) {
+        let s2 = project(poly[i]);
+        raster_triangle(s0, s1, s2, tri);
+        s1 = s2;
+    }
+}
+
+@compute @workgroup_size(64)
+fn setup(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let tri = gid.y * RT_DISPATCH_ROW + gid.x;
+    if tri >= params.triangle_count {
+        return;
+    }
+    setup_triangle(tri);
+}
+
+@compute @workgroup_size(16, 16)
+fn raster_tiles(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>,
+                @builtin(local_invocation_id) lid: vec3<u32>) {
+    let index = wg.y * groups.x + wg.x;
+    if index >= min(atomicLoad(&counts[1]), params.item_capacity) {
+        return;
+    }
+    let item = items[index];
+    if item.x == NO_RECORD {
+        return;
+    }
+    let t = load_record(item.x);
+    let x = (item.y & 0xffffu) * TILE + lid.x;
+    let y = (item.y >> 16u) * TILE + lid.y;
+    if x < t.lo.x || x > t.hi.x || y < t.lo.y || y > t.hi.y {
+        return;
+    }
+    raster_pixel_wide(t, x, y);
+}

@@ -1,0 +1,685 @@
+//! The compute rasterizer: pipelines, buffers and dispatch.
+//!
+//! Per frame: clear → vertex (user code) → setup (clip, cull, small triangles)
+//! → tile arguments → tiles (binned large triangles) → resolve (user code).
+//! Without 64-bit atomics the setup and tile passes run twice: depth, then id.
+
+pub mod cpu;
+pub mod types;
+
+use crate::gpu::{Gpu, GpuError};
+use crate::scene::{Frame, Mesh};
+use crate::shader::ShadingModule;
+use std::sync::Arc;
+use types::{RtParams, RtVertexIn, RtVertexRecord, DISPATCH_ROW, RECORD_WORDS};
+use wgpu::util::DeviceExt;
+
+const TYPES: &str = include_str!("types.wgsl");
+const WIDE: &str = include_str!("wide.wgsl");
+const COMMON: &str = include_str!("common.wgsl");
+const UTIL: &str = include_str!("util.wgsl");
+
+/// How the visibility buffer is written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VisibilityMode {
+    /// One 64-bit atomicMin of (depth << 32 | id).
+    Key64,
+    /// 32-bit path, pass 1: nearest depth.
+    Depth,
+    /// 32-bit path, pass 2: smallest id at that depth.
+    Id,
+    /// Overdraw: fragments per pixel, no depth test.
+    Count,
+}
+
+impl VisibilityMode {
+    pub const ALL: [VisibilityMode; 4] =
+        [VisibilityMode::Key64, VisibilityMode::Depth, VisibilityMode::Id, VisibilityMode::Count];
+
+    fn snippet(self) -> &'static str {
+        match self {
+            VisibilityMode::Key64 => include_str!("visibility_64.wgsl"),
+            VisibilityMode::Depth => include_str!("visibility_depth.wgsl"),
+            VisibilityMode::Id => include_str!("visibility_id.wgsl"),
+            VisibilityMode::Count => include_str!("visibility_count.wgsl"),
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            VisibilityMode::Key64 => "key64",
+            VisibilityMode::Depth => "depth",
+            VisibilityMode::Id => "id",
+            VisibilityMode::Count => "count",
+        }
+    }
+
+    /// Whether this mode needs 64-bit atomics.
+    pub fn needs_int64(self) -> bool {
+        self == VisibilityMode::Key64
+    }
+}
+
+/// The WGSL source of the raster module (setup and tiles) for one visibility mode.
+pub fn raster_source(mode: VisibilityMode) -> String {
+    format!("{TYPES}\n{WIDE}\n{}\n{COMMON}", mode.snippet())
+}
+
+/// The WGSL source of the clear and indirect-argument passes.
+pub fn util_source() -> String {
+    format!("{TYPES}\n{UTIL}")
+}
+
+/// Face culling, with counter-clockwise (seen from the camera) as the front.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Cull {
+    #[default]
+    None,
+    Back,
+    Front,
+}
+
+/// What the resolve pass writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum View {
+    #[default]
+    Shaded,
+    Depth,
+    Normal,
+    Uv,
+    Barycentric,
+    TriangleId,
+    Overdraw,
+}
+
+impl View {
+    fn code(self) -> u32 {
+        match self {
+            View::Shaded => 0,
+            View::Depth => 1,
+            View::Normal => 2,
+            View::Uv => 3,
+            View::Barycentric => 4,
+            View::TriangleId => 5,
+            View::Overdraw => 6,
+        }
+    }
+}
+
+/// Per-draw settings.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DrawOptions {
+    pub cull: Cull,
+    pub view: View,
+    /// Triangles whose clamped bounding box has at most this many pixels are
+    /// walked by one thread; larger ones are binned to 16×16 tiles.
+    pub small_area: u32,
+}
+
+impl Default for DrawOptions {
+    fn default() -> Self {
+        DrawOptions { cull: Cull::None, view: View::Shaded, small_area: 256 }
+    }
+}
+
+/// Records for binned triangles (16 words each).
+pub const RECORD_CAPACITY: u32 = 1 << 18;
+/// (record, tile) work items.
+pub const ITEM_CAPACITY: u32 = 1 << 21;
+/// The largest render target side.
+pub const MAX_SIZE: u32 = 16384;
+
+struct MeshBuffers {
+    vertex_in: wgpu::Buffer,
+    vertex_out: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    vertex_count: u32,
+    triangle_count: u32,
+}
+
+struct Target {
+    width: u32,
+    height: u32,
+    visibility: wgpu::Buffer,
+    output: wgpu::Texture,
+    output_view: wgpu::TextureView,
+}
+
+struct Bound {
+    raster: wgpu::BindGroup,
+    util: wgpu::BindGroup,
+    globals: wgpu::BindGroup,
+    shading: wgpu::BindGroup,
+}
+
+struct ShadingPipelines {
+    vertex: wgpu::ComputePipeline,
+    resolve: wgpu::ComputePipeline,
+}
+
+struct RasterPipelines {
+    setup: wgpu::ComputePipeline,
+    tiles: wgpu::ComputePipeline,
+}
+
+/// The renderer shared by the window, `render` and the tests.
+pub struct Renderer {
+    gpu: Arc<Gpu>,
+    atomics64: bool,
+    raster_layout: wgpu::BindGroupLayout,
+    util_layout: wgpu::BindGroupLayout,
+    globals_layout: wgpu::BindGroupLayout,
+    shading_layout: wgpu::BindGroupLayout,
+    shading_pipeline_layout: wgpu::PipelineLayout,
+    raster: Vec<(VisibilityMode, RasterPipelines)>,
+    clear: wgpu::ComputePipeline,
+    tile_args: wgpu::ComputePipeline,
+    shading: Option<ShadingPipelines>,
+    mesh: Option<MeshBuffers>,
+    target: Option<Target>,
+    bound: Option<Bound>,
+    params: wgpu::Buffer,
+    globals: wgpu::Buffer,
+    records: wgpu::Buffer,
+    items: wgpu::Buffer,
+    counts: wgpu::Buffer,
+    tile_dispatch: wgpu::Buffer,
+}
+
+fn storage(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+fn uniform(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+fn storage_texture(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::StorageTexture {
+            access: wgpu::StorageTextureAccess::WriteOnly,
+            format: wgpu::TextureFormat::Rgba8Unorm,
+            view_dimension: wgpu::TextureViewDimension::D2,
+        },
+        count: None,
+    }
+}
+
+fn bind_all(buf: &wgpu::Buffer) -> wgpu::BindingResource<'_> {
+    buf.as_entire_binding()
+}
+
+fn entries<'a>(resources: &[(u32, wgpu::BindingResource<'a>)]) -> Vec<wgpu::BindGroupEntry<'a>> {
+    resources.iter().map(|(binding, r)| wgpu::BindGroupEntry { binding: *binding, resource: r.clone() }).collect()
+}
+
+/// Workgroups for `n` threads in groups of 64, in rows of [`DISPATCH_ROW`] threads.
+fn linear_groups(n: u32) -> (u32, u32) {
+    let groups = n.div_ceil(64);
+    let x = groups.min(DISPATCH_ROW / 64);
+    (x, if x == 0 { 0 } else { groups.div_ceil(x) })
+}
+
+impl Renderer {
+    /// Builds the rasterizer's own pipelines. `atomics64` picks the visibility path
+    /// (see [`Gpu::atomics`]).
+    pub fn new(gpu: Arc<Gpu>, atomics64: bool) -> Result<Renderer, GpuError> {
+        let device = &gpu.device;
+        let g = gpu.clone();
+        g.scoped("creating the rasterizer pipelines", || {
+            let raster_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("raster.bindings"),
+                entries: &[
+                    uniform(0),
+                    storage(1, true),
+                    storage(2, true),
+                    storage(3, false),
+                    storage(4, false),
+                    storage(5, false),
+                    storage(6, false),
+                ],
+            });
+            let util_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("raster.util.bindings"),
+                entries: &[uniform(0), storage(1, true), storage(2, false), storage(3, false)],
+            });
+            let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("shading.globals"),
+                entries: &[uniform(0)],
+            });
+            let shading_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("shading.bindings"),
+                entries: &[
+                    uniform(0),
+                    storage(1, true),
+                    storage(2, false),
+                    storage(3, true),
+                    storage(4, true),
+                    storage_texture(5),
+                ],
+            });
+            let raster_pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("raster.layout"),
+                bind_group_layouts: &[Some(&raster_layout)],
+                immediate_size: 0,
+            });
+            let util_pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("raster.util.layout"),
+                bind_group_layouts: &[Some(&util_layout)],
+                immediate_size: 0,
+            });
+            let shading_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("shading.layout"),
+                bind_group_layouts: &[Some(&globals_layout), Some(&shading_layout)],
+                immediate_size: 0,
+            });
+            let pipeline = |label: &str, module: &wgpu::ShaderModule, entry: &str, layout: &wgpu::PipelineLayout| {
+                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(label),
+                    layout: Some(layout),
+                    module,
+                    entry_point: Some(entry),
+                    compilation_options: Default::default(),
+                    cache: None,
+                })
+            };
+            let mut raster = Vec::new();
+            for mode in VisibilityMode::ALL {
+                if mode.needs_int64() && !atomics64 {
+                    continue;
+                }
+                let label = format!("raster.{}", mode.name());
+                let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some(&label),
+                    source: wgpu::ShaderSource::Wgsl(raster_source(mode).into()),
+                });
+                raster.push((
+                    mode,
+                    RasterPipelines {
+                        setup: pipeline(&format!("{label}.setup"), &module, "setup", &raster_pl),
+                        tiles: pipeline(&format!("{label}.tiles"), &module, "raster_tiles", &raster_pl),
+                    },
+                ));
+            }
+            let util = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("raster.util"),
+                source: wgpu::ShaderSource::Wgsl(util_source().into()),
+            });
+            let clear = pipeline("raster.clear", &util, "clear_visibility", &util_pl);
+            let tile_args = pipeline("raster.tile_args", &util, "tile_args", &util_pl);
+            let buffer = |label: &str, size: u64, usage: wgpu::BufferUsages| {
+                device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false })
+            };
+            let st = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::COPY_SRC;
+            Renderer {
+                atomics64,
+                params: buffer(
+                    "raster.params",
+                    std::mem::size_of::<RtParams>() as u64,
+                    wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                ),
+                globals: buffer(
+                    "shading.globals",
+                    std::mem::size_of::<types::Globals>() as u64,
+                    wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                ),
+                records: buffer("raster.records", RECORD_CAPACITY as u64 * RECORD_WORDS * 4, st),
+                items: buffer("raster.items", ITEM_CAPACITY as u64 * 8, st),
+                counts: buffer("raster.counts", 16, st),
+                tile_dispatch: buffer("raster.tile_dispatch", 12, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::INDIRECT),
+                raster_layout,
+                util_layout,
+                globals_layout,
+                shading_layout,
+                shading_pipeline_layout,
+                raster,
+                clear,
+                tile_args,
+                shading: None,
+                mesh: None,
+                target: None,
+                bound: None,
+                gpu: g.clone(),
+            }
+        })
+    }
+
+    pub fn gpu(&self) -> &Arc<Gpu> {
+        &self.gpu
+    }
+
+    /// Whether the 64-bit visibility key is in use.
+    pub fn atomics64(&self) -> bool {
+        self.atomics64
+    }
+
+    /// Builds the vertex and resolve pipelines from a validated shader. On error the
+    /// previous pipelines stay in place.
+    pub fn set_shader(&mut self, shader: &ShadingModule) -> Result<(), GpuError> {
+        let device = &self.gpu.device;
+        let layout = &self.shading_pipeline_layout;
+        let pipelines = self.gpu.scoped("building the shader pipelines", || {
+            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("shading"),
+                source: wgpu::ShaderSource::Wgsl(shader.composition.source.as_str().into()),
+            });
+            let pipeline = |label: &str, entry: &str| {
+                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(label),
+                    layout: Some(layout),
+                    module: &module,
+                    entry_point: Some(entry),
+                    compilation_options: Default::default(),
+                    cache: None,
+                })
+            };
+            ShadingPipelines { vertex: pipeline("shading.vertex", "rt_vertex_main"), resolve: pipeline("shading.resolve", "rt_resolve_main") }
+        })?;
+        self.shading = Some(pipelines);
+        Ok(())
+    }
+
+    /// Uploads a mesh.
+    pub fn set_mesh(&mut self, mesh: &Mesh) -> Result<(), GpuError> {
+        let device = &self.gpu.device;
+        let verts: Vec<RtVertexIn> = (0..mesh.positions.len())
+            .map(|i| RtVertexIn {
+                position: mesh.positions[i].extend(1.0).into(),
+                normal: mesh.normals.get(i).copied().unwrap_or(glam::Vec3::Y).extend(0.0).into(),
+                uv: mesh.uvs.get(i).map_or([0.0; 4], |u| [u.x, u.y, 0.0, 0.0]),
+                color: mesh.colors.get(i).copied().unwrap_or(glam::Vec4::ONE).into(),
+            })
+            .collect();
+        let indices: Vec<u32> = mesh.indices.iter().flatten().copied().collect();
+        let limit = self.gpu.device.limits().max_storage_buffer_binding_size as u64;
+        let out_size = (verts.len().max(1) * std::mem::size_of::<RtVertexRecord>()) as u64;
+        if out_size > limit {
+            return Err(GpuError::Scope {
+                what: "uploading the mesh".into(),
+                message: format!(
+                    "{} vertices need {out_size} bytes of vertex records, over this adapter's storage binding limit of {limit}",
+                    verts.len()
+                ),
+            });
+        }
+        let buffers = self.gpu.scoped("uploading the mesh", || {
+            let st = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
+            let pad_verts = if verts.is_empty() { vec![RtVertexIn::default()] } else { verts.clone() };
+            let pad_indices = if indices.is_empty() { vec![0u32; 3] } else { indices.clone() };
+            MeshBuffers {
+                vertex_in: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("mesh.vertices"),
+                    contents: bytemuck::cast_slice(&pad_verts),
+                    usage: st,
+                }),
+                vertex_out: device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("mesh.vertex_records"),
+                    size: out_size,
+                    usage: st | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
+                }),
+                indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("mesh.indices"),
+                    contents: bytemuck::cast_slice(&pad_indices),
+                    usage: st,
+                }),
+                vertex_count: verts.len() as u32,
+                triangle_count: mesh.indices.len() as u32,
+            }
+        })?;
+        self.mesh = Some(buffers);
+        self.bound = None;
+        Ok(())
+    }
+
+    /// Sets the render target size.
+    pub fn resize(&mut self, width: u32, height: u32) -> Result<(), GpuError> {
+        if width == 0 || height == 0 || width > MAX_SIZE || height > MAX_SIZE {
+            return Err(GpuError::Scope {
+                what: "resizing".into(),
+                message: format!("size {width}×{height} is outside 1..={MAX_SIZE}"),
+            });
+        }
+        if self.target.as_ref().is_some_and(|t| t.width == width && t.height == height) {
+            return Ok(());
+        }
+        let device = &self.gpu.device;
+        let target = self.gpu.scoped("allocating the render target", || {
+            let visibility = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("raster.visibility"),
+                size: width as u64 * height as u64 * 8,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let output = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("raster.output"),
+                size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba8Unorm,
+                usage: wgpu::TextureUsages::STORAGE_BINDING
+                    | wgpu::TextureUsages::COPY_SRC
+                    | wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            });
+            let output_view = output.create_view(&Default::default());
+            Target { width, height, visibility, output, output_view }
+        })?;
+        self.target = Some(target);
+        self.bound = None;
+        Ok(())
+    }
+
+    /// The output texture (RGBA8, unorm, written as is).
+    pub fn output(&self) -> Option<&wgpu::Texture> {
+        self.target.as_ref().map(|t| &t.output)
+    }
+
+    fn bind(&mut self) -> Option<&Bound> {
+        if self.bound.is_none() {
+            let (mesh, target) = (self.mesh.as_ref()?, self.target.as_ref()?);
+            let device = &self.gpu.device;
+            let group = |label: &str, layout: &wgpu::BindGroupLayout, list: &[(u32, wgpu::BindingResource)]| {
+                device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some(label), layout, entries: &entries(list) })
+            };
+            self.bound = Some(Bound {
+                raster: group(
+                    "raster.bindings",
+                    &self.raster_layout,
+                    &[
+                        (0, bind_all(&self.params)),
+                        (1, bind_all(&mesh.vertex_out)),
+                        (2, bind_all(&mesh.indices)),
+                        (3, bind_all(&target.visibility)),
+                        (4, bind_all(&self.records)),
+                        (5, bind_all(&self.items)),
+                        (6, bind_all(&self.counts)),
+                    ],
+                ),
+                util: group(
+                    "raster.util.bindings",
+                    &self.util_layout,
+                    &[(0, bind_all(&self.params)), (1, bind_all(&self.counts)), (2, bind_all(&self.tile_dispatch)), (3, bind_all(&target.visibility))],
+                ),
+                globals: group("shading.globals", &self.globals_layout, &[(0, bind_all(&self.globals))]),
+                shading: group(
+                    "shading.bindings",
+                    &self.shading_layout,
+                    &[
+                        (0, bind_all(&self.params)),
+                        (1, bind_all(&mesh.vertex_in)),
+                        (2, bind_all(&mesh.vertex_out)),
+                        (3, bind_all(&mesh.indices)),
+                        (4, bind_all(&target.visibility)),
+                        (5, wgpu::BindingResource::TextureView(&target.output_view)),
+                    ],
+                ),
+            });
+        }
+        self.bound.as_ref()
+    }
+
+    /// Renders one frame into the output texture (submitted, not waited for).
+    pub fn render(&mut self, frame: &Frame, opts: &DrawOptions) -> Result<(), GpuError> {
+        let (Some(mesh), Some(target)) = (self.mesh.as_ref(), self.target.as_ref()) else {
+            return Err(GpuError::Scope { what: "rendering".into(), message: "no mesh or no target size set".into() });
+        };
+        if self.shading.is_none() {
+            return Err(GpuError::Scope { what: "rendering".into(), message: "no shader set".into() });
+        }
+        let (w, h) = (target.width, target.height);
+        let (tri_count, vertex_count) = (mesh.triangle_count, mesh.vertex_count);
+        let params = RtParams {
+            width: w,
+            height: h,
+            triangle_count: tri_count,
+            vertex_count,
+            cull: match opts.cull {
+                crate::raster::Cull::None => 0,
+                crate::raster::Cull::Back => 1,
+                crate::raster::Cull::Front => 2,
+            },
+            view: opts.view.code(),
+            record_capacity: RECORD_CAPACITY,
+            item_capacity: ITEM_CAPACITY,
+            small_area: opts.small_area,
+            ..Default::default()
+        };
+        let globals = frame.globals(w, h);
+        let queue = &self.gpu.queue;
+        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
+        queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
+        let phases: Vec<VisibilityMode> = if opts.view == View::Overdraw {
+            vec![VisibilityMode::Count]
+        } else if self.atomics64 {
+            vec![VisibilityMode::Key64]
+        } else {
+            vec![VisibilityMode::Depth, VisibilityMode::Id]
+        };
+        let gpu = self.gpu.clone();
+        let visibility = target.visibility.clone();
+        self.bind();
+        let (Some(bound), Some(shading)) = (self.bound.as_ref(), self.shading.as_ref()) else {
+            return Err(GpuError::Scope { what: "rendering".into(), message: "bindings unavailable".into() });
+        };
+        gpu.scoped("rendering a frame", || {
+            let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+            let pixel_groups = (w.div_ceil(8), h.div_ceil(8));
+            let (tx, ty) = linear_groups(tri_count);
+            let (vx, vy) = linear_groups(vertex_count);
+            if phases[0] == VisibilityMode::Count {
+                enc.clear_buffer(&visibility, 0, None);
+            }
+            for (i, mode) in phases.iter().enumerate() {
+                // the counters are reset before each raster phase; a compute pass
+                // cannot hold clear_buffer, hence one pass per phase
+                enc.clear_buffer(&self.counts, 0, None);
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("raster"), timestamp_writes: None });
+                if i == 0 {
+                    if *mode != VisibilityMode::Count {
+                        pass.set_pipeline(&self.clear);
+                        pass.set_bind_group(0, &bound.util, &[]);
+                        pass.dispatch_workgroups(pixel_groups.0, pixel_groups.1, 1);
+                    }
+                    if vx > 0 {
+                        pass.set_pipeline(&shading.vertex);
+                        pass.set_bind_group(0, &bound.globals, &[]);
+                        pass.set_bind_group(1, &bound.shading, &[]);
+                        pass.dispatch_workgroups(vx, vy, 1);
+                    }
+                }
+                if let Some((_, raster)) = self.raster.iter().find(|(m, _)| m == mode) {
+                    if tx > 0 {
+                        pass.set_pipeline(&raster.setup);
+                        pass.set_bind_group(0, &bound.raster, &[]);
+                        pass.dispatch_workgroups(tx, ty, 1);
+                        pass.set_pipeline(&self.tile_args);
+                        pass.set_bind_group(0, &bound.util, &[]);
+                        pass.dispatch_workgroups(1, 1, 1);
+                        pass.set_pipeline(&raster.tiles);
+                        pass.set_bind_group(0, &bound.raster, &[]);
+                        pass.dispatch_workgroups_indirect(&self.tile_dispatch, 0);
+                    }
+                }
+            }
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("resolve"), timestamp_writes: None });
+                pass.set_pipeline(&shading.resolve);
+                pass.set_bind_group(0, &bound.globals, &[]);
+                pass.set_bind_group(1, &bound.shading, &[]);
+                pass.dispatch_workgroups(pixel_groups.0, pixel_groups.1, 1);
+            }
+            gpu.queue.submit([enc.finish()]);
+        })
+    }
+
+    fn read_back(&self, what: &str, size: u64, copy: impl FnOnce(&mut wgpu::CommandEncoder, &wgpu::Buffer)) -> Result<Vec<u8>, GpuError> {
+        let device = &self.gpu.device;
+        // a separate MAP_READ buffer: storage buffers and textures cannot be mapped
+        let staging = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(what),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(what) });
+        copy(&mut enc, &staging);
+        self.gpu.queue.submit([enc.finish()]);
+        self.gpu.read_buffer(&staging)
+    }
+
+    /// Reads the output texture back as an RGBA8 image.
+    pub fn read_rgba(&self) -> Result<image::RgbaImage, GpuError> {
+        let target = self.target.as_ref().ok_or_else(|| GpuError::Readback("no target".into()))?;
+        let (w, h) = (target.width, target.height);
+        // bytes_per_row must be a multiple of 256 (COPY_BYTES_PER_ROW_ALIGNMENT)
+        let row = (w * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let data = self.read_back("readback.output", row as u64 * h as u64, |enc, staging| {
+            enc.copy_texture_to_buffer(
+                wgpu::TexelCopyTextureInfo { texture: &target.output, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+                wgpu::TexelCopyBufferInfo {
+                    buffer: staging,
+                    layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(row), rows_per_image: Some(h) },
+                },
+                wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+            );
+        })?;
+        let mut pixels = Vec::with_capacity((w * h * 4) as usize);
+        for y in 0..h as usize {
+            pixels.extend_from_slice(&data[y * row as usize..y * row as usize + w as usize * 4]);
+        }
+        image::RgbaImage::from_raw(w, h, pixels).ok_or_else(|| GpuError::Readback("image size mismatch".into()))
+    }
+
+    /// Reads the visibility buffer: one `[id word, depth word]` per pixel (the u64
+    /// key in little-endian order; in the overdraw view the id word is the count).
+    pub fn read_visibility(&self) -> Result<Vec<[u32; 2]>, GpuError> {
+        let target = self.target.as_ref().ok_or_else(|| GpuError::Readback("no target".into()))?;
+        let size = target.visibility.size();
+        let data = self.read_back("readback.visibility", size, |enc, staging| {
+            enc.copy_buffer_to_buffer(&target.visibility, 0, staging, 0, size);
+        })?;
+        Ok(bytemuck::pod_collect_to_vec::<u8, [u32; 2]>(&data))
+    }
+}

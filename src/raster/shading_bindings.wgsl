@@ -1,0 +1,9 @@
+// Bindings of the two passes that run user code (vertex and resolve). They follow
+// the prelude and the user's file in one composed module.
+@group(1) @binding(0) var<uniform> rt_params: RtParams;
+@group(1) @binding(1) var<storage, read> rt_vertex_in: array<RtVertexIn>;
+@group(1) @binding(2) var<storage, read_write> rt_vertex_out: array<RtVertexRecord>;
+@group(1) @binding(3) var<storage, read> rt_indices: array<u32>;
+// the visibility key as [id word, depth word] (little-endian u64)
+@group(1) @binding(4) var<storage, read> rt_visibility: array<vec2<u32>>;
+@group(1) @binding(5) var rt_output: texture_storage_2d<rgba8unorm, write>;

@@ -1,0 +1,40 @@
+// GPU structs shared by every stage. Their Rust twins live in src/raster/types.rs,
+// and a test checks both layouts through naga's reflection.
+
+struct RtParams {
+    width: u32,
+    height: u32,
+    triangle_count: u32,
+    vertex_count: u32,
+    // 0 none, 1 back, 2 front
+    cull: u32,
+    // 0 shaded, 1 depth, 2 normal, 3 uv, 4 barycentric, 5 triangle-id, 6 overdraw
+    view: u32,
+    record_capacity: u32,
+    item_capacity: u32,
+    // a triangle whose clamped bounding box has at most this many pixels is
+    // walked by its setup thread; larger ones are binned to 16×16 tiles
+    small_area: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+// Threads in one row of a 2-D dispatch: 1024 groups of 64. Counts above it
+// (a million triangles) spill into more rows, as the limit per dimension is 65535.
+const RT_DISPATCH_ROW: u32 = 65536u;
+
+struct RtVertexIn {
+    position: vec4<f32>,
+    normal: vec4<f32>,
+    uv: vec4<f32>,
+    color: vec4<f32>,
+}
+
+struct RtVertexRecord {
+    clip: vec4<f32>,
+    world_position: vec4<f32>,
+    normal: vec4<f32>,
+    uv: vec4<f32>,
+    color: vec4<f32>,
+}

@@ -1,0 +1,25 @@
+// Small passes around the raster: the visibility clear and the indirect
+// arguments of the tile pass.
+
+@group(0) @binding(0) var<uniform> params: RtParams;
+@group(0) @binding(1) var<storage, read> counts: array<u32, 4>;
+@group(0) @binding(2) var<storage, read_write> tile_dispatch: array<u32, 3>;
+@group(0) @binding(3) var<storage, read_write> visibility: array<vec2<u32>>;
+
+// u64::MAX in every key: depth bits 0xffffffff lie above any depth in [0, 1].
+@compute @workgroup_size(8, 8)
+fn clear_visibility(@builtin(global_invocation_id) gid: vec3<u32>) {
+    if gid.x < params.width && gid.y < params.height {
+        visibility[gid.y * params.width + gid.x] = vec2<u32>(0xffffffffu);
+    }
+}
+
+// One workgroup per tile item, in rows of 32768 groups (the limit per dimension is 65535).
+@compute @workgroup_size(1)
+fn tile_args() {
+    let n = min(counts[1], params.item_capacity);
+    let x = min(n, 32768u);
+    tile_dispatch[0] = x;
+    tile_dispatch[1] = select(0u, (n + x - 1u) / max(x, 1u), n > 0u);
+    tile_dispatch[2] = 1u;
+}

@@ -1,0 +1,18 @@
+// Vertex pass: the user's vertex() (or default_vertex) once per vertex.
+@compute @workgroup_size(64)
+fn rt_vertex_main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.y * RT_DISPATCH_ROW + gid.x;
+    if i >= rt_params.vertex_count {
+        return;
+    }
+    let v = rt_vertex_in[i];
+    var vin: VertexInput;
+    vin.position = v.position.xyz;
+    vin.normal = v.normal.xyz;
+    vin.uv = v.uv.xy;
+    vin.color = v.color;
+    vin.index = i;
+    let o = vertex(vin);
+    rt_vertex_out[i] = RtVertexRecord(o.clip_position, vec4<f32>(o.world_position, 1.0),
+        vec4<f32>(o.normal, 0.0), vec4<f32>(o.uv, 0.0, 0.0), o.color);
+}

@@ -1,0 +1,8 @@
+// The z-buffer as one 64-bit atomicMin of (depth bits << 32 | triangle id): depth
+// is ≥ 0, so its f32 bits order like the depths, and equal depths keep the
+// smaller triangle id.
+@group(0) @binding(3) var<storage, read_write> visibility: array<atomic<u64>>;
+
+fn vis_write(pixel: u32, depth_bits: u32, tri: u32) {
+    atomicMin(&visibility[pixel], (u64(depth_bits) << 32u) | u64(tri));
+}

@@ -1,0 +1,49 @@
+//! The camera of DESIGN.md: look_at_rh and perspective_rh (NDC depth 0..1).
+
+use glam::{Mat4, Vec3};
+
+/// A perspective camera.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    pub eye: Vec3,
+    pub target: Vec3,
+    pub up: Vec3,
+    /// Vertical field of view in degrees.
+    pub fov_y_deg: f32,
+    pub near: f32,
+    pub far: f32,
+}
+
+/// The direction the framing camera looks from: front, a little right and above.
+pub const FRAMING_DIRECTION: Vec3 = Vec3::new(0.45, 0.35, 1.0);
+/// Default vertical field of view in degrees.
+pub const DEFAULT_FOV: f32 = 45.0;
+
+impl Camera {
+    /// A camera that frames the bounding sphere (`centre`, `radius`) for the given aspect.
+    pub fn framing(centre: Vec3, radius: f32, fov_y_deg: f32, aspect: f32) -> Camera {
+        let half_v = (fov_y_deg.to_radians() * 0.5).max(1e-3);
+        let half_h = (half_v.tan() * aspect.max(1e-3)).atan();
+        let half = half_v.min(half_h);
+        let distance = radius / half.sin() * 1.2;
+        let eye = centre + FRAMING_DIRECTION.normalize() * distance;
+        let (near, far) = depth_range(eye, centre, radius);
+        Camera { eye, target: centre, up: Vec3::Y, fov_y_deg, near, far }
+    }
+
+    pub fn view(&self) -> Mat4 {
+        Mat4::look_at_rh(self.eye, self.target, self.up)
+    }
+
+    pub fn proj(&self, aspect: f32) -> Mat4 {
+        Mat4::perspective_rh(self.fov_y_deg.to_radians(), aspect, self.near, self.far)
+    }
+}
+
+/// Near and far planes that hold a sphere seen from `eye`:
+/// near = max((d − r)/2, r/1000), far = 2(d + r), with d the distance to the centre.
+pub fn depth_range(eye: Vec3, centre: Vec3, radius: f32) -> (f32, f32) {
+    let d = eye.distance(centre);
+    let near = ((d - radius) * 0.5).max(radius * 1e-3);
+    (near, (d + radius) * 2.0)
+}

@@ -1,0 +1,275 @@
+//! Triangle meshes: OBJ files through tobj, built-in shapes, vertex normals.
+
+use glam::{Vec2, Vec3, Vec4};
+use std::path::Path;
+
+/// An indexed triangle mesh. Triangle `i` is `indices[i]`: its id in the
+/// visibility buffer.
+#[derive(Clone, Debug, Default)]
+pub struct Mesh {
+    pub positions: Vec<Vec3>,
+    pub normals: Vec<Vec3>,
+    pub uvs: Vec<Vec2>,
+    pub colors: Vec<Vec4>,
+    pub indices: Vec<[u32; 3]>,
+    /// Where the normals came from.
+    pub normals_from_file: bool,
+    pub has_uv: bool,
+}
+
+/// What can go wrong with a mesh.
+#[derive(Debug, thiserror::Error)]
+pub enum MeshError {
+    #[error("cannot load {path}: {message}")]
+    Load { path: String, message: String },
+    #[error("{path} has no triangles")]
+    Empty { path: String },
+    #[error("{path}: face {face} uses vertex {index}, but the file has {count} positions")]
+    BadIndex { path: String, face: usize, index: u32, count: usize },
+    #[error("unknown built-in mesh {0:?}: use builtin:cube, builtin:sphere[:N] or builtin:plane[:N]")]
+    UnknownBuiltin(String),
+    #[error("built-in mesh {name}: {message}")]
+    BadBuiltin { name: String, message: String },
+}
+
+impl Mesh {
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len()
+    }
+
+    /// Loads `builtin:…` or an OBJ file.
+    pub fn load(spec: &str) -> Result<Mesh, MeshError> {
+        if let Some(name) = spec.strip_prefix("builtin:") {
+            builtin(name)
+        } else {
+            load_obj(Path::new(spec))
+        }
+    }
+
+    /// Centre and radius of the bounding sphere: the box centre and the farthest vertex.
+    pub fn bounding_sphere(&self) -> (Vec3, f32) {
+        if self.positions.is_empty() {
+            return (Vec3::ZERO, 1.0);
+        }
+        let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        for p in &self.positions {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        let c = (lo + hi) * 0.5;
+        let r = self.positions.iter().map(|p| p.distance(c)).fold(0.0f32, f32::max);
+        (c, if r > 0.0 { r } else { 1.0 })
+    }
+
+    /// Fills `normals` with averaged face normals, N_v = ΣN_i / ‖ΣN_i‖, summed
+    /// over the faces around each position (`key` maps a vertex to its position,
+    /// so that uv seams do not split the average). Unweighted: N_i is unit length.
+    pub fn average_face_normals(&mut self, key: &[u32]) {
+        let slots = key.iter().copied().max().map_or(0, |m| m as usize + 1);
+        let mut sum = vec![Vec3::ZERO; slots];
+        for t in &self.indices {
+            let [a, b, c] = t.map(|i| self.positions[i as usize]);
+            let n = (b - a).cross(c - a);
+            let len = n.length();
+            if len > 0.0 && len.is_finite() {
+                for &i in t {
+                    sum[key[i as usize] as usize] += n / len;
+                }
+            }
+        }
+        self.normals = key
+            .iter()
+            .map(|&k| {
+                let s = sum[k as usize];
+                if s.length_squared() > 0.0 { s.normalize() } else { Vec3::Y }
+            })
+            .collect();
+        self.normals_from_file = false;
+    }
+}
+
+fn load_obj(path: &Path) -> Result<Mesh, MeshError> {
+    let name = path.display().to_string();
+    let opts = tobj::LoadOptions {
+        triangulate: true,
+        single_index: false,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    let (models, _) = tobj::load_obj(path, &opts)
+        .map_err(|e| MeshError::Load { path: name.clone(), message: e.to_string() })?;
+    // Unify (position, uv, normal) triples into GPU vertices, in file order.
+    let mut mesh = Mesh::default();
+    let mut position_of: Vec<u32> = Vec::new();
+    let mut map = std::collections::HashMap::new();
+    let mut base_p = 0u32;
+    let has_uv = models.iter().all(|m| !m.mesh.texcoord_indices.is_empty() || m.mesh.indices.is_empty());
+    let has_n = models.iter().all(|m| !m.mesh.normal_indices.is_empty() || m.mesh.indices.is_empty());
+    let mut all_positions = Vec::new();
+    for m in &models {
+        let tm = &m.mesh;
+        let count = tm.positions.len() / 3;
+        for face in 0..tm.indices.len() / 3 {
+            let mut tri = [0u32; 3];
+            for k in 0..3 {
+                let j = face * 3 + k;
+                let p = tm.indices[j];
+                if p as usize >= count {
+                    return Err(MeshError::BadIndex { path: name, face, index: p, count });
+                }
+                let t = if has_uv { tm.texcoord_indices.get(j).copied() } else { None };
+                let n = if has_n { tm.normal_indices.get(j).copied() } else { None };
+                let key = (base_p + p, t.map(|t| (m.name.clone(), t)), n.map(|n| (m.name.clone(), n)));
+                let next = mesh.positions.len() as u32;
+                let v = *map.entry(key).or_insert_with(|| {
+                    let pi = p as usize;
+                    mesh.positions.push(Vec3::new(tm.positions[3 * pi], tm.positions[3 * pi + 1], tm.positions[3 * pi + 2]));
+                    let uv = t
+                        .and_then(|t| tm.texcoords.get(2 * t as usize..2 * t as usize + 2))
+                        .map_or(Vec2::ZERO, |s| Vec2::new(s[0], s[1]));
+                    mesh.uvs.push(uv);
+                    let nn = n
+                        .and_then(|n| tm.normals.get(3 * n as usize..3 * n as usize + 3))
+                        .map_or(Vec3::ZERO, |s| Vec3::new(s[0], s[1], s[2]));
+                    mesh.normals.push(nn);
+                    let col = tm
+                        .vertex_color
+                        .get(3 * pi..3 * pi + 3)
+                        .map_or(Vec4::ONE, |s| Vec4::new(s[0], s[1], s[2], 1.0));
+                    mesh.colors.push(col);
+                    position_of.push(base_p + p);
+                    next
+                });
+                tri[k] = v;
+            }
+            mesh.indices.push(tri);
+        }
+        for i in 0..count {
+            all_positions.push(i);
+        }
+        base_p += count as u32;
+    }
+    if mesh.indices.is_empty() {
+        return Err(MeshError::Empty { path: name });
+    }
+    mesh.has_uv = has_uv;
+    if has_n && mesh.normals.iter().all(|n| n.length_squared() > 0.0) {
+        mesh.normals = mesh.normals.iter().map(|n| n.normalize()).collect();
+        mesh.normals_from_file = true;
+    } else {
+        mesh.average_face_normals(&position_of);
+    }
+    Ok(mesh)
+}
+
+fn parse_n(name: &str, arg: Option<&str>, default: u32, max: u32) -> Result<u32, MeshError> {
+    let Some(a) = arg else { return Ok(default) };
+    let n: u32 = a.parse().map_err(|_| MeshError::BadBuiltin {
+        name: name.to_string(),
+        message: format!("{a:?} is not a whole number"),
+    })?;
+    if n == 0 || n > max {
+        return Err(MeshError::BadBuiltin { name: name.to_string(), message: format!("N must be 1..={max}, not {n}") });
+    }
+    Ok(n)
+}
+
+/// `cube`, `sphere[:N]` (N segments around, N/2 rings: about N² triangles) and
+/// `plane[:N]` (N×N quads in the xz plane, 2N² triangles).
+pub fn builtin(spec: &str) -> Result<Mesh, MeshError> {
+    let mut parts = spec.splitn(2, ':');
+    let name = parts.next().unwrap_or("");
+    let arg = parts.next();
+    match name {
+        "cube" if arg.is_none() => Ok(cube()),
+        "sphere" => Ok(sphere(parse_n("sphere", arg, 48, 4096)?.max(3))),
+        "plane" => Ok(plane(parse_n("plane", arg, 1, 2048)?)),
+        _ => Err(MeshError::UnknownBuiltin(spec.to_string())),
+    }
+}
+
+fn finish(mut m: Mesh) -> Mesh {
+    m.colors = vec![Vec4::ONE; m.positions.len()];
+    m.has_uv = true;
+    m.normals_from_file = true;
+    m
+}
+
+/// A unit cube (−1..1), 24 vertices so each face has its own normal and uv.
+pub fn cube() -> Mesh {
+    let mut m = Mesh::default();
+    let faces = [
+        (Vec3::X, Vec3::NEG_Z, Vec3::Y),
+        (Vec3::NEG_X, Vec3::Z, Vec3::Y),
+        (Vec3::Y, Vec3::X, Vec3::NEG_Z),
+        (Vec3::NEG_Y, Vec3::X, Vec3::Z),
+        (Vec3::Z, Vec3::X, Vec3::Y),
+        (Vec3::NEG_Z, Vec3::NEG_X, Vec3::Y),
+    ];
+    for (n, u, v) in faces {
+        let base = m.positions.len() as u32;
+        for (s, t) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+            m.positions.push(n + u * s + v * t);
+            m.normals.push(n);
+            m.uvs.push(Vec2::new((s + 1.0) * 0.5, (1.0 - t) * 0.5));
+        }
+        // counter-clockwise seen from outside
+        m.indices.push([base, base + 1, base + 2]);
+        m.indices.push([base, base + 2, base + 3]);
+    }
+    finish(m)
+}
+
+/// A unit UV sphere with `n` segments and `n/2` rings (poles are fans).
+pub fn sphere(n: u32) -> Mesh {
+    let mut m = Mesh::default();
+    let rings = (n / 2).max(2);
+    for r in 0..=rings {
+        let v = r as f32 / rings as f32;
+        let theta = v * std::f32::consts::PI;
+        for s in 0..=n {
+            let u = s as f32 / n as f32;
+            let phi = u * std::f32::consts::TAU;
+            let p = Vec3::new(theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin());
+            m.positions.push(p);
+            m.normals.push(p);
+            m.uvs.push(Vec2::new(u, v));
+        }
+    }
+    let row = n + 1;
+    for r in 0..rings {
+        for s in 0..n {
+            let a = r * row + s;
+            let b = a + row;
+            if r != 0 {
+                m.indices.push([a, b, a + 1]);
+            }
+            if r != rings - 1 {
+                m.indices.push([a + 1, b, b + 1]);
+            }
+        }
+    }
+    finish(m)
+}
+
+/// An N×N grid of quads spanning −1..1 in x and z at y = 0, facing +y.
+pub fn plane(n: u32) -> Mesh {
+    let mut m = Mesh::default();
+    for j in 0..=n {
+        for i in 0..=n {
+            let (u, v) = (i as f32 / n as f32, j as f32 / n as f32);
+            m.positions.push(Vec3::new(u * 2.0 - 1.0, 0.0, v * 2.0 - 1.0));
+            m.normals.push(Vec3::Y);
+            m.uvs.push(Vec2::new(u, v));
+        }
+    }
+    let row = n + 1;
+    for j in 0..n {
+        for i in 0..n {
+            let a = j * row + i;
+            m.indices.push([a, a + row, a + 1]);
+            m.indices.push([a + 1, a + row, a + row + 1]);
+        }
+    }
+    finish(m)
+}
