@@ -96,7 +96,9 @@ impl Gpu {
     /// `WGPU_BACKEND` (e.g. `vulkan`, `gl`) and `WGPU_ADAPTER_NAME` (a substring)
     /// narrow the choice.
     pub fn new() -> Result<Gpu, GpuError> {
-        Gpu::with_backends(wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::GL))
+        Gpu::with_backends(
+            wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::GL),
+        )
     }
 
     /// Opens the best adapter among `backends` (`WGPU_ADAPTER_NAME` still applies).
@@ -104,18 +106,25 @@ impl Gpu {
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         desc.backends = backends;
         let instance = wgpu::Instance::new(desc);
-        let name = std::env::var("WGPU_ADAPTER_NAME").ok().map(|n| n.to_lowercase());
+        let name = std::env::var("WGPU_ADAPTER_NAME")
+            .ok()
+            .map(|n| n.to_lowercase());
         let adapters = pollster::block_on(instance.enumerate_adapters(backends));
         let seen = if adapters.is_empty() {
             "none".to_string()
         } else {
-            adapters.iter().map(|a| describe(&a.get_info())).collect::<Vec<_>>().join(", ")
+            adapters
+                .iter()
+                .map(|a| describe(&a.get_info()))
+                .collect::<Vec<_>>()
+                .join(", ")
         };
         let adapter = adapters
             .into_iter()
             .filter(|a| {
                 let info = a.get_info();
-                name.as_ref().is_none_or(|n| info.name.to_lowercase().contains(n))
+                name.as_ref()
+                    .is_none_or(|n| info.name.to_lowercase().contains(n))
             })
             .min_by_key(|a| {
                 let info = a.get_info();
@@ -130,7 +139,11 @@ impl Gpu {
         };
         let info = adapter.get_info();
         let has_atomics64 = adapter.features().contains(ATOMICS64);
-        let required_features = if has_atomics64 { ATOMICS64 } else { wgpu::Features::empty() };
+        let required_features = if has_atomics64 {
+            ATOMICS64
+        } else {
+            wgpu::Features::empty()
+        };
         let required_limits = adapter.limits();
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("rastertoy"),
@@ -138,7 +151,10 @@ impl Gpu {
             required_limits,
             ..Default::default()
         }))
-        .map_err(|e| GpuError::Device { adapter: describe(&info), message: e.to_string() })?;
+        .map_err(|e| GpuError::Device {
+            adapter: describe(&info),
+            message: e.to_string(),
+        })?;
         // wgpu's default handler panics; keep errors as data and log them instead.
         let uncaptured = Arc::new(Mutex::new(Vec::new()));
         let sink = uncaptured.clone();
@@ -148,7 +164,14 @@ impl Gpu {
                 v.push(e.to_string());
             }
         }));
-        Ok(Gpu { adapter, device, queue, info, has_atomics64, uncaptured })
+        Ok(Gpu {
+            adapter,
+            device,
+            queue,
+            info,
+            has_atomics64,
+            uncaptured,
+        })
     }
 
     /// Resolves `--atomics` against what the device has.
@@ -172,14 +195,20 @@ impl Gpu {
         let v = pollster::block_on(validation.pop());
         let o = pollster::block_on(oom.pop());
         match v.or(o) {
-            Some(e) => Err(GpuError::Scope { what: what.to_string(), message: e.to_string() }),
+            Some(e) => Err(GpuError::Scope {
+                what: what.to_string(),
+                message: e.to_string(),
+            }),
             None => Ok(out),
         }
     }
 
     /// Errors that escaped every scope since the last call.
     pub fn take_uncaptured(&self) -> Vec<String> {
-        self.uncaptured.lock().map(|mut v| std::mem::take(&mut *v)).unwrap_or_default()
+        self.uncaptured
+            .lock()
+            .map(|mut v| std::mem::take(&mut *v))
+            .unwrap_or_default()
     }
 
     /// One line: adapter, backend, driver.
@@ -215,7 +244,10 @@ impl Gpu {
             Ok(Err(e)) => return Err(GpuError::Readback(e.to_string())),
             Err(_) => return Err(GpuError::Readback("map callback never ran".into())),
         }
-        let data = slice.get_mapped_range().map_err(|e| GpuError::Readback(e.to_string()))?.to_vec();
+        let data = slice
+            .get_mapped_range()
+            .map_err(|e| GpuError::Readback(e.to_string()))?
+            .to_vec();
         buffer.unmap();
         Ok(data)
     }

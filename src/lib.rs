@@ -40,7 +40,14 @@ impl CameraSpec {
                 let target = target.unwrap_or(centre);
                 let eye = eye.unwrap_or(target + (framed.eye - framed.target));
                 let (near, far) = scene::camera::depth_range(eye, centre, radius);
-                Camera { eye, target, up: Vec3::Y, fov_y_deg: fov, near, far }
+                Camera {
+                    eye,
+                    target,
+                    up: Vec3::Y,
+                    fov_y_deg: fov,
+                    near,
+                    far,
+                }
             }
         };
         if let Some(up) = self.up {

@@ -3,7 +3,9 @@
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use glam::Vec3;
-use rastertoy::{shader, Atomics, CameraSpec, Cull, DrawOptions, Gpu, Mesh, Renderer, UserShader, View};
+use rastertoy::{
+    shader, Atomics, CameraSpec, Cull, DrawOptions, Gpu, Mesh, Renderer, UserShader, View,
+};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -134,9 +136,17 @@ struct CheckArgs {
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("expected WxH, like 800x600, not {s:?}"))?;
-    let w: u32 = w.trim().parse().map_err(|_| format!("bad width in {s:?}"))?;
-    let h: u32 = h.trim().parse().map_err(|_| format!("bad height in {s:?}"))?;
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("expected WxH, like 800x600, not {s:?}"))?;
+    let w: u32 = w
+        .trim()
+        .parse()
+        .map_err(|_| format!("bad width in {s:?}"))?;
+    let h: u32 = h
+        .trim()
+        .parse()
+        .map_err(|_| format!("bad height in {s:?}"))?;
     let max = rastertoy::raster::MAX_SIZE;
     if w == 0 || h == 0 || w > max || h > max {
         return Err(format!("each side must be 1..={max}, got {w}x{h}"));
@@ -151,7 +161,10 @@ fn parse_vec3(s: &str) -> Result<Vec3, String> {
     }
     let mut v = [0.0f32; 3];
     for (slot, p) in v.iter_mut().zip(&parts) {
-        *slot = p.trim().parse().map_err(|_| format!("{p:?} is not a number"))?;
+        *slot = p
+            .trim()
+            .parse()
+            .map_err(|_| format!("{p:?} is not a number"))?;
         if !slot.is_finite() {
             return Err(format!("{p:?} is not finite"));
         }
@@ -171,8 +184,14 @@ fn frame_path(output: &std::path::Path, frame: u32, frames: u32) -> PathBuf {
     if s.contains("{frame}") {
         return PathBuf::from(s.replace("{frame}", &format!("{frame:04}")));
     }
-    let stem = output.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
-    let ext = output.extension().map(|e| e.to_string_lossy().to_string()).unwrap_or_else(|| "png".into());
+    let stem = output
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let ext = output
+        .extension()
+        .map(|e| e.to_string_lossy().to_string())
+        .unwrap_or_else(|| "png".into());
     output.with_file_name(format!("{stem}-{frame:04}.{ext}"))
 }
 
@@ -205,7 +224,8 @@ fn render(args: RenderArgs) -> Result<ExitCode> {
         AtomicsArg::B64 => Atomics::Bits64,
         AtomicsArg::B32 => Atomics::Bits32,
     })?;
-    let module = match shader::compose(&user, shader::compose::capabilities(gpu.device.features())) {
+    let module = match shader::compose(&user, shader::compose::capabilities(gpu.device.features()))
+    {
         Ok(m) => m,
         Err(d) => {
             eprint!("{}", shader::diagnostics::render_all(&d));
@@ -227,7 +247,11 @@ fn render(args: RenderArgs) -> Result<ExitCode> {
     };
     let camera = spec.resolve(&mesh, w as f32 / h as f32);
     if !(camera.near > 0.0 && camera.far > camera.near) {
-        bail!("need 0 < near < far, got near {} and far {}", camera.near, camera.far);
+        bail!(
+            "need 0 < near < far, got near {} and far {}",
+            camera.near,
+            camera.far
+        );
     }
     let opts = DrawOptions {
         cull: match s.cull {
@@ -254,18 +278,28 @@ fn render(args: RenderArgs) -> Result<ExitCode> {
         renderer.render(&frame, &opts)?;
         let image = renderer.read_rgba()?;
         let path = frame_path(&args.output, i, args.frames);
-        image.save(&path).with_context(|| format!("cannot write {}", path.display()))?;
+        image
+            .save(&path)
+            .with_context(|| format!("cannot write {}", path.display()))?;
         if args.frames == 1 {
             eprintln!(
                 "wrote {} ({w}x{h}, {} triangles, {})",
                 path.display(),
                 mesh.triangle_count(),
-                if atomics64 { "64-bit atomics" } else { "32-bit atomics" }
+                if atomics64 {
+                    "64-bit atomics"
+                } else {
+                    "32-bit atomics"
+                }
             );
         }
     }
     if args.frames > 1 {
-        eprintln!("wrote {} frames to {}", args.frames, frame_path(&args.output, 0, args.frames).display());
+        eprintln!(
+            "wrote {} frames to {}",
+            args.frames,
+            frame_path(&args.output, 0, args.frames).display()
+        );
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -278,7 +312,9 @@ fn check(args: CheckArgs) -> Result<ExitCode> {
     };
     let mut ok = true;
     for f in &args.files {
-        let result = UserShader::load(f).map_err(|d| vec![d]).and_then(|u| shader::compose(&u, caps));
+        let result = UserShader::load(f)
+            .map_err(|d| vec![d])
+            .and_then(|u| shader::compose(&u, caps));
         match result {
             Ok(m) => {
                 eprint!("{}", shader::diagnostics::render_all(&m.warnings));
@@ -290,7 +326,11 @@ fn check(args: CheckArgs) -> Result<ExitCode> {
             }
         }
     }
-    Ok(if ok { ExitCode::SUCCESS } else { ExitCode::from(1) })
+    Ok(if ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }
 
 fn info() -> Result<ExitCode> {
@@ -308,7 +348,10 @@ fn info() -> Result<ExitCode> {
         }
     );
     let limits = gpu.device.limits();
-    println!("max storage binding: {} MiB", limits.max_storage_buffer_binding_size / (1 << 20));
+    println!(
+        "max storage binding: {} MiB",
+        limits.max_storage_buffer_binding_size / (1 << 20)
+    );
     Ok(ExitCode::SUCCESS)
 }
 

@@ -77,20 +77,37 @@ fn intersect(a: Vec4, b: Vec4, da: f32, db: f32) -> Vec4 {
 
 impl CpuRaster {
     pub fn new(width: u32, height: u32, cull: Cull, mode: Accumulate) -> CpuRaster {
-        let fill = if mode == Accumulate::MinKey { u64::MAX } else { 0 };
-        CpuRaster { width, height, cull, mode, keys: vec![fill; (width * height) as usize] }
+        let fill = if mode == Accumulate::MinKey {
+            u64::MAX
+        } else {
+            0
+        };
+        CpuRaster {
+            width,
+            height,
+            cull,
+            mode,
+            keys: vec![fill; (width * height) as usize],
+        }
     }
 
     /// Triangle id per pixel (None where empty).
     pub fn ids(&self) -> Vec<Option<u32>> {
-        self.keys.iter().map(|&k| if k == u64::MAX { None } else { Some(k as u32) }).collect()
+        self.keys
+            .iter()
+            .map(|&k| if k == u64::MAX { None } else { Some(k as u32) })
+            .collect()
     }
 
     fn project(&self, c: Vec4) -> Screen {
         let ndc = c.truncate() / c.w;
         let sx = (ndc.x * 0.5 + 0.5) * self.width as f32;
         let sy = (0.5 - ndc.y * 0.5) * self.height as f32;
-        Screen { x: (sx * SUBPIXEL + 0.5).floor() as i32, y: (sy * SUBPIXEL + 0.5).floor() as i32, z: ndc.z }
+        Screen {
+            x: (sx * SUBPIXEL + 0.5).floor() as i32,
+            y: (sy * SUBPIXEL + 0.5).floor() as i32,
+            z: ndc.z,
+        }
     }
 
     fn emit(&mut self, x: u32, y: u32, z: [f32; 3], inv_area: f32, e1: i64, e2: i64, id: u32) {
@@ -111,7 +128,8 @@ impl CpuRaster {
     }
 
     fn triangle(&mut self, s0: Screen, s1: Screen, s2: Screen, id: u32) {
-        let area = (s1.x - s0.x) as i64 * (s2.y - s0.y) as i64 - (s2.x - s0.x) as i64 * (s1.y - s0.y) as i64;
+        let area = (s1.x - s0.x) as i64 * (s2.y - s0.y) as i64
+            - (s2.x - s0.x) as i64 * (s1.y - s0.y) as i64;
         if area == 0 {
             return;
         }
@@ -129,12 +147,20 @@ impl CpuRaster {
         let y0 = ((mny + 127) >> 8).max(0);
         let x1 = ((mxx - 128) >> 8).min(self.width as i32 - 1);
         let y1 = ((mxy - 128) >> 8).min(self.height as i32 - 1);
-        let tl = [is_top_left(v1.x, v1.y, v2.x, v2.y), is_top_left(v2.x, v2.y, v0.x, v0.y), is_top_left(v0.x, v0.y, v1.x, v1.y)];
+        let tl = [
+            is_top_left(v1.x, v1.y, v2.x, v2.y),
+            is_top_left(v2.x, v2.y, v0.x, v0.y),
+            is_top_left(v0.x, v0.y, v1.x, v1.y),
+        ];
         let z = [v0.z, v1.z, v2.z];
         for y in y0..=y1 {
             for x in x0..=x1 {
                 let (px, py) = (x * 256 + 128, y * 256 + 128);
-                let e = [edge(v1, v2, px, py), edge(v2, v0, px, py), edge(v0, v1, px, py)];
+                let e = [
+                    edge(v1, v2, px, py),
+                    edge(v2, v0, px, py),
+                    edge(v0, v1, px, py),
+                ];
                 if (0..3).all(|k| e[k] > 0 || (e[k] == 0 && tl[k])) {
                     self.emit(x as u32, y as u32, z, inv_area, e[1], e[2], id);
                 }
@@ -148,8 +174,12 @@ impl CpuRaster {
             return;
         }
         let all = |f: &dyn Fn(Vec4) -> bool| c.iter().all(|v| f(*v));
-        if all(&|v| v.x > v.w) || all(&|v| v.x < -v.w) || all(&|v| v.y > v.w) || all(&|v| v.y < -v.w)
-            || all(&|v| v.z < 0.0) || all(&|v| v.z > v.w)
+        if all(&|v| v.x > v.w)
+            || all(&|v| v.x < -v.w)
+            || all(&|v| v.y > v.w)
+            || all(&|v| v.y < -v.w)
+            || all(&|v| v.z < 0.0)
+            || all(&|v| v.z > v.w)
         {
             return;
         }
@@ -197,5 +227,8 @@ impl CpuRaster {
 
 /// Clip positions as the default vertex() computes them: view_proj · model · p.
 pub fn clip_positions(positions: &[glam::Vec3], view_proj: Mat4) -> Vec<Vec4> {
-    positions.iter().map(|p| view_proj * p.extend(1.0)).collect()
+    positions
+        .iter()
+        .map(|p| view_proj * p.extend(1.0))
+        .collect()
 }

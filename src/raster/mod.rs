@@ -33,8 +33,12 @@ pub enum VisibilityMode {
 }
 
 impl VisibilityMode {
-    pub const ALL: [VisibilityMode; 4] =
-        [VisibilityMode::Key64, VisibilityMode::Depth, VisibilityMode::Id, VisibilityMode::Count];
+    pub const ALL: [VisibilityMode; 4] = [
+        VisibilityMode::Key64,
+        VisibilityMode::Depth,
+        VisibilityMode::Id,
+        VisibilityMode::Count,
+    ];
 
     fn snippet(self) -> &'static str {
         match self {
@@ -118,7 +122,11 @@ pub struct DrawOptions {
 
 impl Default for DrawOptions {
     fn default() -> Self {
-        DrawOptions { cull: Cull::None, view: View::Shaded, small_area: 256 }
+        DrawOptions {
+            cull: Cull::None,
+            view: View::Shaded,
+            small_area: 256,
+        }
     }
 }
 
@@ -230,7 +238,13 @@ fn bind_all(buf: &wgpu::Buffer) -> wgpu::BindingResource<'_> {
 }
 
 fn entries<'a>(resources: &[(u32, wgpu::BindingResource<'a>)]) -> Vec<wgpu::BindGroupEntry<'a>> {
-    resources.iter().map(|(binding, r)| wgpu::BindGroupEntry { binding: *binding, resource: r.clone() }).collect()
+    resources
+        .iter()
+        .map(|(binding, r)| wgpu::BindGroupEntry {
+            binding: *binding,
+            resource: r.clone(),
+        })
+        .collect()
 }
 
 /// Workgroups for `n` threads in groups of 64, in rows of [`DISPATCH_ROW`] threads.
@@ -261,23 +275,30 @@ impl Renderer {
             });
             let util_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("raster.util.bindings"),
-                entries: &[uniform(0), storage(1, true), storage(2, false), storage(3, false)],
-            });
-            let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("shading.globals"),
-                entries: &[uniform(0)],
-            });
-            let shading_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("shading.bindings"),
                 entries: &[
                     uniform(0),
                     storage(1, true),
                     storage(2, false),
-                    storage(3, true),
-                    storage(4, true),
-                    storage_texture(5),
+                    storage(3, false),
                 ],
             });
+            let globals_layout =
+                device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                    label: Some("shading.globals"),
+                    entries: &[uniform(0)],
+                });
+            let shading_layout =
+                device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                    label: Some("shading.bindings"),
+                    entries: &[
+                        uniform(0),
+                        storage(1, true),
+                        storage(2, false),
+                        storage(3, true),
+                        storage(4, true),
+                        storage_texture(5),
+                    ],
+                });
             let raster_pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("raster.layout"),
                 bind_group_layouts: &[Some(&raster_layout)],
@@ -288,12 +309,16 @@ impl Renderer {
                 bind_group_layouts: &[Some(&util_layout)],
                 immediate_size: 0,
             });
-            let shading_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("shading.layout"),
-                bind_group_layouts: &[Some(&globals_layout), Some(&shading_layout)],
-                immediate_size: 0,
-            });
-            let pipeline = |label: &str, module: &wgpu::ShaderModule, entry: &str, layout: &wgpu::PipelineLayout| {
+            let shading_pipeline_layout =
+                device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                    label: Some("shading.layout"),
+                    bind_group_layouts: &[Some(&globals_layout), Some(&shading_layout)],
+                    immediate_size: 0,
+                });
+            let pipeline = |label: &str,
+                            module: &wgpu::ShaderModule,
+                            entry: &str,
+                            layout: &wgpu::PipelineLayout| {
                 device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                     label: Some(label),
                     layout: Some(layout),
@@ -317,7 +342,12 @@ impl Renderer {
                     mode,
                     RasterPipelines {
                         setup: pipeline(&format!("{label}.setup"), &module, "setup", &raster_pl),
-                        tiles: pipeline(&format!("{label}.tiles"), &module, "raster_tiles", &raster_pl),
+                        tiles: pipeline(
+                            &format!("{label}.tiles"),
+                            &module,
+                            "raster_tiles",
+                            &raster_pl,
+                        ),
                     },
                 ));
             }
@@ -328,9 +358,16 @@ impl Renderer {
             let clear = pipeline("raster.clear", &util, "clear_visibility", &util_pl);
             let tile_args = pipeline("raster.tile_args", &util, "tile_args", &util_pl);
             let buffer = |label: &str, size: u64, usage: wgpu::BufferUsages| {
-                device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false })
+                device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(label),
+                    size,
+                    usage,
+                    mapped_at_creation: false,
+                })
             };
-            let st = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::COPY_SRC;
+            let st = wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_DST
+                | wgpu::BufferUsages::COPY_SRC;
             Renderer {
                 atomics64,
                 params: buffer(
@@ -343,10 +380,18 @@ impl Renderer {
                     std::mem::size_of::<types::Globals>() as u64,
                     wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                 ),
-                records: buffer("raster.records", RECORD_CAPACITY as u64 * RECORD_WORDS * 4, st),
+                records: buffer(
+                    "raster.records",
+                    RECORD_CAPACITY as u64 * RECORD_WORDS * 4,
+                    st,
+                ),
                 items: buffer("raster.items", ITEM_CAPACITY as u64 * 8, st),
                 counts: buffer("raster.counts", 16, st),
-                tile_dispatch: buffer("raster.tile_dispatch", 12, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::INDIRECT),
+                tile_dispatch: buffer(
+                    "raster.tile_dispatch",
+                    12,
+                    wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::INDIRECT,
+                ),
                 raster_layout,
                 util_layout,
                 globals_layout,
@@ -393,7 +438,10 @@ impl Renderer {
                     cache: None,
                 })
             };
-            ShadingPipelines { vertex: pipeline("shading.vertex", "rt_vertex_main"), resolve: pipeline("shading.resolve", "rt_resolve_main") }
+            ShadingPipelines {
+                vertex: pipeline("shading.vertex", "rt_vertex_main"),
+                resolve: pipeline("shading.resolve", "rt_resolve_main"),
+            }
         })?;
         self.shading = Some(pipelines);
         Ok(())
@@ -405,9 +453,20 @@ impl Renderer {
         let verts: Vec<RtVertexIn> = (0..mesh.positions.len())
             .map(|i| RtVertexIn {
                 position: mesh.positions[i].extend(1.0).into(),
-                normal: mesh.normals.get(i).copied().unwrap_or(glam::Vec3::Y).extend(0.0).into(),
+                normal: mesh
+                    .normals
+                    .get(i)
+                    .copied()
+                    .unwrap_or(glam::Vec3::Y)
+                    .extend(0.0)
+                    .into(),
                 uv: mesh.uvs.get(i).map_or([0.0; 4], |u| [u.x, u.y, 0.0, 0.0]),
-                color: mesh.colors.get(i).copied().unwrap_or(glam::Vec4::ONE).into(),
+                color: mesh
+                    .colors
+                    .get(i)
+                    .copied()
+                    .unwrap_or(glam::Vec4::ONE)
+                    .into(),
             })
             .collect();
         let indices: Vec<u32> = mesh.indices.iter().flatten().copied().collect();
@@ -424,8 +483,16 @@ impl Renderer {
         }
         let buffers = self.gpu.scoped("uploading the mesh", || {
             let st = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
-            let pad_verts = if verts.is_empty() { vec![RtVertexIn::default()] } else { verts.clone() };
-            let pad_indices = if indices.is_empty() { vec![0u32; 3] } else { indices.clone() };
+            let pad_verts = if verts.is_empty() {
+                vec![RtVertexIn::default()]
+            } else {
+                verts.clone()
+            };
+            let pad_indices = if indices.is_empty() {
+                vec![0u32; 3]
+            } else {
+                indices.clone()
+            };
             MeshBuffers {
                 vertex_in: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("mesh.vertices"),
@@ -460,7 +527,11 @@ impl Renderer {
                 message: format!("size {width}×{height} is outside 1..={MAX_SIZE}"),
             });
         }
-        if self.target.as_ref().is_some_and(|t| t.width == width && t.height == height) {
+        if self
+            .target
+            .as_ref()
+            .is_some_and(|t| t.width == width && t.height == height)
+        {
             return Ok(());
         }
         let device = &self.gpu.device;
@@ -468,12 +539,18 @@ impl Renderer {
             let visibility = device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("raster.visibility"),
                 size: width as u64 * height as u64 * 8,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+                usage: wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_SRC
+                    | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
             let output = device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("raster.output"),
-                size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+                size: wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
@@ -484,7 +561,13 @@ impl Renderer {
                 view_formats: &[],
             });
             let output_view = output.create_view(&Default::default());
-            Target { width, height, visibility, output, output_view }
+            Target {
+                width,
+                height,
+                visibility,
+                output,
+                output_view,
+            }
         })?;
         self.target = Some(target);
         self.bound = None;
@@ -500,8 +583,14 @@ impl Renderer {
         if self.bound.is_none() {
             let (mesh, target) = (self.mesh.as_ref()?, self.target.as_ref()?);
             let device = &self.gpu.device;
-            let group = |label: &str, layout: &wgpu::BindGroupLayout, list: &[(u32, wgpu::BindingResource)]| {
-                device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some(label), layout, entries: &entries(list) })
+            let group = |label: &str,
+                         layout: &wgpu::BindGroupLayout,
+                         list: &[(u32, wgpu::BindingResource)]| {
+                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some(label),
+                    layout,
+                    entries: &entries(list),
+                })
             };
             self.bound = Some(Bound {
                 raster: group(
@@ -520,9 +609,18 @@ impl Renderer {
                 util: group(
                     "raster.util.bindings",
                     &self.util_layout,
-                    &[(0, bind_all(&self.params)), (1, bind_all(&self.counts)), (2, bind_all(&self.tile_dispatch)), (3, bind_all(&target.visibility))],
+                    &[
+                        (0, bind_all(&self.params)),
+                        (1, bind_all(&self.counts)),
+                        (2, bind_all(&self.tile_dispatch)),
+                        (3, bind_all(&target.visibility)),
+                    ],
                 ),
-                globals: group("shading.globals", &self.globals_layout, &[(0, bind_all(&self.globals))]),
+                globals: group(
+                    "shading.globals",
+                    &self.globals_layout,
+                    &[(0, bind_all(&self.globals))],
+                ),
                 shading: group(
                     "shading.bindings",
                     &self.shading_layout,
@@ -543,10 +641,16 @@ impl Renderer {
     /// Renders one frame into the output texture (submitted, not waited for).
     pub fn render(&mut self, frame: &Frame, opts: &DrawOptions) -> Result<(), GpuError> {
         let (Some(mesh), Some(target)) = (self.mesh.as_ref(), self.target.as_ref()) else {
-            return Err(GpuError::Scope { what: "rendering".into(), message: "no mesh or no target size set".into() });
+            return Err(GpuError::Scope {
+                what: "rendering".into(),
+                message: "no mesh or no target size set".into(),
+            });
         };
         if self.shading.is_none() {
-            return Err(GpuError::Scope { what: "rendering".into(), message: "no shader set".into() });
+            return Err(GpuError::Scope {
+                what: "rendering".into(),
+                message: "no shader set".into(),
+            });
         }
         let (w, h) = (target.width, target.height);
         let (tri_count, vertex_count) = (mesh.triangle_count, mesh.vertex_count);
@@ -581,10 +685,17 @@ impl Renderer {
         let visibility = target.visibility.clone();
         self.bind();
         let (Some(bound), Some(shading)) = (self.bound.as_ref(), self.shading.as_ref()) else {
-            return Err(GpuError::Scope { what: "rendering".into(), message: "bindings unavailable".into() });
+            return Err(GpuError::Scope {
+                what: "rendering".into(),
+                message: "bindings unavailable".into(),
+            });
         };
         gpu.scoped("rendering a frame", || {
-            let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+            let mut enc = gpu
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("frame"),
+                });
             let pixel_groups = (w.div_ceil(8), h.div_ceil(8));
             let (tx, ty) = linear_groups(tri_count);
             let (vx, vy) = linear_groups(vertex_count);
@@ -595,7 +706,10 @@ impl Renderer {
                 // the counters are reset before each raster phase; a compute pass
                 // cannot hold clear_buffer, hence one pass per phase
                 enc.clear_buffer(&self.counts, 0, None);
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("raster"), timestamp_writes: None });
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("raster"),
+                    timestamp_writes: None,
+                });
                 if i == 0 {
                     if *mode != VisibilityMode::Count {
                         pass.set_pipeline(&self.clear);
@@ -624,7 +738,10 @@ impl Renderer {
                 }
             }
             {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("resolve"), timestamp_writes: None });
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("resolve"),
+                    timestamp_writes: None,
+                });
                 pass.set_pipeline(&shading.resolve);
                 pass.set_bind_group(0, &bound.globals, &[]);
                 pass.set_bind_group(1, &bound.shading, &[]);
@@ -634,7 +751,12 @@ impl Renderer {
         })
     }
 
-    fn read_back(&self, what: &str, size: u64, copy: impl FnOnce(&mut wgpu::CommandEncoder, &wgpu::Buffer)) -> Result<Vec<u8>, GpuError> {
+    fn read_back(
+        &self,
+        what: &str,
+        size: u64,
+        copy: impl FnOnce(&mut wgpu::CommandEncoder, &wgpu::Buffer),
+    ) -> Result<Vec<u8>, GpuError> {
         let device = &self.gpu.device;
         // a separate MAP_READ buffer: storage buffers and textures cannot be mapped
         let staging = device.create_buffer(&wgpu::BufferDescriptor {
@@ -643,7 +765,8 @@ impl Renderer {
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(what) });
+        let mut enc =
+            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(what) });
         copy(&mut enc, &staging);
         self.gpu.queue.submit([enc.finish()]);
         self.gpu.read_buffer(&staging)
@@ -651,35 +774,105 @@ impl Renderer {
 
     /// Reads the output texture back as an RGBA8 image.
     pub fn read_rgba(&self) -> Result<image::RgbaImage, GpuError> {
-        let target = self.target.as_ref().ok_or_else(|| GpuError::Readback("no target".into()))?;
+        let target = self
+            .target
+            .as_ref()
+            .ok_or_else(|| GpuError::Readback("no target".into()))?;
         let (w, h) = (target.width, target.height);
         // bytes_per_row must be a multiple of 256 (COPY_BYTES_PER_ROW_ALIGNMENT)
-        let row = (w * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let row = (w * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let data = self.read_back("readback.output", row as u64 * h as u64, |enc, staging| {
             enc.copy_texture_to_buffer(
-                wgpu::TexelCopyTextureInfo { texture: &target.output, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+                wgpu::TexelCopyTextureInfo {
+                    texture: &target.output,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d::ZERO,
+                    aspect: wgpu::TextureAspect::All,
+                },
                 wgpu::TexelCopyBufferInfo {
                     buffer: staging,
-                    layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(row), rows_per_image: Some(h) },
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(row),
+                        rows_per_image: Some(h),
+                    },
                 },
-                wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+                wgpu::Extent3d {
+                    width: w,
+                    height: h,
+                    depth_or_array_layers: 1,
+                },
             );
         })?;
         let mut pixels = Vec::with_capacity((w * h * 4) as usize);
         for y in 0..h as usize {
             pixels.extend_from_slice(&data[y * row as usize..y * row as usize + w as usize * 4]);
         }
-        image::RgbaImage::from_raw(w, h, pixels).ok_or_else(|| GpuError::Readback("image size mismatch".into()))
+        image::RgbaImage::from_raw(w, h, pixels)
+            .ok_or_else(|| GpuError::Readback("image size mismatch".into()))
     }
 
     /// Reads the visibility buffer: one `[id word, depth word]` per pixel (the u64
     /// key in little-endian order; in the overdraw view the id word is the count).
     pub fn read_visibility(&self) -> Result<Vec<[u32; 2]>, GpuError> {
-        let target = self.target.as_ref().ok_or_else(|| GpuError::Readback("no target".into()))?;
+        let target = self
+            .target
+            .as_ref()
+            .ok_or_else(|| GpuError::Readback("no target".into()))?;
         let size = target.visibility.size();
         let data = self.read_back("readback.visibility", size, |enc, staging| {
             enc.copy_buffer_to_buffer(&target.visibility, 0, staging, 0, size);
         })?;
         Ok(bytemuck::pod_collect_to_vec::<u8, [u32; 2]>(&data))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shader::compose::validate_internal;
+    use naga::valid::Capabilities as C;
+
+    /// Every built-in shader validates with the capabilities the device would have.
+    #[test]
+    fn internal_shaders_validate_with_naga() {
+        for mode in VisibilityMode::ALL {
+            let caps = if mode.needs_int64() {
+                C::SHADER_INT64 | C::SHADER_INT64_ATOMIC_MIN_MAX
+            } else {
+                C::empty()
+            };
+            validate_internal(mode.name(), &raster_source(mode), caps)
+                .unwrap_or_else(|e| panic!("{e}"));
+        }
+        validate_internal("util", &util_source(), C::empty()).unwrap_or_else(|e| panic!("{e}"));
+    }
+
+    /// The 64-bit path really needs the int64 capabilities (so the 32-bit path is
+    /// the only one that can run without them).
+    #[test]
+    fn key64_needs_int64() {
+        assert!(
+            validate_internal("key64", &raster_source(VisibilityMode::Key64), C::empty()).is_err()
+        );
+    }
+
+    #[test]
+    fn default_shader_composes() {
+        let m = crate::shader::compose(&crate::UserShader::default_shader(), C::empty());
+        assert!(
+            m.is_ok(),
+            "{}",
+            crate::shader::diagnostics::render_all(&m.err().unwrap_or_default())
+        );
+    }
+
+    #[test]
+    fn dispatch_rows() {
+        assert_eq!(linear_groups(0), (0, 0));
+        assert_eq!(linear_groups(1), (1, 1));
+        assert_eq!(linear_groups(65536), (1024, 1));
+        assert_eq!(linear_groups(65537), (1024, 2));
     }
 }

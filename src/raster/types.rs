@@ -92,3 +92,125 @@ pub const RECORD_WORDS: u64 = 16;
 pub const TILE: u32 = 16;
 /// Threads per dispatch row (`RT_DISPATCH_ROW` in types.wgsl).
 pub const DISPATCH_ROW: u32 = 65536;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::mem::{offset_of, size_of};
+
+    /// (name, size, [(member, offset)]) of a struct as naga lays it out.
+    fn wgsl_layout(source: &str, name: &str) -> (u32, Vec<(String, u32)>) {
+        let module = naga::front::wgsl::parse_str(source).expect("parse");
+        let mut layouter = naga::proc::Layouter::default();
+        layouter.update(module.to_ctx()).expect("layout");
+        let (handle, ty) = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some(name))
+            .expect("struct");
+        match &ty.inner {
+            naga::TypeInner::Struct { members, span } => {
+                let _ = handle;
+                (
+                    *span,
+                    members
+                        .iter()
+                        .map(|m| (m.name.clone().unwrap_or_default(), m.offset))
+                        .collect(),
+                )
+            }
+            _ => panic!("{name} is not a struct"),
+        }
+    }
+
+    macro_rules! check {
+        ($src:expr, $ty:ty, $name:literal, [$($field:ident),*]) => {{
+            let (size, members) = wgsl_layout($src, $name);
+            assert_eq!(size as usize, size_of::<$ty>(), "size of {}", $name);
+            let rust = vec![$((stringify!($field).to_string(), offset_of!($ty, $field) as u32)),*];
+            assert_eq!(members, rust, "members of {}", $name);
+        }};
+    }
+
+    #[test]
+    fn gpu_layouts_match_wgsl() {
+        let types = include_str!("types.wgsl");
+        check!(
+            types,
+            RtParams,
+            "RtParams",
+            [
+                width,
+                height,
+                triangle_count,
+                vertex_count,
+                cull,
+                view,
+                record_capacity,
+                item_capacity,
+                small_area,
+                _pad0,
+                _pad1,
+                _pad2
+            ]
+        );
+        check!(
+            types,
+            RtVertexIn,
+            "RtVertexIn",
+            [position, normal, uv, color]
+        );
+        check!(
+            types,
+            RtVertexRecord,
+            "RtVertexRecord",
+            [clip, world_position, normal, uv, color]
+        );
+        let prelude = include_str!("../shader/prelude.wgsl");
+        check!(prelude, Light, "Light", [position, intensity]);
+        let (size, m) = wgsl_layout(prelude, "Material");
+        assert_eq!(size as usize, size_of::<Material>());
+        assert_eq!(
+            m[3],
+            (
+                "shininess".to_string(),
+                offset_of!(Material, shininess) as u32
+            )
+        );
+        check!(
+            prelude,
+            Globals,
+            "Globals",
+            [
+                view,
+                proj,
+                view_proj,
+                inv_view_proj,
+                model,
+                normal_matrix,
+                eye,
+                mouse,
+                date,
+                resolution,
+                time,
+                delta,
+                frame,
+                near,
+                far,
+                light_count,
+                ambient,
+                lights,
+                material
+            ]
+        );
+    }
+
+    #[test]
+    fn shared_constants_match_wgsl() {
+        let common = include_str!("common.wgsl");
+        assert!(common.contains(&format!("const RECORD_WORDS: u32 = {RECORD_WORDS}u;")));
+        assert!(common.contains(&format!("const TILE: u32 = {TILE}u;")));
+        assert!(include_str!("types.wgsl")
+            .contains(&format!("const RT_DISPATCH_ROW: u32 = {DISPATCH_ROW}u;")));
+    }
+}

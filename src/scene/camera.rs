@@ -28,7 +28,14 @@ impl Camera {
         let distance = radius / half.sin() * 1.2;
         let eye = centre + FRAMING_DIRECTION.normalize() * distance;
         let (near, far) = depth_range(eye, centre, radius);
-        Camera { eye, target: centre, up: Vec3::Y, fov_y_deg, near, far }
+        Camera {
+            eye,
+            target: centre,
+            up: Vec3::Y,
+            fov_y_deg,
+            near,
+            far,
+        }
     }
 
     pub fn view(&self) -> Mat4 {

@@ -25,8 +25,15 @@ pub enum MeshError {
     #[error("{path} has no triangles")]
     Empty { path: String },
     #[error("{path}: face {face} uses vertex {index}, but the file has {count} positions")]
-    BadIndex { path: String, face: usize, index: u32, count: usize },
-    #[error("unknown built-in mesh {0:?}: use builtin:cube, builtin:sphere[:N] or builtin:plane[:N]")]
+    BadIndex {
+        path: String,
+        face: usize,
+        index: u32,
+        count: usize,
+    },
+    #[error(
+        "unknown built-in mesh {0:?}: use builtin:cube, builtin:sphere[:N] or builtin:plane[:N]"
+    )]
     UnknownBuiltin(String),
     #[error("built-in mesh {name}: {message}")]
     BadBuiltin { name: String, message: String },
@@ -57,7 +64,11 @@ impl Mesh {
             hi = hi.max(*p);
         }
         let c = (lo + hi) * 0.5;
-        let r = self.positions.iter().map(|p| p.distance(c)).fold(0.0f32, f32::max);
+        let r = self
+            .positions
+            .iter()
+            .map(|p| p.distance(c))
+            .fold(0.0f32, f32::max);
         (c, if r > 0.0 { r } else { 1.0 })
     }
 
@@ -81,7 +92,11 @@ impl Mesh {
             .iter()
             .map(|&k| {
                 let s = sum[k as usize];
-                if s.length_squared() > 0.0 { s.normalize() } else { Vec3::Y }
+                if s.length_squared() > 0.0 {
+                    s.normalize()
+                } else {
+                    Vec3::Y
+                }
             })
             .collect();
         self.normals_from_file = false;
@@ -96,15 +111,21 @@ fn load_obj(path: &Path) -> Result<Mesh, MeshError> {
         ignore_points: true,
         ignore_lines: true,
     };
-    let (models, _) = tobj::load_obj(path, &opts)
-        .map_err(|e| MeshError::Load { path: name.clone(), message: e.to_string() })?;
+    let (models, _) = tobj::load_obj(path, &opts).map_err(|e| MeshError::Load {
+        path: name.clone(),
+        message: e.to_string(),
+    })?;
     // Unify (position, uv, normal) triples into GPU vertices, in file order.
     let mut mesh = Mesh::default();
     let mut position_of: Vec<u32> = Vec::new();
     let mut map = std::collections::HashMap::new();
     let mut base_p = 0u32;
-    let has_uv = models.iter().all(|m| !m.mesh.texcoord_indices.is_empty() || m.mesh.indices.is_empty());
-    let has_n = models.iter().all(|m| !m.mesh.normal_indices.is_empty() || m.mesh.indices.is_empty());
+    let has_uv = models
+        .iter()
+        .all(|m| !m.mesh.texcoord_indices.is_empty() || m.mesh.indices.is_empty());
+    let has_n = models
+        .iter()
+        .all(|m| !m.mesh.normal_indices.is_empty() || m.mesh.indices.is_empty());
     let mut all_positions = Vec::new();
     for m in &models {
         let tm = &m.mesh;
@@ -115,15 +136,36 @@ fn load_obj(path: &Path) -> Result<Mesh, MeshError> {
                 let j = face * 3 + k;
                 let p = tm.indices[j];
                 if p as usize >= count {
-                    return Err(MeshError::BadIndex { path: name, face, index: p, count });
+                    return Err(MeshError::BadIndex {
+                        path: name,
+                        face,
+                        index: p,
+                        count,
+                    });
                 }
-                let t = if has_uv { tm.texcoord_indices.get(j).copied() } else { None };
-                let n = if has_n { tm.normal_indices.get(j).copied() } else { None };
-                let key = (base_p + p, t.map(|t| (m.name.clone(), t)), n.map(|n| (m.name.clone(), n)));
+                let t = if has_uv {
+                    tm.texcoord_indices.get(j).copied()
+                } else {
+                    None
+                };
+                let n = if has_n {
+                    tm.normal_indices.get(j).copied()
+                } else {
+                    None
+                };
+                let key = (
+                    base_p + p,
+                    t.map(|t| (m.name.clone(), t)),
+                    n.map(|n| (m.name.clone(), n)),
+                );
                 let next = mesh.positions.len() as u32;
                 let v = *map.entry(key).or_insert_with(|| {
                     let pi = p as usize;
-                    mesh.positions.push(Vec3::new(tm.positions[3 * pi], tm.positions[3 * pi + 1], tm.positions[3 * pi + 2]));
+                    mesh.positions.push(Vec3::new(
+                        tm.positions[3 * pi],
+                        tm.positions[3 * pi + 1],
+                        tm.positions[3 * pi + 2],
+                    ));
                     let uv = t
                         .and_then(|t| tm.texcoords.get(2 * t as usize..2 * t as usize + 2))
                         .map_or(Vec2::ZERO, |s| Vec2::new(s[0], s[1]));
@@ -169,7 +211,10 @@ fn parse_n(name: &str, arg: Option<&str>, default: u32, max: u32) -> Result<u32,
         message: format!("{a:?} is not a whole number"),
     })?;
     if n == 0 || n > max {
-        return Err(MeshError::BadBuiltin { name: name.to_string(), message: format!("N must be 1..={max}, not {n}") });
+        return Err(MeshError::BadBuiltin {
+            name: name.to_string(),
+            message: format!("N must be 1..={max}, not {n}"),
+        });
     }
     Ok(n)
 }
@@ -230,7 +275,11 @@ pub fn sphere(n: u32) -> Mesh {
         for s in 0..=n {
             let u = s as f32 / n as f32;
             let phi = u * std::f32::consts::TAU;
-            let p = Vec3::new(theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin());
+            let p = Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                -theta.sin() * phi.sin(),
+            );
             m.positions.push(p);
             m.normals.push(p);
             m.uvs.push(Vec2::new(u, v));
@@ -258,7 +307,8 @@ pub fn plane(n: u32) -> Mesh {
     for j in 0..=n {
         for i in 0..=n {
             let (u, v) = (i as f32 / n as f32, j as f32 / n as f32);
-            m.positions.push(Vec3::new(u * 2.0 - 1.0, 0.0, v * 2.0 - 1.0));
+            m.positions
+                .push(Vec3::new(u * 2.0 - 1.0, 0.0, v * 2.0 - 1.0));
             m.normals.push(Vec3::Y);
             m.uvs.push(Vec2::new(u, v));
         }

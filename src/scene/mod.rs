@@ -28,12 +28,23 @@ impl Lighting {
         let light = |offset: Vec3, color: Vec3, strength: f32| {
             let position = centre + offset * dist;
             let r2 = position.distance_squared(centre);
-            Light { position: position.extend(1.0).into(), intensity: (color * strength * r2).extend(0.0).into() }
+            Light {
+                position: position.extend(1.0).into(),
+                intensity: (color * strength * r2).extend(0.0).into(),
+            }
         };
         Lighting {
             lights: vec![
-                light(-fwd + right * 0.8 + up * 1.0, Vec3::new(1.0, 0.96, 0.9), 1.0),
-                light(-fwd * 0.5 - right * 1.0 + up * 0.2, Vec3::new(0.55, 0.65, 1.0), 0.35),
+                light(
+                    -fwd + right * 0.8 + up * 1.0,
+                    Vec3::new(1.0, 0.96, 0.9),
+                    1.0,
+                ),
+                light(
+                    -fwd * 0.5 - right * 1.0 + up * 0.2,
+                    Vec3::new(0.55, 0.65, 1.0),
+                    0.35,
+                ),
             ],
             ambient: Vec3::splat(1.0),
             material: Material {

@@ -45,15 +45,26 @@ impl Composition {
     /// Appends a whole file.
     pub fn push_file(&mut self, name: &str, text: &str) {
         let file = self.files.len();
-        self.files.push(SourceFile { name: name.to_string(), text: text.to_string() });
-        self.segments.push(Segment { start: self.source.len(), len: text.len(), file, file_offset: 0 });
+        self.files.push(SourceFile {
+            name: name.to_string(),
+            text: text.to_string(),
+        });
+        self.segments.push(Segment {
+            start: self.source.len(),
+            len: text.len(),
+            file,
+            file_offset: 0,
+        });
         self.source.push_str(text);
         self.source.push('\n');
     }
 
     /// The file and file offset that composed byte `offset` came from.
     pub fn locate(&self, offset: usize) -> Option<(&SourceFile, usize)> {
-        let seg = self.segments.iter().find(|s| offset >= s.start && offset <= s.start + s.len)?;
+        let seg = self
+            .segments
+            .iter()
+            .find(|s| offset >= s.start && offset <= s.start + s.len)?;
         Some((&self.files[seg.file], seg.file_offset + offset - seg.start))
     }
 
@@ -66,7 +77,10 @@ impl Composition {
     ) -> Diagnostic {
         let located = range.as_ref().and_then(|r| {
             let (file, start) = self.locate(r.start)?;
-            let end = self.locate(r.end).filter(|(f, _)| f.name == file.name).map_or(start, |(_, e)| e);
+            let end = self
+                .locate(r.end)
+                .filter(|(f, _)| f.name == file.name)
+                .map_or(start, |(_, e)| e);
             Some((file, start..end))
         });
         match located {
@@ -90,7 +104,10 @@ pub const DEFAULT_SHADER: &str = include_str!("../../playground/default.wgsl");
 impl UserShader {
     /// The embedded default (`playground/default.wgsl`).
     pub fn default_shader() -> UserShader {
-        UserShader { name: "playground/default.wgsl".to_string(), text: DEFAULT_SHADER.to_string() }
+        UserShader {
+            name: "playground/default.wgsl".to_string(),
+            text: DEFAULT_SHADER.to_string(),
+        }
     }
 
     /// Reads a file; refuses what is too large, not UTF-8, or holds NUL bytes.
@@ -114,7 +131,10 @@ impl UserShader {
         if bytes.len() > MAX_SOURCE_BYTES {
             return Err(Diagnostic::file_level(
                 Severity::Error,
-                format!("{name} is {} bytes; shader files are limited to {MAX_SOURCE_BYTES} bytes", bytes.len()),
+                format!(
+                    "{name} is {} bytes; shader files are limited to {MAX_SOURCE_BYTES} bytes",
+                    bytes.len()
+                ),
                 name,
             ));
         }
@@ -135,11 +155,20 @@ impl UserShader {
             }
         };
         if let Some(i) = text.find('\0') {
-            let mut d = Diagnostic::at(Severity::Error, "the file contains a NUL byte", name, text, i..i + 1);
+            let mut d = Diagnostic::at(
+                Severity::Error,
+                "the file contains a NUL byte",
+                name,
+                text,
+                i..i + 1,
+            );
             d.label = "NUL".into();
             return Err(d);
         }
-        Ok(UserShader { name: name.to_string(), text: text.to_string() })
+        Ok(UserShader {
+            name: name.to_string(),
+            text: text.to_string(),
+        })
     }
 }
 
@@ -225,8 +254,14 @@ pub fn guarded<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> Res
     }
 }
 
-fn function_named<'m>(module: &'m naga::Module, name: &str) -> Option<(naga::Handle<naga::Function>, &'m naga::Function)> {
-    module.functions.iter().find(|(_, f)| f.name.as_deref() == Some(name))
+fn function_named<'m>(
+    module: &'m naga::Module,
+    name: &str,
+) -> Option<(naga::Handle<naga::Function>, &'m naga::Function)> {
+    module
+        .functions
+        .iter()
+        .find(|(_, f)| f.name.as_deref() == Some(name))
 }
 
 fn type_name(module: &naga::Module, ty: naga::Handle<naga::Type>) -> String {
@@ -241,9 +276,20 @@ pub fn ty_to_string(module: &naga::Module, ty: naga::Handle<naga::Type>) -> Stri
     }
     match &t.inner {
         naga::TypeInner::Scalar(s) => scalar_name(*s),
-        naga::TypeInner::Vector { size, scalar } => format!("vec{}<{}>", *size as u8, scalar_name(*scalar)),
-        naga::TypeInner::Matrix { columns, rows, scalar } => {
-            format!("mat{}x{}<{}>", *columns as u8, *rows as u8, scalar_name(*scalar))
+        naga::TypeInner::Vector { size, scalar } => {
+            format!("vec{}<{}>", *size as u8, scalar_name(*scalar))
+        }
+        naga::TypeInner::Matrix {
+            columns,
+            rows,
+            scalar,
+        } => {
+            format!(
+                "mat{}x{}<{}>",
+                *columns as u8,
+                *rows as u8,
+                scalar_name(*scalar)
+            )
         }
         naga::TypeInner::Array { base, size, .. } => match size {
             naga::ArraySize::Constant(n) => format!("array<{}, {n}>", ty_to_string(module, *base)),
@@ -269,9 +315,19 @@ fn check_contract(c: &Composition, module: &naga::Module, user: &UserShader) -> 
     let mut out = Vec::new();
     let user_range = |h: naga::Handle<naga::Function>| module.functions.get_span(h).to_range();
     let expect = |name: &str, args: &[&str], ret: &str, out: &mut Vec<Diagnostic>| {
-        let Some((h, f)) = function_named(module, name) else { return };
-        let got_args: Vec<String> = f.arguments.iter().map(|a| type_name(module, a.ty)).collect();
-        let got_ret = f.result.as_ref().map(|r| type_name(module, r.ty)).unwrap_or_else(|| "nothing".into());
+        let Some((h, f)) = function_named(module, name) else {
+            return;
+        };
+        let got_args: Vec<String> = f
+            .arguments
+            .iter()
+            .map(|a| type_name(module, a.ty))
+            .collect();
+        let got_ret = f
+            .result
+            .as_ref()
+            .map(|r| type_name(module, r.ty))
+            .unwrap_or_else(|| "nothing".into());
         if got_args != args || got_ret != ret {
             let mut d = c.diagnostic(
                 Severity::Error,
@@ -303,13 +359,19 @@ fn check_contract(c: &Composition, module: &naga::Module, user: &UserShader) -> 
 
 /// Composes and validates a user shader. Errors and warnings come back located
 /// in the user's file; an error in our own code is named as such.
-pub fn compose(user: &UserShader, caps: naga::valid::Capabilities) -> Result<ShadingModule, Vec<Diagnostic>> {
+pub fn compose(
+    user: &UserShader,
+    caps: naga::valid::Capabilities,
+) -> Result<ShadingModule, Vec<Diagnostic>> {
     let user = user.clone();
     guarded(move || compose_inner(&user, caps))
         .map_err(|m| vec![Diagnostic::file_level(Severity::Error, m, INTERNAL_NAME)])?
 }
 
-fn compose_inner(user: &UserShader, caps: naga::valid::Capabilities) -> Result<ShadingModule, Vec<Diagnostic>> {
+fn compose_inner(
+    user: &UserShader,
+    caps: naga::valid::Capabilities,
+) -> Result<ShadingModule, Vec<Diagnostic>> {
     // First the prelude and the user's code alone: their errors, and which
     // optional functions the user wrote.
     let mut head = Composition::default();
@@ -323,21 +385,39 @@ fn compose_inner(user: &UserShader, caps: naga::valid::Capabilities) -> Result<S
     let mut full = head;
     let mut shims = String::new();
     if function_named(&module, "vertex").is_none() {
-        shims.push_str("fn vertex(in: VertexInput) -> VertexOutput { return default_vertex(in); }\n");
+        shims.push_str(
+            "fn vertex(in: VertexInput) -> VertexOutput { return default_vertex(in); }\n",
+        );
     }
     if function_named(&module, "background").is_none() {
-        shims.push_str("fn background(pixel: vec2<f32>) -> vec4<f32> { return default_background(pixel); }\n");
+        shims.push_str(
+            "fn background(pixel: vec2<f32>) -> vec4<f32> { return default_background(pixel); }\n",
+        );
     }
-    full.push_file(INTERNAL_NAME, &format!("{shims}{TYPES}{SHADING_BINDINGS}{VERTEX_STAGE}{RESOLVE_STAGE}"));
+    full.push_file(
+        INTERNAL_NAME,
+        &format!("{shims}{TYPES}{SHADING_BINDINGS}{VERTEX_STAGE}{RESOLVE_STAGE}"),
+    );
     let module = naga::front::wgsl::parse_str(&full.source).map_err(|e| parse_errors(&full, &e))?;
     let mut validator = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps);
-    validator.validate(&module).map_err(|e| validation_errors(&full, &e))?;
-    Ok(ShadingModule { composition: full, module, warnings: Vec::new() })
+    validator
+        .validate(&module)
+        .map_err(|e| validation_errors(&full, &e))?;
+    Ok(ShadingModule {
+        composition: full,
+        module,
+        warnings: Vec::new(),
+    })
 }
 
 /// Validates one of rastertoy's own modules (no user code).
-pub fn validate_internal(name: &str, source: &str, caps: naga::valid::Capabilities) -> Result<(), String> {
-    let module = naga::front::wgsl::parse_str(source).map_err(|e| e.emit_to_string_with_path(source, name))?;
+pub fn validate_internal(
+    name: &str,
+    source: &str,
+    caps: naga::valid::Capabilities,
+) -> Result<(), String> {
+    let module = naga::front::wgsl::parse_str(source)
+        .map_err(|e| e.emit_to_string_with_path(source, name))?;
     naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps)
         .validate(&module)
         .map_err(|e| e.emit_to_string_with_path(source, name))?;

@@ -60,7 +60,10 @@ fn floor_char_boundary(text: &str, mut i: usize) -> usize {
 
 /// The text of the 1-based line `line`.
 pub fn line_text(text: &str, line: usize) -> String {
-    text.lines().nth(line.saturating_sub(1)).unwrap_or("").to_string()
+    text.lines()
+        .nth(line.saturating_sub(1))
+        .unwrap_or("")
+        .to_string()
 }
 
 impl Diagnostic {
@@ -137,5 +140,9 @@ impl Diagnostic {
 
 /// Renders every diagnostic, errors and warnings alike.
 pub fn render_all(diagnostics: &[Diagnostic]) -> String {
-    diagnostics.iter().map(Diagnostic::render).collect::<Vec<_>>().join("\n")
+    diagnostics
+        .iter()
+        .map(Diagnostic::render)
+        .collect::<Vec<_>>()
+        .join("\n")
 }

@@ -1,0 +1,212 @@
+//! Helpers shared by the GPU integration tests.
+#![allow(dead_code)]
+
+use glam::{Vec3, Vec4};
+use rastertoy::raster::cpu::{clip_positions, Accumulate, CpuRaster};
+use rastertoy::{Camera, Cull, DrawOptions, Gpu, Mesh, Renderer, UserShader, View};
+use std::sync::{Arc, OnceLock};
+
+/// The test adapter. With no adapter the test is skipped, except under CI=true,
+/// where it fails: a CI without a GPU path must not pass silently.
+pub fn gpu() -> Option<Arc<Gpu>> {
+    static GPU: OnceLock<Result<Arc<Gpu>, String>> = OnceLock::new();
+    match GPU.get_or_init(|| Gpu::new().map(Arc::new).map_err(|e| e.to_string())) {
+        Ok(g) => Some(g.clone()),
+        Err(e) => {
+            if std::env::var("CI").is_ok_and(|v| v == "true") {
+                panic!("CI=true and no GPU adapter: {e}");
+            }
+            eprintln!("skipping: no GPU adapter ({e})");
+            None
+        }
+    }
+}
+
+/// A GL adapter, for the 32-bit path; same skip rule.
+pub fn gl_gpu() -> Option<Arc<Gpu>> {
+    static GPU: OnceLock<Result<Arc<Gpu>, String>> = OnceLock::new();
+    match GPU.get_or_init(|| {
+        Gpu::with_backends(wgpu::Backends::GL)
+            .map(Arc::new)
+            .map_err(|e| e.to_string())
+    }) {
+        Ok(g) => Some(g.clone()),
+        Err(e) => {
+            if std::env::var("CI").is_ok_and(|v| v == "true") {
+                panic!("CI=true and no GL adapter: {e}");
+            }
+            eprintln!("skipping: no GL adapter ({e})");
+            None
+        }
+    }
+}
+
+/// The meshes of $RASTERTOY_MESH_CORPUS (every .obj below it), or None with a note.
+pub fn corpus() -> Option<Vec<std::path::PathBuf>> {
+    let Some(dir) = std::env::var_os("RASTERTOY_MESH_CORPUS") else {
+        if std::env::var("CI").is_ok_and(|v| v == "true") {
+            panic!("CI=true but RASTERTOY_MESH_CORPUS is not set");
+        }
+        eprintln!("skipping: RASTERTOY_MESH_CORPUS is not set");
+        return None;
+    };
+    let mut out = Vec::new();
+    let mut stack = vec![std::path::PathBuf::from(dir)];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d)
+            .unwrap_or_else(|e| panic!("cannot read {}: {e}", d.display()))
+            .flatten()
+        {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "obj") {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    assert!(!out.is_empty(), "RASTERTOY_MESH_CORPUS has no .obj files");
+    Some(out)
+}
+
+pub struct Rendered {
+    pub image: image::RgbaImage,
+    pub visibility: Vec<[u32; 2]>,
+}
+
+pub fn shader(src: &str) -> rastertoy::ShadingModule {
+    let user = UserShader {
+        name: "test.wgsl".into(),
+        text: src.into(),
+    };
+    rastertoy::compose(&user, naga::valid::Capabilities::default())
+        .unwrap_or_else(|d| panic!("{}", rastertoy::shader::diagnostics::render_all(&d)))
+}
+
+pub fn default_shader() -> rastertoy::ShadingModule {
+    rastertoy::compose(
+        &UserShader::default_shader(),
+        naga::valid::Capabilities::default(),
+    )
+    .expect("default shader")
+}
+
+/// Renders `mesh` with `camera` on `gpu`.
+pub fn render(
+    gpu: &Arc<Gpu>,
+    atomics64: bool,
+    mesh: &Mesh,
+    camera: Camera,
+    size: (u32, u32),
+    opts: DrawOptions,
+    module: &rastertoy::ShadingModule,
+) -> Rendered {
+    let mut r = Renderer::new(gpu.clone(), atomics64).expect("renderer");
+    r.set_shader(module).expect("shader");
+    r.set_mesh(mesh).expect("mesh");
+    r.resize(size.0, size.1).expect("size");
+    let frame = rastertoy::frame_for(mesh, camera, 0.0);
+    r.render(&frame, &opts).expect("render");
+    let image = r.read_rgba().expect("readback");
+    let visibility = r.read_visibility().expect("visibility");
+    assert!(gpu.take_uncaptured().is_empty(), "uncaptured GPU errors");
+    Rendered { image, visibility }
+}
+
+/// The CPU reference of the same scene.
+pub fn cpu_reference(
+    mesh: &Mesh,
+    camera: Camera,
+    size: (u32, u32),
+    cull: Cull,
+    mode: Accumulate,
+) -> CpuRaster {
+    let aspect = size.0 as f32 / size.1 as f32;
+    let vp = camera.proj(aspect) * camera.view();
+    let clip = clip_positions(&mesh.positions, vp);
+    let mut cpu = CpuRaster::new(size.0, size.1, cull, mode);
+    cpu.draw(&clip, &mesh.indices);
+    cpu
+}
+
+/// Ids from an image written with --view triangle-id.
+pub fn ids_from_image(img: &image::RgbaImage) -> Vec<Option<u32>> {
+    img.pixels()
+        .map(|p| {
+            let v = ((p[0] as u32) << 16) | ((p[1] as u32) << 8) | p[2] as u32;
+            v.checked_sub(1)
+        })
+        .collect()
+}
+
+pub fn agreement(a: &[Option<u32>], b: &[Option<u32>]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    let same = a.iter().zip(b).filter(|(x, y)| x == y).count();
+    same as f64 / a.len() as f64
+}
+
+pub fn covered(ids: &[Option<u32>]) -> usize {
+    ids.iter().filter(|i| i.is_some()).count()
+}
+
+pub fn camera(eye: Vec3, target: Vec3, near: f32, far: f32) -> Camera {
+    Camera {
+        eye,
+        target,
+        up: Vec3::Y,
+        fov_y_deg: 45.0,
+        near,
+        far,
+    }
+}
+
+/// A mesh from raw triangles (white, normals averaged).
+pub fn mesh_from(positions: Vec<Vec3>, indices: Vec<[u32; 3]>) -> Mesh {
+    let n = positions.len();
+    let mut m = Mesh {
+        positions,
+        normals: vec![],
+        uvs: vec![glam::Vec2::ZERO; n],
+        colors: vec![Vec4::ONE; n],
+        indices,
+        normals_from_file: false,
+        has_uv: false,
+    };
+    let key: Vec<u32> = (0..n as u32).collect();
+    m.average_face_normals(&key);
+    m
+}
+
+/// Writes the actual image next to the test output when a comparison fails.
+pub fn save_failure(name: &str, img: &image::RgbaImage) -> String {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("failures");
+    let _ = std::fs::create_dir_all(&dir);
+    let p = dir.join(format!("{name}.png"));
+    let _ = img.save(&p);
+    p.display().to_string()
+}
+
+pub fn ids_view() -> DrawOptions {
+    DrawOptions {
+        view: View::TriangleId,
+        ..Default::default()
+    }
+}
+
+/// How many entries differ, and the first few (index, a, b): for readable failures.
+pub fn differences<T: PartialEq + Copy + std::fmt::Debug>(
+    a: &[T],
+    b: &[T],
+) -> (usize, Vec<(usize, T, T)>) {
+    assert_eq!(a.len(), b.len(), "lengths differ");
+    let diff: Vec<(usize, T, T)> = a
+        .iter()
+        .zip(b)
+        .enumerate()
+        .filter(|(_, (x, y))| x != y)
+        .map(|(i, (x, y))| (i, *x, *y))
+        .collect();
+    let n = diff.len();
+    (n, diff.into_iter().take(5).collect())
+}
