@@ -2,6 +2,7 @@
 //! rasterizer. This library is the headless path that the window, the CLI and
 //! the tests share.
 
+pub mod bench;
 pub mod gpu;
 pub mod raster;
 pub mod scene;

@@ -34,6 +34,24 @@ enum Command {
     Check(CheckArgs),
     /// Print the adapter, backend and driver, and whether 64-bit atomics are in use.
     Info,
+    /// Time fixed scenes (median and p95 frame time); figures, never pass/fail.
+    Bench(BenchArgs),
+}
+
+#[derive(clap::Args)]
+struct BenchArgs {
+    /// Timed frames per scene (after one warm-up frame)
+    #[arg(long, default_value_t = 20)]
+    frames: usize,
+    /// Only the scenes whose name contains this
+    #[arg(long)]
+    scene: Option<String>,
+    /// Folder of the real meshes (the bunny, spot) [default: $RASTERTOY_MESH_CORPUS, else ../shared/meshes]
+    #[arg(long)]
+    corpus: Option<PathBuf>,
+    /// Visibility path
+    #[arg(long, value_enum, default_value = "auto")]
+    atomics: AtomicsArg,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -355,6 +373,54 @@ fn info() -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+fn bench(args: BenchArgs) -> Result<ExitCode> {
+    use rastertoy::bench::{time_scene, Scene};
+    let corpus = args
+        .corpus
+        .clone()
+        .or_else(|| std::env::var_os("RASTERTOY_MESH_CORPUS").map(PathBuf::from))
+        .unwrap_or_else(|| PathBuf::from("../shared/meshes"));
+    let mut scenes = Vec::new();
+    let wanted = |n: &str| args.scene.as_ref().is_none_or(|s| n.contains(s.as_str()));
+    if wanted("bunny") {
+        let p = corpus.join("stanford-bunny.obj");
+        match Mesh::load(&p.to_string_lossy()) {
+            Ok(mesh) => scenes.push(Scene { name: "bunny", mesh, size: (1280, 720) }),
+            Err(e) => eprintln!("skipping bunny: {e} (pass --corpus)"),
+        }
+    }
+    if wanted("sphere-1m") {
+        scenes.push(Scene { name: "sphere-1m", mesh: Mesh::load("builtin:sphere:1000")?, size: (1280, 720) });
+    }
+    let gpu = open_gpu()?;
+    let atomics64 = gpu.atomics(match args.atomics {
+        AtomicsArg::Auto => Atomics::Auto,
+        AtomicsArg::B64 => Atomics::Bits64,
+        AtomicsArg::B32 => Atomics::Bits32,
+    })?;
+    let module = shader::compose(&UserShader::default_shader(), shader::compose::capabilities(gpu.device.features()))
+        .map_err(|d| anyhow::anyhow!(shader::diagnostics::render_all(&d)))?;
+    println!("adapter: {}", gpu.summary());
+    println!("atomics: {}", if atomics64 { "64-bit" } else { "32-bit" });
+    println!("frames:  {} timed per scene, after 1 warm-up; wall time of submit + wait", args.frames);
+    println!();
+    println!("{:<12} {:>10} {:>11} {:>11} {:>11} {:>9}", "scene", "triangles", "size", "median ms", "p95 ms", "Mtri/s");
+    for s in &scenes {
+        let t = time_scene(&gpu, atomics64, s, &module, args.frames.max(1))?;
+        let med = t.median();
+        println!(
+            "{:<12} {:>10} {:>11} {:>11.2} {:>11.2} {:>9.1}",
+            t.name,
+            t.triangles,
+            format!("{}x{}", t.size.0, t.size.1),
+            med,
+            t.percentile(95.0),
+            t.triangles as f64 / med / 1e3
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     let cli = Cli::parse();
@@ -362,6 +428,7 @@ fn main() -> ExitCode {
         Some(Command::Render(a)) => render(a),
         Some(Command::Check(a)) => check(a),
         Some(Command::Info) => info(),
+        Some(Command::Bench(a)) => bench(a),
         None => {
             use clap::CommandFactory;
             let _ = Cli::command().print_help();
