@@ -33,7 +33,11 @@ impl Timing {
             return f64::NAN;
         }
         let n = v.len();
-        if n % 2 == 1 { v[n / 2] } else { (v[n / 2 - 1] + v[n / 2]) / 2.0 }
+        if n % 2 == 1 {
+            v[n / 2]
+        } else {
+            (v[n / 2 - 1] + v[n / 2]) / 2.0
+        }
     }
 
     /// Nearest-rank percentile.
@@ -74,5 +78,10 @@ pub fn time_scene(
         gpu.wait()?;
         frames_ms.push(t.elapsed().as_secs_f64() * 1e3);
     }
-    Ok(Timing { name: scene.name.to_string(), triangles: scene.mesh.triangle_count(), size: scene.size, frames_ms })
+    Ok(Timing {
+        name: scene.name.to_string(),
+        triangles: scene.mesh.triangle_count(),
+        size: scene.size,
+        frames_ms,
+    })
 }

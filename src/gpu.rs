@@ -20,9 +20,7 @@ pub enum GpuError {
     #[error("GPU error while {what}: {message}")]
     Scope { what: String, message: String },
     /// 64-bit atomics were forced but the device lacks them.
-    #[error(
-        "--atomics 64 needs SHADER_INT64 and SHADER_INT64_ATOMIC_MIN_MAX; {adapter} lacks {missing}"
-    )]
+    #[error("--atomics 64 needs SHADER_INT64 and SHADER_INT64_ATOMIC_MIN_MAX; {adapter} lacks {missing}")]
     MissingFeatures { adapter: String, missing: String },
     /// Mapping a buffer for readback failed.
     #[error("GPU readback failed: {0}")]
@@ -54,8 +52,7 @@ impl std::str::FromStr for Atomics {
 }
 
 /// The features the 64-bit visibility key needs.
-pub const ATOMICS64: wgpu::Features =
-    wgpu::Features::SHADER_INT64.union(wgpu::Features::SHADER_INT64_ATOMIC_MIN_MAX);
+pub const ATOMICS64: wgpu::Features = wgpu::Features::SHADER_INT64.union(wgpu::Features::SHADER_INT64_ATOMIC_MIN_MAX);
 
 /// An open device, with what we learnt about it.
 pub struct Gpu {
@@ -96,9 +93,7 @@ impl Gpu {
     /// `WGPU_BACKEND` (e.g. `vulkan`, `gl`) and `WGPU_ADAPTER_NAME` (a substring)
     /// narrow the choice.
     pub fn new() -> Result<Gpu, GpuError> {
-        Gpu::with_backends(
-            wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::GL),
-        )
+        Gpu::with_backends(wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::GL))
     }
 
     /// Opens the best adapter among `backends` (`WGPU_ADAPTER_NAME` still applies).
@@ -106,9 +101,7 @@ impl Gpu {
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         desc.backends = backends;
         let instance = wgpu::Instance::new(desc);
-        let name = std::env::var("WGPU_ADAPTER_NAME")
-            .ok()
-            .map(|n| n.to_lowercase());
+        let name = std::env::var("WGPU_ADAPTER_NAME").ok().map(|n| n.to_lowercase());
         let adapters = pollster::block_on(instance.enumerate_adapters(backends));
         let seen = if adapters.is_empty() {
             "none".to_string()
@@ -123,8 +116,7 @@ impl Gpu {
             .into_iter()
             .filter(|a| {
                 let info = a.get_info();
-                name.as_ref()
-                    .is_none_or(|n| info.name.to_lowercase().contains(n))
+                name.as_ref().is_none_or(|n| info.name.to_lowercase().contains(n))
             })
             .min_by_key(|a| {
                 let info = a.get_info();
@@ -215,11 +207,7 @@ impl Gpu {
     pub fn summary(&self) -> String {
         format!(
             "{} — {:?} ({:?}), driver {} {}",
-            self.info.name,
-            self.info.backend,
-            self.info.device_type,
-            self.info.driver,
-            self.info.driver_info
+            self.info.name, self.info.backend, self.info.device_type, self.info.driver, self.info.driver_info
         )
     }
 

@@ -3,9 +3,7 @@
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use glam::Vec3;
-use rastertoy::{
-    shader, Atomics, CameraSpec, Cull, DrawOptions, Gpu, Mesh, Renderer, UserShader, View,
-};
+use rastertoy::{shader, Atomics, CameraSpec, Cull, DrawOptions, Gpu, Mesh, Renderer, UserShader, View};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -157,14 +155,8 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let (w, h) = s
         .split_once(['x', 'X'])
         .ok_or_else(|| format!("expected WxH, like 800x600, not {s:?}"))?;
-    let w: u32 = w
-        .trim()
-        .parse()
-        .map_err(|_| format!("bad width in {s:?}"))?;
-    let h: u32 = h
-        .trim()
-        .parse()
-        .map_err(|_| format!("bad height in {s:?}"))?;
+    let w: u32 = w.trim().parse().map_err(|_| format!("bad width in {s:?}"))?;
+    let h: u32 = h.trim().parse().map_err(|_| format!("bad height in {s:?}"))?;
     let max = rastertoy::raster::MAX_SIZE;
     if w == 0 || h == 0 || w > max || h > max {
         return Err(format!("each side must be 1..={max}, got {w}x{h}"));
@@ -179,10 +171,7 @@ fn parse_vec3(s: &str) -> Result<Vec3, String> {
     }
     let mut v = [0.0f32; 3];
     for (slot, p) in v.iter_mut().zip(&parts) {
-        *slot = p
-            .trim()
-            .parse()
-            .map_err(|_| format!("{p:?} is not a number"))?;
+        *slot = p.trim().parse().map_err(|_| format!("{p:?} is not a number"))?;
         if !slot.is_finite() {
             return Err(format!("{p:?} is not finite"));
         }
@@ -242,8 +231,7 @@ fn render(args: RenderArgs) -> Result<ExitCode> {
         AtomicsArg::B64 => Atomics::Bits64,
         AtomicsArg::B32 => Atomics::Bits32,
     })?;
-    let module = match shader::compose(&user, shader::compose::capabilities(gpu.device.features()))
-    {
+    let module = match shader::compose(&user, shader::compose::capabilities(gpu.device.features())) {
         Ok(m) => m,
         Err(d) => {
             eprint!("{}", shader::diagnostics::render_all(&d));
@@ -265,11 +253,7 @@ fn render(args: RenderArgs) -> Result<ExitCode> {
     };
     let camera = spec.resolve(&mesh, w as f32 / h as f32);
     if !(camera.near > 0.0 && camera.far > camera.near) {
-        bail!(
-            "need 0 < near < far, got near {} and far {}",
-            camera.near,
-            camera.far
-        );
+        bail!("need 0 < near < far, got near {} and far {}", camera.near, camera.far);
     }
     let opts = DrawOptions {
         cull: match s.cull {
@@ -304,11 +288,7 @@ fn render(args: RenderArgs) -> Result<ExitCode> {
                 "wrote {} ({w}x{h}, {} triangles, {})",
                 path.display(),
                 mesh.triangle_count(),
-                if atomics64 {
-                    "64-bit atomics"
-                } else {
-                    "32-bit atomics"
-                }
+                if atomics64 { "64-bit atomics" } else { "32-bit atomics" }
             );
         }
     }
@@ -344,11 +324,7 @@ fn check(args: CheckArgs) -> Result<ExitCode> {
             }
         }
     }
-    Ok(if ok {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(1)
-    })
+    Ok(if ok { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }
 
 fn info() -> Result<ExitCode> {
@@ -385,12 +361,20 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
     if wanted("bunny") {
         let p = corpus.join("stanford-bunny.obj");
         match Mesh::load(&p.to_string_lossy()) {
-            Ok(mesh) => scenes.push(Scene { name: "bunny", mesh, size: (1280, 720) }),
+            Ok(mesh) => scenes.push(Scene {
+                name: "bunny",
+                mesh,
+                size: (1280, 720),
+            }),
             Err(e) => eprintln!("skipping bunny: {e} (pass --corpus)"),
         }
     }
     if wanted("sphere-1m") {
-        scenes.push(Scene { name: "sphere-1m", mesh: Mesh::load("builtin:sphere:1000")?, size: (1280, 720) });
+        scenes.push(Scene {
+            name: "sphere-1m",
+            mesh: Mesh::load("builtin:sphere:1000")?,
+            size: (1280, 720),
+        });
     }
     let gpu = open_gpu()?;
     let atomics64 = gpu.atomics(match args.atomics {
@@ -398,13 +382,22 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
         AtomicsArg::B64 => Atomics::Bits64,
         AtomicsArg::B32 => Atomics::Bits32,
     })?;
-    let module = shader::compose(&UserShader::default_shader(), shader::compose::capabilities(gpu.device.features()))
-        .map_err(|d| anyhow::anyhow!(shader::diagnostics::render_all(&d)))?;
+    let module = shader::compose(
+        &UserShader::default_shader(),
+        shader::compose::capabilities(gpu.device.features()),
+    )
+    .map_err(|d| anyhow::anyhow!(shader::diagnostics::render_all(&d)))?;
     println!("adapter: {}", gpu.summary());
     println!("atomics: {}", if atomics64 { "64-bit" } else { "32-bit" });
-    println!("frames:  {} timed per scene, after 1 warm-up; wall time of submit + wait", args.frames);
+    println!(
+        "frames:  {} timed per scene, after 1 warm-up; wall time of submit + wait",
+        args.frames
+    );
     println!();
-    println!("{:<12} {:>10} {:>11} {:>11} {:>11} {:>9}", "scene", "triangles", "size", "median ms", "p95 ms", "Mtri/s");
+    println!(
+        "{:<12} {:>10} {:>11} {:>11} {:>11} {:>9}",
+        "scene", "triangles", "size", "median ms", "p95 ms", "Mtri/s"
+    );
     for s in &scenes {
         let t = time_scene(&gpu, atomics64, s, &module, args.frames.max(1))?;
         let med = t.median();

@@ -38,16 +38,17 @@ fn render_default_writes_a_shaded_sphere() {
     let centre = img.get_pixel(80, 60);
     let corner = img.get_pixel(0, 0);
     assert_ne!(centre, corner, "the sphere is missing");
-    assert!(
-        centre[0] > centre[2],
-        "the default material is warm: {centre:?}"
-    );
+    assert!(centre[0] > centre[2], "the default material is warm: {centre:?}");
 }
 
 #[test]
 fn invalid_shader_is_reported_at_its_line_and_column() {
     let shader = tmp("broken.wgsl");
-    std::fs::write(&shader, "fn fragment(in: Fragment) -> vec4<f32> {\n    let x: f32 = in.uv;\n    return vec4<f32>(x);\n}\n").unwrap();
+    std::fs::write(
+        &shader,
+        "fn fragment(in: Fragment) -> vec4<f32> {\n    let x: f32 = in.uv;\n    return vec4<f32>(x);\n}\n",
+    )
+    .unwrap();
     let name = shader.to_str().unwrap();
     for args in [
         vec!["check", name],
@@ -59,14 +60,8 @@ fn invalid_shader_is_reported_at_its_line_and_column() {
         }
         assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
         let e = stderr(&o);
-        assert!(
-            e.contains(&format!("{name}:2:9")),
-            "{args:?}: no location in {e}"
-        );
-        assert!(
-            e.contains("let x: f32 = in.uv;"),
-            "{args:?}: no snippet in {e}"
-        );
+        assert!(e.contains(&format!("{name}:2:9")), "{args:?}: no location in {e}");
+        assert!(e.contains("let x: f32 = in.uv;"), "{args:?}: no snippet in {e}");
     }
 }
 
@@ -202,9 +197,6 @@ fn frame_sequences_are_numbered() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     for i in 0..3 {
-        assert!(
-            tmp(&format!("seq-{i:04}.png")).exists(),
-            "frame {i} missing"
-        );
+        assert!(tmp(&format!("seq-{i:04}.png")).exists(), "frame {i} missing");
     }
 }

@@ -36,15 +36,8 @@ fn check_against_cpu(
     let cpu = cpu_reference(mesh, cam, size, cull, Accumulate::MinKey).ids();
     let a = agreement(&gpu_ids, &cpu);
     let cov = covered(&cpu);
-    eprintln!(
-        "{name}: agreement {:.5} over {} px, {cov} covered",
-        a,
-        gpu_ids.len()
-    );
-    assert!(
-        cov > 0,
-        "{name}: the reference covers nothing; the test scene is wrong"
-    );
+    eprintln!("{name}: agreement {:.5} over {} px, {cov} covered", a, gpu_ids.len());
+    assert!(cov > 0, "{name}: the reference covers nothing; the test scene is wrong");
     if a < min_agreement {
         let p = save_failure(name, &out.image);
         panic!("{name}: GPU and CPU agree on {a:.5} of pixels (< {min_agreement}); image at {p}");
@@ -76,29 +69,10 @@ fn corpus_meshes_match_cpu_reference() {
         let name = f.file_stem().unwrap().to_string_lossy().to_string();
         let (c, r) = mesh.bounding_sphere();
         // an explicit camera from the side, and the framing camera with culling
-        let cam = camera(
-            c + Vec3::new(-2.2 * r, 0.6 * r, 1.4 * r),
-            c,
-            0.05 * r,
-            10.0 * r,
-        );
-        check_against_cpu(
-            &format!("{name}-explicit"),
-            &mesh,
-            cam,
-            (320, 240),
-            Cull::None,
-            0.999,
-        );
+        let cam = camera(c + Vec3::new(-2.2 * r, 0.6 * r, 1.4 * r), c, 0.05 * r, 10.0 * r);
+        check_against_cpu(&format!("{name}-explicit"), &mesh, cam, (320, 240), Cull::None, 0.999);
         let framed = rastertoy::CameraSpec::default().resolve(&mesh, 320.0 / 240.0);
-        check_against_cpu(
-            &format!("{name}-back"),
-            &mesh,
-            framed,
-            (320, 240),
-            Cull::Back,
-            0.999,
-        );
+        check_against_cpu(&format!("{name}-back"), &mesh, framed, (320, 240), Cull::Back, 0.999);
     }
 }
 
@@ -186,12 +160,7 @@ fn triangle_crossing_near_plane_is_clipped_not_dropped() {
         ],
         vec![[0, 1, 2]],
     );
-    let cam = camera(
-        Vec3::new(0.0, 0.0, 0.0),
-        Vec3::new(0.0, 0.0, -1.0),
-        0.1,
-        100.0,
-    );
+    let cam = camera(Vec3::new(0.0, 0.0, 0.0), Vec3::new(0.0, 0.0, -1.0), 0.1, 100.0);
     let size = (200, 150);
     let cpu = cpu_reference(&mesh, cam, size, Cull::None, Accumulate::MinKey).ids();
     // most of the lower half of the screen is floor
@@ -240,15 +209,7 @@ fn full_screen_triangle_covers_every_pixel() {
     );
     let cam = camera(Vec3::ZERO, Vec3::new(0.0, 0.0, -1.0), 0.1, 100.0);
     let size = (1280, 720);
-    let out = render(
-        &gpu,
-        gpu.has_atomics64,
-        &mesh,
-        cam,
-        size,
-        ids_view(),
-        &default_shader(),
-    );
+    let out = render(&gpu, gpu.has_atomics64, &mesh, cam, size, ids_view(), &default_shader());
     let ids = ids_from_image(&out.image);
     assert!(
         ids.iter().all(|&i| i == Some(0)),
@@ -283,21 +244,10 @@ fn degenerate_triangles_draw_nothing_and_do_not_break_neighbours() {
     );
     let cam = camera(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 0.1, 10.0);
     let size = (120, 90);
-    let out = render(
-        &gpu,
-        gpu.has_atomics64,
-        &mesh,
-        cam,
-        size,
-        ids_view(),
-        &default_shader(),
-    );
+    let out = render(&gpu, gpu.has_atomics64, &mesh, cam, size, ids_view(), &default_shader());
     let ids = ids_from_image(&out.image);
     for bad in [0u32, 2, 3, 4, 5] {
-        assert!(
-            !ids.contains(&Some(bad)),
-            "degenerate triangle {bad} produced pixels"
-        );
+        assert!(!ids.contains(&Some(bad)), "degenerate triangle {bad} produced pixels");
     }
     assert!(ids.contains(&Some(6)), "the real triangle is missing");
     check_against_cpu("degenerate", &mesh, cam, size, Cull::None, 1.0);
@@ -324,16 +274,7 @@ fn culling_keeps_counter_clockwise_front_faces() {
             ..Default::default()
         };
         covered(&ids_from_image(
-            &render(
-                &gpu,
-                gpu.has_atomics64,
-                &ccw,
-                cam,
-                size,
-                opts,
-                &default_shader(),
-            )
-            .image,
+            &render(&gpu, gpu.has_atomics64, &ccw, cam, size, opts, &default_shader()).image,
         ))
     };
     let all = count(Cull::None);
@@ -353,16 +294,9 @@ fn atomics_32_and_64_give_identical_images() {
         return;
     }
     let module = default_shader();
-    let mut meshes = vec![
-        Mesh::load("builtin:sphere:200").unwrap(),
-        jittered_grid(9, 7),
-    ];
+    let mut meshes = vec![Mesh::load("builtin:sphere:200").unwrap(), jittered_grid(9, 7)];
     if let Some(files) = corpus() {
-        meshes.extend(
-            files
-                .iter()
-                .map(|f| Mesh::load(f.to_str().unwrap()).unwrap()),
-        );
+        meshes.extend(files.iter().map(|f| Mesh::load(f.to_str().unwrap()).unwrap()));
     }
     for (k, mesh) in meshes.iter().enumerate() {
         let cam = rastertoy::CameraSpec::default().resolve(mesh, 4.0 / 3.0);
@@ -399,11 +333,7 @@ fn gl_backend_32_bit_path_matches_vulkan() {
     let module = default_shader();
     let mut meshes = vec![Mesh::load("builtin:sphere:64").unwrap()];
     if let Some(files) = corpus() {
-        meshes.extend(
-            files
-                .iter()
-                .map(|f| Mesh::load(f.to_str().unwrap()).unwrap()),
-        );
+        meshes.extend(files.iter().map(|f| Mesh::load(f.to_str().unwrap()).unwrap()));
     }
     for mesh in &meshes {
         let cam = rastertoy::CameraSpec::default().resolve(mesh, 4.0 / 3.0);
@@ -415,10 +345,7 @@ fn gl_backend_32_bit_path_matches_vulkan() {
         // from float math (the vertex transform, the w divide) that two compilers may
         // round differently, which can move an edge pixel.
         let (n, first) = differences(&ia, &ib);
-        eprintln!(
-            "GL vs Vulkan: {n} of {} triangle ids differ, first {first:?}",
-            ia.len()
-        );
+        eprintln!("GL vs Vulkan: {n} of {} triangle ids differ, first {first:?}", ia.len());
         assert!(
             agreement(&ia, &ib) >= 0.999,
             "GL and Vulkan disagree on {n} triangle ids, first {first:?}"
@@ -432,10 +359,7 @@ fn gl_backend_32_bit_path_matches_vulkan() {
             .map(|(x, y)| (f32::from_bits(x[1]) - f32::from_bits(y[1])).abs())
             .fold(0.0f32, f32::max);
         eprintln!("GL vs Vulkan, 32-bit path on both: depth differs by at most {worst:e}");
-        assert!(
-            worst <= 1e-4,
-            "depth differs by {worst} between GL and Vulkan"
-        );
+        assert!(worst <= 1e-4, "depth differs by {worst} between GL and Vulkan");
     }
 }
 
@@ -447,14 +371,8 @@ fn perspective_correct_uv_on_a_slanted_plane() {
     let Some(gpu) = gpu() else { return };
     let mesh = Mesh::load("builtin:plane:1").unwrap(); // two triangles, x,z in −1..1, uv = ((x+1)/2, (z+1)/2)
     let size = (160u32, 120u32);
-    let cam = camera(
-        Vec3::new(0.0, 0.6, 1.6),
-        Vec3::new(0.0, 0.0, -0.4),
-        0.1,
-        10.0,
-    );
-    let module =
-        shader("fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(in.uv, 0.0, 1.0); }");
+    let cam = camera(Vec3::new(0.0, 0.6, 1.6), Vec3::new(0.0, 0.0, -0.4), 0.1, 10.0);
+    let module = shader("fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(in.uv, 0.0, 1.0); }");
     let out = render(
         &gpu,
         gpu.has_atomics64,
@@ -493,10 +411,7 @@ fn perspective_correct_uv_on_a_slanted_plane() {
         }
     }
     eprintln!("checked {checked} px, worst |uv − analytic| = {worst}");
-    assert!(
-        checked > 4000,
-        "the plane covers too little of the view ({checked})"
-    );
+    assert!(checked > 4000, "the plane covers too little of the view ({checked})");
     // 8-bit output: half a step of rounding plus float slack
     assert!(
         worst <= 0.6 / 255.0 + 1e-4,

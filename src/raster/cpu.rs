@@ -77,11 +77,7 @@ fn intersect(a: Vec4, b: Vec4, da: f32, db: f32) -> Vec4 {
 
 impl CpuRaster {
     pub fn new(width: u32, height: u32, cull: Cull, mode: Accumulate) -> CpuRaster {
-        let fill = if mode == Accumulate::MinKey {
-            u64::MAX
-        } else {
-            0
-        };
+        let fill = if mode == Accumulate::MinKey { u64::MAX } else { 0 };
         CpuRaster {
             width,
             height,
@@ -128,8 +124,7 @@ impl CpuRaster {
     }
 
     fn triangle(&mut self, s0: Screen, s1: Screen, s2: Screen, id: u32) {
-        let area = (s1.x - s0.x) as i64 * (s2.y - s0.y) as i64
-            - (s2.x - s0.x) as i64 * (s1.y - s0.y) as i64;
+        let area = (s1.x - s0.x) as i64 * (s2.y - s0.y) as i64 - (s2.x - s0.x) as i64 * (s1.y - s0.y) as i64;
         if area == 0 {
             return;
         }
@@ -156,11 +151,7 @@ impl CpuRaster {
         for y in y0..=y1 {
             for x in x0..=x1 {
                 let (px, py) = (x * 256 + 128, y * 256 + 128);
-                let e = [
-                    edge(v1, v2, px, py),
-                    edge(v2, v0, px, py),
-                    edge(v0, v1, px, py),
-                ];
+                let e = [edge(v1, v2, px, py), edge(v2, v0, px, py), edge(v0, v1, px, py)];
                 if (0..3).all(|k| e[k] > 0 || (e[k] == 0 && tl[k])) {
                     self.emit(x as u32, y as u32, z, inv_area, e[1], e[2], id);
                 }
@@ -227,8 +218,5 @@ impl CpuRaster {
 
 /// Clip positions as the default vertex() computes them: view_proj · model · p.
 pub fn clip_positions(positions: &[glam::Vec3], view_proj: Mat4) -> Vec<Vec4> {
-    positions
-        .iter()
-        .map(|p| view_proj * p.extend(1.0))
-        .collect()
+    positions.iter().map(|p| view_proj * p.extend(1.0)).collect()
 }

@@ -153,6 +153,11 @@ struct Target {
     output_view: wgpu::TextureView,
 }
 
+struct GpuTexture {
+    size: (u32, u32),
+    view: wgpu::TextureView,
+}
+
 struct Bound {
     raster: wgpu::BindGroup,
     util: wgpu::BindGroup,
@@ -188,6 +193,11 @@ pub struct Renderer {
     bound: Option<Bound>,
     params: wgpu::Buffer,
     globals: wgpu::Buffer,
+    /// the user's `params` uniform and its current bytes
+    user_params: wgpu::Buffer,
+    param_bytes: Vec<u8>,
+    textures: Vec<GpuTexture>,
+    sampler: wgpu::Sampler,
     records: wgpu::Buffer,
     items: wgpu::Buffer,
     counts: wgpu::Buffer,
@@ -275,30 +285,46 @@ impl Renderer {
             });
             let util_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("raster.util.bindings"),
+                entries: &[uniform(0), storage(1, true), storage(2, false), storage(3, false)],
+            });
+            let texture = |binding| wgpu::BindGroupLayoutEntry {
+                binding,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+                count: None,
+            };
+            let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("shading.globals"),
+                entries: &[
+                    uniform(0),
+                    uniform(1),
+                    texture(2),
+                    texture(3),
+                    texture(4),
+                    texture(5),
+                    wgpu::BindGroupLayoutEntry {
+                        binding: 6,
+                        visibility: wgpu::ShaderStages::COMPUTE,
+                        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                        count: None,
+                    },
+                ],
+            });
+            let shading_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("shading.bindings"),
                 entries: &[
                     uniform(0),
                     storage(1, true),
                     storage(2, false),
-                    storage(3, false),
+                    storage(3, true),
+                    storage(4, true),
+                    storage_texture(5),
                 ],
             });
-            let globals_layout =
-                device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                    label: Some("shading.globals"),
-                    entries: &[uniform(0)],
-                });
-            let shading_layout =
-                device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                    label: Some("shading.bindings"),
-                    entries: &[
-                        uniform(0),
-                        storage(1, true),
-                        storage(2, false),
-                        storage(3, true),
-                        storage(4, true),
-                        storage_texture(5),
-                    ],
-                });
             let raster_pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("raster.layout"),
                 bind_group_layouts: &[Some(&raster_layout)],
@@ -309,16 +335,12 @@ impl Renderer {
                 bind_group_layouts: &[Some(&util_layout)],
                 immediate_size: 0,
             });
-            let shading_pipeline_layout =
-                device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                    label: Some("shading.layout"),
-                    bind_group_layouts: &[Some(&globals_layout), Some(&shading_layout)],
-                    immediate_size: 0,
-                });
-            let pipeline = |label: &str,
-                            module: &wgpu::ShaderModule,
-                            entry: &str,
-                            layout: &wgpu::PipelineLayout| {
+            let shading_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("shading.layout"),
+                bind_group_layouts: &[Some(&globals_layout), Some(&shading_layout)],
+                immediate_size: 0,
+            });
+            let pipeline = |label: &str, module: &wgpu::ShaderModule, entry: &str, layout: &wgpu::PipelineLayout| {
                 device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                     label: Some(label),
                     layout: Some(layout),
@@ -342,12 +364,7 @@ impl Renderer {
                     mode,
                     RasterPipelines {
                         setup: pipeline(&format!("{label}.setup"), &module, "setup", &raster_pl),
-                        tiles: pipeline(
-                            &format!("{label}.tiles"),
-                            &module,
-                            "raster_tiles",
-                            &raster_pl,
-                        ),
+                        tiles: pipeline(&format!("{label}.tiles"), &module, "raster_tiles", &raster_pl),
                     },
                 ));
             }
@@ -365,9 +382,7 @@ impl Renderer {
                     mapped_at_creation: false,
                 })
             };
-            let st = wgpu::BufferUsages::STORAGE
-                | wgpu::BufferUsages::COPY_DST
-                | wgpu::BufferUsages::COPY_SRC;
+            let st = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::COPY_SRC;
             Renderer {
                 atomics64,
                 params: buffer(
@@ -380,11 +395,23 @@ impl Renderer {
                     std::mem::size_of::<types::Globals>() as u64,
                     wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                 ),
-                records: buffer(
-                    "raster.records",
-                    RECORD_CAPACITY as u64 * RECORD_WORDS * 4,
-                    st,
+                user_params: buffer(
+                    "shading.params",
+                    16,
+                    wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                 ),
+                param_bytes: vec![0; 16],
+                textures: Vec::new(),
+                sampler: device.create_sampler(&wgpu::SamplerDescriptor {
+                    label: Some("shading.trilinear"),
+                    address_mode_u: wgpu::AddressMode::Repeat,
+                    address_mode_v: wgpu::AddressMode::Repeat,
+                    mag_filter: wgpu::FilterMode::Linear,
+                    min_filter: wgpu::FilterMode::Linear,
+                    mipmap_filter: wgpu::MipmapFilterMode::Linear,
+                    ..Default::default()
+                }),
+                records: buffer("raster.records", RECORD_CAPACITY as u64 * RECORD_WORDS * 4, st),
                 items: buffer("raster.items", ITEM_CAPACITY as u64 * 8, st),
                 counts: buffer("raster.counts", 16, st),
                 tile_dispatch: buffer(
@@ -444,7 +471,99 @@ impl Renderer {
             }
         })?;
         self.shading = Some(pipelines);
+        let bytes = shader.params.bytes(&shader.params.defaults());
+        self.set_param_bytes(&bytes)?;
         Ok(())
+    }
+
+    /// Sets the bytes of the user's `params` uniform (see `ParamLayout::bytes`).
+    pub fn set_param_bytes(&mut self, bytes: &[u8]) -> Result<(), GpuError> {
+        let size = bytes.len().max(16).div_ceil(16) * 16;
+        if self.user_params.size() as usize != size {
+            self.user_params = self.gpu.scoped("allocating the parameter buffer", || {
+                self.gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("shading.params"),
+                    size: size as u64,
+                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                })
+            })?;
+            self.bound = None;
+        }
+        let mut padded = bytes.to_vec();
+        padded.resize(size, 0);
+        self.param_bytes = padded;
+        Ok(())
+    }
+
+    /// Uploads texture `slot` (0..4) with its mip chain.
+    pub fn set_texture(&mut self, slot: usize, data: &crate::scene::texture::TextureData) -> Result<(), GpuError> {
+        let max = self.gpu.device.limits().max_texture_dimension_2d;
+        if slot >= 4 || data.width == 0 || data.height == 0 || data.width > max || data.height > max {
+            return Err(GpuError::Scope {
+                what: format!("uploading texture {}", data.name),
+                message: format!("slot {slot} (0..4), size {}x{} (1..={max})", data.width, data.height),
+            });
+        }
+        let uploaded = self.upload_texture(data)?;
+        if self.textures.len() <= slot {
+            let defaults = crate::scene::texture::defaults();
+            while self.textures.len() < slot {
+                let t = self.upload_texture(&defaults[self.textures.len()])?;
+                self.textures.push(t);
+            }
+            self.textures.push(uploaded);
+        } else {
+            self.textures[slot] = uploaded;
+        }
+        self.bound = None;
+        Ok(())
+    }
+
+    fn upload_texture(&self, data: &crate::scene::texture::TextureData) -> Result<GpuTexture, GpuError> {
+        let device = &self.gpu.device;
+        let chain = data.mip_chain();
+        self.gpu.scoped("uploading a texture", || {
+            let texture = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(&data.name),
+                size: wgpu::Extent3d {
+                    width: data.width,
+                    height: data.height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: chain.len() as u32,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba8Unorm,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            });
+            for (level, (w, h, bytes)) in chain.iter().enumerate() {
+                self.gpu.queue.write_texture(
+                    wgpu::TexelCopyTextureInfo {
+                        texture: &texture,
+                        mip_level: level as u32,
+                        origin: wgpu::Origin3d::ZERO,
+                        aspect: wgpu::TextureAspect::All,
+                    },
+                    bytes,
+                    wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(w * 4),
+                        rows_per_image: Some(*h),
+                    },
+                    wgpu::Extent3d {
+                        width: *w,
+                        height: *h,
+                        depth_or_array_layers: 1,
+                    },
+                );
+            }
+            GpuTexture {
+                size: (data.width, data.height),
+                view: texture.create_view(&Default::default()),
+            }
+        })
     }
 
     /// Uploads a mesh.
@@ -453,20 +572,9 @@ impl Renderer {
         let verts: Vec<RtVertexIn> = (0..mesh.positions.len())
             .map(|i| RtVertexIn {
                 position: mesh.positions[i].extend(1.0).into(),
-                normal: mesh
-                    .normals
-                    .get(i)
-                    .copied()
-                    .unwrap_or(glam::Vec3::Y)
-                    .extend(0.0)
-                    .into(),
+                normal: mesh.normals.get(i).copied().unwrap_or(glam::Vec3::Y).extend(0.0).into(),
                 uv: mesh.uvs.get(i).map_or([0.0; 4], |u| [u.x, u.y, 0.0, 0.0]),
-                color: mesh
-                    .colors
-                    .get(i)
-                    .copied()
-                    .unwrap_or(glam::Vec4::ONE)
-                    .into(),
+                color: mesh.colors.get(i).copied().unwrap_or(glam::Vec4::ONE).into(),
             })
             .collect();
         let indices: Vec<u32> = mesh.indices.iter().flatten().copied().collect();
@@ -539,9 +647,7 @@ impl Renderer {
             let visibility = device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("raster.visibility"),
                 size: width as u64 * height as u64 * 8,
-                usage: wgpu::BufferUsages::STORAGE
-                    | wgpu::BufferUsages::COPY_SRC
-                    | wgpu::BufferUsages::COPY_DST,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
             let output = device.create_texture(&wgpu::TextureDescriptor {
@@ -580,12 +686,14 @@ impl Renderer {
     }
 
     fn bind(&mut self) -> Option<&Bound> {
-        if self.bound.is_none() {
+        if self.textures.len() < 4 {
+            // the slots the user left empty get the default textures
+            let _ = self.set_texture(3, &crate::scene::texture::defaults()[3]);
+        }
+        if self.bound.is_none() && self.textures.len() == 4 {
             let (mesh, target) = (self.mesh.as_ref()?, self.target.as_ref()?);
             let device = &self.gpu.device;
-            let group = |label: &str,
-                         layout: &wgpu::BindGroupLayout,
-                         list: &[(u32, wgpu::BindingResource)]| {
+            let group = |label: &str, layout: &wgpu::BindGroupLayout, list: &[(u32, wgpu::BindingResource)]| {
                 device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some(label),
                     layout,
@@ -619,7 +727,15 @@ impl Renderer {
                 globals: group(
                     "shading.globals",
                     &self.globals_layout,
-                    &[(0, bind_all(&self.globals))],
+                    &[
+                        (0, bind_all(&self.globals)),
+                        (1, bind_all(&self.user_params)),
+                        (2, wgpu::BindingResource::TextureView(&self.textures[0].view)),
+                        (3, wgpu::BindingResource::TextureView(&self.textures[1].view)),
+                        (4, wgpu::BindingResource::TextureView(&self.textures[2].view)),
+                        (5, wgpu::BindingResource::TextureView(&self.textures[3].view)),
+                        (6, wgpu::BindingResource::Sampler(&self.sampler)),
+                    ],
                 ),
                 shading: group(
                     "shading.bindings",
@@ -670,10 +786,18 @@ impl Renderer {
             small_area: opts.small_area,
             ..Default::default()
         };
-        let globals = frame.globals(w, h);
+        let gpu = self.gpu.clone();
+        let visibility = target.visibility.clone();
+        self.bind();
+        let mut globals = frame.globals(w, h);
+        for (slot, t) in globals.texture_size.iter_mut().zip(&self.textures) {
+            let (tw, th) = (t.size.0 as f32, t.size.1 as f32);
+            *slot = [tw, th, 1.0 / tw, 1.0 / th];
+        }
         let queue = &self.gpu.queue;
         queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
         queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
+        queue.write_buffer(&self.user_params, 0, &self.param_bytes);
         let phases: Vec<VisibilityMode> = if opts.view == View::Overdraw {
             vec![VisibilityMode::Count]
         } else if self.atomics64 {
@@ -681,9 +805,6 @@ impl Renderer {
         } else {
             vec![VisibilityMode::Depth, VisibilityMode::Id]
         };
-        let gpu = self.gpu.clone();
-        let visibility = target.visibility.clone();
-        self.bind();
         let (Some(bound), Some(shading)) = (self.bound.as_ref(), self.shading.as_ref()) else {
             return Err(GpuError::Scope {
                 what: "rendering".into(),
@@ -693,9 +814,7 @@ impl Renderer {
         gpu.scoped("rendering a frame", || {
             let mut enc = gpu
                 .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("frame"),
-                });
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
             let pixel_groups = (w.div_ceil(8), h.div_ceil(8));
             let (tx, ty) = linear_groups(tri_count);
             let (vx, vy) = linear_groups(vertex_count);
@@ -765,8 +884,7 @@ impl Renderer {
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let mut enc =
-            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(what) });
+        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(what) });
         copy(&mut enc, &staging);
         self.gpu.queue.submit([enc.finish()]);
         self.gpu.read_buffer(&staging)
@@ -780,8 +898,7 @@ impl Renderer {
             .ok_or_else(|| GpuError::Readback("no target".into()))?;
         let (w, h) = (target.width, target.height);
         // bytes_per_row must be a multiple of 256 (COPY_BYTES_PER_ROW_ALIGNMENT)
-        let row = (w * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
-            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let row = (w * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let data = self.read_back("readback.output", row as u64 * h as u64, |enc, staging| {
             enc.copy_texture_to_buffer(
                 wgpu::TexelCopyTextureInfo {
@@ -809,8 +926,7 @@ impl Renderer {
         for y in 0..h as usize {
             pixels.extend_from_slice(&data[y * row as usize..y * row as usize + w as usize * 4]);
         }
-        image::RgbaImage::from_raw(w, h, pixels)
-            .ok_or_else(|| GpuError::Readback("image size mismatch".into()))
+        image::RgbaImage::from_raw(w, h, pixels).ok_or_else(|| GpuError::Readback("image size mismatch".into()))
     }
 
     /// Reads the visibility buffer: one `[id word, depth word]` per pixel (the u64
@@ -843,8 +959,7 @@ mod tests {
             } else {
                 C::empty()
             };
-            validate_internal(mode.name(), &raster_source(mode), caps)
-                .unwrap_or_else(|e| panic!("{e}"));
+            validate_internal(mode.name(), &raster_source(mode), caps).unwrap_or_else(|e| panic!("{e}"));
         }
         validate_internal("util", &util_source(), C::empty()).unwrap_or_else(|e| panic!("{e}"));
     }
@@ -853,9 +968,7 @@ mod tests {
     /// the only one that can run without them).
     #[test]
     fn key64_needs_int64() {
-        assert!(
-            validate_internal("key64", &raster_source(VisibilityMode::Key64), C::empty()).is_err()
-        );
+        assert!(validate_internal("key64", &raster_source(VisibilityMode::Key64), C::empty()).is_err());
     }
 
     #[test]

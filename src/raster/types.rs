@@ -84,6 +84,7 @@ pub struct Globals {
     pub ambient: [f32; 4],
     pub lights: [Light; 4],
     pub material: Material,
+    pub texture_size: [[f32; 4]; 4],
 }
 
 /// Words per large-triangle record (`RECORD_WORDS` in common.wgsl).
@@ -154,12 +155,7 @@ mod tests {
                 _pad2
             ]
         );
-        check!(
-            types,
-            RtVertexIn,
-            "RtVertexIn",
-            [position, normal, uv, color]
-        );
+        check!(types, RtVertexIn, "RtVertexIn", [position, normal, uv, color]);
         check!(
             types,
             RtVertexRecord,
@@ -170,13 +166,7 @@ mod tests {
         check!(prelude, Light, "Light", [position, intensity]);
         let (size, m) = wgsl_layout(prelude, "Material");
         assert_eq!(size as usize, size_of::<Material>());
-        assert_eq!(
-            m[3],
-            (
-                "shininess".to_string(),
-                offset_of!(Material, shininess) as u32
-            )
-        );
+        assert_eq!(m[3], ("shininess".to_string(), offset_of!(Material, shininess) as u32));
         check!(
             prelude,
             Globals,
@@ -200,7 +190,8 @@ mod tests {
                 light_count,
                 ambient,
                 lights,
-                material
+                material,
+                texture_size
             ]
         );
     }
@@ -210,7 +201,6 @@ mod tests {
         let common = include_str!("common.wgsl");
         assert!(common.contains(&format!("const RECORD_WORDS: u32 = {RECORD_WORDS}u;")));
         assert!(common.contains(&format!("const TILE: u32 = {TILE}u;")));
-        assert!(include_str!("types.wgsl")
-            .contains(&format!("const RT_DISPATCH_ROW: u32 = {DISPATCH_ROW}u;")));
+        assert!(include_str!("types.wgsl").contains(&format!("const RT_DISPATCH_ROW: u32 = {DISPATCH_ROW}u;")));
     }
 }

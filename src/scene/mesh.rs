@@ -31,9 +31,7 @@ pub enum MeshError {
         index: u32,
         count: usize,
     },
-    #[error(
-        "unknown built-in mesh {0:?}: use builtin:cube, builtin:sphere[:N] or builtin:plane[:N]"
-    )]
+    #[error("unknown built-in mesh {0:?}: use builtin:cube, builtin:sphere[:N] or builtin:plane[:N]")]
     UnknownBuiltin(String),
     #[error("built-in mesh {name}: {message}")]
     BadBuiltin { name: String, message: String },
@@ -64,11 +62,7 @@ impl Mesh {
             hi = hi.max(*p);
         }
         let c = (lo + hi) * 0.5;
-        let r = self
-            .positions
-            .iter()
-            .map(|p| p.distance(c))
-            .fold(0.0f32, f32::max);
+        let r = self.positions.iter().map(|p| p.distance(c)).fold(0.0f32, f32::max);
         (c, if r > 0.0 { r } else { 1.0 })
     }
 
@@ -148,11 +142,7 @@ fn load_obj(path: &Path) -> Result<Mesh, MeshError> {
                 } else {
                     None
                 };
-                let n = if has_n {
-                    tm.normal_indices.get(j).copied()
-                } else {
-                    None
-                };
+                let n = if has_n { tm.normal_indices.get(j).copied() } else { None };
                 let key = (
                     base_p + p,
                     t.map(|t| (m.name.clone(), t)),
@@ -275,11 +265,7 @@ pub fn sphere(n: u32) -> Mesh {
         for s in 0..=n {
             let u = s as f32 / n as f32;
             let phi = u * std::f32::consts::TAU;
-            let p = Vec3::new(
-                theta.sin() * phi.cos(),
-                theta.cos(),
-                -theta.sin() * phi.sin(),
-            );
+            let p = Vec3::new(theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin());
             m.positions.push(p);
             m.normals.push(p);
             m.uvs.push(Vec2::new(u, v));
@@ -307,8 +293,7 @@ pub fn plane(n: u32) -> Mesh {
     for j in 0..=n {
         for i in 0..=n {
             let (u, v) = (i as f32 / n as f32, j as f32 / n as f32);
-            m.positions
-                .push(Vec3::new(u * 2.0 - 1.0, 0.0, v * 2.0 - 1.0));
+            m.positions.push(Vec3::new(u * 2.0 - 1.0, 0.0, v * 2.0 - 1.0));
             m.normals.push(Vec3::Y);
             m.uvs.push(Vec2::new(u, v));
         }

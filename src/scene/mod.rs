@@ -2,6 +2,7 @@
 
 pub mod camera;
 pub mod mesh;
+pub mod texture;
 
 pub use camera::Camera;
 pub use mesh::Mesh;
@@ -35,16 +36,8 @@ impl Lighting {
         };
         Lighting {
             lights: vec![
-                light(
-                    -fwd + right * 0.8 + up * 1.0,
-                    Vec3::new(1.0, 0.96, 0.9),
-                    1.0,
-                ),
-                light(
-                    -fwd * 0.5 - right * 1.0 + up * 0.2,
-                    Vec3::new(0.55, 0.65, 1.0),
-                    0.35,
-                ),
+                light(-fwd + right * 0.8 + up * 1.0, Vec3::new(1.0, 0.96, 0.9), 1.0),
+                light(-fwd * 0.5 - right * 1.0 + up * 0.2, Vec3::new(0.55, 0.65, 1.0), 0.35),
             ],
             ambient: Vec3::splat(1.0),
             material: Material {
@@ -101,6 +94,7 @@ impl Frame {
             ambient: self.lighting.ambient.extend(0.0).into(),
             lights,
             material: self.lighting.material,
+            texture_size: [[0.0; 4]; 4],
         }
     }
 }

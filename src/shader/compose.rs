@@ -3,6 +3,7 @@
 //! and line where the text came from.
 
 use super::diagnostics::{Diagnostic, Severity};
+use super::params::{parse_annotations, Param, ParamLayout};
 
 /// The prelude every user file is spliced after.
 pub const PRELUDE: &str = include_str!("prelude.wgsl");
@@ -59,6 +60,35 @@ impl Composition {
         self.source.push('\n');
     }
 
+    /// Adds a file to the list without composing it (its text arrives in ranges).
+    pub fn add_file(&mut self, name: &str, text: &str) -> usize {
+        self.files.push(SourceFile {
+            name: name.to_string(),
+            text: text.to_string(),
+        });
+        self.files.len() - 1
+    }
+
+    /// Appends `range` of file `file`.
+    pub fn push_range(&mut self, file: usize, range: std::ops::Range<usize>) {
+        let text = &self.files[file].text[range.clone()];
+        self.segments.push(Segment {
+            start: self.source.len(),
+            len: text.len(),
+            file,
+            file_offset: range.start,
+        });
+        let owned = text.to_string();
+        self.source.push_str(&owned);
+        self.source.push('\n');
+    }
+
+    /// Whether composed byte range `range` lies in one of the user's files.
+    pub fn in_user_file(&self, offset: usize) -> bool {
+        self.locate(offset)
+            .is_some_and(|(f, _)| f.name != PRELUDE_NAME && f.name != INTERNAL_NAME)
+    }
+
     /// The file and file offset that composed byte `offset` came from.
     pub fn locate(&self, offset: usize) -> Option<(&SourceFile, usize)> {
         let seg = self
@@ -69,12 +99,7 @@ impl Composition {
     }
 
     /// A diagnostic at a composed byte range.
-    pub fn diagnostic(
-        &self,
-        severity: Severity,
-        message: &str,
-        range: Option<std::ops::Range<usize>>,
-    ) -> Diagnostic {
+    pub fn diagnostic(&self, severity: Severity, message: &str, range: Option<std::ops::Range<usize>>) -> Diagnostic {
         let located = range.as_ref().and_then(|r| {
             let (file, start) = self.locate(r.start)?;
             let end = self
@@ -155,13 +180,7 @@ impl UserShader {
             }
         };
         if let Some(i) = text.find('\0') {
-            let mut d = Diagnostic::at(
-                Severity::Error,
-                "the file contains a NUL byte",
-                name,
-                text,
-                i..i + 1,
-            );
+            let mut d = Diagnostic::at(Severity::Error, "the file contains a NUL byte", name, text, i..i + 1);
             d.label = "NUL".into();
             return Err(d);
         }
@@ -177,6 +196,8 @@ impl UserShader {
 pub struct ShadingModule {
     pub composition: Composition,
     pub module: naga::Module,
+    /// The `// @param` declarations and their uniform layout.
+    pub params: ParamLayout,
     pub warnings: Vec<Diagnostic>,
 }
 
@@ -192,24 +213,98 @@ pub fn capabilities(features: wgpu::Features) -> naga::valid::Capabilities {
     caps
 }
 
-fn parse_errors(c: &Composition, e: &naga::front::wgsl::ParseError) -> Vec<Diagnostic> {
-    let mut labels = e.labels();
-    let (span, label) = match labels.next() {
-        Some((s, l)) => (s.to_range(), l.to_string()),
-        None => (None, String::new()),
-    };
-    let mut d = c.diagnostic(Severity::Error, e.message(), span);
-    d.label = label;
-    for (s, l) in labels {
-        let other = c.diagnostic(Severity::Error, l, s.to_range());
-        d.notes.push(format!("{}: {}", other.location(), l));
+/// Turns located labels into one diagnostic. The primary location is the first label
+/// in the user's files, so that our own code is never blamed for the user's mistake.
+fn located(
+    c: &Composition,
+    message: &str,
+    labels: Vec<(Option<std::ops::Range<usize>>, String)>,
+    notes: Vec<String>,
+) -> Diagnostic {
+    let primary = labels
+        .iter()
+        .position(|(r, _)| r.as_ref().is_some_and(|r| c.in_user_file(r.start)))
+        .unwrap_or(0);
+    let mut message = message.to_string();
+    // a clash with a name of ours: say so plainly
+    if message.starts_with("redefinition of") {
+        if let Some((r, _)) = labels
+            .iter()
+            .find(|(r, _)| r.as_ref().is_some_and(|r| !c.in_user_file(r.start)))
+        {
+            let ours = c
+                .locate(r.as_ref().map_or(0, |r| r.start))
+                .map(|(f, _)| f.name.clone())
+                .unwrap_or_default();
+            let name = message.trim_start_matches("redefinition of ").to_string();
+            message = if ours == PRELUDE_NAME {
+                format!(
+                    "{name} is already defined by the rastertoy prelude (see docs/shader-api.md); choose another name"
+                )
+            } else {
+                format!(
+                    "{name} is reserved by rastertoy (names starting with rt_ / Rt are reserved); choose another name"
+                )
+            };
+        }
     }
-    d.notes.extend(e.notes().map(str::to_string));
-    vec![d]
+    let (range, label) = labels.get(primary).cloned().unwrap_or((None, String::new()));
+    let mut d = c.diagnostic(Severity::Error, &message, range);
+    d.label = label;
+    for (k, (r, l)) in labels.iter().enumerate() {
+        if k != primary {
+            let other = c.diagnostic(Severity::Error, l, r.clone());
+            d.notes.push(format!("{}: {}", other.location(), l));
+        }
+    }
+    d.notes.extend(notes);
+    if d.file == PRELUDE_NAME || d.file == INTERNAL_NAME {
+        d.notes.push(
+            "this location is in rastertoy's own code, which your file cannot have caused alone: please report it"
+                .into(),
+        );
+    }
+    d
+}
+
+fn parse_errors(c: &Composition, e: &naga::front::wgsl::ParseError) -> Vec<Diagnostic> {
+    let labels = e.labels().map(|(s, l)| (s.to_range(), l.to_string())).collect();
+    vec![located(c, e.message(), labels, e.notes().map(str::to_string).collect())]
+}
+
+/// Replaces naga's arena handles (`Type [3]`) with WGSL type names.
+fn readable(module: &naga::Module, text: &str) -> String {
+    let mut out = String::new();
+    let mut rest = text;
+    while let Some(i) = rest.find('[') {
+        let (head, tail) = rest.split_at(i);
+        let close = tail.find(']');
+        let index = close.and_then(|j| tail[1..j].parse::<usize>().ok());
+        let is_type = head.trim_end().ends_with("type") || head.trim_end().ends_with("Type");
+        match (index, close) {
+            (Some(n), Some(j)) if is_type => {
+                let name = module.types.iter().nth(n).map(|(h, _)| ty_to_string(module, h));
+                out.push_str(head);
+                match name {
+                    Some(name) => out.push_str(&format!("`{name}`")),
+                    None => out.push_str(&tail[..=j]),
+                }
+                rest = &tail[j + 1..];
+            }
+            _ => {
+                out.push_str(head);
+                out.push('[');
+                rest = &tail[1..];
+            }
+        }
+    }
+    out.push_str(rest);
+    out
 }
 
 fn validation_errors(
     c: &Composition,
+    module: &naga::Module,
     e: &naga::WithSpan<naga::valid::ValidationError>,
 ) -> Vec<Diagnostic> {
     let mut message = e.as_inner().to_string();
@@ -219,18 +314,8 @@ fn validation_errors(
         message.push_str(&s.to_string());
         source = s.source();
     }
-    let mut spans = e.spans();
-    let (range, label) = match spans.next() {
-        Some((s, l)) => (s.to_range(), l.clone()),
-        None => (None, String::new()),
-    };
-    let mut d = c.diagnostic(Severity::Error, &message, range);
-    d.label = label;
-    for (s, l) in spans {
-        let other = c.diagnostic(Severity::Error, l, s.to_range());
-        d.notes.push(format!("{}: {}", other.location(), l));
-    }
-    vec![d]
+    let labels = e.spans().map(|(s, l)| (s.to_range(), readable(module, l))).collect();
+    vec![located(c, &readable(module, &message), labels, Vec::new())]
 }
 
 /// Runs `f` on a thread with a large stack, turning a panic into an error, so that
@@ -258,10 +343,7 @@ fn function_named<'m>(
     module: &'m naga::Module,
     name: &str,
 ) -> Option<(naga::Handle<naga::Function>, &'m naga::Function)> {
-    module
-        .functions
-        .iter()
-        .find(|(_, f)| f.name.as_deref() == Some(name))
+    module.functions.iter().find(|(_, f)| f.name.as_deref() == Some(name))
 }
 
 fn type_name(module: &naga::Module, ty: naga::Handle<naga::Type>) -> String {
@@ -279,17 +361,8 @@ pub fn ty_to_string(module: &naga::Module, ty: naga::Handle<naga::Type>) -> Stri
         naga::TypeInner::Vector { size, scalar } => {
             format!("vec{}<{}>", *size as u8, scalar_name(*scalar))
         }
-        naga::TypeInner::Matrix {
-            columns,
-            rows,
-            scalar,
-        } => {
-            format!(
-                "mat{}x{}<{}>",
-                *columns as u8,
-                *rows as u8,
-                scalar_name(*scalar)
-            )
+        naga::TypeInner::Matrix { columns, rows, scalar } => {
+            format!("mat{}x{}<{}>", *columns as u8, *rows as u8, scalar_name(*scalar))
         }
         naga::TypeInner::Array { base, size, .. } => match size {
             naga::ArraySize::Constant(n) => format!("array<{}, {n}>", ty_to_string(module, *base)),
@@ -318,11 +391,7 @@ fn check_contract(c: &Composition, module: &naga::Module, user: &UserShader) -> 
         let Some((h, f)) = function_named(module, name) else {
             return;
         };
-        let got_args: Vec<String> = f
-            .arguments
-            .iter()
-            .map(|a| type_name(module, a.ty))
-            .collect();
+        let got_args: Vec<String> = f.arguments.iter().map(|a| type_name(module, a.ty)).collect();
         let got_ret = f
             .result
             .as_ref()
@@ -333,7 +402,11 @@ fn check_contract(c: &Composition, module: &naga::Module, user: &UserShader) -> 
                 Severity::Error,
                 &format!(
                     "`{name}` must be `fn {name}({}) -> {ret}`, but it takes ({}) and returns {got_ret}",
-                    args.iter().enumerate().map(|(i, a)| format!("in{}: {a}", if i == 0 { String::new() } else { i.to_string() })).collect::<Vec<_>>().join(", "),
+                    args.iter()
+                        .enumerate()
+                        .map(|(i, a)| format!("in{}: {a}", if i == 0 { String::new() } else { i.to_string() }))
+                        .collect::<Vec<_>>()
+                        .join(", "),
                     got_args.join(", ")
                 ),
                 user_range(h),
@@ -359,65 +432,154 @@ fn check_contract(c: &Composition, module: &naga::Module, user: &UserShader) -> 
 
 /// Composes and validates a user shader. Errors and warnings come back located
 /// in the user's file; an error in our own code is named as such.
-pub fn compose(
-    user: &UserShader,
-    caps: naga::valid::Capabilities,
-) -> Result<ShadingModule, Vec<Diagnostic>> {
+pub fn compose(user: &UserShader, caps: naga::valid::Capabilities) -> Result<ShadingModule, Vec<Diagnostic>> {
     let user = user.clone();
     guarded(move || compose_inner(&user, caps))
         .map_err(|m| vec![Diagnostic::file_level(Severity::Error, m, INTERNAL_NAME)])?
 }
 
-fn compose_inner(
-    user: &UserShader,
-    caps: naga::valid::Capabilities,
-) -> Result<ShadingModule, Vec<Diagnostic>> {
-    // First the prelude and the user's code alone: their errors, and which
+/// How deep `#include`s may nest.
+const MAX_INCLUDE_DEPTH: usize = 32;
+
+struct Gather<'a> {
+    composition: &'a mut Composition,
+    /// canonical paths of the include chain, for cycle detection
+    stack: Vec<std::path::PathBuf>,
+    /// files already spliced (each file is included once)
+    done: Vec<std::path::PathBuf>,
+    errors: Vec<Diagnostic>,
+    params: Vec<Param>,
+}
+
+fn canonical(name: &str) -> std::path::PathBuf {
+    std::fs::canonicalize(name).unwrap_or_else(|_| std::path::PathBuf::from(name))
+}
+
+/// `#include "path"` on a line of its own: the path, and where the quotes are.
+fn include_target(line: &str) -> Option<Result<&str, ()>> {
+    let t = line.trim();
+    let rest = t.strip_prefix("#include")?;
+    let rest = rest.trim();
+    Some(
+        rest.strip_prefix('"')
+            .and_then(|r| r.strip_suffix('"'))
+            .filter(|p| !p.is_empty())
+            .ok_or(()),
+    )
+}
+
+impl Gather<'_> {
+    /// Splices file `name` (whose text is `text`), expanding its includes in place.
+    fn file(&mut self, name: &str, text: &str) {
+        let idx = self.composition.add_file(name, text);
+        parse_annotations(name, text, &mut self.params, &mut self.errors);
+        self.stack.push(canonical(name));
+        let mut offset = 0;
+        let mut chunk_start = 0;
+        for line in text.split_inclusive('\n') {
+            let line_start = offset;
+            offset += line.len();
+            let Some(target) = include_target(line) else { continue };
+            let span = line_start + (line.len() - line.trim_start().len())..line_start + line.trim_end().len();
+            let error = |m: String| {
+                let mut d = Diagnostic::at(Severity::Error, m, name, text, span.clone());
+                d.label = "in this #include".into();
+                d
+            };
+            self.composition.push_range(idx, chunk_start..line_start);
+            chunk_start = offset;
+            let Ok(rel) = target else {
+                self.errors
+                    .push(error("expected #include \"relative/path.wgsl\"".into()));
+                continue;
+            };
+            let base = std::path::Path::new(name).parent().unwrap_or(std::path::Path::new(""));
+            let path = base.join(rel);
+            let path_name = path.display().to_string();
+            let key = canonical(&path_name);
+            if let Some(i) = self.stack.iter().position(|p| *p == key) {
+                let mut chain: Vec<String> = self.stack[i..].iter().map(|p| p.display().to_string()).collect();
+                chain.push(key.display().to_string());
+                self.errors
+                    .push(error(format!("#include cycle: {}", chain.join(" → "))));
+                continue;
+            }
+            if self.done.contains(&key) {
+                continue;
+            }
+            if self.stack.len() >= MAX_INCLUDE_DEPTH {
+                self.errors
+                    .push(error(format!("#includes nest deeper than {MAX_INCLUDE_DEPTH}")));
+                continue;
+            }
+            match UserShader::load(&path) {
+                Ok(inc) => {
+                    self.done.push(key);
+                    self.file(&path_name, &inc.text);
+                }
+                Err(mut d) => {
+                    let mut e = error(format!("cannot include {path_name}: {}", d.message));
+                    e.notes.append(&mut d.notes);
+                    self.errors.push(e);
+                }
+            }
+        }
+        self.composition.push_range(idx, chunk_start..text.len());
+        self.stack.pop();
+    }
+}
+
+fn compose_inner(user: &UserShader, caps: naga::valid::Capabilities) -> Result<ShadingModule, Vec<Diagnostic>> {
+    // First the prelude and the user's files alone: their errors, and which
     // optional functions the user wrote.
     let mut head = Composition::default();
     head.push_file(PRELUDE_NAME, PRELUDE);
-    head.push_file(&user.name, &user.text);
-    let module = naga::front::wgsl::parse_str(&head.source).map_err(|e| parse_errors(&head, &e))?;
-    let contract = check_contract(&head, &module, user);
+    let mut g = Gather {
+        composition: &mut head,
+        stack: Vec::new(),
+        done: vec![canonical(&user.name)],
+        errors: Vec::new(),
+        params: Vec::new(),
+    };
+    g.file(&user.name, &user.text);
+    let (errors, params) = (g.errors, g.params);
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    let params = ParamLayout::new(params);
+    let mut probe = head.clone();
+    probe.push_file(INTERNAL_NAME, &params.wgsl());
+    let module = naga::front::wgsl::parse_str(&probe.source).map_err(|e| parse_errors(&probe, &e))?;
+    let contract = check_contract(&probe, &module, user);
     if !contract.is_empty() {
         return Err(contract);
     }
     let mut full = head;
-    let mut shims = String::new();
+    let mut internal = params.wgsl();
     if function_named(&module, "vertex").is_none() {
-        shims.push_str(
-            "fn vertex(in: VertexInput) -> VertexOutput { return default_vertex(in); }\n",
-        );
+        internal.push_str("fn vertex(in: VertexInput) -> VertexOutput { return default_vertex(in); }\n");
     }
     if function_named(&module, "background").is_none() {
-        shims.push_str(
-            "fn background(pixel: vec2<f32>) -> vec4<f32> { return default_background(pixel); }\n",
-        );
+        internal.push_str("fn background(pixel: vec2<f32>) -> vec4<f32> { return default_background(pixel); }\n");
     }
-    full.push_file(
-        INTERNAL_NAME,
-        &format!("{shims}{TYPES}{SHADING_BINDINGS}{VERTEX_STAGE}{RESOLVE_STAGE}"),
-    );
+    internal.push_str(&format!("{TYPES}{SHADING_BINDINGS}{VERTEX_STAGE}{RESOLVE_STAGE}"));
+    full.push_file(INTERNAL_NAME, &internal);
     let module = naga::front::wgsl::parse_str(&full.source).map_err(|e| parse_errors(&full, &e))?;
     let mut validator = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps);
     validator
         .validate(&module)
-        .map_err(|e| validation_errors(&full, &e))?;
+        .map_err(|e| validation_errors(&full, &module, &e))?;
     Ok(ShadingModule {
         composition: full,
         module,
+        params,
         warnings: Vec::new(),
     })
 }
 
 /// Validates one of rastertoy's own modules (no user code).
-pub fn validate_internal(
-    name: &str,
-    source: &str,
-    caps: naga::valid::Capabilities,
-) -> Result<(), String> {
-    let module = naga::front::wgsl::parse_str(source)
-        .map_err(|e| e.emit_to_string_with_path(source, name))?;
+pub fn validate_internal(name: &str, source: &str, caps: naga::valid::Capabilities) -> Result<(), String> {
+    let module = naga::front::wgsl::parse_str(source).map_err(|e| e.emit_to_string_with_path(source, name))?;
     naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps)
         .validate(&module)
         .map_err(|e| e.emit_to_string_with_path(source, name))?;

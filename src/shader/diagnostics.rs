@@ -60,10 +60,7 @@ fn floor_char_boundary(text: &str, mut i: usize) -> usize {
 
 /// The text of the 1-based line `line`.
 pub fn line_text(text: &str, line: usize) -> String {
-    text.lines()
-        .nth(line.saturating_sub(1))
-        .unwrap_or("")
-        .to_string()
+    text.lines().nth(line.saturating_sub(1)).unwrap_or("").to_string()
 }
 
 impl Diagnostic {

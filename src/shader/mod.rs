@@ -2,6 +2,7 @@
 
 pub mod compose;
 pub mod diagnostics;
+pub mod params;
 
 pub use compose::{compose, ShadingModule, UserShader};
 pub use diagnostics::{Diagnostic, Severity};

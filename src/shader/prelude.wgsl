@@ -47,9 +47,18 @@ struct Globals {
     ambient: vec4<f32>,
     lights: array<Light, 4>,
     material: Material,
+    // texN's size: xy = width, height in texels, zw = 1 / size
+    texture_size: array<vec4<f32>, 4>,
 }
 
 @group(0) @binding(0) var<uniform> globals: Globals;
+// binding 1 is `params`, the struct generated from your `// @param` lines
+@group(0) @binding(2) var tex0: texture_2d<f32>;
+@group(0) @binding(3) var tex1: texture_2d<f32>;
+@group(0) @binding(4) var tex2: texture_2d<f32>;
+@group(0) @binding(5) var tex3: texture_2d<f32>;
+// trilinear (linear, mipmapped), repeating
+@group(0) @binding(6) var trilinear_sampler: sampler;
 
 struct VertexInput {
     position: vec3<f32>,
@@ -135,13 +144,109 @@ fn blinn_phong_light(p: vec3<f32>, n: vec3<f32>, v: vec3<f32>, light: Light, m: 
 fn blinn_phong(frag: Fragment) -> vec3<f32> {
     let m = globals.material;
     let v = normalize(globals.eye.xyz - frag.world_position);
-    var n = frag.normal;
-    if !frag.front_facing {
-        n = -n;
-    }
+    let n = facing_normal(frag);
     var color = m.ka.rgb * globals.ambient.rgb;
     for (var i = 0u; i < min(globals.light_count, 4u); i++) {
         color += blinn_phong_light(frag.world_position, n, v, globals.lights[i], m);
     }
     return color;
+}
+
+// ---- texture sampling, written out with textureLoad so it can be read and works at any zoom.
+// uv (0,0) is the first texel row in memory (the top of the image); coordinates repeat.
+
+// Texel (x, y) with repeat addressing.
+fn texel(t: texture_2d<f32>, xy: vec2<i32>) -> vec4<f32> {
+    let size = vec2<i32>(textureDimensions(t, 0));
+    let w = ((xy % size) + size) % size;
+    return textureLoad(t, w, 0);
+}
+
+// Nearest neighbour: the texel whose area holds uv·size.
+fn sample_nearest(t: texture_2d<f32>, uv: vec2<f32>) -> vec4<f32> {
+    let size = vec2<f32>(textureDimensions(t, 0));
+    return texel(t, vec2<i32>(floor(uv * size)));
+}
+
+// Bilinear: texel centres sit at (i + 0.5)/size; blend the four around p = uv·size − 0.5,
+// f = fract(p): mix(mix(t00, t10, f.x), mix(t01, t11, f.x), f.y).
+fn sample_bilinear(t: texture_2d<f32>, uv: vec2<f32>) -> vec4<f32> {
+    let p = uv * vec2<f32>(textureDimensions(t, 0)) - 0.5;
+    let i = vec2<i32>(floor(p));
+    let f = p - floor(p);
+    let t00 = texel(t, i);
+    let t10 = texel(t, i + vec2<i32>(1, 0));
+    let t01 = texel(t, i + vec2<i32>(0, 1));
+    let t11 = texel(t, i + vec2<i32>(1, 1));
+    return mix(mix(t00, t10, f.x), mix(t01, t11, f.x), f.y);
+}
+
+// Catmull-Rom weights for the four taps at offsets −1, 0, 1, 2 and fraction x:
+// w = ½·(−x³ + 2x² − x,  3x³ − 5x² + 2,  −3x³ + 4x² + x,  x³ − x²)
+fn catmull_rom_weights(x: f32) -> vec4<f32> {
+    let x2 = x * x;
+    let x3 = x2 * x;
+    return 0.5 * vec4<f32>(-x3 + 2.0 * x2 - x, 3.0 * x3 - 5.0 * x2 + 2.0, -3.0 * x3 + 4.0 * x2 + x, x3 - x2);
+}
+
+// Bicubic (Catmull-Rom) over the 4×4 texels around p = uv·size − 0.5.
+fn sample_bicubic(t: texture_2d<f32>, uv: vec2<f32>) -> vec4<f32> {
+    let p = uv * vec2<f32>(textureDimensions(t, 0)) - 0.5;
+    let i = vec2<i32>(floor(p));
+    let f = p - floor(p);
+    let wx = catmull_rom_weights(f.x);
+    let wy = catmull_rom_weights(f.y);
+    var sum = vec4<f32>(0.0);
+    for (var y = 0; y < 4; y++) {
+        var row = vec4<f32>(0.0);
+        for (var x = 0; x < 4; x++) {
+            row += wx[x] * texel(t, i + vec2<i32>(x - 1, y - 1));
+        }
+        sum += wy[y] * row;
+    }
+    return sum;
+}
+
+// The mip level the hardware would pick from the uv derivatives:
+// λ = log2(max(‖∂uv/∂x·size‖, ‖∂uv/∂y·size‖)).
+fn mip_level(t: texture_2d<f32>, duv_dx: vec2<f32>, duv_dy: vec2<f32>) -> f32 {
+    let size = vec2<f32>(textureDimensions(t, 0));
+    let rho = max(length(duv_dx * size), length(duv_dy * size));
+    return max(log2(max(rho, 1e-8)), 0.0);
+}
+
+// Hardware-filtered, mipmapped (trilinear) sampling, for comparison. Compute shaders have
+// no implicit derivatives, so the level comes from the fragment's analytic ones.
+fn sample_trilinear(t: texture_2d<f32>, uv: vec2<f32>, duv_dx: vec2<f32>, duv_dy: vec2<f32>) -> vec4<f32> {
+    return textureSampleGrad(t, trilinear_sampler, uv, duv_dx, duv_dy);
+}
+
+// ---- small helpers the examples use again and again
+
+fn saturate(x: f32) -> f32 {
+    return clamp(x, 0.0, 1.0);
+}
+
+// Phong's reflection vector r = 2(n·l)n − l, for comparison with Blinn's half vector.
+fn reflect_about(l: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    return 2.0 * dot(n, l) * n - l;
+}
+
+// View-space distance of an NDC depth for perspective_rh (depth 0..1):
+// d = near·far / (far − z·(far − near)).
+fn linearize_depth(z: f32) -> f32 {
+    let n = globals.near;
+    let f = globals.far;
+    return n * f / (f - z * (f - n));
+}
+
+// A checkerboard of `n`×`n` squares over uv 0..1: 0 or 1.
+fn checker(uv: vec2<f32>, n: f32) -> f32 {
+    let c = floor(uv * n);
+    return f32((i32(c.x) + i32(c.y)) & 1);
+}
+
+// The normal the user's shader should light: flipped on back faces.
+fn facing_normal(frag: Fragment) -> vec3<f32> {
+    return select(-frag.normal, frag.normal, frag.front_facing);
 }

@@ -85,11 +85,7 @@ pub fn shader(src: &str) -> rastertoy::ShadingModule {
 }
 
 pub fn default_shader() -> rastertoy::ShadingModule {
-    rastertoy::compose(
-        &UserShader::default_shader(),
-        naga::valid::Capabilities::default(),
-    )
-    .expect("default shader")
+    rastertoy::compose(&UserShader::default_shader(), naga::valid::Capabilities::default()).expect("default shader")
 }
 
 /// Renders `mesh` with `camera` on `gpu`.
@@ -115,13 +111,7 @@ pub fn render(
 }
 
 /// The CPU reference of the same scene.
-pub fn cpu_reference(
-    mesh: &Mesh,
-    camera: Camera,
-    size: (u32, u32),
-    cull: Cull,
-    mode: Accumulate,
-) -> CpuRaster {
+pub fn cpu_reference(mesh: &Mesh, camera: Camera, size: (u32, u32), cull: Cull, mode: Accumulate) -> CpuRaster {
     let aspect = size.0 as f32 / size.1 as f32;
     let vp = camera.proj(aspect) * camera.view();
     let clip = clip_positions(&mesh.positions, vp);
@@ -195,10 +185,7 @@ pub fn ids_view() -> DrawOptions {
 }
 
 /// How many entries differ, and the first few (index, a, b): for readable failures.
-pub fn differences<T: PartialEq + Copy + std::fmt::Debug>(
-    a: &[T],
-    b: &[T],
-) -> (usize, Vec<(usize, T, T)>) {
+pub fn differences<T: PartialEq + Copy + std::fmt::Debug>(a: &[T], b: &[T]) -> (usize, Vec<(usize, T, T)>) {
     assert_eq!(a.len(), b.len(), "lengths differ");
     let diff: Vec<(usize, T, T)> = a
         .iter()
