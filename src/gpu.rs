@@ -93,7 +93,14 @@ impl Gpu {
     /// `WGPU_BACKEND` (e.g. `vulkan`, `gl`) and `WGPU_ADAPTER_NAME` (a substring)
     /// narrow the choice.
     pub fn new() -> Result<Gpu, GpuError> {
-        Gpu::with_backends(wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::GL))
+        if let Some(b) = wgpu::Backends::from_env() {
+            return Gpu::with_backends(b);
+        }
+        // GL only when there is no Vulkan adapter: EGL is slow to start and noisy.
+        match Gpu::with_backends(wgpu::Backends::VULKAN | wgpu::Backends::METAL | wgpu::Backends::DX12) {
+            Err(GpuError::NoAdapter { .. }) => Gpu::with_backends(wgpu::Backends::all()),
+            other => other,
+        }
     }
 
     /// Opens the best adapter among `backends` (`WGPU_ADAPTER_NAME` still applies).

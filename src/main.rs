@@ -130,6 +130,8 @@ struct RenderArgs {
     shader: Option<PathBuf>,
     #[command(flatten)]
     scene: SceneArgs,
+    #[command(flatten)]
+    inputs: InputArgs,
     /// Shader time in seconds (of the first frame)
     #[arg(long, default_value_t = 0.0)]
     time: f32,
@@ -145,10 +147,69 @@ struct RenderArgs {
 }
 
 #[derive(clap::Args)]
+struct InputArgs {
+    /// Set a shader parameter declared with `// @param` (repeatable), e.g. --set gloss=64
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    set: Vec<String>,
+    /// Texture tex0: a PNG/JPEG file, builtin:uv-grid, builtin:checker[:N] or builtin:white [default: builtin:uv-grid]
+    #[arg(long)]
+    tex0: Option<String>,
+    /// Texture tex1 [default: builtin:checker]
+    #[arg(long)]
+    tex1: Option<String>,
+    /// Texture tex2 [default: builtin:white]
+    #[arg(long)]
+    tex2: Option<String>,
+    /// Texture tex3 [default: builtin:white]
+    #[arg(long)]
+    tex3: Option<String>,
+}
+
+impl InputArgs {
+    /// Textures and parameter values onto the renderer.
+    fn apply(&self, renderer: &mut Renderer, module: &shader::ShadingModule) -> Result<()> {
+        for (slot, spec) in [&self.tex0, &self.tex1, &self.tex2, &self.tex3].into_iter().enumerate() {
+            if let Some(spec) = spec {
+                let data = rastertoy::scene::texture::TextureData::load(spec)?;
+                renderer.set_texture(slot, &data)?;
+            }
+        }
+        let mut values = module.params.defaults();
+        for s in &self.set {
+            module.params.set(&mut values, s).map_err(|e| anyhow::anyhow!(e))?;
+        }
+        renderer.set_param_bytes(&module.params.bytes(&values))?;
+        Ok(())
+    }
+}
+
+#[derive(clap::Args)]
 struct CheckArgs {
     /// Shader files to validate
     #[arg(required = true)]
     files: Vec<PathBuf>,
+    /// Output format: text (codespan-style, on stderr) or json (an array of diagnostics on stdout)
+    #[arg(long, value_enum, default_value = "text")]
+    format: CheckFormat,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum CheckFormat {
+    Text,
+    Json,
+}
+
+fn diagnostic_json(d: &shader::Diagnostic) -> serde_json::Value {
+    serde_json::json!({
+        "file": d.file,
+        "line": d.start.line,
+        "column": d.start.column,
+        "end": { "line": d.end.line, "column": d.end.column },
+        "severity": d.severity.as_str(),
+        "message": d.message,
+        "label": d.label,
+        "notes": d.notes,
+    })
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -240,6 +301,7 @@ fn render(args: RenderArgs) -> Result<ExitCode> {
     };
     let mut renderer = Renderer::new(gpu.clone(), atomics64)?;
     renderer.set_shader(&module)?;
+    args.inputs.apply(&mut renderer, &module)?;
     renderer.set_mesh(&mesh)?;
     let (w, h) = s.size;
     renderer.resize(w, h)?;
@@ -309,20 +371,30 @@ fn check(args: CheckArgs) -> Result<ExitCode> {
         Err(_) => naga::valid::Capabilities::default(),
     };
     let mut ok = true;
+    let mut all = Vec::new();
     for f in &args.files {
         let result = UserShader::load(f)
             .map_err(|d| vec![d])
             .and_then(|u| shader::compose(&u, caps));
-        match result {
+        let diagnostics = match result {
             Ok(m) => {
-                eprint!("{}", shader::diagnostics::render_all(&m.warnings));
-                println!("{}: ok", f.display());
+                if args.format == CheckFormat::Text {
+                    println!("{}: ok", f.display());
+                }
+                m.warnings
             }
             Err(d) => {
                 ok = false;
-                eprint!("{}", shader::diagnostics::render_all(&d));
+                d
             }
+        };
+        match args.format {
+            CheckFormat::Text => eprint!("{}", shader::diagnostics::render_all(&diagnostics)),
+            CheckFormat::Json => all.extend(diagnostics.iter().map(diagnostic_json)),
         }
+    }
+    if args.format == CheckFormat::Json {
+        println!("{}", serde_json::Value::Array(all));
     }
     Ok(if ok { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }
@@ -414,7 +486,33 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// Mesa's Vulkan and EGL drivers print "XDG_RUNTIME_DIR is invalid" on every start
+/// when it is unset (containers, CI). Point it at a private folder before any driver loads.
+fn quiet_mesa() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        #[cfg(unix)]
+        let owner = {
+            use std::os::unix::fs::MetadataExt;
+            std::fs::metadata("/proc/self")
+                .map(|m| m.uid().to_string())
+                .unwrap_or_else(|_| "user".into())
+        };
+        #[cfg(not(unix))]
+        let owner = "user";
+        let dir = std::env::temp_dir().join(format!("rastertoy-runtime-{owner}"));
+        if std::fs::create_dir_all(&dir).is_ok() {
+            #[cfg(unix)]
+            {
+                use std::os::unix::fs::PermissionsExt;
+                let _ = std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700));
+            }
+            std::env::set_var("XDG_RUNTIME_DIR", &dir);
+        }
+    }
+}
+
 fn main() -> ExitCode {
+    quiet_mesa();
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     let cli = Cli::parse();
     let result = match cli.command {

@@ -200,3 +200,117 @@ fn frame_sequences_are_numbered() {
         assert!(tmp(&format!("seq-{i:04}.png")).exists(), "frame {i} missing");
     }
 }
+
+#[test]
+fn check_json_parses_with_positions() {
+    let bad = tmp("json.wgsl");
+    std::fs::write(
+        &bad,
+        "fn fragment(in: Fragment) -> vec4<f32> {\n    let x: f32 = in.uv;\n    return vec4<f32>(x);\n}\n",
+    )
+    .unwrap();
+    let good = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("playground/default.wgsl");
+    let o = rastertoy(&[
+        "check",
+        "--format",
+        "json",
+        bad.to_str().unwrap(),
+        good.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("check --format json prints JSON");
+    let list = v.as_array().expect("an array of diagnostics");
+    assert_eq!(list.len(), 1, "{v}");
+    let d = &list[0];
+    assert_eq!(d["file"], bad.to_str().unwrap());
+    assert_eq!((d["line"].as_u64(), d["column"].as_u64()), (Some(2), Some(9)));
+    assert_eq!(
+        (d["end"]["line"].as_u64(), d["end"]["column"].as_u64()),
+        (Some(2), Some(10))
+    );
+    assert_eq!(d["severity"], "error");
+    assert!(d["message"].as_str().unwrap().contains("f32"));
+    let ok = rastertoy(&["check", good.to_str().unwrap()]);
+    assert!(ok.status.success(), "{}", stderr(&ok));
+}
+
+#[test]
+fn hostile_shader_files_exit_1_with_a_message() {
+    let cases: Vec<(&str, Vec<u8>)> = vec![
+        (
+            "nested.wgsl",
+            format!(
+                "fn fragment(in: Fragment) -> vec4<f32> {{ let x = {}1.0{}; return vec4<f32>(x); }}",
+                "(".repeat(10_000),
+                ")".repeat(10_000)
+            )
+            .into_bytes(),
+        ),
+        (
+            "open.wgsl",
+            format!(
+                "fn fragment(in: Fragment) -> vec4<f32> {{ let x = {}",
+                "(".repeat(10_000)
+            )
+            .into_bytes(),
+        ),
+        ("big.wgsl", vec![b' '; 50 << 20]),
+        (
+            "nul.wgsl",
+            b"fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(1.0); }\0\n".to_vec(),
+        ),
+        (
+            "utf8.wgsl",
+            b"fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(1.0); } // \xc3\x28\n".to_vec(),
+        ),
+    ];
+    for (name, bytes) in cases {
+        let p = tmp(name);
+        std::fs::write(&p, bytes).unwrap();
+        let o = rastertoy(&["check", p.to_str().unwrap()]);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{name}: {e}");
+        assert!(e.starts_with("error: ") && !e.contains("panicked"), "{name}: {e}");
+        assert!(e.contains(name), "{name}: the message does not name the file: {e}");
+        let _ = std::fs::remove_file(&p);
+    }
+}
+
+#[test]
+fn set_and_textures_from_the_command_line() {
+    if gpu().is_none() {
+        return;
+    }
+    let shader = tmp("param.wgsl");
+    std::fs::write(&shader, "// @param level: f32 = 0.5 range(0, 1)\nfn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(params.level, sample_nearest(tex1, vec2<f32>(0.1, 0.1)).r, 0.0, 1.0); }\n").unwrap();
+    let out = tmp("param.png");
+    let s = shader.to_str().unwrap();
+    let o = rastertoy(&[
+        "render",
+        s,
+        "--size",
+        "16x16",
+        "--mesh",
+        "builtin:cube",
+        "--set",
+        "level=1",
+        "--tex1",
+        "builtin:white",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let px = image::open(&out).unwrap().to_rgba8().get_pixel(8, 8).0;
+    assert_eq!(&px[..2], &[255, 255], "--set and --tex1 did not arrive: {px:?}");
+    for (args, msg) in [
+        (vec!["--set", "levl=1"], "this shader has: level"),
+        (vec!["--set", "level=2"], "outside range(0, 1)"),
+        (vec!["--tex0", "/no/such.png"], "cannot load texture"),
+    ] {
+        let mut a = vec!["render", s, "--size", "8x8", "-o", out.to_str().unwrap()];
+        a.extend(args);
+        let o = rastertoy(&a);
+        assert_eq!(o.status.code(), Some(1));
+        assert!(stderr(&o).contains(msg), "{}", stderr(&o));
+    }
+}

@@ -110,8 +110,18 @@ impl Composition {
         });
         match located {
             Some((file, r)) => Diagnostic::at(severity, message, &file.name, &file.text, r),
-            None => Diagnostic::file_level(severity, message, INTERNAL_NAME),
+            // naga gave no position: the whole of the user's file
+            None => Diagnostic::file_level(severity, message, self.root_user_file()),
         }
+    }
+
+    /// The user's own (first) file.
+    pub fn root_user_file(&self) -> &str {
+        self.files
+            .iter()
+            .map(|f| f.name.as_str())
+            .find(|n| *n != PRELUDE_NAME && *n != INTERNAL_NAME)
+            .unwrap_or(INTERNAL_NAME)
     }
 }
 
@@ -248,7 +258,11 @@ fn located(
             };
         }
     }
+    if notes.iter().any(|n| n.contains("recursion limit")) {
+        message = "the code nests too deeply for the WGSL parser (its recursion limit)".into();
+    }
     let (range, label) = labels.get(primary).cloned().unwrap_or((None, String::new()));
+    let unlocated = range.is_none();
     let mut d = c.diagnostic(Severity::Error, &message, range);
     d.label = label;
     for (k, (r, l)) in labels.iter().enumerate() {
@@ -258,7 +272,7 @@ fn located(
         }
     }
     d.notes.extend(notes);
-    if d.file == PRELUDE_NAME || d.file == INTERNAL_NAME {
+    if !unlocated && (d.file == PRELUDE_NAME || d.file == INTERNAL_NAME) {
         d.notes.push(
             "this location is in rastertoy's own code, which your file cannot have caused alone: please report it"
                 .into(),
@@ -272,10 +286,38 @@ fn parse_errors(c: &Composition, e: &naga::front::wgsl::ParseError) -> Vec<Diagn
     vec![located(c, e.message(), labels, e.notes().map(str::to_string).collect())]
 }
 
-/// Replaces naga's arena handles (`Type [3]`) with WGSL type names.
+/// Replaces naga's arena handles (`Type [3]`, `Function [2] 'f'`) with WGSL names.
 fn readable(module: &naga::Module, text: &str) -> String {
+    let mut text = text.to_string();
+    // "Function [18] 'fragment' is invalid: " → "in function `fragment`: "
+    while let Some(i) = text.find("Function [") {
+        let Some(j) = text[i..].find("] '").map(|j| i + j) else {
+            break;
+        };
+        let Some(k) = text[j + 3..].find('\'').map(|k| j + 3 + k) else {
+            break;
+        };
+        let name = text[j + 3..k].to_string();
+        let tail = text[k + 1..]
+            .strip_prefix(" is invalid")
+            .unwrap_or(&text[k + 1..])
+            .to_string();
+        text = format!("{}in function `{name}`{tail}", &text[..i]);
+    }
+    for pat in ["Expression [", "Statement ["] {
+        while let Some(i) = text.find(pat) {
+            let Some(j) = text[i..].find(']').map(|j| i + j) else {
+                break;
+            };
+            let tail = text[j + 1..].strip_prefix(" is invalid: ").map(str::to_string);
+            text = match tail {
+                Some(t) => format!("{}{t}", &text[..i]),
+                None => format!("{}an expression{}", &text[..i], &text[j + 1..]),
+            };
+        }
+    }
     let mut out = String::new();
-    let mut rest = text;
+    let mut rest = text.as_str();
     while let Some(i) = rest.find('[') {
         let (head, tail) = rest.split_at(i);
         let close = tail.find(']');
@@ -314,7 +356,16 @@ fn validation_errors(
         message.push_str(&s.to_string());
         source = s.source();
     }
-    let labels = e.spans().map(|(s, l)| (s.to_range(), readable(module, l))).collect();
+    // naga lists spans outermost first (function, then expression): the innermost
+    // one in the user's files is where the mistake is
+    let mut labels: Vec<(Option<std::ops::Range<usize>>, String)> =
+        e.spans().map(|(s, l)| (s.to_range(), readable(module, l))).collect();
+    labels.reverse();
+    for (_, l) in &mut labels {
+        if l.starts_with("naga::") {
+            *l = "here".into();
+        }
+    }
     vec![located(c, &readable(module, &message), labels, Vec::new())]
 }
 
@@ -529,6 +580,63 @@ impl Gather<'_> {
     }
 }
 
+/// Things a fragment shader may do but a compute shader may not, caught with a plain
+/// message at the call (naga would only say the entry point is invalid).
+fn compute_only_checks(c: &Composition) -> Vec<Diagnostic> {
+    const IMPLICIT: [&str; 7] = [
+        "textureSample(",
+        "textureSampleBias(",
+        "textureSampleCompare(",
+        "dpdx",
+        "dpdy",
+        "fwidth",
+        "discard",
+    ];
+    let mut out = Vec::new();
+    for f in c
+        .files
+        .iter()
+        .filter(|f| f.name != PRELUDE_NAME && f.name != INTERNAL_NAME)
+    {
+        let mut offset = 0;
+        for line in f.text.split_inclusive('\n') {
+            let code = line.split("//").next().unwrap_or("");
+            for pat in IMPLICIT {
+                let Some(i) = code.find(pat) else { continue };
+                let before_ok = code[..i]
+                    .chars()
+                    .last()
+                    .is_none_or(|ch| !(ch.is_alphanumeric() || ch == '_'));
+                let after = code[i + pat.len()..].chars().next();
+                let after_ok = pat.ends_with('(') || after.is_none_or(|ch| !(ch.is_alphanumeric() || ch == '_'));
+                if !(before_ok && after_ok) {
+                    continue;
+                }
+                let name = pat.trim_end_matches('(');
+                let hint = if name == "discard" {
+                    "the resolve pass is a compute shader: return the background colour, or an alpha of 0, instead of `discard`"
+                } else {
+                    "the resolve pass is a compute shader, which has no implicit derivatives: use \
+                     sample_trilinear(t, uv, in.duv_dx, in.duv_dy), textureSampleGrad or textureSampleLevel, \
+                     and in.duv_dx / in.duv_dy for derivatives"
+                };
+                let mut d = Diagnostic::at(
+                    Severity::Error,
+                    format!("`{name}` is not available in rastertoy shaders"),
+                    &f.name,
+                    &f.text,
+                    offset + i..offset + i + name.len(),
+                );
+                d.label = "needs a fragment shader".into();
+                d.notes.push(hint.into());
+                out.push(d);
+            }
+            offset += line.len();
+        }
+    }
+    out
+}
+
 fn compose_inner(user: &UserShader, caps: naga::valid::Capabilities) -> Result<ShadingModule, Vec<Diagnostic>> {
     // First the prelude and the user's files alone: their errors, and which
     // optional functions the user wrote.
@@ -542,7 +650,8 @@ fn compose_inner(user: &UserShader, caps: naga::valid::Capabilities) -> Result<S
         params: Vec::new(),
     };
     g.file(&user.name, &user.text);
-    let (errors, params) = (g.errors, g.params);
+    let (mut errors, params) = (g.errors, g.params);
+    errors.extend(compute_only_checks(g.composition));
     if !errors.is_empty() {
         return Err(errors);
     }

@@ -60,7 +60,19 @@ fn floor_char_boundary(text: &str, mut i: usize) -> usize {
 
 /// The text of the 1-based line `line`.
 pub fn line_text(text: &str, line: usize) -> String {
-    text.lines().nth(line.saturating_sub(1)).unwrap_or("").to_string()
+    // control characters would garble a terminal; show them as escapes
+    text.lines()
+        .nth(line.saturating_sub(1))
+        .unwrap_or("")
+        .chars()
+        .map(|c| {
+            if c.is_control() && c != '\t' {
+                char::REPLACEMENT_CHARACTER
+            } else {
+                c
+            }
+        })
+        .collect()
 }
 
 impl Diagnostic {
