@@ -56,6 +56,7 @@ pub const ATOMICS64: wgpu::Features = wgpu::Features::SHADER_INT64.union(wgpu::F
 
 /// An open device, with what we learnt about it.
 pub struct Gpu {
+    pub instance: wgpu::Instance,
     pub adapter: wgpu::Adapter,
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
@@ -93,20 +94,40 @@ impl Gpu {
     /// `WGPU_BACKEND` (e.g. `vulkan`, `gl`) and `WGPU_ADAPTER_NAME` (a substring)
     /// narrow the choice.
     pub fn new() -> Result<Gpu, GpuError> {
+        Gpu::for_display(None::<fn() -> Option<Box<dyn wgpu::wgt::WgpuHasDisplayHandle>>>)
+    }
+
+    /// As [`Gpu::new`], for presenting to windows of a display (`display` is called
+    /// for each instance made; GL needs the display at instance creation).
+    pub fn for_display(
+        display: Option<impl Fn() -> Option<Box<dyn wgpu::wgt::WgpuHasDisplayHandle>>>,
+    ) -> Result<Gpu, GpuError> {
+        let display = |_: ()| display.as_ref().and_then(|d| d());
         if let Some(b) = wgpu::Backends::from_env() {
-            return Gpu::with_backends(b);
+            return Gpu::open(b, display(()));
         }
         // GL only when there is no Vulkan adapter: EGL is slow to start and noisy.
-        match Gpu::with_backends(wgpu::Backends::VULKAN | wgpu::Backends::METAL | wgpu::Backends::DX12) {
-            Err(GpuError::NoAdapter { .. }) => Gpu::with_backends(wgpu::Backends::all()),
+        match Gpu::open(
+            wgpu::Backends::VULKAN | wgpu::Backends::METAL | wgpu::Backends::DX12,
+            display(()),
+        ) {
+            Err(GpuError::NoAdapter { .. }) => Gpu::open(wgpu::Backends::all(), display(())),
             other => other,
         }
     }
 
     /// Opens the best adapter among `backends` (`WGPU_ADAPTER_NAME` still applies).
     pub fn with_backends(backends: wgpu::Backends) -> Result<Gpu, GpuError> {
+        Gpu::open(backends, None)
+    }
+
+    fn open(
+        backends: wgpu::Backends,
+        display: Option<Box<dyn wgpu::wgt::WgpuHasDisplayHandle>>,
+    ) -> Result<Gpu, GpuError> {
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         desc.backends = backends;
+        desc.display = display;
         let instance = wgpu::Instance::new(desc);
         let name = std::env::var("WGPU_ADAPTER_NAME").ok().map(|n| n.to_lowercase());
         let adapters = pollster::block_on(instance.enumerate_adapters(backends));
@@ -164,6 +185,7 @@ impl Gpu {
             }
         }));
         Ok(Gpu {
+            instance,
             adapter,
             device,
             queue,

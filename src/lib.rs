@@ -4,6 +4,7 @@
 
 pub mod bench;
 pub mod gpu;
+pub mod live;
 pub mod raster;
 pub mod scene;
 pub mod shader;
@@ -75,5 +76,6 @@ pub fn frame_for(mesh: &Mesh, camera: Camera, time: f32) -> Frame {
         frame: 0,
         mouse: Vec4::ZERO,
         date: Vec4::ZERO,
+        filter: scene::Filter::default(),
     }
 }

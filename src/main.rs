@@ -19,13 +19,38 @@ use std::sync::Arc;
                   Environment: WGPU_BACKEND (vulkan, gl) and WGPU_ADAPTER_NAME pick the adapter; \
                   RUST_LOG=debug shows more."
 )]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// With no command: open the playground window (as `rastertoy run`)
+    #[command(flatten)]
+    run: RunArgs,
+}
+
+#[derive(clap::Args)]
+struct RunArgs {
+    /// The .wgsl file to watch and show [default: the embedded playground/default.wgsl]
+    shader: Option<PathBuf>,
+    #[command(flatten)]
+    scene: SceneArgs,
+    #[command(flatten)]
+    inputs: InputArgs,
+    /// Shader time in seconds at start
+    #[arg(long, default_value_t = 0.0)]
+    time: f32,
+    /// Write a screenshot of the rendered pixels here when the window closes (with --exit-after)
+    #[arg(long)]
+    screenshot: Option<PathBuf>,
+    /// Close the window after this many presented frames (for scripts and tests)
+    #[arg(long)]
+    exit_after: Option<u64>,
 }
 
 #[derive(Subcommand)]
 enum Command {
+    /// Open the playground window on a shader; saving the file updates the picture (the default command)
+    Run(RunArgs),
     /// Render a shader on a mesh to PNG (one image, or a frame sequence), headless.
     Render(RenderArgs),
     /// Validate shader files without rendering; exit 0 when all are valid, 1 otherwise.
@@ -75,6 +100,27 @@ enum ViewArg {
     TriangleId,
     /// fragments per pixel (no depth test) as a heatmap
     Overdraw,
+    /// your fragment() with the triangle edges drawn over it
+    Wireframe,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum FilterArg {
+    Nearest,
+    Bilinear,
+    Bicubic,
+    Trilinear,
+}
+
+impl From<FilterArg> for rastertoy::scene::Filter {
+    fn from(f: FilterArg) -> Self {
+        match f {
+            FilterArg::Nearest => Self::Nearest,
+            FilterArg::Bilinear => Self::Bilinear,
+            FilterArg::Bicubic => Self::Bicubic,
+            FilterArg::Trilinear => Self::Trilinear,
+        }
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -163,6 +209,9 @@ struct InputArgs {
     /// Texture tex3 [default: builtin:white]
     #[arg(long)]
     tex3: Option<String>,
+    /// The filter that sample_filtered() uses (globals.texture_filter)
+    #[arg(long, value_enum, default_value = "bilinear")]
+    filter: FilterArg,
 }
 
 impl InputArgs {
@@ -270,6 +319,74 @@ fn load_shader(path: Option<&PathBuf>) -> Result<UserShader, Vec<shader::Diagnos
     }
 }
 
+fn atomics_of(a: AtomicsArg) -> Atomics {
+    match a {
+        AtomicsArg::Auto => Atomics::Auto,
+        AtomicsArg::B64 => Atomics::Bits64,
+        AtomicsArg::B32 => Atomics::Bits32,
+    }
+}
+
+fn cull_of(c: CullArg) -> Cull {
+    match c {
+        CullArg::None => Cull::None,
+        CullArg::Back => Cull::Back,
+        CullArg::Front => Cull::Front,
+    }
+}
+
+fn view_of(v: ViewArg) -> View {
+    match v {
+        ViewArg::Shaded => View::Shaded,
+        ViewArg::Depth => View::Depth,
+        ViewArg::Normal => View::Normal,
+        ViewArg::Uv => View::Uv,
+        ViewArg::Barycentric => View::Barycentric,
+        ViewArg::TriangleId => View::TriangleId,
+        ViewArg::Overdraw => View::Overdraw,
+        ViewArg::Wireframe => View::Wireframe,
+    }
+}
+
+impl SceneArgs {
+    fn camera_spec(&self) -> CameraSpec {
+        CameraSpec {
+            eye: self.eye,
+            target: self.target,
+            up: Some(self.up),
+            fov_y_deg: Some(self.fov),
+            near: self.near,
+            far: self.far,
+        }
+    }
+}
+
+fn run(args: RunArgs) -> Result<ExitCode> {
+    let s = &args.scene;
+    let opts = rastertoy::live::app::RunOptions {
+        shader: args.shader.clone(),
+        mesh: s.mesh.clone(),
+        textures: [
+            args.inputs.tex0.clone(),
+            args.inputs.tex1.clone(),
+            args.inputs.tex2.clone(),
+            args.inputs.tex3.clone(),
+        ],
+        sets: args.inputs.set.clone(),
+        size: s.size,
+        camera: s.camera_spec(),
+        cull: cull_of(s.cull),
+        view: view_of(s.view),
+        filter: args.inputs.filter.into(),
+        atomics: atomics_of(s.atomics),
+        time: args.time,
+        screenshot: args.screenshot.clone(),
+        exit_after: args.exit_after,
+    };
+    rastertoy::live::app::run(opts)?;
+    Ok(ExitCode::SUCCESS)
+}
+
 fn render(args: RenderArgs) -> Result<ExitCode> {
     let s = &args.scene;
     if args.frames == 0 {
@@ -331,10 +448,12 @@ fn render(args: RenderArgs) -> Result<ExitCode> {
             ViewArg::Barycentric => View::Barycentric,
             ViewArg::TriangleId => View::TriangleId,
             ViewArg::Overdraw => View::Overdraw,
+            ViewArg::Wireframe => View::Wireframe,
         },
         ..Default::default()
     };
     let mut frame = rastertoy::frame_for(&mesh, camera, args.time);
+    frame.filter = args.inputs.filter.into();
     for i in 0..args.frames {
         frame.frame = i;
         frame.time = args.time + i as f32 / args.fps;
@@ -519,12 +638,9 @@ fn main() -> ExitCode {
         Some(Command::Render(a)) => render(a),
         Some(Command::Check(a)) => check(a),
         Some(Command::Info) => info(),
+        Some(Command::Run(a)) => run(a),
+        None => run(cli.run),
         Some(Command::Bench(a)) => bench(a),
-        None => {
-            use clap::CommandFactory;
-            let _ = Cli::command().print_help();
-            Ok(ExitCode::SUCCESS)
-        }
     };
     match result {
         Ok(code) => code,

@@ -7,7 +7,9 @@ fn shader_api_doc_covers_the_prelude() {
     let module = naga::front::wgsl::parse_str(prelude).unwrap();
     let mut missing = Vec::new();
     for (_, ty) in module.types.iter() {
-        let (Some(name), naga::TypeInner::Struct { members, .. }) = (&ty.name, &ty.inner) else { continue };
+        let (Some(name), naga::TypeInner::Struct { members, .. }) = (&ty.name, &ty.inner) else {
+            continue;
+        };
         for m in members {
             let field = m.name.clone().unwrap_or_default();
             if field.starts_with('_') {

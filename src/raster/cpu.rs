@@ -220,3 +220,13 @@ impl CpuRaster {
 pub fn clip_positions(positions: &[glam::Vec3], view_proj: Mat4) -> Vec<Vec4> {
     positions.iter().map(|p| view_proj * p.extend(1.0)).collect()
 }
+
+/// Perspective-correct barycentrics of the pixel at `ndc`, as the resolve pass
+/// computes them: b ∝ (x − ndc.x·w) × (y − ndc.y·w), normalised to Σ bᵢ = 1.
+pub fn perspective_barycentrics(clip: [Vec4; 3], ndc: glam::Vec2) -> glam::Vec3 {
+    let xs = glam::Vec3::new(clip[0].x, clip[1].x, clip[2].x);
+    let ys = glam::Vec3::new(clip[0].y, clip[1].y, clip[2].y);
+    let ws = glam::Vec3::new(clip[0].w, clip[1].w, clip[2].w);
+    let k = (xs - ndc.x * ws).cross(ys - ndc.y * ws);
+    k / (k.x + k.y + k.z)
+}

@@ -94,9 +94,35 @@ pub enum View {
     Barycentric,
     TriangleId,
     Overdraw,
+    /// your shading with the triangle edges drawn over it
+    Wireframe,
 }
 
 impl View {
+    pub const ALL: [View; 8] = [
+        View::Shaded,
+        View::Depth,
+        View::Normal,
+        View::Uv,
+        View::Barycentric,
+        View::TriangleId,
+        View::Overdraw,
+        View::Wireframe,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            View::Shaded => "shaded",
+            View::Depth => "depth",
+            View::Normal => "normal",
+            View::Uv => "uv",
+            View::Barycentric => "barycentric",
+            View::TriangleId => "triangle id",
+            View::Overdraw => "overdraw",
+            View::Wireframe => "wireframe",
+        }
+    }
+
     fn code(self) -> u32 {
         match self {
             View::Shaded => 0,
@@ -106,6 +132,7 @@ impl View {
             View::Barycentric => 4,
             View::TriangleId => 5,
             View::Overdraw => 6,
+            View::Wireframe => 7,
         }
     }
 }
@@ -128,6 +155,31 @@ impl Default for DrawOptions {
             small_area: 256,
         }
     }
+}
+
+/// One pixel, as the inspector shows it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PixelInfo {
+    pub x: u32,
+    pub y: u32,
+    /// the RGBA8 that fragment() (or the view) wrote
+    pub output: [u8; 4],
+    pub triangle: Option<TriangleInfo>,
+}
+
+/// The visible triangle at a pixel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TriangleInfo {
+    pub id: u32,
+    pub vertices: [u32; 3],
+    pub barycentric: glam::Vec3,
+    pub barycentric_screen: glam::Vec3,
+    /// NDC depth as stored in the visibility key
+    pub depth: f32,
+    pub linear_depth: f32,
+    pub normal: glam::Vec3,
+    pub uv: glam::Vec2,
+    pub color: glam::Vec4,
 }
 
 /// Records for binned triangles (16 words each).
@@ -165,9 +217,45 @@ struct Bound {
     shading: wgpu::BindGroup,
 }
 
-struct ShadingPipelines {
+/// The two pipelines built from a user's shader.
+pub struct ShadingPipelines {
     vertex: wgpu::ComputePipeline,
     resolve: wgpu::ComputePipeline,
+}
+
+/// Builds shading pipelines on any thread (the hot-reload worker), each build in
+/// its own error scope, so that the frame loop only swaps finished pipelines in.
+#[derive(Clone)]
+pub struct ShadingBuilder {
+    gpu: Arc<Gpu>,
+    layout: wgpu::PipelineLayout,
+}
+
+impl ShadingBuilder {
+    pub fn build(&self, shader: &ShadingModule) -> Result<ShadingPipelines, GpuError> {
+        let device = &self.gpu.device;
+        let layout = &self.layout;
+        self.gpu.scoped("building the shader pipelines", || {
+            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("shading"),
+                source: wgpu::ShaderSource::Wgsl(shader.composition.source.as_str().into()),
+            });
+            let pipeline = |label: &str, entry: &str| {
+                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(label),
+                    layout: Some(layout),
+                    module: &module,
+                    entry_point: Some(entry),
+                    compilation_options: Default::default(),
+                    cache: None,
+                })
+            };
+            ShadingPipelines {
+                vertex: pipeline("shading.vertex", "rt_vertex_main"),
+                resolve: pipeline("shading.resolve", "rt_resolve_main"),
+            }
+        })
+    }
 }
 
 struct RasterPipelines {
@@ -445,35 +533,26 @@ impl Renderer {
         self.atomics64
     }
 
-    /// Builds the vertex and resolve pipelines from a validated shader. On error the
-    /// previous pipelines stay in place.
+    /// A builder for shading pipelines that can run on another thread.
+    pub fn shading_builder(&self) -> ShadingBuilder {
+        ShadingBuilder {
+            gpu: self.gpu.clone(),
+            layout: self.shading_pipeline_layout.clone(),
+        }
+    }
+
+    /// Builds the vertex and resolve pipelines from a validated shader, with its
+    /// default parameter values. On error the previous pipelines stay in place.
     pub fn set_shader(&mut self, shader: &ShadingModule) -> Result<(), GpuError> {
-        let device = &self.gpu.device;
-        let layout = &self.shading_pipeline_layout;
-        let pipelines = self.gpu.scoped("building the shader pipelines", || {
-            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("shading"),
-                source: wgpu::ShaderSource::Wgsl(shader.composition.source.as_str().into()),
-            });
-            let pipeline = |label: &str, entry: &str| {
-                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(label),
-                    layout: Some(layout),
-                    module: &module,
-                    entry_point: Some(entry),
-                    compilation_options: Default::default(),
-                    cache: None,
-                })
-            };
-            ShadingPipelines {
-                vertex: pipeline("shading.vertex", "rt_vertex_main"),
-                resolve: pipeline("shading.resolve", "rt_resolve_main"),
-            }
-        })?;
-        self.shading = Some(pipelines);
+        let pipelines = self.shading_builder().build(shader)?;
+        self.install_shader(pipelines);
         let bytes = shader.params.bytes(&shader.params.defaults());
-        self.set_param_bytes(&bytes)?;
-        Ok(())
+        self.set_param_bytes(&bytes)
+    }
+
+    /// Swaps in pipelines built by a [`ShadingBuilder`].
+    pub fn install_shader(&mut self, pipelines: ShadingPipelines) {
+        self.shading = Some(pipelines);
     }
 
     /// Sets the bytes of the user's `params` uniform (see `ParamLayout::bytes`).
@@ -927,6 +1006,98 @@ impl Renderer {
             pixels.extend_from_slice(&data[y * row as usize..y * row as usize + w as usize * 4]);
         }
         image::RgbaImage::from_raw(w, h, pixels).ok_or_else(|| GpuError::Readback("image size mismatch".into()))
+    }
+
+    /// What one pixel holds, read back from the GPU alone (a few bytes, not the frame):
+    /// its visibility key, its output colour, and its triangle's three vertex records.
+    pub fn inspect(&self, x: u32, y: u32) -> Result<PixelInfo, GpuError> {
+        let target = self
+            .target
+            .as_ref()
+            .ok_or_else(|| GpuError::Readback("no target".into()))?;
+        let mesh = self.mesh.as_ref().ok_or_else(|| GpuError::Readback("no mesh".into()))?;
+        if x >= target.width || y >= target.height {
+            return Err(GpuError::Readback(format!("pixel ({x}, {y}) is outside the image")));
+        }
+        let pixel = (y as u64 * target.width as u64 + x as u64) * 8;
+        let key = self.read_back("inspect.key", 8, |enc, staging| {
+            enc.copy_buffer_to_buffer(&target.visibility, pixel, staging, 0, 8);
+        })?;
+        let color = self.read_back("inspect.color", 256, |enc, staging| {
+            enc.copy_texture_to_buffer(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &target.output,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d { x, y, z: 0 },
+                    aspect: wgpu::TextureAspect::All,
+                },
+                wgpu::TexelCopyBufferInfo {
+                    buffer: staging,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(256),
+                        rows_per_image: Some(1),
+                    },
+                },
+                wgpu::Extent3d {
+                    width: 1,
+                    height: 1,
+                    depth_or_array_layers: 1,
+                },
+            );
+        })?;
+        let id = u32::from_le_bytes([key[0], key[1], key[2], key[3]]);
+        let depth_bits = u32::from_le_bytes([key[4], key[5], key[6], key[7]]);
+        let output = [color[0], color[1], color[2], color[3]];
+        if id == u32::MAX || id >= mesh.triangle_count {
+            return Ok(PixelInfo {
+                x,
+                y,
+                output,
+                triangle: None,
+            });
+        }
+        let idx = self.read_back("inspect.indices", 12, |enc, staging| {
+            enc.copy_buffer_to_buffer(&mesh.indices, id as u64 * 12, staging, 0, 12);
+        })?;
+        let vertices: [u32; 3] = bytemuck::pod_read_unaligned(&idx);
+        let rec_size = std::mem::size_of::<RtVertexRecord>() as u64;
+        let mut records = [RtVertexRecord::default(); 3];
+        for (k, v) in vertices.iter().enumerate() {
+            let bytes = self.read_back("inspect.vertex", rec_size, |enc, staging| {
+                enc.copy_buffer_to_buffer(&mesh.vertex_out, *v as u64 * rec_size, staging, 0, rec_size);
+            })?;
+            records[k] = bytemuck::pod_read_unaligned(&bytes);
+        }
+        let (w, h) = (target.width as f32, target.height as f32);
+        let ndc = glam::Vec2::new((x as f32 + 0.5) / w * 2.0 - 1.0, 1.0 - (y as f32 + 0.5) / h * 2.0);
+        let clip = records.map(|r| glam::Vec4::from_array(r.clip));
+        let b = cpu::perspective_barycentrics(clip, ndc);
+        let ws = glam::Vec3::new(clip[0].w, clip[1].w, clip[2].w);
+        let wsum = b.dot(ws);
+        let lerp4 = |f: fn(&RtVertexRecord) -> [f32; 4]| {
+            records
+                .iter()
+                .zip([b.x, b.y, b.z])
+                .fold(glam::Vec4::ZERO, |acc, (r, bi)| acc + glam::Vec4::from_array(f(r)) * bi)
+        };
+        let n = lerp4(|r| r.normal).truncate();
+        Ok(PixelInfo {
+            x,
+            y,
+            output,
+            triangle: Some(TriangleInfo {
+                id,
+                vertices,
+                barycentric: b,
+                barycentric_screen: b * ws / wsum,
+                depth: f32::from_bits(depth_bits),
+                linear_depth: wsum,
+                normal: n.normalize_or_zero(),
+                uv: lerp4(|r| r.uv).truncate().truncate(),
+                color: lerp4(|r| r.color),
+            }),
+        })
     }
 
     /// Reads the visibility buffer: one `[id word, depth word]` per pixel (the u64

@@ -43,6 +43,8 @@ fn rt_fragment(tri: u32, pixel: vec2<f32>) -> Fragment {
     f.uv = bary.x * a.uv.xy + bary.y * b.uv.xy + bary.z * c.uv.xy;
     f.duv_dx = db_dx.x * a.uv.xy + db_dx.y * b.uv.xy + db_dx.z * c.uv.xy;
     f.duv_dy = db_dy.x * a.uv.xy + db_dy.y * b.uv.xy + db_dy.z * c.uv.xy;
+    f.dbary_dx = db_dx;
+    f.dbary_dy = db_dy;
     f.color = bary.x * a.color + bary.y * b.color + bary.z * c.color;
     // det[(x, y, w)ᵢ] > 0: counter-clockwise in NDC, a front face
     f.front_facing = dot(vec3<f32>(a.clip.x, a.clip.y, a.clip.w),
@@ -75,7 +77,7 @@ fn rt_resolve_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if rt_params.view == 6u {
         color = rt_heat(key.x);
     } else if key.x == RT_EMPTY {
-        if rt_params.view == 0u {
+        if rt_params.view == 0u || rt_params.view == 7u {
             color = background(pixel);
         }
     } else {
@@ -86,6 +88,12 @@ fn rt_resolve_main(@builtin(global_invocation_id) gid: vec3<u32>) {
             case 2u: { color = vec4<f32>(f.normal * 0.5 + 0.5, 1.0); }
             case 3u: { color = vec4<f32>(f.uv, 0.0, 1.0); }
             case 4u: { color = vec4<f32>(f.barycentric, 1.0); }
+            case 7u: {
+                // wireframe over the user's shading: edges one pixel wide
+                let shaded = fragment(f);
+                let edge = 1.0 - smoothstep(0.5, 1.5, edge_distance(f));
+                color = vec4<f32>(mix(shaded.rgb, vec3<f32>(1.0, 1.0, 1.0), edge), 1.0);
+            }
             default: {
                 let id = key.x + 1u;
                 color = vec4<f32>(rt_byte(id >> 16u), rt_byte(id >> 8u), rt_byte(id), 1.0);

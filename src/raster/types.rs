@@ -85,6 +85,10 @@ pub struct Globals {
     pub lights: [Light; 4],
     pub material: Material,
     pub texture_size: [[f32; 4]; 4],
+    pub texture_filter: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
 }
 
 /// Words per large-triangle record (`RECORD_WORDS` in common.wgsl).
@@ -191,7 +195,11 @@ mod tests {
                 ambient,
                 lights,
                 material,
-                texture_size
+                texture_size,
+                texture_filter,
+                _pad0,
+                _pad1,
+                _pad2
             ]
         );
     }

@@ -8,7 +8,7 @@ struct RtParams {
     vertex_count: u32,
     // 0 none, 1 back, 2 front
     cull: u32,
-    // 0 shaded, 1 depth, 2 normal, 3 uv, 4 barycentric, 5 triangle-id, 6 overdraw
+    // 0 shaded, 1 depth, 2 normal, 3 uv, 4 barycentric, 5 triangle-id, 6 overdraw, 7 wireframe
     view: u32,
     record_capacity: u32,
     item_capacity: u32,

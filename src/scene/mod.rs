@@ -61,6 +61,17 @@ pub struct Frame {
     pub frame: u32,
     pub mouse: Vec4,
     pub date: Vec4,
+    pub filter: Filter,
+}
+
+/// The texture filter `sample_filtered` uses (`globals.texture_filter`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Filter {
+    Nearest = 0,
+    #[default]
+    Bilinear = 1,
+    Bicubic = 2,
+    Trilinear = 3,
 }
 
 impl Frame {
@@ -95,6 +106,10 @@ impl Frame {
             lights,
             material: self.lighting.material,
             texture_size: [[0.0; 4]; 4],
+            texture_filter: self.filter as u32,
+            _pad0: 0,
+            _pad1: 0,
+            _pad2: 0,
         }
     }
 }

@@ -49,6 +49,12 @@ struct Globals {
     material: Material,
     // texN's size: xy = width, height in texels, zw = 1 / size
     texture_size: array<vec4<f32>, 4>,
+    // the texture filter chosen in the window or with --filter, for sample_filtered:
+    // 0 nearest, 1 bilinear, 2 bicubic, 3 trilinear (mipmapped)
+    texture_filter: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 @group(0) @binding(0) var<uniform> globals: Globals;
@@ -92,6 +98,9 @@ struct Fragment {
     // analytic uv derivatives per pixel step in x and in y
     duv_dx: vec2<f32>,
     duv_dy: vec2<f32>,
+    // analytic derivatives of the perspective-correct barycentrics per pixel step
+    dbary_dx: vec3<f32>,
+    dbary_dy: vec3<f32>,
     color: vec4<f32>,
     // perspective-correct barycentrics (α, β, γ)
     barycentric: vec3<f32>,
@@ -221,6 +230,16 @@ fn sample_trilinear(t: texture_2d<f32>, uv: vec2<f32>, duv_dx: vec2<f32>, duv_dy
     return textureSampleGrad(t, trilinear_sampler, uv, duv_dx, duv_dy);
 }
 
+// The filter the user picked (globals.texture_filter): nearest, bilinear, bicubic or trilinear.
+fn sample_filtered(t: texture_2d<f32>, frag: Fragment) -> vec4<f32> {
+    switch globals.texture_filter {
+        case 0u: { return sample_nearest(t, frag.uv); }
+        case 2u: { return sample_bicubic(t, frag.uv); }
+        case 3u: { return sample_trilinear(t, frag.uv, frag.duv_dx, frag.duv_dy); }
+        default: { return sample_bilinear(t, frag.uv); }
+    }
+}
+
 // ---- small helpers the examples use again and again
 
 fn saturate(x: f32) -> f32 {
@@ -249,4 +268,12 @@ fn checker(uv: vec2<f32>, n: f32) -> f32 {
 // The normal the user's shader should light: flipped on back faces.
 fn facing_normal(frag: Fragment) -> vec3<f32> {
     return select(-frag.normal, frag.normal, frag.front_facing);
+}
+
+// Distance in pixels from the pixel centre to the triangle's nearest edge, from the
+// barycentrics and their gradients: min_i b_i / ‖∇b_i‖ (for wireframes).
+fn edge_distance(frag: Fragment) -> f32 {
+    let g = sqrt(frag.dbary_dx * frag.dbary_dx + frag.dbary_dy * frag.dbary_dy);
+    let d = frag.barycentric / max(g, vec3<f32>(1e-8));
+    return min(d.x, min(d.y, d.z));
 }

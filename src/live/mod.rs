@@ -1,0 +1,5 @@
+//! The live playground: the window, hot reload and the camera.
+
+pub mod app;
+pub mod orbit;
+pub mod watch;
