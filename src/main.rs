@@ -45,6 +45,9 @@ struct RunArgs {
     /// Close the window after this many presented frames (for scripts and tests)
     #[arg(long)]
     exit_after: Option<u64>,
+    /// Start with the overlay hidden (F1 or Tab shows it)
+    #[arg(long)]
+    hide_overlay: bool,
 }
 
 #[derive(Subcommand)]
@@ -382,6 +385,7 @@ fn run(args: RunArgs) -> Result<ExitCode> {
         time: args.time,
         screenshot: args.screenshot.clone(),
         exit_after: args.exit_after,
+        overlay: !args.hide_overlay,
     };
     rastertoy::live::app::run(opts)?;
     Ok(ExitCode::SUCCESS)

@@ -542,3 +542,29 @@ fn gouraud_vertex_function_renders() {
     let distinct: std::collections::HashSet<u8> = out.image.pixels().map(|p| p[0]).collect();
     assert!(distinct.len() > 20, "only {} grey levels", distinct.len());
 }
+
+/// The pixel inspector reads one pixel's data back and agrees with the ray cast.
+#[test]
+fn inspector_reads_one_pixel() {
+    let Some(mut p) = probe("fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(in.uv, 0.5, 1.0); }") else {
+        return;
+    };
+    let img = p.run();
+    let info = p.renderer.inspect(16, 16).unwrap();
+    assert_eq!(info.output, img.get_pixel(16, 16).0);
+    let t = info.triangle.expect("a triangle at the centre");
+    assert_eq!((t.id, t.vertices), (0, [0, 1, 2]));
+    let (mesh, cam) = scene();
+    let want = truth(&mesh, &cam, 16, 16);
+    assert!(
+        (t.barycentric - want.bary).abs().max_element() < 1e-4,
+        "{:?} vs {:?}",
+        t.barycentric,
+        want.bary
+    );
+    assert!((t.depth - want.ndc_z).abs() < 1e-5);
+    assert!((t.linear_depth - want.view_depth).abs() < 1e-4);
+    let bg = p.renderer.inspect(0, 0).unwrap();
+    assert!(bg.triangle.is_none(), "the corner is background");
+    assert!(p.renderer.inspect(999, 0).is_err());
+}

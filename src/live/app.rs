@@ -37,6 +37,8 @@ pub struct RunOptions {
     pub screenshot: Option<PathBuf>,
     /// close after this many presented frames (for tests and scripts)
     pub exit_after: Option<u64>,
+    /// start with the overlay shown
+    pub overlay: bool,
 }
 
 /// Shadertoy's iMouse.
@@ -203,7 +205,7 @@ impl App {
             None
         };
         let controls = Controls {
-            overlay: true,
+            overlay: opts.overlay,
             view: opts.view,
             cull: opts.cull,
             filter: opts.filter,
@@ -340,18 +342,26 @@ impl App {
             }
         }
         if !self.errors.is_empty() {
+            // kept to the lower part of the window, so that the last good picture shows
+            let screen = ctx.content_rect();
             egui::Window::new("shader error")
                 .anchor(egui::Align2::LEFT_BOTTOM, [8.0, -8.0])
+                .max_width(screen.width() - 16.0)
+                .max_height(screen.height() * 0.35)
+                .resizable(false)
                 .show(ctx, |ui| {
                     ui.label(egui::RichText::new("the last good shader keeps running").italics());
-                    for d in &self.errors {
-                        ui.label(
-                            egui::RichText::new(d.location())
-                                .strong()
-                                .color(egui::Color32::from_rgb(255, 120, 100)),
-                        );
-                        ui.label(egui::RichText::new(d.render()).monospace());
-                    }
+                    egui::ScrollArea::vertical().show(ui, |ui| {
+                        for d in &self.errors {
+                            let head = format!("{}: {}", d.location(), d.message);
+                            ui.label(
+                                egui::RichText::new(head)
+                                    .strong()
+                                    .color(egui::Color32::from_rgb(255, 120, 100)),
+                            );
+                            ui.label(egui::RichText::new(d.render()).monospace().small());
+                        }
+                    });
                 });
         }
         if !self.controls.overlay {

@@ -308,6 +308,10 @@ impl Worker {
                     .map(|f| PathBuf::from(&f.name))
                     .collect();
                 self.track_shader(&files);
+                // the state now covers the includes this shader really uses
+                if let Some(h) = self.shader_hash(&root) {
+                    self.hashes.insert(HotReload::shader_state_key(), h);
+                }
                 match self.builder.build(&module) {
                     Ok(pipelines) => {
                         let _ = self.out.send(Reload::Shader {

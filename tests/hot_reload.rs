@@ -1,0 +1,229 @@
+//! Hot reload with real file operations: each save pattern editors use, and 200 rapid
+//! saves. The pipeline in use afterwards must be built from the last content.
+
+mod common;
+
+use common::*;
+use rastertoy::live::watch::{HotReload, Inputs, Reload};
+use rastertoy::{DrawOptions, Mesh, Renderer, UserShader};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+fn shader_for(r: u8) -> String {
+    format!(
+        "// colour {r}\nfn fragment(in: Fragment) -> vec4<f32> {{ return vec4<f32>({:.6}, 0.5, 0.25, 1.0); }}\n",
+        r as f32 / 255.0
+    )
+}
+
+struct Rig {
+    dir: PathBuf,
+    file: PathBuf,
+    renderer: Renderer,
+    hot: HotReload,
+    mesh: Mesh,
+}
+
+fn rig(name: &str) -> Option<Rig> {
+    let gpu = gpu()?;
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("hot").join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("live.wgsl");
+    std::fs::write(&file, shader_for(10)).unwrap();
+    let user = UserShader::load(&file).unwrap();
+    let module = rastertoy::compose(&user, naga::valid::Capabilities::default()).unwrap();
+    let mut renderer = Renderer::new(gpu.clone(), gpu.has_atomics64).unwrap();
+    renderer.set_shader(&module).unwrap();
+    let mesh = Mesh::load("builtin:cube").unwrap();
+    renderer.set_mesh(&mesh).unwrap();
+    renderer.resize(16, 16).unwrap();
+    let inputs = Inputs {
+        shader: Some(file.clone()),
+        ..Default::default()
+    };
+    let hot = HotReload::start(
+        inputs,
+        vec![file.clone()],
+        renderer.shading_builder(),
+        naga::valid::Capabilities::default(),
+    )
+    .unwrap();
+    // notify needs a moment to arm its watches
+    std::thread::sleep(Duration::from_millis(100));
+    Some(Rig {
+        dir,
+        file,
+        renderer,
+        hot,
+        mesh,
+    })
+}
+
+impl Rig {
+    /// Applies reload events as the window does, until the picture shows red `r` or time runs out.
+    fn wait_for(&mut self, r: u8, what: &str) {
+        let deadline = Instant::now() + Duration::from_secs(10);
+        let mut last_error = String::new();
+        while Instant::now() < deadline {
+            match self.hot.events.recv_timeout(Duration::from_millis(50)) {
+                Ok(Reload::Shader { module, pipelines, .. }) => {
+                    self.renderer.install_shader(pipelines);
+                    let text = &module.composition.files[1].text;
+                    if text.starts_with(&format!("// colour {r}\n")) {
+                        let frame = rastertoy::frame_for(
+                            &self.mesh,
+                            rastertoy::CameraSpec::default().resolve(&self.mesh, 1.0),
+                            0.0,
+                        );
+                        self.renderer.render(&frame, &DrawOptions::default()).unwrap();
+                        let px = self.renderer.read_rgba().unwrap().get_pixel(8, 8).0;
+                        assert_eq!(px[0], r, "{what}: the pipeline in use is not the last content");
+                        return;
+                    }
+                }
+                Ok(Reload::ShaderFailed { diagnostics }) => {
+                    last_error = rastertoy::shader::diagnostics::render_all(&diagnostics)
+                }
+                Ok(_) | Err(_) => {}
+            }
+        }
+        panic!("{what}: no reload to colour {r} within 10 s (last error: {last_error})");
+    }
+
+    /// No further reload arrives (for saves that must be skipped).
+    fn quiet(&mut self, what: &str) {
+        let deadline = Instant::now() + Duration::from_millis(600);
+        while Instant::now() < deadline {
+            if let Ok(e) = self.hot.events.recv_timeout(Duration::from_millis(50)) {
+                let kind = match e {
+                    Reload::Shader { .. } => "a shader reload",
+                    Reload::ShaderFailed { .. } => "a shader error",
+                    _ => "an input event",
+                };
+                panic!("{what}: unexpected {kind}");
+            }
+        }
+    }
+}
+
+fn write_atomically(path: &Path, text: &str, tmp_name: &str) {
+    let tmp = path.with_file_name(tmp_name);
+    std::fs::write(&tmp, text).unwrap();
+    std::fs::rename(&tmp, path).unwrap();
+}
+
+#[test]
+fn plain_write_reloads() {
+    let Some(mut r) = rig("plain") else { return };
+    std::fs::write(&r.file, shader_for(40)).unwrap();
+    r.wait_for(40, "plain write");
+}
+
+#[test]
+fn truncate_then_write_reloads_without_an_error_for_the_empty_moment() {
+    let Some(mut r) = rig("truncate") else { return };
+    use std::io::Write;
+    let mut f = std::fs::OpenOptions::new()
+        .write(true)
+        .truncate(true)
+        .open(&r.file)
+        .unwrap();
+    f.flush().unwrap();
+    // a reader would see the empty file now
+    std::thread::sleep(Duration::from_millis(80));
+    f.write_all(shader_for(70).as_bytes()).unwrap();
+    drop(f);
+    r.wait_for(70, "truncate then write");
+}
+
+#[test]
+fn rename_over_the_original_reloads() {
+    let Some(mut r) = rig("rename") else { return };
+    // vim writes "live.wgsl~"-style backups; VS Code writes a temporary file and renames it
+    write_atomically(&r.file, &shader_for(90), ".live.wgsl.tmp");
+    r.wait_for(90, "rename over");
+    write_atomically(&r.file, &shader_for(95), "4913");
+    r.wait_for(95, "second rename over");
+}
+
+#[test]
+fn delete_then_recreate_reloads() {
+    let Some(mut r) = rig("delete") else { return };
+    std::fs::remove_file(&r.file).unwrap();
+    std::thread::sleep(Duration::from_millis(60));
+    std::fs::write(&r.file, shader_for(120)).unwrap();
+    r.wait_for(120, "delete then recreate");
+}
+
+#[test]
+fn unchanged_save_is_skipped_and_bad_save_keeps_the_last_good() {
+    let Some(mut r) = rig("skip") else { return };
+    std::fs::write(&r.file, shader_for(10)).unwrap();
+    r.quiet("saving the same content");
+    std::fs::write(&r.file, "fn fragment(in: Fragment) -> vec4<f32> { return oops; }\n").unwrap();
+    let deadline = Instant::now() + Duration::from_secs(10);
+    loop {
+        assert!(Instant::now() < deadline, "no error event for a bad save");
+        if let Ok(Reload::ShaderFailed { diagnostics }) = r.hot.events.recv_timeout(Duration::from_millis(50)) {
+            assert!(
+                diagnostics[0].location().ends_with("live.wgsl:1:49"),
+                "{}",
+                diagnostics[0].location()
+            );
+            break;
+        }
+    }
+    // the last good pipeline still renders
+    let frame = rastertoy::frame_for(&r.mesh, rastertoy::CameraSpec::default().resolve(&r.mesh, 1.0), 0.0);
+    r.renderer.render(&frame, &DrawOptions::default()).unwrap();
+    assert_eq!(r.renderer.read_rgba().unwrap().get_pixel(8, 8)[0], 10);
+    std::fs::write(&r.file, shader_for(200)).unwrap();
+    r.wait_for(200, "fixing the file");
+}
+
+#[test]
+fn two_hundred_rapid_saves_end_on_the_last_content() {
+    let Some(mut r) = rig("rapid") else { return };
+    for i in 0..200u32 {
+        let colour = (i % 200) as u8 + 20;
+        match i % 3 {
+            0 => std::fs::write(&r.file, shader_for(colour)).unwrap(),
+            1 => write_atomically(&r.file, &shader_for(colour), "live.wgsl.swp"),
+            _ => {
+                std::fs::write(&r.file, "").unwrap();
+                std::fs::write(&r.file, shader_for(colour)).unwrap();
+            }
+        }
+        if i % 40 == 0 {
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    }
+    let last = (199 % 200) as u8 + 20;
+    r.wait_for(last, "200 rapid saves");
+    let _ = std::fs::remove_dir_all(&r.dir);
+}
+
+#[test]
+fn an_edited_include_reloads() {
+    let Some(mut r) = rig("include") else { return };
+    let lib = r.dir.join("colour.wgsl");
+    std::fs::write(&lib, "fn red() -> f32 { return 50.0 / 255.0; }\n").unwrap();
+    std::fs::write(&r.file, "// colour 50\n#include \"colour.wgsl\"\nfn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(red(), 0.5, 0.25, 1.0); }\n").unwrap();
+    r.wait_for(50, "adding an include");
+    // editing only the included file: the root's text (and its marker) stay, so
+    // check the pixel through a fresh render after the event
+    std::fs::write(&lib, "fn red() -> f32 { return 60.0 / 255.0; }\n").unwrap();
+    let deadline = Instant::now() + Duration::from_secs(10);
+    loop {
+        assert!(Instant::now() < deadline, "editing the include did not reload");
+        if let Ok(Reload::Shader { pipelines, .. }) = r.hot.events.recv_timeout(Duration::from_millis(50)) {
+            r.renderer.install_shader(pipelines);
+            let frame = rastertoy::frame_for(&r.mesh, rastertoy::CameraSpec::default().resolve(&r.mesh, 1.0), 0.0);
+            r.renderer.render(&frame, &DrawOptions::default()).unwrap();
+            if r.renderer.read_rgba().unwrap().get_pixel(8, 8)[0] == 60 {
+                break;
+            }
+        }
+    }
+}

@@ -1,0 +1,314 @@
+//! A real window under Xvfb on lavapipe: its pixels against a headless render, and the
+//! edit-save loop as a user sees it (screenshots of the X display).
+
+mod common;
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+fn ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| v == "true")
+}
+
+/// An X display: $DISPLAY, or a private Xvfb. Skips (None) without one outside CI.
+struct Display {
+    name: String,
+    xvfb: Option<Child>,
+}
+
+impl Drop for Display {
+    fn drop(&mut self) {
+        if let Some(x) = &mut self.xvfb {
+            let _ = x.kill();
+            let _ = x.wait();
+        }
+    }
+}
+
+fn display(tag: u32) -> Option<Display> {
+    if let Ok(d) = std::env::var("DISPLAY") {
+        if !d.is_empty() && std::env::var("RASTERTOY_TEST_OWN_XVFB").is_err() {
+            return Some(Display { name: d, xvfb: None });
+        }
+    }
+    let n = 40 + (std::process::id() % 400) * 2 + tag;
+    let child = Command::new("Xvfb")
+        .args([
+            format!(":{n}"),
+            "-screen".into(),
+            "0".into(),
+            "1024x768x24".into(),
+            "-nolisten".into(),
+            "tcp".into(),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn();
+    let child = match child {
+        Ok(c) => c,
+        Err(e) => {
+            if ci() {
+                panic!("CI=true and Xvfb cannot start: {e} (apt-get install xvfb)");
+            }
+            eprintln!("skipping: no DISPLAY and no Xvfb ({e})");
+            return None;
+        }
+    };
+    let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while !socket.exists() {
+        assert!(Instant::now() < deadline, "Xvfb :{n} did not come up");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    Some(Display {
+        name: format!(":{n}"),
+        xvfb: Some(child),
+    })
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("window");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn bin() -> &'static str {
+    env!("CARGO_BIN_EXE_rastertoy")
+}
+
+/// The X display's root window as RGB rows, read with xwd.
+fn grab(display: &str) -> Option<image::RgbImage> {
+    let out = Command::new("xwd")
+        .args(["-root", "-silent", "-display", display])
+        .output();
+    let out = match out {
+        Ok(o) if o.status.success() => o.stdout,
+        Ok(o) => panic!("xwd failed: {}", String::from_utf8_lossy(&o.stderr)),
+        Err(e) => {
+            if ci() {
+                panic!("CI=true and xwd is missing: {e} (apt-get install x11-apps)");
+            }
+            eprintln!("skipping the X screenshot: no xwd ({e})");
+            return None;
+        }
+    };
+    let word = |i: usize| u32::from_be_bytes(out[4 * i..4 * i + 4].try_into().unwrap()) as usize;
+    let (header, width, height, bpp, bpl, ncolors) = (word(0), word(4), word(5), word(11), word(12), word(19));
+    assert_eq!(bpp, 32, "expected a 24-bit Xvfb screen with 32-bit pixels");
+    let base = header + ncolors * 12;
+    let mut img = image::RgbImage::new(width as u32, height as u32);
+    for y in 0..height {
+        for x in 0..width {
+            let p = base + y * bpl + 4 * x;
+            img.put_pixel(x as u32, y as u32, image::Rgb([out[p + 2], out[p + 1], out[p]]));
+        }
+    }
+    Some(img)
+}
+
+fn headless(args: &[&str], out: &Path) -> image::RgbaImage {
+    let mut a = vec!["render"];
+    a.extend_from_slice(args);
+    a.extend(["-o", out.to_str().unwrap()]);
+    let o = Command::new(bin()).args(&a).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    image::open(out).unwrap().to_rgba8()
+}
+
+/// The window's own screenshot of its rendered pixels equals a headless render.
+#[test]
+fn window_shows_the_headless_pixels() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let Some(d) = display(0) else { return };
+    let shot = tmp("window-shot.png");
+    let _ = std::fs::remove_file(&shot);
+    let o = Command::new(bin())
+        .args([
+            "run",
+            "--size",
+            "320x240",
+            "--exit-after",
+            "6",
+            "--screenshot",
+            shot.to_str().unwrap(),
+            "--mesh",
+            "builtin:sphere:20",
+            "--time",
+            "1.5",
+        ])
+        .env("DISPLAY", &d.name)
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "the window failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let window = image::open(&shot).unwrap().to_rgba8();
+    let reference = headless(
+        &["--size", "320x240", "--mesh", "builtin:sphere:20"],
+        &tmp("headless.png"),
+    );
+    assert_eq!(window.dimensions(), reference.dimensions());
+    let same = window.as_raw() == reference.as_raw();
+    assert!(
+        same,
+        "the window's pixels differ from the headless render ({} vs {})",
+        shot.display(),
+        tmp("headless.png").display()
+    );
+}
+
+struct App {
+    child: Child,
+    stderr: Arc<Mutex<String>>,
+}
+
+impl Drop for App {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+impl App {
+    fn start(display: &str, args: &[&str]) -> App {
+        let mut child = Command::new(bin())
+            .args(args)
+            .env("DISPLAY", display)
+            .env_remove("WAYLAND_DISPLAY")
+            .stderr(Stdio::piped())
+            .stdout(Stdio::null())
+            .spawn()
+            .unwrap();
+        let stderr = Arc::new(Mutex::new(String::new()));
+        let sink = stderr.clone();
+        let mut pipe = child.stderr.take().unwrap();
+        std::thread::spawn(move || {
+            let mut buf = [0u8; 4096];
+            while let Ok(n) = pipe.read(&mut buf) {
+                if n == 0 {
+                    break;
+                }
+                sink.lock().unwrap().push_str(&String::from_utf8_lossy(&buf[..n]));
+            }
+        });
+        App { child, stderr }
+    }
+
+    fn log(&self) -> String {
+        self.stderr.lock().unwrap().clone()
+    }
+}
+
+/// Polls the X display until `pred` holds for the pixel at (x, y).
+fn wait_pixel(d: &str, x: u32, y: u32, what: &str, app: &App, pred: impl Fn([u8; 3]) -> bool) -> image::RgbImage {
+    let deadline = Instant::now() + Duration::from_secs(30);
+    loop {
+        let img = grab(d).expect("xwd");
+        let p = img.get_pixel(x, y).0;
+        if pred(p) {
+            return img;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "{what}: pixel ({x},{y}) is {p:?}; app said: {}",
+            app.log()
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+/// The acceptance walk-through: open the default shader, change a colour and save (the
+/// screen shows it), save a syntax error (the error names the line, the picture stays),
+/// fix it (the error clears).
+#[test]
+fn edit_save_loop_on_a_real_display() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let Some(d) = display(1) else { return };
+    if grab(&d.name).is_none() {
+        return;
+    }
+    let file = tmp("live.wgsl");
+    std::fs::write(&file, include_str!("../playground/default.wgsl")).unwrap();
+    let app = App::start(
+        &d.name,
+        &[
+            "run",
+            file.to_str().unwrap(),
+            "--size",
+            "320x240",
+            "--hide-overlay",
+            "--mesh",
+            "builtin:sphere:24",
+        ],
+    );
+    // the first frame: the window at the top-left of the screen shows the headless render
+    let reference = headless(
+        &[
+            file.to_str().unwrap(),
+            "--size",
+            "320x240",
+            "--mesh",
+            "builtin:sphere:24",
+        ],
+        &tmp("ref.png"),
+    );
+    let centre = reference.get_pixel(160, 120).0;
+    let screen = wait_pixel(&d.name, 160, 120, "first frame", &app, |p| {
+        p == [centre[0], centre[1], centre[2]]
+    });
+    let mut diff = 0;
+    for y in 0..240 {
+        for x in 0..320 {
+            let r = reference.get_pixel(x, y).0;
+            if screen.get_pixel(x, y).0 != [r[0], r[1], r[2]] {
+                diff += 1;
+            }
+        }
+    }
+    assert_eq!(
+        diff, 0,
+        "{diff} pixels of the X screenshot differ from the headless render"
+    );
+    // change the colour and save
+    let src = include_str!("../playground/default.wgsl");
+    let red = src.replace("return vec4<f32>(color, 1.0);", "return vec4<f32>(1.0, 0.0, 0.0, 1.0);");
+    assert_ne!(red, src, "default.wgsl changed: update this test");
+    std::fs::write(&file, &red).unwrap();
+    wait_pixel(&d.name, 160, 120, "after the save", &app, |p| p == [255, 0, 0]);
+    // a syntax error: the message names the line, and the picture stays
+    let broken = red.replace("let m = globals.material;", "let m = globals.material");
+    std::fs::write(&file, &broken).unwrap();
+    let line = broken.lines().position(|l| l.contains("let v = normalize")).unwrap() + 1;
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while !app.log().contains(&format!("live.wgsl:{line}:")) {
+        assert!(Instant::now() < deadline, "no located error; app said: {}", app.log());
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    let shot = grab(&d.name).unwrap();
+    let _ = shot.save(tmp("error-overlay.png"));
+    // (the error panel sits at the bottom left; above it the sphere is still red)
+    assert_eq!(
+        shot.get_pixel(160, 60).0,
+        [255, 0, 0],
+        "the picture changed after a bad save"
+    );
+    // fix it: the error clears and the new colour shows
+    std::fs::write(
+        &file,
+        red.replace("vec4<f32>(1.0, 0.0, 0.0, 1.0)", "vec4<f32>(0.0, 1.0, 0.0, 1.0)"),
+    )
+    .unwrap();
+    wait_pixel(&d.name, 160, 120, "after the fix", &app, |p| p == [0, 255, 0]);
+    assert!(app.log().contains("shader fixed"), "{}", app.log());
+}
