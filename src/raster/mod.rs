@@ -695,7 +695,7 @@ impl Renderer {
                 indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("mesh.indices"),
                     contents: bytemuck::cast_slice(&pad_indices),
-                    usage: st,
+                    usage: st | wgpu::BufferUsages::COPY_SRC,
                 }),
                 vertex_count: verts.len() as u32,
                 triangle_count: mesh.indices.len() as u32,
@@ -963,9 +963,11 @@ impl Renderer {
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(what) });
-        copy(&mut enc, &staging);
-        self.gpu.queue.submit([enc.finish()]);
+        self.gpu.scoped(what, || {
+            let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(what) });
+            copy(&mut enc, &staging);
+            self.gpu.queue.submit([enc.finish()]);
+        })?;
         self.gpu.read_buffer(&staging)
     }
 
