@@ -311,4 +311,21 @@ fn edit_save_loop_on_a_real_display() {
     .unwrap();
     wait_pixel(&d.name, 160, 120, "after the fix", &app, |p| p == [0, 255, 0]);
     assert!(app.log().contains("shader fixed"), "{}", app.log());
+    // resizing re-renders at the new size and does not crash
+    let resize = Command::new("xdotool")
+        .args(["search", "--name", "rastertoy", "windowsize", "%@", "200", "400"])
+        .env("DISPLAY", &d.name)
+        .status();
+    match resize {
+        Ok(s) if s.success() => {
+            // the sphere is re-framed to nothing new: the camera stays, so the centre of the
+            // taller window is still the green sphere, now at (100, 200)
+            wait_pixel(&d.name, 100, 200, "after a resize", &app, |p| p == [0, 255, 0]);
+        }
+        _ if ci() => panic!("CI=true and xdotool cannot resize the window (apt-get install xdotool)"),
+        _ => eprintln!("skipping the resize check: no xdotool"),
+    }
+    let mut child = app;
+    assert!(child.child.try_wait().unwrap().is_none(), "the app exited: {}", child.log());
+    let _ = &mut child;
 }

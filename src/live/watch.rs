@@ -297,7 +297,10 @@ impl Worker {
                 return false;
             }
         };
-        match compose(&user, self.caps) {
+        let t0 = Instant::now();
+        let composed = compose(&user, self.caps);
+        log::debug!("{}: composed and validated in {:.1} ms", user.name, t0.elapsed().as_secs_f64() * 1e3);
+        match composed {
             Ok(module) => {
                 // includes may have changed: watch what the shader uses now
                 let files: Vec<PathBuf> = module
@@ -312,7 +315,10 @@ impl Worker {
                 if let Some(h) = self.shader_hash(&root) {
                     self.hashes.insert(HotReload::shader_state_key(), h);
                 }
-                match self.builder.build(&module) {
+                let t1 = Instant::now();
+                let built = self.builder.build(&module);
+                log::debug!("{}: pipelines built in {:.1} ms", user.name, t1.elapsed().as_secs_f64() * 1e3);
+                match built {
                     Ok(pipelines) => {
                         let _ = self.out.send(Reload::Shader {
                             module: Box::new(module),
