@@ -10,7 +10,7 @@ pub mod scene;
 pub mod shader;
 
 pub use gpu::{Atomics, Gpu, GpuError};
-pub use raster::{Cull, DrawOptions, Renderer, View};
+pub use raster::{Cull, DrawOptions, Renderer, View, Visibility};
 pub use scene::{Camera, Frame, Mesh};
 pub use shader::{compose, Diagnostic, ShadingModule, UserShader};
 

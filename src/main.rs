@@ -3,7 +3,7 @@
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use glam::Vec3;
-use rastertoy::{shader, Atomics, CameraSpec, Cull, DrawOptions, Gpu, Mesh, Renderer, UserShader, View};
+use rastertoy::{shader, Atomics, CameraSpec, Cull, DrawOptions, Gpu, Mesh, Renderer, UserShader, View, Visibility};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -19,7 +19,11 @@ use std::sync::Arc;
                   Environment: WGPU_BACKEND (vulkan, gl) and WGPU_ADAPTER_NAME pick the adapter; \
                   RUST_LOG=debug shows more."
 )]
-#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+#[command(
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true,
+    args_override_self = true
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -171,6 +175,46 @@ struct SceneArgs {
     /// Visibility path: one 64-bit atomicMin, or a 32-bit depth pass then id pass
     #[arg(long, value_enum, default_value = "auto")]
     atomics: AtomicsArg,
+    /// Visible-surface algorithm: the z-buffer, the painter's algorithm (back to front by
+    /// centroid depth, no depth test), or both side by side (painter left) [render only]
+    #[arg(long, value_enum, default_value = "zbuffer")]
+    visibility: VisibilityArg,
+    /// Quantise depth to N bits (1..=24) before the z-test, to show z-fighting [default: full f32]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=24))]
+    depth_bits: Option<u32>,
+    /// Vertex normals: from the file (else averaged), or averaged from face normals,
+    /// unweighted (N_v = ΣN_i/‖ΣN_i‖), area- or angle-weighted
+    #[arg(long, value_enum, default_value = "file")]
+    normals: NormalsArg,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum VisibilityArg {
+    Zbuffer,
+    Painter,
+    Both,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum NormalsArg {
+    File,
+    Unweighted,
+    Area,
+    Angle,
+}
+
+impl SceneArgs {
+    fn load_mesh(&self) -> Result<Mesh> {
+        let mut mesh = Mesh::load(&self.mesh)?;
+        use rastertoy::scene::mesh::NormalWeighting as W;
+        match self.normals {
+            NormalsArg::File => {}
+            NormalsArg::Unweighted => mesh.recompute_normals(W::Unweighted),
+            NormalsArg::Area => mesh.recompute_normals(W::Area),
+            NormalsArg::Angle => mesh.recompute_normals(W::Angle),
+        }
+        Ok(mesh)
+    }
 }
 
 #[derive(clap::Args)]
@@ -386,6 +430,18 @@ fn run(args: RunArgs) -> Result<ExitCode> {
         screenshot: args.screenshot.clone(),
         exit_after: args.exit_after,
         overlay: !args.hide_overlay,
+        visibility: if s.visibility == VisibilityArg::Painter {
+            Visibility::Painter
+        } else {
+            Visibility::ZBuffer
+        },
+        depth_bits: s.depth_bits.unwrap_or(0),
+        normals: match s.normals {
+            NormalsArg::File => None,
+            NormalsArg::Unweighted => Some(rastertoy::scene::mesh::NormalWeighting::Unweighted),
+            NormalsArg::Area => Some(rastertoy::scene::mesh::NormalWeighting::Area),
+            NormalsArg::Angle => Some(rastertoy::scene::mesh::NormalWeighting::Angle),
+        },
     };
     rastertoy::live::app::run(opts)?;
     Ok(ExitCode::SUCCESS)
@@ -406,7 +462,7 @@ fn render(args: RenderArgs) -> Result<ExitCode> {
             return Ok(ExitCode::from(1));
         }
     };
-    let mesh = Mesh::load(&s.mesh)?;
+    let mesh = s.load_mesh()?;
     let gpu = open_gpu()?;
     let atomics64 = gpu.atomics(match s.atomics {
         AtomicsArg::Auto => Atomics::Auto,
@@ -425,35 +481,26 @@ fn render(args: RenderArgs) -> Result<ExitCode> {
     args.inputs.apply(&mut renderer, &module)?;
     renderer.set_mesh(&mesh)?;
     let (w, h) = s.size;
-    renderer.resize(w, h)?;
-    let spec = CameraSpec {
-        eye: s.eye,
-        target: s.target,
-        up: Some(s.up),
-        fov_y_deg: Some(s.fov),
-        near: s.near,
-        far: s.far,
-    };
-    let camera = spec.resolve(&mesh, w as f32 / h as f32);
+    // side by side: each half is its own render, painter left, z-buffer right
+    let both = s.visibility == VisibilityArg::Both;
+    if both && w < 2 {
+        bail!("--visibility both needs an image at least 2 pixels wide");
+    }
+    let pane = if both { (w / 2, h) } else { (w, h) };
+    renderer.resize(pane.0, pane.1)?;
+    let camera = s.camera_spec().resolve(&mesh, pane.0 as f32 / pane.1 as f32);
     if !(camera.near > 0.0 && camera.far > camera.near) {
         bail!("need 0 < near < far, got near {} and far {}", camera.near, camera.far);
     }
     let opts = DrawOptions {
-        cull: match s.cull {
-            CullArg::None => Cull::None,
-            CullArg::Back => Cull::Back,
-            CullArg::Front => Cull::Front,
+        cull: cull_of(s.cull),
+        view: view_of(s.view),
+        visibility: if s.visibility == VisibilityArg::Painter {
+            Visibility::Painter
+        } else {
+            Visibility::ZBuffer
         },
-        view: match s.view {
-            ViewArg::Shaded => View::Shaded,
-            ViewArg::Depth => View::Depth,
-            ViewArg::Normal => View::Normal,
-            ViewArg::Uv => View::Uv,
-            ViewArg::Barycentric => View::Barycentric,
-            ViewArg::TriangleId => View::TriangleId,
-            ViewArg::Overdraw => View::Overdraw,
-            ViewArg::Wireframe => View::Wireframe,
-        },
+        depth_bits: s.depth_bits.unwrap_or(0),
         ..Default::default()
     };
     let mut frame = rastertoy::frame_for(&mesh, camera, args.time);
@@ -462,8 +509,17 @@ fn render(args: RenderArgs) -> Result<ExitCode> {
         frame.frame = i;
         frame.time = args.time + i as f32 / args.fps;
         frame.delta = if i == 0 { 0.0 } else { 1.0 / args.fps };
-        renderer.render(&frame, &opts)?;
-        let image = renderer.read_rgba()?;
+        let image = if both {
+            let mut out = image::RgbaImage::from_pixel(w, h, image::Rgba([0, 0, 0, 255]));
+            for (k, visibility) in [Visibility::Painter, Visibility::ZBuffer].into_iter().enumerate() {
+                renderer.render(&frame, &DrawOptions { visibility, ..opts })?;
+                image::imageops::replace(&mut out, &renderer.read_rgba()?, (k as u32 * pane.0) as i64, 0);
+            }
+            out
+        } else {
+            renderer.render(&frame, &opts)?;
+            renderer.read_rgba()?
+        };
         let path = frame_path(&args.output, i, args.frames);
         image
             .save(&path)
@@ -634,10 +690,44 @@ fn quiet_mesa() {
     }
 }
 
+/// `// rastertoy: --mesh builtin:plane --tex0 builtin:checker` lines in a shader file
+/// are default arguments for `run` and `render`: they go before the command line's own,
+/// which override them. This is how each playground shader opens with one command.
+fn with_file_defaults(mut args: Vec<std::ffi::OsString>) -> Vec<std::ffi::OsString> {
+    let commands = ["render", "run", "check", "info", "bench", "help"];
+    let first = args.get(1).and_then(|a| a.to_str()).map(str::to_string);
+    let insert_at = match first.as_deref() {
+        Some("render") | Some("run") => 2,
+        Some(c) if commands.contains(&c) => return args,
+        _ => 1,
+    };
+    let shader = args[insert_at.min(args.len())..]
+        .iter()
+        .filter_map(|a| a.to_str())
+        .find(|a| a.ends_with(".wgsl") && !a.starts_with('-'))
+        .map(PathBuf::from);
+    let Some(text) = shader.and_then(|p| std::fs::read_to_string(p).ok()) else {
+        return args;
+    };
+    let mut defaults: Vec<std::ffi::OsString> = Vec::new();
+    for line in text.lines() {
+        if let Some(rest) = line.trim_start().strip_prefix("// rastertoy:") {
+            defaults.extend(rest.split_whitespace().map(Into::into));
+        }
+    }
+    let tail = args.split_off(insert_at.min(args.len()));
+    args.extend(defaults);
+    args.extend(tail);
+    args
+}
+
 fn main() -> ExitCode {
     quiet_mesa();
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse_from(with_file_defaults(std::env::args_os().collect())) {
+        Ok(c) => c,
+        Err(e) => e.exit(),
+    };
     let result = match cli.command {
         Some(Command::Render(a)) => render(a),
         Some(Command::Check(a)) => check(a),

@@ -418,3 +418,101 @@ fn perspective_correct_uv_on_a_slanted_plane() {
         "uv differs from the analytic value by {worst}"
     );
 }
+
+fn ids_of(v: &[[u32; 2]], painter: bool) -> Vec<Option<u32>> {
+    v.iter()
+        .map(|k| {
+            if (painter && k[1] == 0) || (!painter && k[0] == u32::MAX) {
+                None
+            } else {
+                Some(k[0])
+            }
+        })
+        .collect()
+}
+
+/// The cyclic-overlap scene: the painter's algorithm and the z-buffer disagree exactly
+/// on the pixels the CPU reference predicts, and the z-buffer matches the reference.
+#[test]
+fn painter_fails_where_the_z_buffer_is_right() {
+    let Some(gpu) = gpu() else { return };
+    let module = default_shader();
+    for (spec, min_disagree) in [("builtin:cyclic", 100usize), ("builtin:interpenetrating", 100)] {
+        let mesh = Mesh::load(spec).unwrap();
+        let cam = camera(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, 0.5, 10.0);
+        let size = (200, 160);
+        let cpu_z = cpu_reference(&mesh, cam, size, Cull::None, Accumulate::MinKey).ids();
+        let cpu_p = cpu_reference(&mesh, cam, size, Cull::None, Accumulate::Painter).ids();
+        for atomics64 in [true, false] {
+            if atomics64 && !gpu.has_atomics64 {
+                continue;
+            }
+            let z = render(&gpu, atomics64, &mesh, cam, size, DrawOptions::default(), &module);
+            let painter = DrawOptions {
+                visibility: rastertoy::Visibility::Painter,
+                ..Default::default()
+            };
+            let p = render(&gpu, atomics64, &mesh, cam, size, painter, &module);
+            let (gz, gp) = (ids_of(&z.visibility, false), ids_of(&p.visibility, true));
+            let (nz, first) = differences(&gz, &cpu_z);
+            assert_eq!(nz, 0, "{spec}: z-buffer vs CPU reference, first {first:?}");
+            let (np, first) = differences(&gp, &cpu_p);
+            assert_eq!(np, 0, "{spec}: painter vs CPU painter reference, first {first:?}");
+            let disagree: Vec<usize> = (0..gz.len()).filter(|&i| gz[i] != gp[i]).collect();
+            let predicted: Vec<usize> = (0..gz.len()).filter(|&i| cpu_z[i] != cpu_p[i]).collect();
+            assert_eq!(
+                disagree, predicted,
+                "{spec}: the painter is wrong on other pixels than predicted"
+            );
+            assert!(
+                disagree.len() >= min_disagree,
+                "{spec}: painter and z-buffer agree almost everywhere ({})",
+                disagree.len()
+            );
+            // both cover the same pixels: only the owner differs
+            assert_eq!(covered(&gz), covered(&gp));
+        }
+    }
+}
+
+/// Quantised depth: a shallow pair of overlapping planes z-fights at 8 bits, and the
+/// GPU agrees with the reference at that precision.
+#[test]
+fn depth_bits_quantise_the_z_test() {
+    let Some(gpu) = gpu() else { return };
+    let mesh = mesh_from(
+        vec![
+            Vec3::new(-2.0, -2.0, 0.0),
+            Vec3::new(2.0, -2.0, 0.0),
+            Vec3::new(0.0, 2.0, 0.0),
+            Vec3::new(-2.0, 2.0, 0.01),
+            Vec3::new(0.0, -2.0, -0.01),
+            Vec3::new(2.0, 2.0, 0.01),
+        ],
+        vec![[0, 1, 2], [3, 4, 5]],
+    );
+    let cam = camera(Vec3::new(0.3, 0.2, 6.0), Vec3::ZERO, 0.5, 100.0);
+    let size = (160, 120);
+    let module = default_shader();
+    let full = ids_from_image(&render(&gpu, gpu.has_atomics64, &mesh, cam, size, ids_view(), &module).image);
+    let opts = DrawOptions {
+        view: View::TriangleId,
+        depth_bits: 8,
+        ..Default::default()
+    };
+    let coarse = ids_from_image(&render(&gpu, gpu.has_atomics64, &mesh, cam, size, opts, &module).image);
+    let mut cpu = rastertoy::raster::cpu::CpuRaster::new(size.0, size.1, Cull::None, Accumulate::MinKey);
+    cpu.depth_bits = 8;
+    let vp = cam.proj(size.0 as f32 / size.1 as f32) * cam.view();
+    cpu.draw(
+        &rastertoy::raster::cpu::clip_positions(&mesh.positions, vp),
+        &mesh.indices,
+    );
+    let a = agreement(&coarse, &cpu.ids());
+    assert!(a >= 0.999, "8-bit depth: GPU vs CPU agreement {a}");
+    let changed = full.iter().zip(&coarse).filter(|(a, b)| a != b).count();
+    assert!(
+        changed > 200,
+        "8-bit depth should z-fight: only {changed} pixels changed owner"
+    );
+}

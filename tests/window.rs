@@ -326,6 +326,10 @@ fn edit_save_loop_on_a_real_display() {
         _ => eprintln!("skipping the resize check: no xdotool"),
     }
     let mut child = app;
-    assert!(child.child.try_wait().unwrap().is_none(), "the app exited: {}", child.log());
+    assert!(
+        child.child.try_wait().unwrap().is_none(),
+        "the app exited: {}",
+        child.log()
+    );
     let _ = &mut child;
 }

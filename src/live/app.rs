@@ -39,6 +39,10 @@ pub struct RunOptions {
     pub exit_after: Option<u64>,
     /// start with the overlay shown
     pub overlay: bool,
+    pub visibility: crate::raster::Visibility,
+    pub depth_bits: u32,
+    /// recompute vertex normals with this weighting (None: keep the file's)
+    pub normals: Option<crate::scene::mesh::NormalWeighting>,
 }
 
 /// Shadertoy's iMouse.
@@ -71,6 +75,8 @@ impl MouseState {
 struct Controls {
     overlay: bool,
     view: View,
+    visibility: crate::raster::Visibility,
+    depth_bits: u32,
     cull: Cull,
     filter: Filter,
     paused: bool,
@@ -170,7 +176,10 @@ impl App {
                 renderer.set_texture(slot, &TextureData::load(spec)?)?;
             }
         }
-        let mesh = Mesh::load(&opts.mesh)?;
+        let mut mesh = Mesh::load(&opts.mesh)?;
+        if let Some(w) = opts.normals {
+            mesh.recompute_normals(w);
+        }
         renderer.set_mesh(&mesh)?;
         let (w, h) = opts.size;
         let camera = opts.camera.resolve(&mesh, w as f32 / h as f32);
@@ -207,6 +216,8 @@ impl App {
         let controls = Controls {
             overlay: opts.overlay,
             view: opts.view,
+            visibility: opts.visibility,
+            depth_bits: opts.depth_bits,
             cull: opts.cull,
             filter: opts.filter,
             paused: false,
@@ -396,6 +407,14 @@ impl App {
                         ui.selectable_value(&mut c.view, v, v.name());
                     }
                 });
+            egui::ComboBox::from_label("visibility")
+                .selected_text(format!("{:?}", c.visibility))
+                .show_ui(ui, |ui| {
+                    for v in [crate::raster::Visibility::ZBuffer, crate::raster::Visibility::Painter] {
+                        ui.selectable_value(&mut c.visibility, v, format!("{v:?}"));
+                    }
+                });
+            ui.add(egui::Slider::new(&mut c.depth_bits, 0..=24).text("depth bits (0 = f32)"));
             egui::ComboBox::from_label("cull")
                 .selected_text(format!("{:?}", c.cull))
                 .show_ui(ui, |ui| {

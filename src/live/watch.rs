@@ -299,7 +299,11 @@ impl Worker {
         };
         let t0 = Instant::now();
         let composed = compose(&user, self.caps);
-        log::debug!("{}: composed and validated in {:.1} ms", user.name, t0.elapsed().as_secs_f64() * 1e3);
+        log::debug!(
+            "{}: composed and validated in {:.1} ms",
+            user.name,
+            t0.elapsed().as_secs_f64() * 1e3
+        );
         match composed {
             Ok(module) => {
                 // includes may have changed: watch what the shader uses now
@@ -317,7 +321,11 @@ impl Worker {
                 }
                 let t1 = Instant::now();
                 let built = self.builder.build(&module);
-                log::debug!("{}: pipelines built in {:.1} ms", user.name, t1.elapsed().as_secs_f64() * 1e3);
+                log::debug!(
+                    "{}: pipelines built in {:.1} ms",
+                    user.name,
+                    t1.elapsed().as_secs_f64() * 1e3
+                );
                 match built {
                     Ok(pipelines) => {
                         let _ = self.out.send(Reload::Shader {

@@ -29,6 +29,8 @@ struct Tri {
     lo: vec2<u32>,
     hi: vec2<u32>,
     id: u32,
+    // painter's order: f32 bits of the centroid's view depth (clip w)
+    order: u32,
 }
 
 // Top-left rule (Direct3D) in y-down screen space for an edge a→b of a
@@ -57,12 +59,18 @@ fn pixel_centre(x: u32, y: u32) -> vec2<i32> {
 fn emit(t: Tri, pixel: vec2<u32>, e1: f32, e2: f32) {
     let b1 = e1 * t.inv_area;
     let b2 = e2 * t.inv_area;
-    let z = t.z.x + b1 * (t.z.y - t.z.x) + b2 * (t.z.z - t.z.x);
+    var z = t.z.x + b1 * (t.z.y - t.z.x) + b2 * (t.z.z - t.z.x);
     if !(z >= 0.0 && z <= 1.0) {
         return;
     }
+    if params.depth_bits > 0u {
+        // a depth buffer of N bits: z' = round(z·(2^N − 1)) / (2^N − 1)
+        let levels = f32((1u << min(params.depth_bits, 24u)) - 1u);
+        z = round(z * levels) / levels;
+    }
     // z ≥ 0 here, so clearing the sign bit only folds −0 into +0
-    vis_write(pixel.y * params.width + pixel.x, bitcast<u32>(z) & 0x7fffffffu, t.id);
+    let depth_bits = bitcast<u32>(z) & 0x7fffffffu;
+    vis_write(pixel.y * params.width + pixel.x, select(depth_bits, t.order, params.visibility == 1u), t.id);
 }
 
 fn raster_pixel_wide(t: Tri, x: u32, y: u32) {
@@ -123,6 +131,7 @@ fn store_record(r: u32, t: Tri) {
     records[o + 10u] = t.lo.x | (t.lo.y << 16u);
     records[o + 11u] = t.hi.x | (t.hi.y << 16u);
     records[o + 12u] = t.id;
+    records[o + 13u] = t.order;
 }
 
 fn load_record(r: u32) -> Tri {
@@ -138,6 +147,7 @@ fn load_record(r: u32) -> Tri {
     t.lo = vec2<u32>(lo & 0xffffu, lo >> 16u);
     t.hi = vec2<u32>(hi & 0xffffu, hi >> 16u);
     t.id = records[o + 12u];
+    t.order = records[o + 13u];
     return t;
 }
 
@@ -187,7 +197,7 @@ fn project(c: vec4<f32>) -> Screen {
     return s;
 }
 
-fn raster_triangle(s0: Screen, s1: Screen, s2: Screen, id: u32) {
+fn raster_triangle(s0: Screen, s1: Screen, s2: Screen, id: u32, order: u32) {
     let a = s1.xy - s0.xy;
     let b = s2.xy - s0.xy;
     // twice the signed area; negative is counter-clockwise in NDC, a front face
@@ -201,6 +211,7 @@ fn raster_triangle(s0: Screen, s1: Screen, s2: Screen, id: u32) {
     }
     var t: Tri;
     t.id = id;
+    t.order = order;
     t.v0 = s0.xy;
     if front {
         t.v1 = s2.xy;
@@ -275,12 +286,14 @@ fn setup_triangle(tri: u32) {
         || (c0.z < 0.0 && c1.z < 0.0 && c2.z < 0.0) || (c0.z > c0.w && c1.z > c1.w && c2.z > c2.w) {
         return;
     }
+    // the painter sorts by the centroid's view depth; geometry behind the eye counts as 0
+    let order = bitcast<u32>(max((c0.w + c1.w + c2.w) / 3.0, 0.0));
     var inside = true;
     for (var p = 0u; p < 5u; p++) {
         inside = inside && plane_distance(p, c0) >= 0.0 && plane_distance(p, c1) >= 0.0 && plane_distance(p, c2) >= 0.0;
     }
     if inside {
-        raster_triangle(project(c0), project(c1), project(c2), tri);
+        raster_triangle(project(c0), project(c1), project(c2), tri, order);
         return;
     }
     // Sutherland–Hodgman against the near plane and the guard band, in homogeneous space.
@@ -321,7 +334,7 @@ fn setup_triangle(tri: u32) {
     var s1 = project(poly[1]);
     for (var i = 2u; i < n; i++) {
         let s2 = project(poly[i]);
-        raster_triangle(s0, s1, s2, tri);
+        raster_triangle(s0, s1, s2, tri, order);
         s1 = s2;
     }
 }

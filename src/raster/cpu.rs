@@ -15,6 +15,8 @@ pub enum Accumulate {
     MinKey,
     /// Count fragments (overdraw, watertightness).
     Count,
+    /// The painter's algorithm: keep the largest (!centroid order << 32 | id).
+    Painter,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -30,6 +32,8 @@ pub struct CpuRaster {
     pub height: u32,
     pub cull: Cull,
     pub mode: Accumulate,
+    /// 0: full f32 depth; N: quantised to N bits
+    pub depth_bits: u32,
     pub keys: Vec<u64>,
 }
 
@@ -83,15 +87,17 @@ impl CpuRaster {
             height,
             cull,
             mode,
+            depth_bits: 0,
             keys: vec![fill; (width * height) as usize],
         }
     }
 
     /// Triangle id per pixel (None where empty).
     pub fn ids(&self) -> Vec<Option<u32>> {
+        let empty = if self.mode == Accumulate::Painter { 0 } else { u64::MAX };
         self.keys
             .iter()
-            .map(|&k| if k == u64::MAX { None } else { Some(k as u32) })
+            .map(|&k| if k == empty { None } else { Some(k as u32) })
             .collect()
     }
 
@@ -106,12 +112,17 @@ impl CpuRaster {
         }
     }
 
-    fn emit(&mut self, x: u32, y: u32, z: [f32; 3], inv_area: f32, e1: i64, e2: i64, id: u32) {
+    #[allow(clippy::too_many_arguments)]
+    fn emit(&mut self, x: u32, y: u32, z: [f32; 3], inv_area: f32, e1: i64, e2: i64, id: u32, order: u32) {
         let b1 = wide_to_f32(e1) * inv_area;
         let b2 = wide_to_f32(e2) * inv_area;
-        let depth = z[0] + b1 * (z[1] - z[0]) + b2 * (z[2] - z[0]);
+        let mut depth = z[0] + b1 * (z[1] - z[0]) + b2 * (z[2] - z[0]);
         if !(0.0..=1.0).contains(&depth) {
             return;
+        }
+        if self.depth_bits > 0 {
+            let levels = ((1u32 << self.depth_bits.min(24)) - 1) as f32;
+            depth = (depth * levels).round_ties_even() / levels;
         }
         let slot = &mut self.keys[(y * self.width + x) as usize];
         match self.mode {
@@ -120,10 +131,11 @@ impl CpuRaster {
                 *slot = (*slot).min(key);
             }
             Accumulate::Count => *slot += 1,
+            Accumulate::Painter => *slot = (*slot).max(((!order as u64) << 32) | id as u64),
         }
     }
 
-    fn triangle(&mut self, s0: Screen, s1: Screen, s2: Screen, id: u32) {
+    fn triangle(&mut self, s0: Screen, s1: Screen, s2: Screen, id: u32, order: u32) {
         let area = (s1.x - s0.x) as i64 * (s2.y - s0.y) as i64 - (s2.x - s0.x) as i64 * (s1.y - s0.y) as i64;
         if area == 0 {
             return;
@@ -153,7 +165,7 @@ impl CpuRaster {
                 let (px, py) = (x * 256 + 128, y * 256 + 128);
                 let e = [edge(v1, v2, px, py), edge(v2, v0, px, py), edge(v0, v1, px, py)];
                 if (0..3).all(|k| e[k] > 0 || (e[k] == 0 && tl[k])) {
-                    self.emit(x as u32, y as u32, z, inv_area, e[1], e[2], id);
+                    self.emit(x as u32, y as u32, z, inv_area, e[1], e[2], id, order);
                 }
             }
         }
@@ -174,10 +186,11 @@ impl CpuRaster {
         {
             return;
         }
+        let order = ((c[0].w + c[1].w + c[2].w) / 3.0).max(0.0).to_bits();
         let inside = (0..5).all(|p| c.iter().all(|v| plane_distance(p, *v) >= 0.0));
         if inside {
             let s = c.map(|v| self.project(v));
-            self.triangle(s[0], s[1], s[2], id);
+            self.triangle(s[0], s[1], s[2], id, order);
             return;
         }
         let mut poly: Vec<Vec4> = c.to_vec();
@@ -204,7 +217,7 @@ impl CpuRaster {
         }
         let s: Vec<Screen> = poly.iter().map(|v| self.project(*v)).collect();
         for i in 2..s.len() {
-            self.triangle(s[0], s[i - 1], s[i], id);
+            self.triangle(s[0], s[i - 1], s[i], id, order);
         }
     }
 

@@ -30,14 +30,23 @@ pub enum VisibilityMode {
     Id,
     /// Overdraw: fragments per pixel, no depth test.
     Count,
+    /// Painter's algorithm: one 64-bit atomicMax of the painting rank.
+    Painter64,
+    /// Painter, 32-bit path, pass 1: the highest rank.
+    PainterOrder,
+    /// Painter, 32-bit path, pass 2: the largest id at that rank.
+    PainterId,
 }
 
 impl VisibilityMode {
-    pub const ALL: [VisibilityMode; 4] = [
+    pub const ALL: [VisibilityMode; 7] = [
         VisibilityMode::Key64,
         VisibilityMode::Depth,
         VisibilityMode::Id,
         VisibilityMode::Count,
+        VisibilityMode::Painter64,
+        VisibilityMode::PainterOrder,
+        VisibilityMode::PainterId,
     ];
 
     fn snippet(self) -> &'static str {
@@ -46,6 +55,9 @@ impl VisibilityMode {
             VisibilityMode::Depth => include_str!("visibility_depth.wgsl"),
             VisibilityMode::Id => include_str!("visibility_id.wgsl"),
             VisibilityMode::Count => include_str!("visibility_count.wgsl"),
+            VisibilityMode::Painter64 => include_str!("visibility_painter64.wgsl"),
+            VisibilityMode::PainterOrder => include_str!("visibility_painter_order.wgsl"),
+            VisibilityMode::PainterId => include_str!("visibility_painter_id.wgsl"),
         }
     }
 
@@ -55,12 +67,23 @@ impl VisibilityMode {
             VisibilityMode::Depth => "depth",
             VisibilityMode::Id => "id",
             VisibilityMode::Count => "count",
+            VisibilityMode::Painter64 => "painter64",
+            VisibilityMode::PainterOrder => "painter_order",
+            VisibilityMode::PainterId => "painter_id",
         }
     }
 
     /// Whether this mode needs 64-bit atomics.
     pub fn needs_int64(self) -> bool {
-        self == VisibilityMode::Key64
+        matches!(self, VisibilityMode::Key64 | VisibilityMode::Painter64)
+    }
+
+    /// The visibility buffer starts at zero (else at u64::MAX).
+    fn clears_to_zero(self) -> bool {
+        matches!(
+            self,
+            VisibilityMode::Count | VisibilityMode::Painter64 | VisibilityMode::PainterOrder
+        )
     }
 }
 
@@ -137,11 +160,24 @@ impl View {
     }
 }
 
+/// Which visible-surface algorithm decides each pixel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Visibility {
+    /// The z-buffer: the nearest fragment wins.
+    #[default]
+    ZBuffer,
+    /// The painter's algorithm: back to front by centroid depth, no depth test.
+    Painter,
+}
+
 /// Per-draw settings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct DrawOptions {
     pub cull: Cull,
     pub view: View,
+    pub visibility: Visibility,
+    /// 0: full f32 depth; N: depth quantised to N bits (1..=24) before the z-test
+    pub depth_bits: u32,
     /// Triangles whose clamped bounding box has at most this many pixels are
     /// walked by one thread; larger ones are binned to 16×16 tiles.
     pub small_area: u32,
@@ -152,6 +188,8 @@ impl Default for DrawOptions {
         DrawOptions {
             cull: Cull::None,
             view: View::Shaded,
+            visibility: Visibility::ZBuffer,
+            depth_bits: 0,
             small_area: 256,
         }
     }
@@ -863,6 +901,8 @@ impl Renderer {
             record_capacity: RECORD_CAPACITY,
             item_capacity: ITEM_CAPACITY,
             small_area: opts.small_area,
+            visibility: (opts.visibility == Visibility::Painter && opts.view != View::Overdraw) as u32,
+            depth_bits: opts.depth_bits.min(24),
             ..Default::default()
         };
         let gpu = self.gpu.clone();
@@ -877,13 +917,26 @@ impl Renderer {
         queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
         queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
         queue.write_buffer(&self.user_params, 0, &self.param_bytes);
-        let phases: Vec<VisibilityMode> = if opts.view == View::Overdraw {
-            vec![VisibilityMode::Count]
-        } else if self.atomics64 {
-            vec![VisibilityMode::Key64]
-        } else {
-            vec![VisibilityMode::Depth, VisibilityMode::Id]
+        let phases: Vec<VisibilityMode> = match (opts.view == View::Overdraw, opts.visibility, self.atomics64) {
+            (true, _, _) => vec![VisibilityMode::Count],
+            (false, Visibility::ZBuffer, true) => vec![VisibilityMode::Key64],
+            (false, Visibility::ZBuffer, false) => vec![VisibilityMode::Depth, VisibilityMode::Id],
+            (false, Visibility::Painter, true) => vec![VisibilityMode::Painter64],
+            (false, Visibility::Painter, false) => vec![VisibilityMode::PainterOrder, VisibilityMode::PainterId],
         };
+        let rasters = phases
+            .iter()
+            .map(|m| {
+                self.raster
+                    .iter()
+                    .find(|(k, _)| k == m)
+                    .map(|(_, r)| r)
+                    .ok_or_else(|| GpuError::Scope {
+                        what: "rendering".into(),
+                        message: format!("no raster pipeline for {m:?} on this device"),
+                    })
+            })
+            .collect::<Result<Vec<&RasterPipelines>, GpuError>>()?;
         let (Some(bound), Some(shading)) = (self.bound.as_ref(), self.shading.as_ref()) else {
             return Err(GpuError::Scope {
                 what: "rendering".into(),
@@ -897,10 +950,10 @@ impl Renderer {
             let pixel_groups = (w.div_ceil(8), h.div_ceil(8));
             let (tx, ty) = linear_groups(tri_count);
             let (vx, vy) = linear_groups(vertex_count);
-            if phases[0] == VisibilityMode::Count {
+            if phases[0].clears_to_zero() {
                 enc.clear_buffer(&visibility, 0, None);
             }
-            for (i, mode) in phases.iter().enumerate() {
+            for (i, (mode, raster)) in phases.iter().zip(&rasters).enumerate() {
                 // the counters are reset before each raster phase; a compute pass
                 // cannot hold clear_buffer, hence one pass per phase
                 enc.clear_buffer(&self.counts, 0, None);
@@ -909,7 +962,7 @@ impl Renderer {
                     timestamp_writes: None,
                 });
                 if i == 0 {
-                    if *mode != VisibilityMode::Count {
+                    if !mode.clears_to_zero() {
                         pass.set_pipeline(&self.clear);
                         pass.set_bind_group(0, &bound.util, &[]);
                         pass.dispatch_workgroups(pixel_groups.0, pixel_groups.1, 1);
@@ -921,7 +974,7 @@ impl Renderer {
                         pass.dispatch_workgroups(vx, vy, 1);
                     }
                 }
-                if let Some((_, raster)) = self.raster.iter().find(|(m, _)| m == mode) {
+                {
                     if tx > 0 {
                         pass.set_pipeline(&raster.setup);
                         pass.set_bind_group(0, &bound.raster, &[]);

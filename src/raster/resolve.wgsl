@@ -76,7 +76,7 @@ fn rt_resolve_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     var color = vec4<f32>(0.0, 0.0, 0.0, 1.0);
     if rt_params.view == 6u {
         color = rt_heat(key.x);
-    } else if key.x == RT_EMPTY {
+    } else if select(key.x == RT_EMPTY, key.y == 0u, rt_params.visibility == 1u) {
         if rt_params.view == 0u || rt_params.view == 7u {
             color = background(pixel);
         }

@@ -16,9 +16,9 @@ pub struct RtParams {
     pub record_capacity: u32,
     pub item_capacity: u32,
     pub small_area: u32,
+    pub visibility: u32,
+    pub depth_bits: u32,
     pub _pad0: u32,
-    pub _pad1: u32,
-    pub _pad2: u32,
 }
 
 /// `RtVertexIn`: one mesh vertex as uploaded.
@@ -154,9 +154,9 @@ mod tests {
                 record_capacity,
                 item_capacity,
                 small_area,
-                _pad0,
-                _pad1,
-                _pad2
+                visibility,
+                depth_bits,
+                _pad0
             ]
         );
         check!(types, RtVertexIn, "RtVertexIn", [position, normal, uv, color]);

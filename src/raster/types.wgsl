@@ -15,9 +15,11 @@ struct RtParams {
     // a triangle whose clamped bounding box has at most this many pixels is
     // walked by its setup thread; larger ones are binned to 16×16 tiles
     small_area: u32,
+    // 0 z-buffer (nearest depth wins), 1 painter's algorithm (nearest centroid wins, no depth test)
+    visibility: u32,
+    // 0: full f32 depth; N: depth quantised to N bits before the test (z-fighting)
+    depth_bits: u32,
     _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
 }
 
 // Threads in one row of a 2-D dispatch: 1024 groups of 64. Counts above it

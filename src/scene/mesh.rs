@@ -17,6 +17,29 @@ pub struct Mesh {
     pub has_uv: bool,
 }
 
+/// How face normals are weighted when vertex normals are averaged.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum NormalWeighting {
+    /// N_v = Σ n̂_i / ‖Σ n̂_i‖ (the notes' formula)
+    #[default]
+    Unweighted,
+    /// weighted by face area
+    Area,
+    /// weighted by the face's angle at the vertex
+    Angle,
+}
+
+/// Vertex keys that weld bit-identical positions, so that seams (uv or normal splits)
+/// share one averaged normal.
+pub fn weld_keys(positions: &[Vec3]) -> Vec<u32> {
+    let mut first = std::collections::HashMap::new();
+    positions
+        .iter()
+        .enumerate()
+        .map(|(i, p)| *first.entry(p.to_array().map(f32::to_bits)).or_insert(i as u32))
+        .collect()
+}
+
 /// What can go wrong with a mesh.
 #[derive(Debug, thiserror::Error)]
 pub enum MeshError {
@@ -31,7 +54,10 @@ pub enum MeshError {
         index: u32,
         count: usize,
     },
-    #[error("unknown built-in mesh {0:?}: use builtin:cube, builtin:sphere[:N] or builtin:plane[:N]")]
+    #[error(
+        "unknown built-in mesh {0:?}: use builtin:cube, builtin:sphere[:N], builtin:plane[:N], builtin:triangle, \
+         builtin:cyclic or builtin:interpenetrating"
+    )]
     UnknownBuiltin(String),
     #[error("built-in mesh {name}: {message}")]
     BadBuiltin { name: String, message: String },
@@ -40,6 +66,12 @@ pub enum MeshError {
 impl Mesh {
     pub fn triangle_count(&self) -> usize {
         self.indices.len()
+    }
+
+    /// Replaces the normals with averaged face normals (welded positions).
+    pub fn recompute_normals(&mut self, weighting: NormalWeighting) {
+        let key = weld_keys(&self.positions);
+        self.weighted_face_normals(&key, weighting);
     }
 
     /// Loads `builtin:…` or an OBJ file.
@@ -70,16 +102,33 @@ impl Mesh {
     /// over the faces around each position (`key` maps a vertex to its position,
     /// so that uv seams do not split the average). Unweighted: N_i is unit length.
     pub fn average_face_normals(&mut self, key: &[u32]) {
+        self.weighted_face_normals(key, NormalWeighting::Unweighted);
+    }
+
+    /// As [`Mesh::average_face_normals`], with each face normal weighted:
+    /// unweighted N_i = n̂_i; area N_i = (b − a) × (c − a) (twice the area times n̂_i);
+    /// angle N_i = θ_i·n̂_i, θ_i the face's angle at the vertex.
+    pub fn weighted_face_normals(&mut self, key: &[u32], weighting: NormalWeighting) {
         let slots = key.iter().copied().max().map_or(0, |m| m as usize + 1);
         let mut sum = vec![Vec3::ZERO; slots];
         for t in &self.indices {
-            let [a, b, c] = t.map(|i| self.positions[i as usize]);
-            let n = (b - a).cross(c - a);
+            let p = t.map(|i| self.positions[i as usize]);
+            let n = (p[1] - p[0]).cross(p[2] - p[0]);
             let len = n.length();
-            if len > 0.0 && len.is_finite() {
-                for &i in t {
-                    sum[key[i as usize] as usize] += n / len;
-                }
+            if !(len > 0.0 && len.is_finite()) {
+                continue;
+            }
+            for (k, &i) in t.iter().enumerate() {
+                let w = match weighting {
+                    NormalWeighting::Unweighted => n / len,
+                    NormalWeighting::Area => n,
+                    NormalWeighting::Angle => {
+                        let e1 = (p[(k + 1) % 3] - p[k]).normalize_or_zero();
+                        let e2 = (p[(k + 2) % 3] - p[k]).normalize_or_zero();
+                        n / len * e1.dot(e2).clamp(-1.0, 1.0).acos()
+                    }
+                };
+                sum[key[i as usize] as usize] += w;
             }
         }
         self.normals = key
@@ -219,6 +268,9 @@ pub fn builtin(spec: &str) -> Result<Mesh, MeshError> {
         "cube" if arg.is_none() => Ok(cube()),
         "sphere" => Ok(sphere(parse_n("sphere", arg, 48, 4096)?.max(3))),
         "plane" => Ok(plane(parse_n("plane", arg, 1, 2048)?)),
+        "triangle" if arg.is_none() => Ok(rgb_triangle()),
+        "cyclic" if arg.is_none() => Ok(cyclic()),
+        "interpenetrating" if arg.is_none() => Ok(interpenetrating()),
         _ => Err(MeshError::UnknownBuiltin(spec.to_string())),
     }
 }
@@ -307,4 +359,98 @@ pub fn plane(n: u32) -> Mesh {
         }
     }
     finish(m)
+}
+
+fn flat(mut m: Mesh) -> Mesh {
+    let n = m.positions.len();
+    if m.colors.is_empty() {
+        m.colors = vec![Vec4::ONE; n];
+    }
+    if m.uvs.is_empty() {
+        m.uvs = vec![Vec2::ZERO; n];
+    }
+    let key: Vec<u32> = (0..n as u32).collect();
+    m.average_face_normals(&key);
+    m
+}
+
+/// One triangle with a red, a green and a blue corner (barycentric interpolation).
+pub fn rgb_triangle() -> Mesh {
+    flat(Mesh {
+        positions: vec![
+            Vec3::new(-1.0, -0.8, 0.0),
+            Vec3::new(1.0, -0.8, 0.0),
+            Vec3::new(0.0, 0.95, 0.0),
+        ],
+        colors: vec![
+            Vec4::new(1.0, 0.0, 0.0, 1.0),
+            Vec4::new(0.0, 1.0, 0.0, 1.0),
+            Vec4::new(0.0, 0.0, 1.0, 1.0),
+        ],
+        uvs: vec![Vec2::new(0.0, 1.0), Vec2::new(1.0, 1.0), Vec2::new(0.5, 0.0)],
+        indices: vec![[0, 1, 2]],
+        has_uv: true,
+        ..Default::default()
+    })
+}
+
+/// Three mutually overlapping triangles, each in front of the next (the cyclic case
+/// of the notes): no order of whole triangles paints them right. Each is a long wedge
+/// that rises in depth along its length; the three are turned by 120° about the view
+/// axis. Their centroids lie at the same depth, so the painter breaks the tie by id.
+pub fn cyclic() -> Mesh {
+    let mut m = Mesh::default();
+    let colours = [
+        Vec4::new(0.9, 0.25, 0.2, 1.0),
+        Vec4::new(0.2, 0.75, 0.3, 1.0),
+        Vec4::new(0.25, 0.4, 0.95, 1.0),
+    ];
+    for (k, colour) in colours.iter().enumerate() {
+        let a = k as f32 * std::f32::consts::TAU / 3.0;
+        let rot = |p: Vec3| Vec3::new(p.x * a.cos() - p.y * a.sin(), p.x * a.sin() + p.y * a.cos(), p.z);
+        let base = m.positions.len() as u32;
+        // far, wide end at x = −1.2; near tip at x = +1.2 (z rises towards the camera)
+        for p in [
+            Vec3::new(-1.2, 0.05, -0.5),
+            Vec3::new(1.2, 0.35, 0.5),
+            Vec3::new(-1.2, 0.65, -0.5),
+        ] {
+            m.positions.push(rot(p));
+            m.colors.push(*colour);
+        }
+        m.indices.push([base, base + 1, base + 2]);
+    }
+    flat(m)
+}
+
+/// Two triangles that pass through each other: each is in front on one side.
+pub fn interpenetrating() -> Mesh {
+    let mut m = Mesh::default();
+    let tris = [
+        (
+            [
+                Vec3::new(-1.0, -0.7, -0.6),
+                Vec3::new(1.0, -0.5, 0.6),
+                Vec3::new(0.0, 0.9, 0.0),
+            ],
+            Vec4::new(0.9, 0.4, 0.2, 1.0),
+        ),
+        (
+            [
+                Vec3::new(-1.0, 0.6, 0.6),
+                Vec3::new(0.0, -0.9, 0.0),
+                Vec3::new(1.0, 0.7, -0.6),
+            ],
+            Vec4::new(0.2, 0.6, 0.9, 1.0),
+        ),
+    ];
+    for (ps, colour) in tris {
+        let base = m.positions.len() as u32;
+        for p in ps {
+            m.positions.push(p);
+            m.colors.push(colour);
+        }
+        m.indices.push([base, base + 1, base + 2]);
+    }
+    flat(m)
 }
