@@ -41,6 +41,8 @@ fn rt_fragment(tri: u32, pixel: vec2<f32>) -> Fragment {
     f.face_normal = select(vec3<f32>(0.0, 0.0, 1.0), normalize(face), dot(face, face) > 0.0);
     f.normal = select(f.face_normal, normalize(n), dot(n, n) > 0.0);
     f.uv = bary.x * a.uv.xy + bary.y * b.uv.xy + bary.z * c.uv.xy;
+    let s_bary = f.barycentric_screen;
+    f.uv_screen = s_bary.x * a.uv.xy + s_bary.y * b.uv.xy + s_bary.z * c.uv.xy;
     f.duv_dx = db_dx.x * a.uv.xy + db_dx.y * b.uv.xy + db_dx.z * c.uv.xy;
     f.duv_dy = db_dy.x * a.uv.xy + db_dy.y * b.uv.xy + db_dy.z * c.uv.xy;
     f.dbary_dx = db_dx;

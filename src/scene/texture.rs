@@ -13,7 +13,9 @@ pub struct TextureData {
 pub enum TextureError {
     #[error("cannot load texture {path}: {message}")]
     Load { path: String, message: String },
-    #[error("unknown built-in texture {0:?}: use builtin:uv-grid, builtin:checker[:N] or builtin:white")]
+    #[error(
+        "unknown built-in texture {0:?}: use builtin:uv-grid, builtin:checker[:N], builtin:tiny16 or builtin:white"
+    )]
     UnknownBuiltin(String),
 }
 
@@ -36,6 +38,7 @@ impl TextureData {
                     Ok(checkerboard(n * 2, n))
                 }
                 (Some("white"), None) => Ok(solid("builtin:white", [255; 4])),
+                (Some("tiny16"), None) => Ok(tiny16()),
                 _ => Err(TextureError::UnknownBuiltin(spec.to_string())),
             };
         }
@@ -128,6 +131,38 @@ pub fn checkerboard(size: u32, n: u32) -> TextureData {
         name: format!("builtin:checker:{n}"),
         width: size,
         height: size,
+        rgba,
+    }
+}
+
+/// A 16×16 picture with hard edges and smooth ramps, for magnification: a red ring on a
+/// blue-to-yellow gradient with a white diagonal.
+pub fn tiny16() -> TextureData {
+    let mut rgba = Vec::with_capacity(16 * 16 * 4);
+    for y in 0..16u32 {
+        for x in 0..16u32 {
+            let (fx, fy) = (x as f32 - 7.5, y as f32 - 7.5);
+            let r = (fx * fx + fy * fy).sqrt();
+            let px = if (4.5..6.5).contains(&r) {
+                [230, 40, 40, 255]
+            } else if x == y {
+                [250, 250, 250, 255]
+            } else {
+                let t = (x + y) as f32 / 30.0;
+                [
+                    (40.0 + 200.0 * t) as u8,
+                    (60.0 + 170.0 * t) as u8,
+                    (200.0 - 160.0 * t) as u8,
+                    255,
+                ]
+            };
+            rgba.extend_from_slice(&px);
+        }
+    }
+    TextureData {
+        name: "builtin:tiny16".into(),
+        width: 16,
+        height: 16,
         rgba,
     }
 }

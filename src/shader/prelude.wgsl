@@ -95,6 +95,8 @@ struct Fragment {
     // normal of the triangle's plane, from its world positions (counter-clockwise front)
     face_normal: vec3<f32>,
     uv: vec2<f32>,
+    // uv interpolated with the screen-space (affine) barycentrics, for comparison
+    uv_screen: vec2<f32>,
     // analytic uv derivatives per pixel step in x and in y
     duv_dx: vec2<f32>,
     duv_dy: vec2<f32>,

@@ -1,0 +1,22 @@
+// The z-buffer, and why the painter's algorithm fails.
+//
+// Three triangles overlap cyclically: red over green, green over blue, blue over red.
+// The painter sorts whole triangles back to front by their centroid's depth and paints
+// them without a depth test, so the last one painted wins everywhere it lies, and no
+// order of whole triangles can be right. The z-buffer keeps, per pixel, the fragment
+// with the smallest depth: z = z0 + β(z1 − z0) + γ(z2 − z0), interpolated in screen space.
+//
+// Try:  --visibility painter   (the painter alone)
+//       --visibility both      (painter left, z-buffer right)
+//       --mesh builtin:interpenetrating   (two triangles through each other)
+//       --depth-bits 6         (a coarse z-buffer: where depths are close, z-fighting)
+//
+// rastertoy: --mesh builtin:cyclic --eye 0,0,4 --target 0,0,0 --visibility both
+
+// @param shade_depth: f32 = 1.0 range(0, 1)
+
+fn fragment(in: Fragment) -> vec4<f32> {
+    // darker further away, so the depth order is visible
+    let fade = mix(1.0, 1.3 - 0.5 * in.linear_depth / 4.0, params.shade_depth);
+    return vec4<f32>(in.color.rgb * fade, 1.0);
+}
