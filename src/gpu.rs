@@ -248,6 +248,60 @@ impl Gpu {
             .map_err(|e| GpuError::Readback(e.to_string()))
     }
 
+    /// Copies into a fresh MAP_READ buffer of `size` bytes and reads it. (Storage
+    /// buffers and textures cannot be mapped, hence the separate staging buffer.)
+    pub fn read_copy(
+        &self,
+        what: &str,
+        size: u64,
+        copy: impl FnOnce(&mut wgpu::CommandEncoder, &wgpu::Buffer),
+    ) -> Result<Vec<u8>, GpuError> {
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(what),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        self.scoped(what, || {
+            let mut enc = self
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(what) });
+            copy(&mut enc, &staging);
+            self.queue.submit([enc.finish()]);
+        })?;
+        self.read_buffer(&staging)
+    }
+
+    /// Reads an RGBA8 texture (mip 0) as an image.
+    pub fn read_texture_rgba8(&self, texture: &wgpu::Texture) -> Result<image::RgbaImage, GpuError> {
+        let (w, h) = (texture.width(), texture.height());
+        // bytes_per_row must be a multiple of 256 (COPY_BYTES_PER_ROW_ALIGNMENT)
+        let row = (w * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let data = self.read_copy("readback.texture", row as u64 * h as u64, |enc, staging| {
+            enc.copy_texture_to_buffer(
+                texture.as_image_copy(),
+                wgpu::TexelCopyBufferInfo {
+                    buffer: staging,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(row),
+                        rows_per_image: Some(h),
+                    },
+                },
+                wgpu::Extent3d {
+                    width: w,
+                    height: h,
+                    depth_or_array_layers: 1,
+                },
+            );
+        })?;
+        let mut pixels = Vec::with_capacity((w * h * 4) as usize);
+        for y in 0..h as usize {
+            pixels.extend_from_slice(&data[y * row as usize..y * row as usize + w as usize * 4]);
+        }
+        image::RgbaImage::from_raw(w, h, pixels).ok_or_else(|| GpuError::Readback("image size mismatch".into()))
+    }
+
     /// Reads a whole buffer that has MAP_READ usage.
     pub fn read_buffer(&self, buffer: &wgpu::Buffer) -> Result<Vec<u8>, GpuError> {
         let slice = buffer.slice(..);

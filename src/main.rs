@@ -176,7 +176,7 @@ struct SceneArgs {
     #[arg(long, value_enum, default_value = "auto")]
     atomics: AtomicsArg,
     /// Visible-surface algorithm: the z-buffer, the painter's algorithm (back to front by
-    /// centroid depth, no depth test), or both side by side (painter left) [render only]
+    /// centroid depth, no depth test), or both side by side (painter left)
     #[arg(long, value_enum, default_value = "zbuffer")]
     visibility: VisibilityArg,
     /// Quantise depth to N bits (1..=24) before the z-test, to show z-fighting [default: full f32]
@@ -435,6 +435,7 @@ fn run(args: RunArgs) -> Result<ExitCode> {
         } else {
             Visibility::ZBuffer
         },
+        side_by_side: s.visibility == VisibilityArg::Both,
         depth_bits: s.depth_bits.unwrap_or(0),
         normals: match s.normals {
             NormalsArg::File => None,

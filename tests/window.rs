@@ -333,3 +333,69 @@ fn edit_save_loop_on_a_real_display() {
     );
     let _ = &mut child;
 }
+
+/// Every playground shader opens in the window with one command (its own defaults), and
+/// the window shows what `render` writes.
+#[test]
+fn every_playground_shader_opens_in_the_window() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let Some(d) = display(2) else { return };
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut shaders: Vec<PathBuf> = std::fs::read_dir(root.join("playground"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "wgsl"))
+        .collect();
+    shaders.sort();
+    assert!(shaders.len() >= 10);
+    for s in shaders {
+        let rel = s.strip_prefix(root).unwrap().to_str().unwrap().to_string();
+        let text = std::fs::read_to_string(&s).unwrap();
+        if text.contains("../shared/meshes") && !root.join("../shared/meshes").exists() {
+            eprintln!("skipping {rel}: ../shared/meshes is not here");
+            continue;
+        }
+        let name = s.file_stem().unwrap().to_string_lossy().to_string();
+        let shot = tmp(&format!("open-{name}.png"));
+        let o = Command::new(bin())
+            .current_dir(root)
+            .args([
+                rel.as_str(),
+                "--size",
+                "160x120",
+                "--exit-after",
+                "3",
+                "--hide-overlay",
+                "--screenshot",
+                shot.to_str().unwrap(),
+            ])
+            .env("DISPLAY", &d.name)
+            .env_remove("WAYLAND_DISPLAY")
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{rel} did not open: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let window = image::open(&shot).unwrap().to_rgba8();
+        let out = tmp(&format!("render-{name}.png"));
+        let o = Command::new(bin())
+            .current_dir(root)
+            .args(["render", rel.as_str(), "--size", "160x120", "-o", out.to_str().unwrap()])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{rel}: {}", String::from_utf8_lossy(&o.stderr));
+        let headless = image::open(&out).unwrap().to_rgba8();
+        // shaders that read the time or the date differ by frame; these use neither
+        assert!(
+            window == headless,
+            "{rel}: the window and render differ ({} vs {})",
+            shot.display(),
+            out.display()
+        );
+    }
+}

@@ -40,6 +40,8 @@ pub struct RunOptions {
     /// start with the overlay shown
     pub overlay: bool,
     pub visibility: crate::raster::Visibility,
+    /// painter's algorithm (left) beside the z-buffer (right)
+    pub side_by_side: bool,
     pub depth_bits: u32,
     /// recompute vertex normals with this weighting (None: keep the file's)
     pub normals: Option<crate::scene::mesh::NormalWeighting>,
@@ -76,6 +78,7 @@ struct Controls {
     overlay: bool,
     view: View,
     visibility: crate::raster::Visibility,
+    side_by_side: bool,
     depth_bits: u32,
     cull: Cull,
     filter: Filter,
@@ -95,7 +98,8 @@ struct Surface {
     egui_renderer: egui_wgpu::Renderer,
     present: wgpu::RenderPipeline,
     present_layout: wgpu::BindGroupLayout,
-    present_group: Option<wgpu::BindGroup>,
+    /// painter | z-buffer: the two halves copied side by side
+    composite: Option<wgpu::Texture>,
 }
 
 struct App {
@@ -217,6 +221,7 @@ impl App {
             overlay: opts.overlay,
             view: opts.view,
             visibility: opts.visibility,
+            side_by_side: opts.side_by_side,
             depth_bits: opts.depth_bits,
             cull: opts.cull,
             filter: opts.filter,
@@ -414,6 +419,7 @@ impl App {
                         ui.selectable_value(&mut c.visibility, v, format!("{v:?}"));
                     }
                 });
+            ui.checkbox(&mut c.side_by_side, "painter | z-buffer side by side");
             ui.add(egui::Slider::new(&mut c.depth_bits, 0..=24).text("depth bits (0 = f32)"));
             egui::ComboBox::from_label("cull")
                 .selected_text(format!("{:?}", c.cull))
@@ -518,7 +524,9 @@ impl App {
             size.width.min(crate::raster::MAX_SIZE),
             size.height.min(crate::raster::MAX_SIZE),
         );
-        if let Err(e) = self.renderer.resize(w, h) {
+        let split = self.controls.side_by_side && w >= 2;
+        let pane = if split { w / 2 } else { w };
+        if let Err(e) = self.renderer.resize(pane, h) {
             self.fatal = Some(e.to_string());
             return;
         }
@@ -536,7 +544,12 @@ impl App {
             view: self.controls.view,
             ..Default::default()
         };
-        if let Err(e) = self.renderer.render(&frame, &opts) {
+        if split {
+            if let Err(e) = self.render_side_by_side(&frame, &opts, (w, h), pane) {
+                self.say(format!("render failed: {e}"));
+                return;
+            }
+        } else if let Err(e) = self.renderer.render(&frame, &opts) {
             self.say(format!("render failed: {e}"));
             return;
         }
@@ -571,18 +584,21 @@ impl App {
                 s.egui_renderer.update_texture(device, queue, *id, delta);
             }
         }
-        if s.present_group.is_none() {
-            let Some(out) = self.renderer.output() else { return };
-            let view = out.create_view(&Default::default());
-            s.present_group = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("present.frame"),
-                layout: &s.present_layout,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&view),
-                }],
-            }));
-        }
+        let source = if split {
+            s.composite.as_ref()
+        } else {
+            self.renderer.output()
+        };
+        let Some(source) = source else { return };
+        let view = source.create_view(&Default::default());
+        let present_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("present.frame"),
+            layout: &s.present_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(&view),
+            }],
+        });
         let target = texture.texture.create_view(&Default::default());
         let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("present") });
         let extra = s.egui_renderer.update_buffers(device, queue, &mut enc, &jobs, &screen);
@@ -601,7 +617,7 @@ impl App {
                 ..Default::default()
             });
             pass.set_pipeline(&s.present);
-            pass.set_bind_group(0, s.present_group.as_ref(), &[]);
+            pass.set_bind_group(0, &present_group, &[]);
             pass.draw(0..3, 0..1);
             let mut pass = pass.forget_lifetime();
             s.egui_renderer.render(&mut pass, &jobs, &screen);
@@ -640,7 +656,16 @@ impl App {
                 .unwrap_or(0);
             PathBuf::from(format!("rastertoy-{secs}.png"))
         });
-        match self.renderer.read_rgba() {
+        let composite = self
+            .surface
+            .as_ref()
+            .and_then(|s| s.composite.as_ref())
+            .filter(|_| self.controls.side_by_side);
+        let image = match composite {
+            Some(t) => self.gpu.read_texture_rgba8(t),
+            None => self.renderer.read_rgba(),
+        };
+        match image {
             Ok(img) => match img.save(&path) {
                 Ok(()) => self.say(format!("screenshot: {}", path.display())),
                 Err(e) => self.say(format!("cannot write {}: {e}", path.display())),
@@ -649,8 +674,78 @@ impl App {
         }
     }
 
+    /// Painter's algorithm into the left half, the z-buffer into the right.
+    fn render_side_by_side(
+        &mut self,
+        frame: &Frame,
+        opts: &DrawOptions,
+        size: (u32, u32),
+        pane: u32,
+    ) -> anyhow::Result<()> {
+        let device = &self.gpu.device;
+        let Some(s) = self.surface.as_mut() else { return Ok(()) };
+        if s.composite.as_ref().is_none_or(|t| (t.width(), t.height()) != size) {
+            s.composite = Some(device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("present.side_by_side"),
+                size: wgpu::Extent3d {
+                    width: size.0,
+                    height: size.1,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba8Unorm,
+                usage: wgpu::TextureUsages::COPY_DST
+                    | wgpu::TextureUsages::COPY_SRC
+                    | wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            }));
+        }
+        let composite = s.composite.clone().expect("made above");
+        for (k, visibility) in [crate::raster::Visibility::Painter, crate::raster::Visibility::ZBuffer]
+            .into_iter()
+            .enumerate()
+        {
+            self.renderer.render(frame, &DrawOptions { visibility, ..*opts })?;
+            let out = self.renderer.output().ok_or_else(|| anyhow::anyhow!("no output"))?;
+            let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("side_by_side"),
+            });
+            enc.copy_texture_to_texture(
+                out.as_image_copy(),
+                wgpu::TexelCopyTextureInfo {
+                    texture: &composite,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d {
+                        x: k as u32 * pane,
+                        y: 0,
+                        z: 0,
+                    },
+                    aspect: wgpu::TextureAspect::All,
+                },
+                wgpu::Extent3d {
+                    width: pane,
+                    height: size.1,
+                    depth_or_array_layers: 1,
+                },
+            );
+            self.gpu.queue.submit([enc.finish()]);
+        }
+        Ok(())
+    }
+
     fn inspect(&mut self, cursor: Vec2) {
-        let (x, y) = (cursor.x.max(0.0) as u32, cursor.y.max(0.0) as u32);
+        let (mut x, y) = (cursor.x.max(0.0) as u32, cursor.y.max(0.0) as u32);
+        if self.controls.side_by_side {
+            // the renderer holds the z-buffer half (drawn last)
+            let pane = self.surface.as_ref().map_or(1, |s| (s.config.width / 2).max(1));
+            if x < pane {
+                self.say("the inspector reads the z-buffer half (right)");
+                return;
+            }
+            x -= pane;
+        }
         match self.renderer.inspect(x, y) {
             Ok(info) => {
                 eprintln!("{}", inspector_text(&info));
@@ -769,7 +864,6 @@ impl ApplicationHandler for App {
                     s.config.width = size.width;
                     s.config.height = size.height;
                     s.surface.configure(&self.gpu.device, &s.config);
-                    s.present_group = None;
                 }
             }
             WindowEvent::RedrawRequested => {
@@ -957,7 +1051,7 @@ impl App {
             egui_renderer,
             present,
             present_layout,
-            present_group: None,
+            composite: None,
         })
     }
 }

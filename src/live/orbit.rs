@@ -19,6 +19,9 @@ pub struct Orbit {
     pub near_far: Option<(f32, f32)>,
     pub centre: Vec3,
     pub radius: f32,
+    /// the camera it was made from, shown exactly until the user moves it (so that
+    /// the window's first frame is bit-identical to `render`)
+    pub exact: Option<Camera>,
 }
 
 impl Orbit {
@@ -35,6 +38,7 @@ impl Orbit {
             near_far: fixed_depth.then_some((c.near, c.far)),
             centre,
             radius,
+            exact: Some(*c),
         }
     }
 
@@ -45,6 +49,9 @@ impl Orbit {
     }
 
     pub fn camera(&self) -> Camera {
+        if let Some(c) = self.exact {
+            return c;
+        }
         let eye = self.eye();
         let (near, far) = self
             .near_far
@@ -61,6 +68,7 @@ impl Orbit {
 
     /// Left drag: `delta` in pixels over a view `height` pixels tall.
     pub fn rotate(&mut self, delta: Vec2, height: f32) {
+        self.exact = None;
         let k = std::f32::consts::PI / height.max(1.0);
         self.yaw -= delta.x * k;
         self.pitch = (self.pitch + delta.y * k).clamp(-1.55, 1.55);
@@ -69,6 +77,7 @@ impl Orbit {
     /// Right or middle drag: the target follows the cursor in the view plane.
     pub fn pan(&mut self, delta: Vec2, height: f32) {
         let cam = self.camera();
+        self.exact = None;
         let fwd = (cam.target - cam.eye).normalize_or(Vec3::NEG_Z);
         let right = fwd.cross(self.up).normalize_or(Vec3::X);
         let up = right.cross(fwd);
@@ -78,6 +87,7 @@ impl Orbit {
 
     /// Wheel: `steps` > 0 zooms in.
     pub fn zoom(&mut self, steps: f32) {
+        self.exact = None;
         self.distance = (self.distance * 0.9f32.powf(steps)).clamp(self.radius * 1e-3, self.radius * 1e3);
     }
 }

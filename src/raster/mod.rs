@@ -1002,65 +1002,13 @@ impl Renderer {
         })
     }
 
-    fn read_back(
-        &self,
-        what: &str,
-        size: u64,
-        copy: impl FnOnce(&mut wgpu::CommandEncoder, &wgpu::Buffer),
-    ) -> Result<Vec<u8>, GpuError> {
-        let device = &self.gpu.device;
-        // a separate MAP_READ buffer: storage buffers and textures cannot be mapped
-        let staging = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some(what),
-            size,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        self.gpu.scoped(what, || {
-            let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(what) });
-            copy(&mut enc, &staging);
-            self.gpu.queue.submit([enc.finish()]);
-        })?;
-        self.gpu.read_buffer(&staging)
-    }
-
     /// Reads the output texture back as an RGBA8 image.
     pub fn read_rgba(&self) -> Result<image::RgbaImage, GpuError> {
         let target = self
             .target
             .as_ref()
             .ok_or_else(|| GpuError::Readback("no target".into()))?;
-        let (w, h) = (target.width, target.height);
-        // bytes_per_row must be a multiple of 256 (COPY_BYTES_PER_ROW_ALIGNMENT)
-        let row = (w * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let data = self.read_back("readback.output", row as u64 * h as u64, |enc, staging| {
-            enc.copy_texture_to_buffer(
-                wgpu::TexelCopyTextureInfo {
-                    texture: &target.output,
-                    mip_level: 0,
-                    origin: wgpu::Origin3d::ZERO,
-                    aspect: wgpu::TextureAspect::All,
-                },
-                wgpu::TexelCopyBufferInfo {
-                    buffer: staging,
-                    layout: wgpu::TexelCopyBufferLayout {
-                        offset: 0,
-                        bytes_per_row: Some(row),
-                        rows_per_image: Some(h),
-                    },
-                },
-                wgpu::Extent3d {
-                    width: w,
-                    height: h,
-                    depth_or_array_layers: 1,
-                },
-            );
-        })?;
-        let mut pixels = Vec::with_capacity((w * h * 4) as usize);
-        for y in 0..h as usize {
-            pixels.extend_from_slice(&data[y * row as usize..y * row as usize + w as usize * 4]);
-        }
-        image::RgbaImage::from_raw(w, h, pixels).ok_or_else(|| GpuError::Readback("image size mismatch".into()))
+        self.gpu.read_texture_rgba8(&target.output)
     }
 
     /// What one pixel holds, read back from the GPU alone (a few bytes, not the frame):
@@ -1075,10 +1023,10 @@ impl Renderer {
             return Err(GpuError::Readback(format!("pixel ({x}, {y}) is outside the image")));
         }
         let pixel = (y as u64 * target.width as u64 + x as u64) * 8;
-        let key = self.read_back("inspect.key", 8, |enc, staging| {
+        let key = self.gpu.read_copy("inspect.key", 8, |enc, staging| {
             enc.copy_buffer_to_buffer(&target.visibility, pixel, staging, 0, 8);
         })?;
-        let color = self.read_back("inspect.color", 256, |enc, staging| {
+        let color = self.gpu.read_copy("inspect.color", 256, |enc, staging| {
             enc.copy_texture_to_buffer(
                 wgpu::TexelCopyTextureInfo {
                     texture: &target.output,
@@ -1112,14 +1060,14 @@ impl Renderer {
                 triangle: None,
             });
         }
-        let idx = self.read_back("inspect.indices", 12, |enc, staging| {
+        let idx = self.gpu.read_copy("inspect.indices", 12, |enc, staging| {
             enc.copy_buffer_to_buffer(&mesh.indices, id as u64 * 12, staging, 0, 12);
         })?;
         let vertices: [u32; 3] = bytemuck::pod_read_unaligned(&idx);
         let rec_size = std::mem::size_of::<RtVertexRecord>() as u64;
         let mut records = [RtVertexRecord::default(); 3];
         for (k, v) in vertices.iter().enumerate() {
-            let bytes = self.read_back("inspect.vertex", rec_size, |enc, staging| {
+            let bytes = self.gpu.read_copy("inspect.vertex", rec_size, |enc, staging| {
                 enc.copy_buffer_to_buffer(&mesh.vertex_out, *v as u64 * rec_size, staging, 0, rec_size);
             })?;
             records[k] = bytemuck::pod_read_unaligned(&bytes);
@@ -1163,7 +1111,7 @@ impl Renderer {
             .as_ref()
             .ok_or_else(|| GpuError::Readback("no target".into()))?;
         let size = target.visibility.size();
-        let data = self.read_back("readback.visibility", size, |enc, staging| {
+        let data = self.gpu.read_copy("readback.visibility", size, |enc, staging| {
             enc.copy_buffer_to_buffer(&target.visibility, 0, staging, 0, size);
         })?;
         Ok(bytemuck::pod_collect_to_vec::<u8, [u32; 2]>(&data))
