@@ -63,6 +63,8 @@ pub struct Gpu {
     pub info: wgpu::AdapterInfo,
     /// The device was opened with [`ATOMICS64`].
     pub has_atomics64: bool,
+    /// The device can run the hardware reference path (PRIMITIVE_INDEX).
+    pub has_hardware_path: bool,
     uncaptured: Arc<Mutex<Vec<String>>>,
 }
 
@@ -159,11 +161,12 @@ impl Gpu {
         };
         let info = adapter.get_info();
         let has_atomics64 = adapter.features().contains(ATOMICS64);
-        let required_features = if has_atomics64 {
-            ATOMICS64
-        } else {
-            wgpu::Features::empty()
-        };
+        // primitive_index for the hardware reference path (`--raster hardware`), where present
+        let optional = wgpu::Features::PRIMITIVE_INDEX | wgpu::Features::TIMESTAMP_QUERY;
+        let mut required_features = adapter.features() & optional;
+        if has_atomics64 {
+            required_features |= ATOMICS64;
+        }
         let required_limits = adapter.limits();
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("rastertoy"),
@@ -191,6 +194,7 @@ impl Gpu {
             queue,
             info,
             has_atomics64,
+            has_hardware_path: required_features.contains(wgpu::Features::PRIMITIVE_INDEX),
             uncaptured,
         })
     }

@@ -182,6 +182,10 @@ struct SceneArgs {
     /// Quantise depth to N bits (1..=24) before the z-test, to show z-fighting [default: full f32]
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=24))]
     depth_bits: Option<u32>,
+    /// Rasterizer: rastertoy's compute rasterizer, or the GPU's own (a render pipeline
+    /// running the same fragment()), for comparison
+    #[arg(long, value_enum, default_value = "compute")]
+    raster: RasterArg,
     /// Vertex normals: from the file (else averaged), or averaged from face normals,
     /// unweighted (N_v = ΣN_i/‖ΣN_i‖), area- or angle-weighted
     #[arg(long, value_enum, default_value = "file")]
@@ -193,6 +197,21 @@ enum VisibilityArg {
     Zbuffer,
     Painter,
     Both,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum RasterArg {
+    Compute,
+    Hardware,
+}
+
+impl From<RasterArg> for rastertoy::raster::Raster {
+    fn from(r: RasterArg) -> Self {
+        match r {
+            RasterArg::Compute => Self::Compute,
+            RasterArg::Hardware => Self::Hardware,
+        }
+    }
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -479,6 +498,16 @@ fn render(args: RenderArgs) -> Result<ExitCode> {
     };
     let mut renderer = Renderer::new(gpu.clone(), atomics64)?;
     renderer.set_shader(&module)?;
+    if s.raster == RasterArg::Hardware {
+        let caps = shader::compose::capabilities(gpu.device.features());
+        match shader::compose::compose_for(&user, caps, shader::compose::Stages::Hardware) {
+            Ok(hw) => renderer.set_hardware_shader(&hw)?,
+            Err(d) => {
+                eprint!("{}", shader::diagnostics::render_all(&d));
+                return Ok(ExitCode::from(1));
+            }
+        }
+    }
     args.inputs.apply(&mut renderer, &module)?;
     renderer.set_mesh(&mesh)?;
     let (w, h) = s.size;
@@ -502,6 +531,7 @@ fn render(args: RenderArgs) -> Result<ExitCode> {
             Visibility::ZBuffer
         },
         depth_bits: s.depth_bits.unwrap_or(0),
+        raster: s.raster.into(),
         ..Default::default()
     };
     let mut frame = rastertoy::frame_for(&mesh, camera, args.time);
@@ -592,6 +622,18 @@ fn info() -> Result<ExitCode> {
         } else {
             "32-bit: a depth pass, then an id pass (no 64-bit atomics on this adapter)"
         }
+    );
+    println!(
+        "hardware: {}",
+        if gpu.has_hardware_path {
+            "the GPU's rasterizer is available for comparison (--raster hardware)"
+        } else {
+            "no PRIMITIVE_INDEX: --raster hardware is unavailable here"
+        }
+    );
+    println!(
+        "timestamps: {}",
+        gpu.device.features().contains(wgpu::Features::TIMESTAMP_QUERY)
     );
     let limits = gpu.device.limits();
     println!(

@@ -516,3 +516,59 @@ fn depth_bits_quantise_the_z_test() {
         "8-bit depth should z-fight: only {changed} pixels changed owner"
     );
 }
+
+/// The GPU's own rasterizer, running the same fragment(), agrees with the compute path
+/// on ≥ 99.5% of triangle ids (edge pixels may differ: the two rasterizers' rules do).
+#[test]
+fn hardware_path_agrees_with_compute() {
+    let Some(gpu) = gpu() else { return };
+    if !gpu.has_hardware_path {
+        if std::env::var("CI").is_ok_and(|v| v == "true") {
+            panic!("CI=true: lavapipe should offer PRIMITIVE_INDEX for the hardware path");
+        }
+        eprintln!("skipping: no PRIMITIVE_INDEX here");
+        return;
+    }
+    let user = rastertoy::UserShader::default_shader();
+    let caps = rastertoy::shader::compose::capabilities(gpu.device.features());
+    let hw =
+        rastertoy::shader::compose::compose_for(&user, caps, rastertoy::shader::compose::Stages::Hardware).unwrap();
+    let module = default_shader();
+    let mut meshes = vec![("sphere".to_string(), Mesh::load("builtin:sphere:64").unwrap())];
+    if let Some(files) = corpus() {
+        meshes.extend(files.iter().map(|f| {
+            (
+                f.file_stem().unwrap().to_string_lossy().to_string(),
+                Mesh::load(f.to_str().unwrap()).unwrap(),
+            )
+        }));
+    }
+    let size = (320u32, 240u32);
+    for (name, mesh) in &meshes {
+        let cam = rastertoy::CameraSpec::default().resolve(mesh, size.0 as f32 / size.1 as f32);
+        let mut r = rastertoy::Renderer::new(gpu.clone(), gpu.has_atomics64).unwrap();
+        r.set_shader(&module).unwrap();
+        r.set_hardware_shader(&hw).unwrap();
+        r.set_mesh(mesh).unwrap();
+        r.resize(size.0, size.1).unwrap();
+        let frame = rastertoy::frame_for(mesh, cam, 0.0);
+        let mut ids = Vec::new();
+        for raster in [rastertoy::raster::Raster::Compute, rastertoy::raster::Raster::Hardware] {
+            r.render(
+                &frame,
+                &DrawOptions {
+                    view: View::TriangleId,
+                    raster,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            ids.push(ids_from_image(&r.read_rgba().unwrap()));
+        }
+        assert!(gpu.take_uncaptured().is_empty());
+        let a = agreement(&ids[0], &ids[1]);
+        eprintln!("{name}: hardware vs compute triangle ids {a:.5}");
+        assert!(covered(&ids[1]) > 1000, "{name}: the hardware path drew little");
+        assert!(a >= 0.995, "{name}: hardware and compute agree on {a:.5} of pixels");
+    }
+}

@@ -160,6 +160,16 @@ impl View {
     }
 }
 
+/// Which rasterizer draws.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Raster {
+    /// rastertoy's compute-shader rasterizer
+    #[default]
+    Compute,
+    /// the GPU's fixed-function rasterizer and depth buffer (a render pipeline), for comparison
+    Hardware,
+}
+
 /// Which visible-surface algorithm decides each pixel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Visibility {
@@ -178,6 +188,8 @@ pub struct DrawOptions {
     pub visibility: Visibility,
     /// 0: full f32 depth; N: depth quantised to N bits (1..=24) before the z-test
     pub depth_bits: u32,
+    /// the compute rasterizer, or the GPU's own for comparison
+    pub raster: Raster,
     /// Triangles whose clamped bounding box has at most this many pixels are
     /// walked by one thread; larger ones are binned to 16×16 tiles.
     pub small_area: u32,
@@ -190,6 +202,7 @@ impl Default for DrawOptions {
             view: View::Shaded,
             visibility: Visibility::ZBuffer,
             depth_bits: 0,
+            raster: Raster::Compute,
             small_area: 256,
         }
     }
@@ -241,6 +254,8 @@ struct Target {
     visibility: wgpu::Buffer,
     output: wgpu::Texture,
     output_view: wgpu::TextureView,
+    /// for the hardware reference path
+    depth_view: wgpu::TextureView,
 }
 
 struct GpuTexture {
@@ -248,7 +263,15 @@ struct GpuTexture {
     view: wgpu::TextureView,
 }
 
+/// The hardware reference path: the GPU's rasterizer running the same fragment().
+pub struct HardwarePipelines {
+    /// per culling mode: none, back, front
+    mesh: [wgpu::RenderPipeline; 3],
+    background: wgpu::RenderPipeline,
+}
+
 struct Bound {
+    hardware: wgpu::BindGroup,
     raster: wgpu::BindGroup,
     util: wgpu::BindGroup,
     globals: wgpu::BindGroup,
@@ -307,6 +330,9 @@ pub struct Renderer {
     atomics64: bool,
     raster_layout: wgpu::BindGroupLayout,
     util_layout: wgpu::BindGroupLayout,
+    hardware_layout: wgpu::BindGroupLayout,
+    hardware_pipeline_layout: wgpu::PipelineLayout,
+    hardware: Option<HardwarePipelines>,
     globals_layout: wgpu::BindGroupLayout,
     shading_layout: wgpu::BindGroupLayout,
     shading_pipeline_layout: wgpu::PipelineLayout,
@@ -413,9 +439,11 @@ impl Renderer {
                 label: Some("raster.util.bindings"),
                 entries: &[uniform(0), storage(1, true), storage(2, false), storage(3, false)],
             });
+            // the user's bindings serve the compute passes and the hardware reference path
+            let all = wgpu::ShaderStages::COMPUTE | wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
             let texture = |binding| wgpu::BindGroupLayoutEntry {
                 binding,
-                visibility: wgpu::ShaderStages::COMPUTE,
+                visibility: all,
                 ty: wgpu::BindingType::Texture {
                     sample_type: wgpu::TextureSampleType::Float { filterable: true },
                     view_dimension: wgpu::TextureViewDimension::D2,
@@ -426,15 +454,21 @@ impl Renderer {
             let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("shading.globals"),
                 entries: &[
-                    uniform(0),
-                    uniform(1),
+                    wgpu::BindGroupLayoutEntry {
+                        visibility: all,
+                        ..uniform(0)
+                    },
+                    wgpu::BindGroupLayoutEntry {
+                        visibility: all,
+                        ..uniform(1)
+                    },
                     texture(2),
                     texture(3),
                     texture(4),
                     texture(5),
                     wgpu::BindGroupLayoutEntry {
                         binding: 6,
-                        visibility: wgpu::ShaderStages::COMPUTE,
+                        visibility: all,
                         ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
                         count: None,
                     },
@@ -450,6 +484,29 @@ impl Renderer {
                     storage(4, true),
                     storage_texture(5),
                 ],
+            });
+            let raster_stages = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
+            let hardware_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("hardware.bindings"),
+                entries: &[
+                    wgpu::BindGroupLayoutEntry {
+                        visibility: raster_stages,
+                        ..uniform(0)
+                    },
+                    wgpu::BindGroupLayoutEntry {
+                        visibility: raster_stages,
+                        ..storage(2, true)
+                    },
+                    wgpu::BindGroupLayoutEntry {
+                        visibility: raster_stages,
+                        ..storage(3, true)
+                    },
+                ],
+            });
+            let hardware_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("hardware.layout"),
+                bind_group_layouts: &[Some(&globals_layout), Some(&hardware_layout)],
+                immediate_size: 0,
             });
             let raster_pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("raster.layout"),
@@ -547,6 +604,9 @@ impl Renderer {
                 ),
                 raster_layout,
                 util_layout,
+                hardware_layout,
+                hardware_pipeline_layout,
+                hardware: None,
                 globals_layout,
                 shading_layout,
                 shading_pipeline_layout,
@@ -586,6 +646,100 @@ impl Renderer {
         self.install_shader(pipelines);
         let bytes = shader.params.bytes(&shader.params.defaults());
         self.set_param_bytes(&bytes)
+    }
+
+    /// Builds the hardware reference path's pipelines from a module composed for
+    /// `Stages::Hardware` (`compose_for`). Needs the PRIMITIVE_INDEX feature.
+    pub fn set_hardware_shader(&mut self, shader: &ShadingModule) -> Result<(), GpuError> {
+        if !self.gpu.has_hardware_path {
+            return Err(GpuError::MissingFeatures {
+                adapter: self.gpu.info.name.clone(),
+                missing: "PRIMITIVE_INDEX (for --raster hardware)".into(),
+            });
+        }
+        let device = &self.gpu.device;
+        let layout = &self.hardware_pipeline_layout;
+        let pipelines = self.gpu.scoped("building the hardware pipelines", || {
+            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("hardware"),
+                source: wgpu::ShaderSource::Wgsl(shader.composition.source.as_str().into()),
+            });
+            let pipeline = |label: &str,
+                            vs: &str,
+                            fs: &str,
+                            cull: Option<wgpu::Face>,
+                            compare: wgpu::CompareFunction,
+                            write: bool| {
+                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some(label),
+                    layout: Some(layout),
+                    vertex: wgpu::VertexState {
+                        module: &module,
+                        entry_point: Some(vs),
+                        compilation_options: Default::default(),
+                        buffers: &[],
+                    },
+                    fragment: Some(wgpu::FragmentState {
+                        module: &module,
+                        entry_point: Some(fs),
+                        compilation_options: Default::default(),
+                        targets: &[Some(wgpu::ColorTargetState {
+                            format: wgpu::TextureFormat::Rgba8Unorm,
+                            blend: None,
+                            write_mask: wgpu::ColorWrites::ALL,
+                        })],
+                    }),
+                    // counter-clockwise as seen is the front, as in the compute path
+                    primitive: wgpu::PrimitiveState {
+                        front_face: wgpu::FrontFace::Ccw,
+                        cull_mode: cull,
+                        ..Default::default()
+                    },
+                    depth_stencil: Some(wgpu::DepthStencilState {
+                        format: wgpu::TextureFormat::Depth32Float,
+                        depth_write_enabled: Some(write),
+                        depth_compare: Some(compare),
+                        stencil: Default::default(),
+                        bias: Default::default(),
+                    }),
+                    multisample: Default::default(),
+                    multiview_mask: None,
+                    cache: None,
+                })
+            };
+            let less = wgpu::CompareFunction::Less;
+            HardwarePipelines {
+                mesh: [
+                    pipeline("hardware.mesh", "rt_hw_vs", "rt_hw_fs", None, less, true),
+                    pipeline(
+                        "hardware.mesh.cull_back",
+                        "rt_hw_vs",
+                        "rt_hw_fs",
+                        Some(wgpu::Face::Back),
+                        less,
+                        true,
+                    ),
+                    pipeline(
+                        "hardware.mesh.cull_front",
+                        "rt_hw_vs",
+                        "rt_hw_fs",
+                        Some(wgpu::Face::Front),
+                        less,
+                        true,
+                    ),
+                ],
+                background: pipeline(
+                    "hardware.background",
+                    "rt_hw_background_vs",
+                    "rt_hw_background_fs",
+                    None,
+                    wgpu::CompareFunction::Always,
+                    false,
+                ),
+            }
+        })?;
+        self.hardware = Some(pipelines);
+        Ok(())
     }
 
     /// Swaps in pipelines built by a [`ShadingBuilder`].
@@ -780,16 +934,33 @@ impl Renderer {
                 format: wgpu::TextureFormat::Rgba8Unorm,
                 usage: wgpu::TextureUsages::STORAGE_BINDING
                     | wgpu::TextureUsages::COPY_SRC
-                    | wgpu::TextureUsages::TEXTURE_BINDING,
+                    | wgpu::TextureUsages::TEXTURE_BINDING
+                    | wgpu::TextureUsages::RENDER_ATTACHMENT,
                 view_formats: &[],
             });
             let output_view = output.create_view(&Default::default());
+            let depth = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("hardware.depth"),
+                size: wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Depth32Float,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                view_formats: &[],
+            });
+            let depth_view = depth.create_view(&Default::default());
             Target {
                 width,
                 height,
                 visibility,
                 output,
                 output_view,
+                depth_view,
             }
         })?;
         self.target = Some(target);
@@ -829,6 +1000,15 @@ impl Renderer {
                         (4, bind_all(&self.records)),
                         (5, bind_all(&self.items)),
                         (6, bind_all(&self.counts)),
+                    ],
+                ),
+                hardware: group(
+                    "hardware.bindings",
+                    &self.hardware_layout,
+                    &[
+                        (0, bind_all(&self.params)),
+                        (2, bind_all(&mesh.vertex_out)),
+                        (3, bind_all(&mesh.indices)),
                     ],
                 ),
                 util: group(
@@ -924,6 +1104,9 @@ impl Renderer {
             (false, Visibility::Painter, true) => vec![VisibilityMode::Painter64],
             (false, Visibility::Painter, false) => vec![VisibilityMode::PainterOrder, VisibilityMode::PainterId],
         };
+        if opts.raster == Raster::Hardware {
+            return self.render_hardware(opts, tri_count, vertex_count);
+        }
         let rasters = phases
             .iter()
             .map(|m| {
@@ -1009,6 +1192,79 @@ impl Renderer {
             .as_ref()
             .ok_or_else(|| GpuError::Readback("no target".into()))?;
         self.gpu.read_texture_rgba8(&target.output)
+    }
+
+    /// The hardware reference path: the compute vertex pass (the user's vertex()), then a
+    /// render pass: the background at the far plane, then the mesh with a depth test.
+    fn render_hardware(&self, opts: &DrawOptions, tri_count: u32, vertex_count: u32) -> Result<(), GpuError> {
+        let refuse = |m: &str| {
+            Err(GpuError::Scope {
+                what: "rendering with --raster hardware".into(),
+                message: m.into(),
+            })
+        };
+        if opts.view == View::Overdraw || opts.visibility == Visibility::Painter || opts.depth_bits > 0 {
+            return refuse("the hardware path has only the z-buffer, at full depth precision, and no overdraw view");
+        }
+        let Some(hw) = self.hardware.as_ref() else {
+            return refuse("no hardware shader set");
+        };
+        let (Some(bound), Some(shading), Some(target)) =
+            (self.bound.as_ref(), self.shading.as_ref(), self.target.as_ref())
+        else {
+            return refuse("nothing to draw yet");
+        };
+        self.gpu.scoped("rendering a frame on the hardware path", || {
+            let mut enc = self.gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("hardware"),
+            });
+            let (vx, vy) = linear_groups(vertex_count);
+            if vx > 0 {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("vertex"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&shading.vertex);
+                pass.set_bind_group(0, &bound.globals, &[]);
+                pass.set_bind_group(1, &bound.shading, &[]);
+                pass.dispatch_workgroups(vx, vy, 1);
+            }
+            {
+                let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("hardware"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &target.output_view,
+                        resolve_target: None,
+                        depth_slice: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })],
+                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                        view: &target.depth_view,
+                        depth_ops: Some(wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(1.0),
+                            store: wgpu::StoreOp::Store,
+                        }),
+                        stencil_ops: None,
+                    }),
+                    ..Default::default()
+                });
+                pass.set_bind_group(0, &bound.globals, &[]);
+                pass.set_bind_group(1, &bound.hardware, &[]);
+                pass.set_pipeline(&hw.background);
+                pass.draw(0..3, 0..1);
+                let cull = match opts.cull {
+                    Cull::None => 0,
+                    Cull::Back => 1,
+                    Cull::Front => 2,
+                };
+                pass.set_pipeline(&hw.mesh[cull]);
+                pass.draw(0..tri_count * 3, 0..1);
+            }
+            self.gpu.queue.submit([enc.finish()]);
+        })
     }
 
     /// What one pixel holds, read back from the GPU alone (a few bytes, not the frame):

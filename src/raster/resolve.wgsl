@@ -1,73 +1,4 @@
 // Resolve pass: for each pixel, the visible triangle's attributes, then fragment().
-
-const RT_EMPTY: u32 = 0xffffffffu;
-
-// Perspective-correct barycentrics from clip space (homogeneous rasterization):
-// the point Σ bᵢ·Cᵢ projects to ndc when b ⟂ (x − ndc.x·w) and b ⟂ (y − ndc.y·w),
-// so b ∝ (x − ndc.x·w) × (y − ndc.y·w), normalised to Σ bᵢ = 1. This holds for
-// clipped triangles too, whose vertices may lie behind the camera.
-fn rt_fragment(tri: u32, pixel: vec2<f32>) -> Fragment {
-    let a = rt_vertex_out[rt_indices[3u * tri + 0u]];
-    let b = rt_vertex_out[rt_indices[3u * tri + 1u]];
-    let c = rt_vertex_out[rt_indices[3u * tri + 2u]];
-    let size = vec2<f32>(f32(rt_params.width), f32(rt_params.height));
-    let ndc = vec2<f32>(pixel.x / size.x * 2.0 - 1.0, 1.0 - pixel.y / size.y * 2.0);
-    let xs = vec3<f32>(a.clip.x, b.clip.x, c.clip.x);
-    let ys = vec3<f32>(a.clip.y, b.clip.y, c.clip.y);
-    let zs = vec3<f32>(a.clip.z, b.clip.z, c.clip.z);
-    let ws = vec3<f32>(a.clip.w, b.clip.w, c.clip.w);
-    let u = xs - ndc.x * ws;
-    let v = ys - ndc.y * ws;
-    let k = cross(u, v);
-    let s = k.x + k.y + k.z;
-    let bary = k / s;
-    // d/d(ndc) of k/s, then per pixel: d ndc.x = 2/W, d ndc.y = −2/H
-    let kx = cross(-ws, v);
-    let ky = cross(u, -ws);
-    let db_dx = (kx * s - k * (kx.x + kx.y + kx.z)) / (s * s) * (2.0 / size.x);
-    let db_dy = (ky * s - k * (ky.x + ky.y + ky.z)) / (s * s) * (-2.0 / size.y);
-
-    var f: Fragment;
-    f.pixel = pixel;
-    f.triangle_id = tri;
-    f.barycentric = bary;
-    let wsum = dot(bary, ws);
-    f.depth = dot(bary, zs) / wsum;
-    f.linear_depth = wsum;
-    f.barycentric_screen = bary * ws / wsum;
-    f.world_position = bary.x * a.world_position.xyz + bary.y * b.world_position.xyz + bary.z * c.world_position.xyz;
-    let n = bary.x * a.normal.xyz + bary.y * b.normal.xyz + bary.z * c.normal.xyz;
-    let face = cross(b.world_position.xyz - a.world_position.xyz, c.world_position.xyz - a.world_position.xyz);
-    f.face_normal = select(vec3<f32>(0.0, 0.0, 1.0), normalize(face), dot(face, face) > 0.0);
-    f.normal = select(f.face_normal, normalize(n), dot(n, n) > 0.0);
-    f.uv = bary.x * a.uv.xy + bary.y * b.uv.xy + bary.z * c.uv.xy;
-    let s_bary = f.barycentric_screen;
-    f.uv_screen = s_bary.x * a.uv.xy + s_bary.y * b.uv.xy + s_bary.z * c.uv.xy;
-    f.duv_dx = db_dx.x * a.uv.xy + db_dx.y * b.uv.xy + db_dx.z * c.uv.xy;
-    f.duv_dy = db_dy.x * a.uv.xy + db_dy.y * b.uv.xy + db_dy.z * c.uv.xy;
-    f.dbary_dx = db_dx;
-    f.dbary_dy = db_dy;
-    f.color = bary.x * a.color + bary.y * b.color + bary.z * c.color;
-    // det[(x, y, w)ᵢ] > 0: counter-clockwise in NDC, a front face
-    f.front_facing = dot(vec3<f32>(a.clip.x, a.clip.y, a.clip.w),
-        cross(vec3<f32>(b.clip.x, b.clip.y, b.clip.w), vec3<f32>(c.clip.x, c.clip.y, c.clip.w))) > 0.0;
-    return f;
-}
-
-fn rt_byte(v: u32) -> f32 {
-    return f32(v & 0xffu) / 255.0;
-}
-
-// Overdraw heatmap: 0 black, 1 blue, 2 green, 4 yellow, 8 and more red.
-fn rt_heat(count: u32) -> vec4<f32> {
-    if count == 0u {
-        return vec4<f32>(0.0, 0.0, 0.0, 1.0);
-    }
-    let t = clamp(log2(f32(count)) / 3.0, 0.0, 1.0);
-    let cold = mix(vec3<f32>(0.1, 0.2, 1.0), vec3<f32>(0.1, 0.9, 0.2), clamp(t * 2.0, 0.0, 1.0));
-    return vec4<f32>(mix(cold, vec3<f32>(1.0, 0.15, 0.1), clamp(t * 2.0 - 1.0, 0.0, 1.0)), 1.0);
-}
-
 @compute @workgroup_size(8, 8)
 fn rt_resolve_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if gid.x >= rt_params.width || gid.y >= rt_params.height {
@@ -75,32 +6,13 @@ fn rt_resolve_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let key = rt_visibility[gid.y * rt_params.width + gid.x];
     let pixel = vec2<f32>(gid.xy) + vec2<f32>(0.5);
-    var color = vec4<f32>(0.0, 0.0, 0.0, 1.0);
+    var color: vec4<f32>;
     if rt_params.view == 6u {
         color = rt_heat(key.x);
     } else if select(key.x == RT_EMPTY, key.y == 0u, rt_params.visibility == 1u) {
-        if rt_params.view == 0u || rt_params.view == 7u {
-            color = background(pixel);
-        }
+        color = rt_background_color(pixel);
     } else {
-        let f = rt_fragment(key.x, pixel);
-        switch rt_params.view {
-            case 0u: { color = fragment(f); }
-            case 1u: { color = vec4<f32>(vec3<f32>(f.depth), 1.0); }
-            case 2u: { color = vec4<f32>(f.normal * 0.5 + 0.5, 1.0); }
-            case 3u: { color = vec4<f32>(f.uv, 0.0, 1.0); }
-            case 4u: { color = vec4<f32>(f.barycentric, 1.0); }
-            case 7u: {
-                // wireframe over the user's shading: edges one pixel wide
-                let shaded = fragment(f);
-                let edge = 1.0 - smoothstep(0.5, 1.5, edge_distance(f));
-                color = vec4<f32>(mix(shaded.rgb, vec3<f32>(1.0, 1.0, 1.0), edge), 1.0);
-            }
-            default: {
-                let id = key.x + 1u;
-                color = vec4<f32>(rt_byte(id >> 16u), rt_byte(id >> 8u), rt_byte(id), 1.0);
-            }
-        }
+        color = rt_view_color(rt_fragment(key.x, pixel));
     }
     textureStore(rt_output, vec2<i32>(gid.xy), color);
 }

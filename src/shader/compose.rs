@@ -10,7 +10,19 @@ pub const PRELUDE: &str = include_str!("prelude.wgsl");
 const TYPES: &str = include_str!("../raster/types.wgsl");
 const SHADING_BINDINGS: &str = include_str!("../raster/shading_bindings.wgsl");
 const VERTEX_STAGE: &str = include_str!("../raster/vertex.wgsl");
+const FRAGMENT_INPUT: &str = include_str!("../raster/fragment_input.wgsl");
 const RESOLVE_STAGE: &str = include_str!("../raster/resolve.wgsl");
+const HARDWARE_BINDINGS: &str = include_str!("../raster/hardware_bindings.wgsl");
+const HARDWARE_STAGE: &str = include_str!("../raster/hardware.wgsl");
+
+/// Which passes a composition is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stages {
+    /// the compute path: vertex and resolve passes
+    Compute,
+    /// the hardware reference path: a render pipeline (needs primitive_index)
+    Hardware,
+}
 
 /// The name diagnostics give the prelude.
 pub const PRELUDE_NAME: &str = "<prelude>";
@@ -219,6 +231,9 @@ pub fn capabilities(features: wgpu::Features) -> naga::valid::Capabilities {
     }
     if features.contains(wgpu::Features::SHADER_INT64_ATOMIC_MIN_MAX) {
         caps |= naga::valid::Capabilities::SHADER_INT64_ATOMIC_MIN_MAX;
+    }
+    if features.contains(wgpu::Features::PRIMITIVE_INDEX) {
+        caps |= naga::valid::Capabilities::PRIMITIVE_INDEX;
     }
     caps
 }
@@ -484,8 +499,17 @@ fn check_contract(c: &Composition, module: &naga::Module, user: &UserShader) -> 
 /// Composes and validates a user shader. Errors and warnings come back located
 /// in the user's file; an error in our own code is named as such.
 pub fn compose(user: &UserShader, caps: naga::valid::Capabilities) -> Result<ShadingModule, Vec<Diagnostic>> {
+    compose_for(user, caps, Stages::Compute)
+}
+
+/// As [`compose`], for the given passes.
+pub fn compose_for(
+    user: &UserShader,
+    caps: naga::valid::Capabilities,
+    stages: Stages,
+) -> Result<ShadingModule, Vec<Diagnostic>> {
     let user = user.clone();
-    guarded(move || compose_inner(&user, caps))
+    guarded(move || compose_inner(&user, caps, stages))
         .map_err(|m| vec![Diagnostic::file_level(Severity::Error, m, INTERNAL_NAME)])?
 }
 
@@ -637,10 +661,18 @@ fn compute_only_checks(c: &Composition) -> Vec<Diagnostic> {
     out
 }
 
-fn compose_inner(user: &UserShader, caps: naga::valid::Capabilities) -> Result<ShadingModule, Vec<Diagnostic>> {
+fn compose_inner(
+    user: &UserShader,
+    caps: naga::valid::Capabilities,
+    stages: Stages,
+) -> Result<ShadingModule, Vec<Diagnostic>> {
     // First the prelude and the user's files alone: their errors, and which
     // optional functions the user wrote.
     let mut head = Composition::default();
+    if stages == Stages::Hardware {
+        // enable directives must precede every declaration
+        head.push_file(INTERNAL_NAME, "enable primitive_index;");
+    }
     head.push_file(PRELUDE_NAME, PRELUDE);
     let mut g = Gather {
         composition: &mut head,
@@ -671,7 +703,10 @@ fn compose_inner(user: &UserShader, caps: naga::valid::Capabilities) -> Result<S
     if function_named(&module, "background").is_none() {
         internal.push_str("fn background(pixel: vec2<f32>) -> vec4<f32> { return default_background(pixel); }\n");
     }
-    internal.push_str(&format!("{TYPES}{SHADING_BINDINGS}{VERTEX_STAGE}{RESOLVE_STAGE}"));
+    internal.push_str(&match stages {
+        Stages::Compute => format!("{TYPES}{SHADING_BINDINGS}{VERTEX_STAGE}{FRAGMENT_INPUT}{RESOLVE_STAGE}"),
+        Stages::Hardware => format!("{TYPES}{HARDWARE_BINDINGS}{FRAGMENT_INPUT}{HARDWARE_STAGE}"),
+    });
     full.push_file(INTERNAL_NAME, &internal);
     let module = naga::front::wgsl::parse_str(&full.source).map_err(|e| parse_errors(&full, &e))?;
     let mut validator = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps);
