@@ -1,87 +1,160 @@
-//! `rastertoy bench`: frame times of fixed scenes, measured, never asserted.
+//! `rastertoy bench`: the compute rasterizer against the GPU's own (a render pipeline
+//! running the same fragment()) on the same adapter, side by side in one run. Figures
+//! only: nothing here passes or fails.
 
-use crate::{frame_for, CameraSpec, DrawOptions, Gpu, Mesh, Renderer, ShadingModule};
+use crate::raster::Raster;
+use crate::scene::texture::TextureData;
+use crate::shader::compose::{capabilities, compose_for, Stages};
+use crate::{frame_for, Camera, CameraSpec, DrawOptions, Gpu, Mesh, Renderer, UserShader};
+use glam::{Vec2, Vec3, Vec4};
 use std::sync::Arc;
 use std::time::Instant;
 
 /// One bench scene.
 pub struct Scene {
-    pub name: &'static str,
+    pub name: String,
     pub mesh: Mesh,
     pub size: (u32, u32),
+    pub shader: UserShader,
+    pub tex0: Option<TextureData>,
+    pub camera: Option<Camera>,
 }
 
-/// Timings of one scene, in milliseconds.
-#[derive(Clone, Debug)]
+/// Frame times of one path, in milliseconds.
+#[derive(Clone, Debug, Default)]
 pub struct Timing {
-    pub name: String,
-    pub triangles: usize,
-    pub size: (u32, u32),
     pub frames_ms: Vec<f64>,
+    /// GPU time per stage, median over the frames (timestamps), when the adapter has them
+    pub stages: Vec<(String, f64)>,
+    /// "gpu timestamps" or "wall time"
+    pub clock: &'static str,
+}
+
+fn median(v: &[f64]) -> f64 {
+    percentile(v, 50.0)
+}
+
+/// Nearest-rank percentile.
+pub fn percentile(v: &[f64], p: f64) -> f64 {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let rank = ((p / 100.0) * v.len() as f64).ceil() as usize;
+    v[rank.clamp(1, v.len()) - 1]
 }
 
 impl Timing {
-    fn sorted(&self) -> Vec<f64> {
-        let mut v = self.frames_ms.clone();
-        v.sort_by(f64::total_cmp);
-        v
-    }
-
     pub fn median(&self) -> f64 {
-        let v = self.sorted();
-        if v.is_empty() {
-            return f64::NAN;
-        }
-        let n = v.len();
-        if n % 2 == 1 {
-            v[n / 2]
-        } else {
-            (v[n / 2 - 1] + v[n / 2]) / 2.0
-        }
+        median(&self.frames_ms)
     }
-
-    /// Nearest-rank percentile.
-    pub fn percentile(&self, p: f64) -> f64 {
-        let v = self.sorted();
-        if v.is_empty() {
-            return f64::NAN;
-        }
-        let rank = ((p / 100.0) * v.len() as f64).ceil() as usize;
-        v[rank.clamp(1, v.len()) - 1]
+    pub fn p95(&self) -> f64 {
+        percentile(&self.frames_ms, 95.0)
     }
 }
 
-/// Renders `frames` timed frames after one untimed warm-up frame. Each frame is
-/// submitted and waited for, so the time is the wall time of the whole frame.
-pub fn time_scene(
-    gpu: &Arc<Gpu>,
-    atomics64: bool,
+/// 8 full-screen quads at different depths (overdraw 8, large triangles).
+pub fn overdraw_quads() -> Mesh {
+    let mut m = Mesh::default();
+    for k in 0..8 {
+        let z = -1.0 - k as f32 * 0.25;
+        let base = m.positions.len() as u32;
+        for (x, y) in [(-4.0, -4.0), (4.0, -4.0), (4.0, 4.0), (-4.0, 4.0)] {
+            m.positions.push(Vec3::new(x, y, z));
+            m.uvs.push(Vec2::new((x + 4.0) / 8.0, (y + 4.0) / 8.0));
+            m.colors.push(Vec4::new(0.3 + 0.08 * k as f32, 0.5, 0.7, 1.0));
+        }
+        // far quads first, so the compute and hardware depth tests both work for their keep
+        m.indices.push([base, base + 1, base + 2]);
+        m.indices.push([base, base + 2, base + 3]);
+    }
+    let key: Vec<u32> = (0..m.positions.len() as u32).collect();
+    m.average_face_normals(&key);
+    m.has_uv = true;
+    m
+}
+
+/// Times `frames` frames of one path after `warmup` untimed ones. With timestamps the
+/// frame time is the GPU time of all its passes; without, the wall time of submit + wait.
+pub fn time_path(
+    r: &mut Renderer,
+    gpu: &Gpu,
     scene: &Scene,
-    shader: &ShadingModule,
+    raster: Raster,
     frames: usize,
+    warmup: usize,
 ) -> anyhow::Result<Timing> {
-    let mut r = Renderer::new(gpu.clone(), atomics64)?;
-    r.set_shader(shader)?;
-    r.set_mesh(&scene.mesh)?;
-    r.resize(scene.size.0, scene.size.1)?;
-    let cam = CameraSpec::default().resolve(&scene.mesh, scene.size.0 as f32 / scene.size.1 as f32);
+    let cam = scene
+        .camera
+        .unwrap_or_else(|| CameraSpec::default().resolve(&scene.mesh, scene.size.0 as f32 / scene.size.1 as f32));
     let mut frame = frame_for(&scene.mesh, cam, 0.0);
-    let opts = DrawOptions::default();
-    r.render(&frame, &opts)?;
-    gpu.wait()?;
-    let mut frames_ms = Vec::with_capacity(frames);
-    for i in 0..frames {
-        frame.frame = i as u32 + 1;
-        frame.time = i as f32 / 60.0;
-        let t = Instant::now();
+    let opts = DrawOptions {
+        raster,
+        ..Default::default()
+    };
+    let profiled = r.enable_profiling();
+    let mut t = Timing {
+        clock: if profiled { "gpu timestamps" } else { "wall time" },
+        ..Default::default()
+    };
+    let mut stage_samples: Vec<(String, Vec<f64>)> = Vec::new();
+    for i in 0..warmup + frames {
+        frame.frame = i as u32;
+        let start = Instant::now();
         r.render(&frame, &opts)?;
         gpu.wait()?;
-        frames_ms.push(t.elapsed().as_secs_f64() * 1e3);
+        let wall = start.elapsed().as_secs_f64() * 1e3;
+        if i < warmup {
+            continue;
+        }
+        let stages = r.stage_times()?;
+        let total: f64 = stages.iter().map(|s| s.1).sum();
+        t.frames_ms.push(if profiled { total } else { wall });
+        for (name, ms) in stages {
+            match stage_samples.iter_mut().find(|(n, _)| n == name) {
+                Some((_, v)) => v.push(ms),
+                None => stage_samples.push((name.to_string(), vec![ms])),
+            }
+        }
     }
-    Ok(Timing {
-        name: scene.name.to_string(),
-        triangles: scene.mesh.triangle_count(),
-        size: scene.size,
-        frames_ms,
-    })
+    t.stages = stage_samples.into_iter().map(|(n, v)| (n, median(&v))).collect();
+    Ok(t)
+}
+
+/// The memory floor of a scene: clear, then read the visibility buffer and write every
+/// output texel (no raster, no shading).
+pub fn time_floor(r: &mut Renderer, gpu: &Gpu, frames: usize) -> anyhow::Result<f64> {
+    let profiled = r.enable_profiling();
+    let mut v = Vec::new();
+    for i in 0..frames + 1 {
+        let start = Instant::now();
+        r.render_floor()?;
+        gpu.wait()?;
+        let wall = start.elapsed().as_secs_f64() * 1e3;
+        let gpu_ms: f64 = r.stage_times()?.iter().map(|s| s.1).sum();
+        if i > 0 {
+            v.push(if profiled { gpu_ms } else { wall });
+        }
+    }
+    Ok(median(&v))
+}
+
+/// A renderer set up for a scene, with both paths' shaders.
+pub fn prepare(gpu: &Arc<Gpu>, atomics64: bool, scene: &Scene) -> anyhow::Result<Renderer> {
+    let caps = capabilities(gpu.device.features());
+    let render = |d: Vec<crate::Diagnostic>| anyhow::anyhow!(crate::shader::diagnostics::render_all(&d));
+    let compute = compose_for(&scene.shader, caps, Stages::Compute).map_err(render)?;
+    let mut r = Renderer::new(gpu.clone(), atomics64)?;
+    r.set_shader(&compute)?;
+    if gpu.has_hardware_path {
+        let hw = compose_for(&scene.shader, caps, Stages::Hardware).map_err(render)?;
+        r.set_hardware_shader(&hw)?;
+    }
+    if let Some(t) = &scene.tex0 {
+        r.set_texture(0, t)?;
+    }
+    r.set_mesh(&scene.mesh)?;
+    r.resize(scene.size.0, scene.size.1)?;
+    Ok(r)
 }

@@ -70,9 +70,18 @@ enum Command {
 
 #[derive(clap::Args)]
 struct BenchArgs {
-    /// Timed frames per scene (after one warm-up frame)
-    #[arg(long, default_value_t = 20)]
+    /// Timed frames per scene and path (after 3 warm-up frames)
+    #[arg(long, default_value_t = 30)]
     frames: usize,
+    /// Also write every figure as JSON to this file ('-' for stdout)
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Skip the triangle-count and resolution sweep
+    #[arg(long)]
+    no_sweep: bool,
+    /// Skip the hot-reload latency row
+    #[arg(long)]
+    no_reload: bool,
     /// Only the scenes whose name contains this
     #[arg(long)]
     scene: Option<String>,
@@ -644,93 +653,323 @@ fn info() -> Result<ExitCode> {
 }
 
 fn bench(args: BenchArgs) -> Result<ExitCode> {
-    use rastertoy::bench::{time_scene, Scene};
+    use rastertoy::bench::{overdraw_quads, percentile, prepare, time_floor, time_path, Scene};
+    use rastertoy::raster::Raster;
+    let started = std::time::Instant::now();
     let corpus = args
         .corpus
         .clone()
         .or_else(|| std::env::var_os("RASTERTOY_MESH_CORPUS").map(PathBuf::from))
         .unwrap_or_else(|| PathBuf::from("../shared/meshes"));
-    let mut scenes = Vec::new();
     let wanted = |n: &str| args.scene.as_ref().is_none_or(|s| n.contains(s.as_str()));
+    let default_shader = UserShader::default_shader();
+    let mut scenes = Vec::new();
+    let mut skipped = Vec::new();
     if wanted("bunny") {
-        let p = corpus.join("stanford-bunny.obj");
-        match Mesh::load(&p.to_string_lossy()) {
+        match Mesh::load(&corpus.join("stanford-bunny.obj").to_string_lossy()) {
             Ok(mesh) => scenes.push(Scene {
-                name: "bunny",
+                name: "bunny".into(),
                 mesh,
                 size: (1280, 720),
+                shader: default_shader.clone(),
+                tex0: None,
+                camera: None,
             }),
-            Err(e) => eprintln!("skipping bunny: {e} (pass --corpus)"),
+            Err(e) => skipped.push(format!("bunny: {e} (pass --corpus)")),
         }
     }
     if wanted("sphere-1m") {
         scenes.push(Scene {
-            name: "sphere-1m",
+            name: "sphere-1m".into(),
             mesh: Mesh::load("builtin:sphere:1000")?,
             size: (1280, 720),
+            shader: default_shader.clone(),
+            tex0: None,
+            camera: None,
         });
     }
+    if wanted("overdraw") {
+        let camera = rastertoy::Camera {
+            eye: Vec3::ZERO,
+            target: Vec3::new(0.0, 0.0, -1.0),
+            up: Vec3::Y,
+            fov_y_deg: 45.0,
+            near: 0.5,
+            far: 10.0,
+        };
+        scenes.push(Scene {
+            name: "overdraw".into(),
+            mesh: overdraw_quads(),
+            size: (1280, 720),
+            shader: default_shader.clone(),
+            tex0: None,
+            camera: Some(camera),
+        });
+    }
+    if wanted("spot-1080p") {
+        let spot = corpus.join("spot/spot_triangulated.obj");
+        let tex = corpus.join("spot/spot_texture.png");
+        let shader = UserShader::from_bytes("playground/texture.wgsl", include_bytes!("../playground/texture.wgsl"))
+            .map_err(|d| anyhow::anyhow!(d.render()))?;
+        match (
+            Mesh::load(&spot.to_string_lossy()),
+            rastertoy::scene::texture::TextureData::load(&tex.to_string_lossy()),
+        ) {
+            (Ok(mesh), Ok(t)) => scenes.push(Scene {
+                name: "spot-1080p".into(),
+                mesh,
+                size: (1920, 1080),
+                shader,
+                tex0: Some(t),
+                camera: None,
+            }),
+            (Err(e), _) => skipped.push(format!("spot-1080p: {e}")),
+            (_, Err(e)) => skipped.push(format!("spot-1080p: {e}")),
+        }
+    }
     let gpu = open_gpu()?;
-    let atomics64 = gpu.atomics(match args.atomics {
-        AtomicsArg::Auto => Atomics::Auto,
-        AtomicsArg::B64 => Atomics::Bits64,
-        AtomicsArg::B32 => Atomics::Bits32,
-    })?;
-    let module = shader::compose(
-        &UserShader::default_shader(),
-        shader::compose::capabilities(gpu.device.features()),
-    )
-    .map_err(|d| anyhow::anyhow!(shader::diagnostics::render_all(&d)))?;
-    println!("adapter: {}", gpu.summary());
-    println!("atomics: {}", if atomics64 { "64-bit" } else { "32-bit" });
+    let atomics64 = gpu.atomics(atomics_of(args.atomics))?;
+    let frames = args.frames.max(1);
+    println!("adapter:  {}", gpu.summary());
     println!(
-        "frames:  {} timed per scene, after 1 warm-up; wall time of submit + wait",
-        args.frames
+        "atomics:  {}",
+        if atomics64 {
+            "64-bit"
+        } else {
+            "32-bit (depth pass + id pass)"
+        }
     );
+    println!(
+        "hardware: {}",
+        if gpu.has_hardware_path {
+            "a wgpu render pipeline with a depth buffer, same fragment()"
+        } else {
+            "unavailable (no PRIMITIVE_INDEX)"
+        }
+    );
+    for s in &skipped {
+        println!("skipped:  {s}");
+    }
+    println!("frames:   {frames} timed per scene and path, after 3 warm-up");
     println!();
     println!(
-        "{:<12} {:>10} {:>11} {:>11} {:>11} {:>9}",
-        "scene", "triangles", "size", "median ms", "p95 ms", "Mtri/s"
+        "{:<11} {:>9} {:>10} {:>9} | {:>9} {:>8} {:>7} {:>7} | {:>9} {:>8} | {:>7} {:>8}",
+        "scene", "triangles", "size", "", "compute", "p95", "Mtri/s", "Mpix/s", "hardware", "p95", "ratio", "floor"
     );
+    let mut json_scenes = Vec::new();
+    let mut clock = "wall time";
     for s in &scenes {
-        let t = time_scene(&gpu, atomics64, s, &module, args.frames.max(1))?;
-        let med = t.median();
+        let mut r = prepare(&gpu, atomics64, s)?;
+        let c = time_path(&mut r, &gpu, s, Raster::Compute, frames, 3)?;
+        clock = c.clock;
+        let h = if gpu.has_hardware_path {
+            Some(time_path(&mut r, &gpu, s, Raster::Hardware, frames, 3)?)
+        } else {
+            None
+        };
+        let floor = time_floor(&mut r, &gpu, frames.min(10))?;
+        let tris = s.mesh.triangle_count() as f64;
+        let pixels = (s.size.0 * s.size.1) as f64;
+        let ratio = h.as_ref().map(|h| c.median() / h.median());
         println!(
-            "{:<12} {:>10} {:>11} {:>11.2} {:>11.2} {:>9.1}",
-            t.name,
-            t.triangles,
-            format!("{}x{}", t.size.0, t.size.1),
-            med,
-            t.percentile(95.0),
-            t.triangles as f64 / med / 1e3
+            "{:<11} {:>9} {:>10} {:>9} | {:>9.2} {:>8.2} {:>7.1} {:>7.1} | {:>9} {:>8} | {:>7} {:>8.2}",
+            s.name,
+            s.mesh.triangle_count(),
+            format!("{}x{}", s.size.0, s.size.1),
+            "ms",
+            c.median(),
+            c.p95(),
+            tris / c.median() / 1e3,
+            pixels / c.median() / 1e3,
+            h.as_ref().map_or("-".into(), |h| format!("{:.2}", h.median())),
+            h.as_ref().map_or("-".into(), |h| format!("{:.2}", h.p95())),
+            ratio.map_or("-".into(), |r| format!("{r:.2}x")),
+            floor
         );
+        let stages: Vec<String> = c.stages.iter().map(|(n, ms)| format!("{n} {ms:.2}")).collect();
+        println!("{:<11}   compute stages (ms): {}", "", stages.join(", "));
+        if let Some(h) = &h {
+            let stages: Vec<String> = h.stages.iter().map(|(n, ms)| format!("{n} {ms:.2}")).collect();
+            println!("{:<11}   hardware stages (ms): {}", "", stages.join(", "));
+        }
+        json_scenes.push(serde_json::json!({
+            "name": s.name,
+            "triangles": s.mesh.triangle_count(),
+            "width": s.size.0,
+            "height": s.size.1,
+            "compute_ms_median": c.median(),
+            "compute_ms_p95": c.p95(),
+            "compute_mtris_per_s": tris / c.median() / 1e3,
+            "compute_mpixels_per_s": pixels / c.median() / 1e3,
+            "compute_stages_ms": c.stages.iter().map(|(n, ms)| (n.clone(), serde_json::json!(ms))).collect::<serde_json::Map<_, _>>(),
+            "hardware_ms_median": h.as_ref().map(|h| h.median()),
+            "hardware_ms_p95": h.as_ref().map(|h| h.p95()),
+            "hardware_stages_ms": h.as_ref().map(|h| h.stages.iter().map(|(n, ms)| (n.clone(), serde_json::json!(ms))).collect::<serde_json::Map<_, _>>()),
+            "ratio": ratio,
+            "floor_ms": floor,
+        }));
+    }
+    // Scaling: the cost against triangle count and against resolution.
+    let mut sweep = Vec::new();
+    if !args.no_sweep {
+        println!();
+        println!("scaling (median of {} frames each, ms)", frames.min(5));
+        println!("{:<28} {:>10} {:>10} {:>8}", "", "compute", "hardware", "ratio");
+        let sweep_frames = frames.min(5);
+        let mut cases: Vec<(String, Mesh, (u32, u32))> = Vec::new();
+        // sphere:N has about N² triangles; 1800² ≈ 3.2M is the largest whose vertex
+        // records fit a 128 MiB storage binding
+        for n in [32u32, 100, 316, 1000, 1800] {
+            let mesh = Mesh::load(&format!("builtin:sphere:{n}"))?;
+            cases.push((
+                format!("{} triangles @ 1280x720", mesh.triangle_count()),
+                mesh,
+                (1280, 720),
+            ));
+        }
+        for side in [256u32, 512, 1024, 2048] {
+            cases.push((
+                format!("99k triangles @ {side}x{side}"),
+                Mesh::load("builtin:sphere:316")?,
+                (side, side),
+            ));
+        }
+        for (label, mesh, size) in cases {
+            let scene = Scene {
+                name: label.clone(),
+                mesh,
+                size,
+                shader: default_shader.clone(),
+                tex0: None,
+                camera: None,
+            };
+            let mut r = prepare(&gpu, atomics64, &scene)?;
+            let c = time_path(&mut r, &gpu, &scene, Raster::Compute, sweep_frames, 1)?;
+            let h = if gpu.has_hardware_path {
+                Some(time_path(&mut r, &gpu, &scene, Raster::Hardware, sweep_frames, 1)?)
+            } else {
+                None
+            };
+            println!(
+                "{:<28} {:>10.2} {:>10} {:>8}",
+                label,
+                c.median(),
+                h.as_ref().map_or("-".into(), |h| format!("{:.2}", h.median())),
+                h.as_ref()
+                    .map_or("-".into(), |h| format!("{:.2}x", c.median() / h.median()))
+            );
+            sweep.push(serde_json::json!({
+                "case": label, "triangles": scene.mesh.triangle_count(), "width": size.0, "height": size.1,
+                "compute_ms_median": c.median(), "hardware_ms_median": h.as_ref().map(|h| h.median()),
+            }));
+        }
+    }
+    // Hot reload, headless: file write → new pipelines → first frame done.
+    let mut reload = serde_json::Value::Null;
+    if !args.no_reload {
+        let lat = reload_latency(&gpu, atomics64, 20)?;
+        if !lat.is_empty() {
+            println!();
+            println!(
+                "hot reload (headless, {} saves): median {:.1} ms, p95 {:.1} ms from the file write to the first frame done",
+                lat.len(),
+                percentile(&lat, 50.0),
+                percentile(&lat, 95.0)
+            );
+            reload = serde_json::json!({ "saves": lat.len(), "median_ms": percentile(&lat, 50.0), "p95_ms": percentile(&lat, 95.0) });
+        }
+    }
+    println!();
+    println!(
+        "frame times: {clock}; the whole bench took {:.0} s",
+        started.elapsed().as_secs_f64()
+    );
+    if let Some(path) = &args.json {
+        let doc = serde_json::json!({
+            "adapter": gpu.info.name,
+            "backend": format!("{:?}", gpu.info.backend),
+            "driver": format!("{} {}", gpu.info.driver, gpu.info.driver_info),
+            "atomics": if atomics64 { 64 } else { 32 },
+            "clock": clock,
+            "frames": frames,
+            "scenes": json_scenes,
+            "scaling": sweep,
+            "hot_reload": reload,
+        });
+        let text = serde_json::to_string_pretty(&doc)?;
+        if path.as_os_str() == "-" {
+            println!("{text}");
+        } else {
+            std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))?;
+            println!("wrote {}", path.display());
+        }
     }
     Ok(ExitCode::SUCCESS)
 }
 
-/// Mesa's Vulkan and EGL drivers print "XDG_RUNTIME_DIR is invalid" on every start
-/// when it is unset (containers, CI). Point it at a private folder before any driver loads.
-fn quiet_mesa() {
-    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
-        #[cfg(unix)]
-        let owner = {
-            use std::os::unix::fs::MetadataExt;
-            std::fs::metadata("/proc/self")
-                .map(|m| m.uid().to_string())
-                .unwrap_or_else(|_| "user".into())
-        };
-        #[cfg(not(unix))]
-        let owner = "user";
-        let dir = std::env::temp_dir().join(format!("rastertoy-runtime-{owner}"));
-        if std::fs::create_dir_all(&dir).is_ok() {
-            #[cfg(unix)]
+/// Saves a shader `saves` times; each time, from the write to the first frame rendered
+/// with the new pipelines (headless: the worker validates and builds, this thread swaps
+/// and renders).
+fn reload_latency(gpu: &Arc<Gpu>, atomics64: bool, saves: usize) -> Result<Vec<f64>> {
+    use rastertoy::live::watch::{HotReload, Inputs, Reload};
+    let dir = std::env::temp_dir().join(format!("rastertoy-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    let file = dir.join("live.wgsl");
+    let text = |i: usize| {
+        rastertoy::shader::compose::DEFAULT_SHADER.replace(
+            "var color = m.ka.rgb * globals.ambient.rgb;",
+            &format!(
+                "var color = m.ka.rgb * globals.ambient.rgb + vec3<f32>({}.0 / 1000.0);",
+                i + 1
+            ),
+        )
+    };
+    std::fs::write(&file, text(0))?;
+    let user = UserShader::load(&file).map_err(|d| anyhow::anyhow!(d.render()))?;
+    let caps = shader::compose::capabilities(gpu.device.features());
+    let module = shader::compose(&user, caps).map_err(|d| anyhow::anyhow!(shader::diagnostics::render_all(&d)))?;
+    let mut r = Renderer::new(gpu.clone(), atomics64)?;
+    r.set_shader(&module)?;
+    let mesh = Mesh::load("builtin:sphere")?;
+    r.set_mesh(&mesh)?;
+    r.resize(640, 480)?;
+    let frame = rastertoy::frame_for(&mesh, CameraSpec::default().resolve(&mesh, 640.0 / 480.0), 0.0);
+    let hot = HotReload::start(
+        Inputs {
+            shader: Some(file.clone()),
+            ..Default::default()
+        },
+        vec![file.clone()],
+        r.shading_builder(),
+        caps,
+    )
+    .map_err(|e| anyhow::anyhow!(e))?;
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    let mut out = Vec::new();
+    for i in 1..=saves {
+        let t0 = std::time::Instant::now();
+        std::fs::write(&file, text(i))?;
+        let deadline = t0 + std::time::Duration::from_secs(10);
+        loop {
+            match hot
+                .events
+                .recv_timeout(deadline.saturating_duration_since(std::time::Instant::now()))
             {
-                use std::os::unix::fs::PermissionsExt;
-                let _ = std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700));
+                Ok(Reload::Shader { pipelines, .. }) => {
+                    r.install_shader(pipelines);
+                    r.render(&frame, &DrawOptions::default())?;
+                    gpu.wait()?;
+                    out.push(t0.elapsed().as_secs_f64() * 1e3);
+                    break;
+                }
+                Ok(_) => {}
+                Err(_) => break,
             }
-            std::env::set_var("XDG_RUNTIME_DIR", &dir);
         }
+        std::thread::sleep(std::time::Duration::from_millis(100));
     }
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(out)
 }
 
 /// `// rastertoy: --mesh builtin:plane --tex0 builtin:checker` lines in a shader file
@@ -762,6 +1001,31 @@ fn with_file_defaults(mut args: Vec<std::ffi::OsString>) -> Vec<std::ffi::OsStri
     args.extend(defaults);
     args.extend(tail);
     args
+}
+
+/// Mesa's Vulkan and EGL drivers print "XDG_RUNTIME_DIR is invalid" on every start
+/// when it is unset (containers, CI). Point it at a private folder before any driver loads.
+fn quiet_mesa() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        #[cfg(unix)]
+        let owner = {
+            use std::os::unix::fs::MetadataExt;
+            std::fs::metadata("/proc/self")
+                .map(|m| m.uid().to_string())
+                .unwrap_or_else(|_| "user".into())
+        };
+        #[cfg(not(unix))]
+        let owner = "user";
+        let dir = std::env::temp_dir().join(format!("rastertoy-runtime-{owner}"));
+        if std::fs::create_dir_all(&dir).is_ok() {
+            #[cfg(unix)]
+            {
+                use std::os::unix::fs::PermissionsExt;
+                let _ = std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700));
+            }
+            std::env::set_var("XDG_RUNTIME_DIR", &dir);
+        }
+    }
 }
 
 fn main() -> ExitCode {

@@ -263,6 +263,55 @@ struct GpuTexture {
     view: wgpu::TextureView,
 }
 
+/// Timestamp queries around each pass of a frame.
+struct Profiler {
+    set: wgpu::QuerySet,
+    resolved: wgpu::Buffer,
+    readback: wgpu::Buffer,
+    capacity: u32,
+}
+
+impl Profiler {
+    const PASSES: u32 = 16;
+
+    fn slot<'a>(
+        &'a self,
+        labels: &mut Vec<&'static str>,
+        name: &'static str,
+    ) -> Option<wgpu::ComputePassTimestampWrites<'a>> {
+        let k = labels.len() as u32;
+        if 2 * k + 1 >= self.capacity {
+            return None;
+        }
+        labels.push(name);
+        Some(wgpu::ComputePassTimestampWrites {
+            query_set: &self.set,
+            beginning_of_pass_write_index: Some(2 * k),
+            end_of_pass_write_index: Some(2 * k + 1),
+        })
+    }
+
+    fn render_slot<'a>(
+        &'a self,
+        labels: &mut Vec<&'static str>,
+        name: &'static str,
+    ) -> Option<wgpu::RenderPassTimestampWrites<'a>> {
+        self.slot(labels, name).map(|c| wgpu::RenderPassTimestampWrites {
+            query_set: c.query_set,
+            beginning_of_pass_write_index: c.beginning_of_pass_write_index,
+            end_of_pass_write_index: c.end_of_pass_write_index,
+        })
+    }
+
+    fn resolve(&self, enc: &mut wgpu::CommandEncoder, passes: usize) {
+        let n = (2 * passes) as u32;
+        if n > 0 {
+            enc.resolve_query_set(&self.set, 0..n, &self.resolved, 0);
+            enc.copy_buffer_to_buffer(&self.resolved, 0, &self.readback, 0, n as u64 * 8);
+        }
+    }
+}
+
 /// The hardware reference path: the GPU's rasterizer running the same fragment().
 pub struct HardwarePipelines {
     /// per culling mode: none, back, front
@@ -339,6 +388,7 @@ pub struct Renderer {
     raster: Vec<(VisibilityMode, RasterPipelines)>,
     clear: wgpu::ComputePipeline,
     tile_args: wgpu::ComputePipeline,
+    floor: wgpu::ComputePipeline,
     shading: Option<ShadingPipelines>,
     mesh: Option<MeshBuffers>,
     target: Option<Target>,
@@ -350,6 +400,9 @@ pub struct Renderer {
     param_bytes: Vec<u8>,
     textures: Vec<GpuTexture>,
     sampler: wgpu::Sampler,
+    /// GPU timestamps per stage, when enabled
+    profiler: Option<Profiler>,
+    profile_labels: Vec<&'static str>,
     records: wgpu::Buffer,
     items: wgpu::Buffer,
     counts: wgpu::Buffer,
@@ -437,7 +490,13 @@ impl Renderer {
             });
             let util_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("raster.util.bindings"),
-                entries: &[uniform(0), storage(1, true), storage(2, false), storage(3, false)],
+                entries: &[
+                    uniform(0),
+                    storage(1, true),
+                    storage(2, false),
+                    storage(3, false),
+                    storage_texture(4),
+                ],
             });
             // the user's bindings serve the compute passes and the hardware reference path
             let all = wgpu::ShaderStages::COMPUTE | wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
@@ -557,6 +616,7 @@ impl Renderer {
             });
             let clear = pipeline("raster.clear", &util, "clear_visibility", &util_pl);
             let tile_args = pipeline("raster.tile_args", &util, "tile_args", &util_pl);
+            let floor = pipeline("raster.memory_floor", &util, "memory_floor", &util_pl);
             let buffer = |label: &str, size: u64, usage: wgpu::BufferUsages| {
                 device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some(label),
@@ -585,6 +645,8 @@ impl Renderer {
                 ),
                 param_bytes: vec![0; 16],
                 textures: Vec::new(),
+                profiler: None,
+                profile_labels: Vec::new(),
                 sampler: device.create_sampler(&wgpu::SamplerDescriptor {
                     label: Some("shading.trilinear"),
                     address_mode_u: wgpu::AddressMode::Repeat,
@@ -613,6 +675,7 @@ impl Renderer {
                 raster,
                 clear,
                 tile_args,
+                floor,
                 shading: None,
                 mesh: None,
                 target: None,
@@ -1019,6 +1082,7 @@ impl Renderer {
                         (1, bind_all(&self.counts)),
                         (2, bind_all(&self.tile_dispatch)),
                         (3, bind_all(&target.visibility)),
+                        (4, wgpu::BindingResource::TextureView(&target.output_view)),
                     ],
                 ),
                 globals: group(
@@ -1105,7 +1169,8 @@ impl Renderer {
             (false, Visibility::Painter, false) => vec![VisibilityMode::PainterOrder, VisibilityMode::PainterId],
         };
         if opts.raster == Raster::Hardware {
-            return self.render_hardware(opts, tri_count, vertex_count);
+            self.profile_labels = self.render_hardware(opts, tri_count, vertex_count)?;
+            return Ok(());
         }
         let rasters = phases
             .iter()
@@ -1126,63 +1191,167 @@ impl Renderer {
                 message: "bindings unavailable".into(),
             });
         };
-        gpu.scoped("rendering a frame", || {
+        let profiler = self.profiler.as_ref();
+        let labels = gpu.scoped("rendering a frame", || {
             let mut enc = gpu
                 .device
                 .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
             let pixel_groups = (w.div_ceil(8), h.div_ceil(8));
             let (tx, ty) = linear_groups(tri_count);
             let (vx, vy) = linear_groups(vertex_count);
+            let mut labels: Vec<&'static str> = Vec::new();
+            // one compute pass per stage, so that timestamps (when profiling) time each
+            let mut pass =
+                |enc: &mut wgpu::CommandEncoder, name: &'static str, record: &dyn Fn(&mut wgpu::ComputePass)| {
+                    let writes = profiler.and_then(|p| p.slot(&mut labels, name));
+                    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                        label: Some(name),
+                        timestamp_writes: writes,
+                    });
+                    record(&mut pass);
+                };
             if phases[0].clears_to_zero() {
                 enc.clear_buffer(&visibility, 0, None);
+            } else {
+                pass(&mut enc, "clear", &|p| {
+                    p.set_pipeline(&self.clear);
+                    p.set_bind_group(0, &bound.util, &[]);
+                    p.dispatch_workgroups(pixel_groups.0, pixel_groups.1, 1);
+                });
             }
-            for (i, (mode, raster)) in phases.iter().zip(&rasters).enumerate() {
-                // the counters are reset before each raster phase; a compute pass
-                // cannot hold clear_buffer, hence one pass per phase
+            if vx > 0 {
+                pass(&mut enc, "vertex", &|p| {
+                    p.set_pipeline(&shading.vertex);
+                    p.set_bind_group(0, &bound.globals, &[]);
+                    p.set_bind_group(1, &bound.shading, &[]);
+                    p.dispatch_workgroups(vx, vy, 1);
+                });
+            }
+            for raster in &rasters {
+                if tx == 0 {
+                    break;
+                }
+                // the counters are reset before each raster phase (outside any pass)
                 enc.clear_buffer(&self.counts, 0, None);
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("raster"),
-                    timestamp_writes: None,
+                pass(&mut enc, "setup/bin", &|p| {
+                    p.set_pipeline(&raster.setup);
+                    p.set_bind_group(0, &bound.raster, &[]);
+                    p.dispatch_workgroups(tx, ty, 1);
+                    p.set_pipeline(&self.tile_args);
+                    p.set_bind_group(0, &bound.util, &[]);
+                    p.dispatch_workgroups(1, 1, 1);
                 });
-                if i == 0 {
-                    if !mode.clears_to_zero() {
-                        pass.set_pipeline(&self.clear);
-                        pass.set_bind_group(0, &bound.util, &[]);
-                        pass.dispatch_workgroups(pixel_groups.0, pixel_groups.1, 1);
-                    }
-                    if vx > 0 {
-                        pass.set_pipeline(&shading.vertex);
-                        pass.set_bind_group(0, &bound.globals, &[]);
-                        pass.set_bind_group(1, &bound.shading, &[]);
-                        pass.dispatch_workgroups(vx, vy, 1);
-                    }
-                }
-                {
-                    if tx > 0 {
-                        pass.set_pipeline(&raster.setup);
-                        pass.set_bind_group(0, &bound.raster, &[]);
-                        pass.dispatch_workgroups(tx, ty, 1);
-                        pass.set_pipeline(&self.tile_args);
-                        pass.set_bind_group(0, &bound.util, &[]);
-                        pass.dispatch_workgroups(1, 1, 1);
-                        pass.set_pipeline(&raster.tiles);
-                        pass.set_bind_group(0, &bound.raster, &[]);
-                        pass.dispatch_workgroups_indirect(&self.tile_dispatch, 0);
-                    }
-                }
+                pass(&mut enc, "raster", &|p| {
+                    p.set_pipeline(&raster.tiles);
+                    p.set_bind_group(0, &bound.raster, &[]);
+                    p.dispatch_workgroups_indirect(&self.tile_dispatch, 0);
+                });
             }
-            {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("resolve"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(&shading.resolve);
-                pass.set_bind_group(0, &bound.globals, &[]);
-                pass.set_bind_group(1, &bound.shading, &[]);
-                pass.dispatch_workgroups(pixel_groups.0, pixel_groups.1, 1);
+            pass(&mut enc, "resolve", &|p| {
+                p.set_pipeline(&shading.resolve);
+                p.set_bind_group(0, &bound.globals, &[]);
+                p.set_bind_group(1, &bound.shading, &[]);
+                p.dispatch_workgroups(pixel_groups.0, pixel_groups.1, 1);
+            });
+            if let Some(p) = profiler {
+                p.resolve(&mut enc, labels.len());
             }
             gpu.queue.submit([enc.finish()]);
-        })
+            labels
+        })?;
+        self.profile_labels = labels;
+        Ok(())
+    }
+
+    /// The memory floor of a frame (bench): clear the visibility buffer, then read it
+    /// and write every output texel, with nothing else. Submitted, not waited for.
+    pub fn render_floor(&mut self) -> Result<(), GpuError> {
+        self.bind();
+        let (Some(bound), Some(target)) = (self.bound.as_ref(), self.target.as_ref()) else {
+            return Err(GpuError::Scope {
+                what: "the memory floor".into(),
+                message: "nothing bound".into(),
+            });
+        };
+        let groups = (target.width.div_ceil(8), target.height.div_ceil(8));
+        let profiler = self.profiler.as_ref();
+        let labels = self.gpu.scoped("the memory floor", || {
+            let mut enc = self
+                .gpu
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("floor") });
+            let mut labels = Vec::new();
+            for (name, pipeline) in [("clear", &self.clear), ("floor", &self.floor)] {
+                let writes = profiler.and_then(|p| p.slot(&mut labels, name));
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some(name),
+                    timestamp_writes: writes,
+                });
+                pass.set_pipeline(pipeline);
+                pass.set_bind_group(0, &bound.util, &[]);
+                pass.dispatch_workgroups(groups.0, groups.1, 1);
+            }
+            if let Some(p) = profiler {
+                p.resolve(&mut enc, labels.len());
+            }
+            self.gpu.queue.submit([enc.finish()]);
+            labels
+        })?;
+        self.profile_labels = labels;
+        Ok(())
+    }
+
+    /// Times every stage of the following frames with GPU timestamps. False where the
+    /// device has no TIMESTAMP_QUERY.
+    pub fn enable_profiling(&mut self) -> bool {
+        if !self.gpu.device.features().contains(wgpu::Features::TIMESTAMP_QUERY) {
+            return false;
+        }
+        let device = &self.gpu.device;
+        let capacity = 2 * Profiler::PASSES;
+        let buffer = |label: &str, usage| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: capacity as u64 * 8,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        self.profiler = Some(Profiler {
+            set: device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("profile"),
+                ty: wgpu::QueryType::Timestamp,
+                count: capacity,
+            }),
+            resolved: buffer(
+                "profile.resolved",
+                wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+            ),
+            readback: buffer(
+                "profile.readback",
+                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            ),
+            capacity,
+        });
+        true
+    }
+
+    /// GPU time per stage of the last frame, in milliseconds, summed over passes of
+    /// the same stage (the 32-bit path runs setup and raster twice). Waits for the frame.
+    pub fn stage_times(&self) -> Result<Vec<(&'static str, f64)>, GpuError> {
+        let Some(p) = &self.profiler else { return Ok(Vec::new()) };
+        let bytes = self.gpu.read_buffer(&p.readback)?;
+        let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&bytes);
+        let period = self.gpu.queue.get_timestamp_period() as f64;
+        let mut out: Vec<(&'static str, f64)> = Vec::new();
+        for (k, name) in self.profile_labels.iter().enumerate() {
+            let ms = ticks[2 * k + 1].saturating_sub(ticks[2 * k]) as f64 * period / 1e6;
+            match out.iter_mut().find(|(n, _)| n == name) {
+                Some(slot) => slot.1 += ms,
+                None => out.push((name, ms)),
+            }
+        }
+        Ok(out)
     }
 
     /// Reads the output texture back as an RGBA8 image.
@@ -1196,7 +1365,12 @@ impl Renderer {
 
     /// The hardware reference path: the compute vertex pass (the user's vertex()), then a
     /// render pass: the background at the far plane, then the mesh with a depth test.
-    fn render_hardware(&self, opts: &DrawOptions, tri_count: u32, vertex_count: u32) -> Result<(), GpuError> {
+    fn render_hardware(
+        &self,
+        opts: &DrawOptions,
+        tri_count: u32,
+        vertex_count: u32,
+    ) -> Result<Vec<&'static str>, GpuError> {
         let refuse = |m: &str| {
             Err(GpuError::Scope {
                 what: "rendering with --raster hardware".into(),
@@ -1219,10 +1393,13 @@ impl Renderer {
                 label: Some("hardware"),
             });
             let (vx, vy) = linear_groups(vertex_count);
+            let profiler = self.profiler.as_ref();
+            let mut labels = Vec::new();
             if vx > 0 {
+                let writes = profiler.and_then(|p| p.slot(&mut labels, "vertex"));
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("vertex"),
-                    timestamp_writes: None,
+                    timestamp_writes: writes,
                 });
                 pass.set_pipeline(&shading.vertex);
                 pass.set_bind_group(0, &bound.globals, &[]);
@@ -1230,8 +1407,10 @@ impl Renderer {
                 pass.dispatch_workgroups(vx, vy, 1);
             }
             {
+                let writes = profiler.and_then(|p| p.render_slot(&mut labels, "raster+shade"));
                 let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("hardware"),
+                    timestamp_writes: writes,
                     color_attachments: &[Some(wgpu::RenderPassColorAttachment {
                         view: &target.output_view,
                         resolve_target: None,
@@ -1263,7 +1442,11 @@ impl Renderer {
                 pass.set_pipeline(&hw.mesh[cull]);
                 pass.draw(0..tri_count * 3, 0..1);
             }
+            if let Some(p) = profiler {
+                p.resolve(&mut enc, labels.len());
+            }
             self.gpu.queue.submit([enc.finish()]);
+            labels
         })
     }
 

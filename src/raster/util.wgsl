@@ -5,6 +5,7 @@
 @group(0) @binding(1) var<storage, read> counts: array<u32, 4>;
 @group(0) @binding(2) var<storage, read_write> tile_dispatch: array<u32, 3>;
 @group(0) @binding(3) var<storage, read_write> visibility: array<vec2<u32>>;
+@group(0) @binding(4) var output: texture_storage_2d<rgba8unorm, write>;
 
 // u64::MAX in every key: depth bits 0xffffffff lie above any depth in [0, 1].
 @compute @workgroup_size(8, 8)
@@ -22,4 +23,14 @@ fn tile_args() {
     tile_dispatch[0] = x;
     tile_dispatch[1] = select(0u, (n + x - 1u) / max(x, 1u), n > 0u);
     tile_dispatch[2] = 1u;
+}
+
+// The memory floor (bench only): what any frame must move at least, with no raster
+// and no shading: read each pixel's visibility word and write its output texel.
+@compute @workgroup_size(8, 8)
+fn memory_floor(@builtin(global_invocation_id) gid: vec3<u32>) {
+    if gid.x < params.width && gid.y < params.height {
+        let key = visibility[gid.y * params.width + gid.x];
+        textureStore(output, vec2<i32>(gid.xy), vec4<f32>(f32(key.x & 1u), 0.0, 0.0, 1.0));
+    }
 }
