@@ -10,6 +10,11 @@ use glam::{Vec2, Vec3, Vec4};
 use std::sync::Arc;
 use std::time::Instant;
 
+thread_local! {
+    /// Time with the wall clock even where timestamps exist (`bench --wall`).
+    pub static WALL: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
 /// One bench scene.
 pub struct Scene {
     pub name: String,
@@ -24,6 +29,8 @@ pub struct Scene {
 #[derive(Clone, Debug, Default)]
 pub struct Timing {
     pub frames_ms: Vec<f64>,
+    /// the same frames on the wall clock (submit to wait done)
+    pub wall_ms: Vec<f64>,
     /// GPU time per stage, median over the frames (timestamps), when the adapter has them
     pub stages: Vec<(String, f64)>,
     /// "gpu timestamps" or "wall time"
@@ -51,6 +58,9 @@ impl Timing {
     }
     pub fn p95(&self) -> f64 {
         percentile(&self.frames_ms, 95.0)
+    }
+    pub fn wall_median(&self) -> f64 {
+        median(&self.wall_ms)
     }
 }
 
@@ -85,15 +95,33 @@ pub fn time_path(
     frames: usize,
     warmup: usize,
 ) -> anyhow::Result<Timing> {
+    time_with(
+        r,
+        gpu,
+        scene,
+        DrawOptions {
+            raster,
+            ..Default::default()
+        },
+        frames,
+        warmup,
+    )
+}
+
+/// As [`time_path`], with any draw options (for the ablation of optimisations).
+pub fn time_with(
+    r: &mut Renderer,
+    gpu: &Gpu,
+    scene: &Scene,
+    opts: DrawOptions,
+    frames: usize,
+    warmup: usize,
+) -> anyhow::Result<Timing> {
     let cam = scene
         .camera
         .unwrap_or_else(|| CameraSpec::default().resolve(&scene.mesh, scene.size.0 as f32 / scene.size.1 as f32));
     let mut frame = frame_for(&scene.mesh, cam, 0.0);
-    let opts = DrawOptions {
-        raster,
-        ..Default::default()
-    };
-    let profiled = r.enable_profiling();
+    let profiled = WALL.with(|w| !w.get()) && r.enable_profiling();
     let mut t = Timing {
         clock: if profiled { "gpu timestamps" } else { "wall time" },
         ..Default::default()
@@ -111,6 +139,7 @@ pub fn time_path(
         let stages = r.stage_times()?;
         let total: f64 = stages.iter().map(|s| s.1).sum();
         t.frames_ms.push(if profiled { total } else { wall });
+        t.wall_ms.push(wall);
         for (name, ms) in stages {
             match stage_samples.iter_mut().find(|(n, _)| n == name) {
                 Some((_, v)) => v.push(ms),
@@ -125,7 +154,7 @@ pub fn time_path(
 /// The memory floor of a scene: clear, then read the visibility buffer and write every
 /// output texel (no raster, no shading).
 pub fn time_floor(r: &mut Renderer, gpu: &Gpu, frames: usize) -> anyhow::Result<f64> {
-    let profiled = r.enable_profiling();
+    let profiled = WALL.with(|w| !w.get()) && r.enable_profiling();
     let mut v = Vec::new();
     for i in 0..frames + 1 {
         let start = Instant::now();

@@ -82,6 +82,12 @@ struct BenchArgs {
     /// Skip the hot-reload latency row
     #[arg(long)]
     no_reload: bool,
+    /// Also time the compute path with each optimisation switched off (same run, ratios)
+    #[arg(long)]
+    ablation: bool,
+    /// Frame time from the wall clock (submit + wait) even where GPU timestamps exist
+    #[arg(long)]
+    wall: bool,
     /// Only the scenes whose name contains this
     #[arg(long)]
     scene: Option<String>,
@@ -730,6 +736,7 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
     let gpu = open_gpu()?;
     let atomics64 = gpu.atomics(atomics_of(args.atomics))?;
     let frames = args.frames.max(1);
+    rastertoy::bench::WALL.with(|w| w.set(args.wall));
     println!("adapter:  {}", gpu.summary());
     println!(
         "atomics:  {}",
@@ -788,17 +795,73 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
         );
         let stages: Vec<String> = c.stages.iter().map(|(n, ms)| format!("{n} {ms:.2}")).collect();
         println!("{:<11}   compute stages (ms): {}", "", stages.join(", "));
+        if c.clock != "wall time" {
+            println!(
+                "{:<11}   wall clock (submit to done): compute {:.2} ms, hardware {}",
+                "",
+                c.wall_median(),
+                h.as_ref().map_or("-".into(), |h| format!(
+                    "{:.2} ms, ratio {:.2}x",
+                    h.wall_median(),
+                    c.wall_median() / h.wall_median()
+                ))
+            );
+        }
         if let Some(h) = &h {
             let stages: Vec<String> = h.stages.iter().map(|(n, ms)| format!("{n} {ms:.2}")).collect();
             println!("{:<11}   hardware stages (ms): {}", "", stages.join(", "));
         }
+        let mut ablation = serde_json::Map::new();
+        if args.ablation {
+            use rastertoy::raster::Tuning;
+            let base = c.median();
+            for (label, tuning) in [
+                (
+                    "none",
+                    Tuning {
+                        tile_cull: false,
+                        early_out: false,
+                    },
+                ),
+                (
+                    "tile cull only",
+                    Tuning {
+                        tile_cull: true,
+                        early_out: false,
+                    },
+                ),
+                (
+                    "early-out only",
+                    Tuning {
+                        tile_cull: false,
+                        early_out: true,
+                    },
+                ),
+            ] {
+                let opts = DrawOptions {
+                    tuning,
+                    ..Default::default()
+                };
+                let t = rastertoy::bench::time_with(&mut r, &gpu, s, opts, frames, 3)?;
+                println!(
+                    "{:<11}   ablation: {label:<15} {:>8.2} ms  (all on takes {:.2}x this time)",
+                    "",
+                    t.median(),
+                    base / t.median()
+                );
+                ablation.insert(label.into(), serde_json::json!(t.median()));
+            }
+        }
         json_scenes.push(serde_json::json!({
+            "ablation_compute_ms": ablation,
             "name": s.name,
             "triangles": s.mesh.triangle_count(),
             "width": s.size.0,
             "height": s.size.1,
             "compute_ms_median": c.median(),
             "compute_ms_p95": c.p95(),
+            "compute_wall_ms_median": c.wall_median(),
+            "hardware_wall_ms_median": h.as_ref().map(|h| h.wall_median()),
             "compute_mtris_per_s": tris / c.median() / 1e3,
             "compute_mpixels_per_s": pixels / c.median() / 1e3,
             "compute_stages_ms": c.stages.iter().map(|(n, ms)| (n.clone(), serde_json::json!(ms))).collect::<serde_json::Map<_, _>>(),

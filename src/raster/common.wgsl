@@ -153,31 +153,55 @@ fn load_record(r: u32) -> Tri {
 
 // Large triangles go to a record and one work item per touched 16×16 tile. If the
 // buffers are full, the thread walks the triangle itself: slower, never wrong.
+// Whether a tile may hold covered pixels: not when all its pixel centres lie strictly
+// outside one edge. E is linear, so its maximum over the tile is at a corner.
+fn tile_touches(t: Tri, tile: vec2<u32>) -> bool {
+    let lo = max(tile * TILE, t.lo);
+    let hi = min(tile * TILE + vec2<u32>(TILE - 1u), t.hi);
+    let c0 = pixel_centre(lo.x, lo.y);
+    let c1 = pixel_centre(hi.x, hi.y);
+    let corners = array<vec2<i32>, 4>(c0, vec2<i32>(c1.x, c0.y), vec2<i32>(c0.x, c1.y), c1);
+    let a = array<vec2<i32>, 3>(t.v1, t.v2, t.v0);
+    let b = array<vec2<i32>, 3>(t.v2, t.v0, t.v1);
+    for (var k = 0; k < 3; k++) {
+        var outside = true;
+        for (var c = 0; c < 4; c++) {
+            outside = outside && wide_is_neg(edge_wide(a[k], b[k], corners[c]));
+        }
+        if outside {
+            return false;
+        }
+    }
+    return true;
+}
+
 fn bin_large(t: Tri) {
     let t0 = t.lo / TILE;
     let t1 = t.hi / TILE;
-    let n = (t1.x - t0.x + 1u) * (t1.y - t0.y + 1u);
     let r = atomicAdd(&counts[0], 1u);
     if r < params.record_capacity {
-        let base = atomicAdd(&counts[1], n);
-        if base < params.item_capacity {
-            let fits = n <= params.item_capacity - base;
-            let rec = select(NO_RECORD, r, fits);
-            if fits {
-                store_record(r, t);
-            }
-            let end = min(base + n, params.item_capacity);
-            let w = t1.x - t0.x + 1u;
-            for (var i = base; i < end; i++) {
-                let k = i - base;
-                let tile = t0 + vec2<u32>(k % w, k / w);
-                items[i] = vec2<u32>(rec, tile.x | (tile.y << 16u));
-            }
-            if fits {
-                return;
+        store_record(r, t);
+        var overflow = false;
+        for (var y = t0.y; y <= t1.y; y++) {
+            for (var x = t0.x; x <= t1.x; x++) {
+                let tile = vec2<u32>(x, y);
+                if params.tile_cull == 1u && !tile_touches(t, tile) {
+                    continue;
+                }
+                let i = atomicAdd(&counts[1], 1u);
+                if i < params.item_capacity {
+                    items[i] = vec2<u32>(r, tile.x | (tile.y << 16u));
+                } else {
+                    overflow = true;
+                }
             }
         }
+        if !overflow {
+            return;
+        }
     }
+    // out of room: walk the whole triangle here (writes are idempotent, so the tiles
+    // that did get items are harmless)
     walk_wide(t);
 }
 

@@ -160,6 +160,24 @@ impl View {
     }
 }
 
+/// Optimisations of the compute path that can be switched off to measure them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Tuning {
+    /// bin a large triangle only to the tiles its edges reach (else its whole bounding box)
+    pub tile_cull: bool,
+    /// read the visibility key before the atomic, and skip it when nearer is there
+    pub early_out: bool,
+}
+
+impl Default for Tuning {
+    fn default() -> Self {
+        Tuning {
+            tile_cull: true,
+            early_out: true,
+        }
+    }
+}
+
 /// Which rasterizer draws.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Raster {
@@ -190,6 +208,8 @@ pub struct DrawOptions {
     pub depth_bits: u32,
     /// the compute rasterizer, or the GPU's own for comparison
     pub raster: Raster,
+    /// switchable optimisations (the bench measures each)
+    pub tuning: Tuning,
     /// Triangles whose clamped bounding box has at most this many pixels are
     /// walked by one thread; larger ones are binned to 16×16 tiles.
     pub small_area: u32,
@@ -203,6 +223,7 @@ impl Default for DrawOptions {
             visibility: Visibility::ZBuffer,
             depth_bits: 0,
             raster: Raster::Compute,
+            tuning: Tuning::default(),
             small_area: 256,
         }
     }
@@ -1147,6 +1168,8 @@ impl Renderer {
             small_area: opts.small_area,
             visibility: (opts.visibility == Visibility::Painter && opts.view != View::Overdraw) as u32,
             depth_bits: opts.depth_bits.min(24),
+            tile_cull: opts.tuning.tile_cull as u32,
+            early_out: opts.tuning.early_out as u32,
             ..Default::default()
         };
         let gpu = self.gpu.clone();

@@ -18,7 +18,11 @@ pub struct RtParams {
     pub small_area: u32,
     pub visibility: u32,
     pub depth_bits: u32,
+    pub tile_cull: u32,
+    pub early_out: u32,
     pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
 }
 
 /// `RtVertexIn`: one mesh vertex as uploaded.
@@ -156,7 +160,11 @@ mod tests {
                 small_area,
                 visibility,
                 depth_bits,
-                _pad0
+                tile_cull,
+                early_out,
+                _pad0,
+                _pad1,
+                _pad2
             ]
         );
         check!(types, RtVertexIn, "RtVertexIn", [position, normal, uv, color]);

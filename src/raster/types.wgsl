@@ -19,7 +19,12 @@ struct RtParams {
     visibility: u32,
     // 0: full f32 depth; N: depth quantised to N bits before the test (z-fighting)
     depth_bits: u32,
+    // optimisations, switchable so that the bench can measure each (1 = on)
+    tile_cull: u32,
+    early_out: u32,
     _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 // Threads in one row of a 2-D dispatch: 1024 groups of 64. Counts above it

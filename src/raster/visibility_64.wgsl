@@ -4,5 +4,10 @@
 @group(0) @binding(3) var<storage, read_write> visibility: array<atomic<u64>>;
 
 fn vis_write(pixel: u32, depth_bits: u32, tri: u32) {
-    atomicMin(&visibility[pixel], (u64(depth_bits) << 32u) | u64(tri));
+    let key = (u64(depth_bits) << 32u) | u64(tri);
+    // a plain read first: skip the atomic when the pixel already holds something nearer
+    if params.early_out == 1u && atomicLoad(&visibility[pixel]) <= key {
+        return;
+    }
+    atomicMin(&visibility[pixel], key);
 }
