@@ -499,11 +499,7 @@ fn render(args: RenderArgs) -> Result<ExitCode> {
     };
     let mesh = s.load_mesh()?;
     let gpu = open_gpu()?;
-    let atomics64 = gpu.atomics(match s.atomics {
-        AtomicsArg::Auto => Atomics::Auto,
-        AtomicsArg::B64 => Atomics::Bits64,
-        AtomicsArg::B32 => Atomics::Bits32,
-    })?;
+    let atomics64 = gpu.atomics(atomics_of(s.atomics))?;
     let module = match shader::compose(&user, shader::compose::capabilities(gpu.device.features())) {
         Ok(m) => m,
         Err(d) => {

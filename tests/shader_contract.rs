@@ -144,6 +144,23 @@ fn check_field(name: &str, expr: &str, expect: impl Fn(&Truth, u32, u32) -> Vec4
 
 const T: f32 = 1.0 / 255.0 + 1e-3;
 
+/// A triangle covering the whole view, so that every probe pixel is shaded.
+fn big_triangle() -> Mesh {
+    Mesh {
+        positions: vec![
+            Vec3::new(-50.0, -50.0, 0.0),
+            Vec3::new(50.0, -50.0, 0.0),
+            Vec3::new(0.0, 50.0, 0.0),
+        ],
+        normals: vec![Vec3::Z; 3],
+        uvs: vec![Vec2::ZERO; 3],
+        colors: vec![Vec4::ONE; 3],
+        indices: vec![[0, 1, 2]],
+        normals_from_file: true,
+        has_uv: false,
+    }
+}
+
 #[test]
 fn field_pixel() {
     check_field(
@@ -313,19 +330,7 @@ fn uniforms_arrive() {
     }";
     // a triangle covering the whole view, so every probe pixel is shaded
     let Some(gpu) = gpu() else { return };
-    let mesh = Mesh {
-        positions: vec![
-            Vec3::new(-50.0, -50.0, 0.0),
-            Vec3::new(50.0, -50.0, 0.0),
-            Vec3::new(0.0, 50.0, 0.0),
-        ],
-        normals: vec![Vec3::Z; 3],
-        uvs: vec![Vec2::ZERO; 3],
-        colors: vec![Vec4::ONE; 3],
-        indices: vec![[0, 1, 2]],
-        normals_from_file: true,
-        has_uv: false,
-    };
+    let mesh = big_triangle();
     let module = shader(src);
     let mut r = Renderer::new(gpu.clone(), gpu.has_atomics64).unwrap();
     r.set_shader(&module).unwrap();
@@ -447,19 +452,7 @@ fn textures_and_filters() {
         if in.pixel.x < 4.0 { return sample_trilinear(tex2, uv, vec2<f32>(0.0), vec2<f32>(0.0)); }
         return textureLoad(tex0, vec2<i32>(0, 0), 0);
     }";
-    let mesh = Mesh {
-        positions: vec![
-            Vec3::new(-50.0, -50.0, 0.0),
-            Vec3::new(50.0, -50.0, 0.0),
-            Vec3::new(0.0, 50.0, 0.0),
-        ],
-        normals: vec![Vec3::Z; 3],
-        uvs: vec![Vec2::ZERO; 3],
-        colors: vec![Vec4::ONE; 3],
-        indices: vec![[0, 1, 2]],
-        normals_from_file: true,
-        has_uv: false,
-    };
+    let mesh = big_triangle();
     let mut r = Renderer::new(gpu.clone(), gpu.has_atomics64).unwrap();
     r.set_shader(&shader(src)).unwrap();
     r.set_mesh(&mesh).unwrap();

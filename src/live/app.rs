@@ -558,7 +558,7 @@ impl App {
             self.say(format!("GPU error: {e}"));
         }
         // egui
-        let s = self.surface.as_mut().expect("checked above");
+        let Some(s) = self.surface.as_mut() else { return };
         let raw = s.egui_state.take_egui_input(&s.window);
         let egui_ctx = self.egui.clone();
         let output = egui_ctx.run_pass(raw, |ctx| self.ui(ctx));
@@ -702,7 +702,9 @@ impl App {
                 view_formats: &[],
             }));
         }
-        let composite = s.composite.clone().expect("made above");
+        let Some(composite) = s.composite.clone() else {
+            return Ok(());
+        };
         for (k, visibility) in [crate::raster::Visibility::Painter, crate::raster::Visibility::ZBuffer]
             .into_iter()
             .enumerate()
