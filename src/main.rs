@@ -470,6 +470,7 @@ fn run(args: RunArgs) -> Result<ExitCode> {
             Visibility::ZBuffer
         },
         side_by_side: s.visibility == VisibilityArg::Both,
+        raster: s.raster.into(),
         depth_bits: s.depth_bits.unwrap_or(0),
         normals: match s.normals {
             NormalsArg::File => None,

@@ -399,3 +399,75 @@ fn every_playground_shader_opens_in_the_window() {
         );
     }
 }
+
+/// The window honours the options `render` takes (a bug once dropped --visibility and
+/// --depth-bits in the window), and flips to the GPU's own rasterizer.
+#[test]
+fn window_options_match_render() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let Some(d) = display(3) else { return };
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let cases: [(&str, &[&str]); 4] = [
+        ("playground/zbuffer.wgsl", &["--visibility", "painter"]),
+        (
+            "playground/zbuffer.wgsl",
+            &[
+                "--visibility",
+                "zbuffer",
+                "--depth-bits",
+                "6",
+                "--mesh",
+                "builtin:interpenetrating",
+            ],
+        ),
+        ("playground/default.wgsl", &["--raster", "hardware"]),
+        ("playground/normals.wgsl", &["--view", "normal", "--cull", "back"]),
+    ];
+    for (k, (shader, extra)) in cases.iter().enumerate() {
+        let shot = tmp(&format!("options-{k}.png"));
+        let mut args = vec![
+            *shader,
+            "--size",
+            "160x120",
+            "--exit-after",
+            "3",
+            "--hide-overlay",
+            "--screenshot",
+            shot.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = Command::new(bin())
+            .current_dir(root)
+            .args(&args)
+            .env("DISPLAY", &d.name)
+            .env_remove("WAYLAND_DISPLAY")
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{shader} {extra:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let out = tmp(&format!("options-{k}-render.png"));
+        let mut args = vec!["render", *shader, "--size", "160x120", "-o", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let o = Command::new(bin()).current_dir(root).args(&args).output().unwrap();
+        assert!(
+            o.status.success(),
+            "{shader} {extra:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let (a, b) = (
+            image::open(&shot).unwrap().to_rgba8(),
+            image::open(&out).unwrap().to_rgba8(),
+        );
+        assert!(
+            a == b,
+            "{shader} {extra:?}: the window and render differ ({} vs {})",
+            shot.display(),
+            out.display()
+        );
+    }
+}

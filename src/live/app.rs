@@ -42,6 +42,8 @@ pub struct RunOptions {
     pub visibility: crate::raster::Visibility,
     /// painter's algorithm (left) beside the z-buffer (right)
     pub side_by_side: bool,
+    /// rastertoy's compute rasterizer or the GPU's own
+    pub raster: crate::raster::Raster,
     pub depth_bits: u32,
     /// recompute vertex normals with this weighting (None: keep the file's)
     pub normals: Option<crate::scene::mesh::NormalWeighting>,
@@ -79,6 +81,7 @@ struct Controls {
     view: View,
     visibility: crate::raster::Visibility,
     side_by_side: bool,
+    raster: crate::raster::Raster,
     depth_bits: u32,
     cull: Cull,
     filter: Filter,
@@ -123,6 +126,8 @@ struct App {
     last_frame: Instant,
     frame_ms: f32,
     inspector: Option<PixelInfo>,
+    /// the hardware path's pipelines were built from the shader in use
+    hardware_ready: bool,
     /// a reload waiting for its first presented frame: (file write, worker saw it)
     latency: Option<(Option<SystemTime>, Instant)>,
     egui: egui::Context,
@@ -222,6 +227,7 @@ impl App {
             view: opts.view,
             visibility: opts.visibility,
             side_by_side: opts.side_by_side,
+            raster: opts.raster,
             depth_bits: opts.depth_bits,
             cull: opts.cull,
             filter: opts.filter,
@@ -253,6 +259,7 @@ impl App {
             last_frame: Instant::now(),
             frame_ms: 0.0,
             inspector: None,
+            hardware_ready: false,
             latency: None,
             egui: overlay_context(),
             surface: None,
@@ -280,6 +287,7 @@ impl App {
                     seen,
                 } => {
                     self.renderer.install_shader(pipelines);
+                    self.hardware_ready = false;
                     // keep slider values of parameters that kept their name and type
                     let old = std::mem::replace(&mut self.module, *module);
                     let mut values = self.module.params.defaults();
@@ -412,6 +420,18 @@ impl App {
                         ui.selectable_value(&mut c.view, v, v.name());
                     }
                 });
+            ui.add_enabled_ui(self.gpu.has_hardware_path, |ui| {
+                egui::ComboBox::from_label("rasterizer")
+                    .selected_text(format!("{:?}", c.raster))
+                    .show_ui(ui, |ui| {
+                        ui.selectable_value(&mut c.raster, crate::raster::Raster::Compute, "Compute (rastertoy)");
+                        ui.selectable_value(
+                            &mut c.raster,
+                            crate::raster::Raster::Hardware,
+                            "Hardware (the GPU's own)",
+                        );
+                    });
+            });
             egui::ComboBox::from_label("visibility")
                 .selected_text(format!("{:?}", c.visibility))
                 .show_ui(ui, |ui| {
@@ -524,7 +544,8 @@ impl App {
             size.width.min(crate::raster::MAX_SIZE),
             size.height.min(crate::raster::MAX_SIZE),
         );
-        let split = self.controls.side_by_side && w >= 2;
+        let hardware = self.controls.raster == crate::raster::Raster::Hardware && self.ensure_hardware();
+        let split = self.controls.side_by_side && w >= 2 && !hardware;
         let pane = if split { w / 2 } else { w };
         if let Err(e) = self.renderer.resize(pane, h) {
             self.fatal = Some(e.to_string());
@@ -539,10 +560,26 @@ impl App {
             log::error!("{e}");
         }
         let frame = self.frame_inputs(w, h);
-        let opts = DrawOptions {
-            cull: self.controls.cull,
-            view: self.controls.view,
-            ..Default::default()
+        let opts = if hardware {
+            // the GPU's rasterizer has only the z-buffer at full precision, and no overdraw count
+            DrawOptions {
+                cull: self.controls.cull,
+                view: if self.controls.view == View::Overdraw {
+                    View::Shaded
+                } else {
+                    self.controls.view
+                },
+                raster: crate::raster::Raster::Hardware,
+                ..Default::default()
+            }
+        } else {
+            DrawOptions {
+                cull: self.controls.cull,
+                view: self.controls.view,
+                visibility: self.controls.visibility,
+                depth_bits: self.controls.depth_bits,
+                ..Default::default()
+            }
         };
         if split {
             if let Err(e) = self.render_side_by_side(&frame, &opts, (w, h), pane) {
@@ -672,6 +709,37 @@ impl App {
             },
             Err(e) => self.say(format!("screenshot failed: {e}")),
         }
+    }
+
+    /// Builds the hardware path's pipelines for the shader in use, once per shader (on the
+    /// first frame that needs them). False where the hardware path cannot run.
+    fn ensure_hardware(&mut self) -> bool {
+        if self.hardware_ready {
+            return true;
+        }
+        if !self.gpu.has_hardware_path {
+            return false;
+        }
+        let root = self.module.composition.root_user_file().to_string();
+        let Some(file) = self.module.composition.files.iter().find(|f| f.name == root) else {
+            return false;
+        };
+        let user = UserShader {
+            name: file.name.clone(),
+            text: file.text.clone(),
+        };
+        let caps = shader::compose::capabilities(self.gpu.device.features());
+        let built = shader::compose::compose_for(&user, caps, shader::compose::Stages::Hardware)
+            .map_err(|d| shader::diagnostics::render_all(&d))
+            .and_then(|m| self.renderer.set_hardware_shader(&m).map_err(|e| e.to_string()));
+        match built {
+            Ok(()) => self.hardware_ready = true,
+            Err(e) => {
+                self.say(format!("the hardware path is unavailable for this shader: {e}"));
+                self.controls.raster = crate::raster::Raster::Compute;
+            }
+        }
+        self.hardware_ready
     }
 
     /// Painter's algorithm into the left half, the z-buffer into the right.
