@@ -442,6 +442,23 @@ impl SceneArgs {
     }
 }
 
+/// Ends the process without running C exit handlers. Mesa's window-system code can leave
+/// an exit handler of an unloaded library behind, and after a window closed exit()
+/// sometimes calls it and crashes (seen on lavapipe with X11: signal 11 in
+/// __run_exit_handlers, after all of rastertoy's work was done). Everything of ours is
+/// flushed and dropped before this.
+#[cfg(unix)]
+fn exit_without_handlers(code: i32) -> ! {
+    use std::io::Write;
+    let _ = std::io::stdout().flush();
+    let _ = std::io::stderr().flush();
+    extern "C" {
+        fn _exit(status: i32) -> !;
+    }
+    // SAFETY: _exit takes any status and never returns; nothing is left to clean up.
+    unsafe { _exit(code) }
+}
+
 fn run(args: RunArgs) -> Result<ExitCode> {
     let s = &args.scene;
     let opts = rastertoy::live::app::RunOptions {
@@ -479,8 +496,23 @@ fn run(args: RunArgs) -> Result<ExitCode> {
             NormalsArg::Angle => Some(rastertoy::scene::mesh::NormalWeighting::Angle),
         },
     };
-    rastertoy::live::app::run(opts)?;
-    Ok(ExitCode::SUCCESS)
+    let result = rastertoy::live::app::run(opts);
+    #[cfg(unix)]
+    {
+        let code = match &result {
+            Ok(()) => 0,
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                1
+            }
+        };
+        exit_without_handlers(code);
+    }
+    #[allow(unreachable_code)]
+    {
+        result?;
+        Ok(ExitCode::SUCCESS)
+    }
 }
 
 fn render(args: RenderArgs) -> Result<ExitCode> {

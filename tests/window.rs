@@ -359,45 +359,62 @@ fn every_playground_shader_opens_in_the_window() {
             continue;
         }
         let name = s.file_stem().unwrap().to_string_lossy().to_string();
-        let shot = tmp(&format!("open-{name}.png"));
-        let o = Command::new(bin())
-            .current_dir(root)
-            .args([
-                rel.as_str(),
-                "--size",
-                "160x120",
-                "--exit-after",
-                "3",
-                "--hide-overlay",
-                "--screenshot",
-                shot.to_str().unwrap(),
-            ])
-            .env("DISPLAY", &d.name)
-            .env_remove("WAYLAND_DISPLAY")
-            .output()
-            .unwrap();
-        assert!(
-            o.status.success(),
-            "{rel} did not open: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-        let window = image::open(&shot).unwrap().to_rgba8();
-        let out = tmp(&format!("render-{name}.png"));
-        let o = Command::new(bin())
-            .current_dir(root)
-            .args(["render", rel.as_str(), "--size", "160x120", "-o", out.to_str().unwrap()])
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{rel}: {}", String::from_utf8_lossy(&o.stderr));
-        let headless = image::open(&out).unwrap().to_rgba8();
-        // shaders that read the time or the date differ by frame; these use neither
-        assert!(
-            window == headless,
-            "{rel}: the window and render differ ({} vs {})",
-            shot.display(),
-            out.display()
-        );
+        assert_window_matches_render(&d, &rel, &[], &name);
     }
+}
+
+/// Opens `shader` with `extra` options in the window (3 frames, overlay hidden) and
+/// checks its screenshot against `render` with the same options, byte for byte. The
+/// shaders used read neither the time nor the date, which differ between frames.
+fn assert_window_matches_render(d: &Display, shader: &str, extra: &[&str], name: &str) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let shot = tmp(&format!("window-{name}.png"));
+    let out = tmp(&format!("render-{name}.png"));
+    let mut window_args = vec![
+        shader,
+        "--size",
+        "160x120",
+        "--exit-after",
+        "3",
+        "--hide-overlay",
+        "--screenshot",
+        shot.to_str().unwrap(),
+    ];
+    window_args.extend_from_slice(extra);
+    let o = Command::new(bin())
+        .current_dir(root)
+        .args(&window_args)
+        .env("DISPLAY", &d.name)
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{shader} {extra:?} did not open: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let mut render_args = vec!["render", shader, "--size", "160x120", "-o", out.to_str().unwrap()];
+    render_args.extend_from_slice(extra);
+    let o = Command::new(bin())
+        .current_dir(root)
+        .args(&render_args)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{shader} {extra:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let (window, headless) = (
+        image::open(&shot).unwrap().to_rgba8(),
+        image::open(&out).unwrap().to_rgba8(),
+    );
+    assert!(
+        window == headless,
+        "{shader} {extra:?}: the window and render differ ({} vs {})",
+        shot.display(),
+        out.display()
+    );
 }
 
 /// The window honours the options `render` takes (a bug once dropped --visibility and
@@ -408,7 +425,6 @@ fn window_options_match_render() {
         return;
     }
     let Some(d) = display(3) else { return };
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let cases: [(&str, &[&str]); 4] = [
         ("playground/zbuffer.wgsl", &["--visibility", "painter"]),
         (
@@ -426,48 +442,6 @@ fn window_options_match_render() {
         ("playground/normals.wgsl", &["--view", "normal", "--cull", "back"]),
     ];
     for (k, (shader, extra)) in cases.iter().enumerate() {
-        let shot = tmp(&format!("options-{k}.png"));
-        let mut args = vec![
-            *shader,
-            "--size",
-            "160x120",
-            "--exit-after",
-            "3",
-            "--hide-overlay",
-            "--screenshot",
-            shot.to_str().unwrap(),
-        ];
-        args.extend_from_slice(extra);
-        let o = Command::new(bin())
-            .current_dir(root)
-            .args(&args)
-            .env("DISPLAY", &d.name)
-            .env_remove("WAYLAND_DISPLAY")
-            .output()
-            .unwrap();
-        assert!(
-            o.status.success(),
-            "{shader} {extra:?}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-        let out = tmp(&format!("options-{k}-render.png"));
-        let mut args = vec!["render", *shader, "--size", "160x120", "-o", out.to_str().unwrap()];
-        args.extend_from_slice(extra);
-        let o = Command::new(bin()).current_dir(root).args(&args).output().unwrap();
-        assert!(
-            o.status.success(),
-            "{shader} {extra:?}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-        let (a, b) = (
-            image::open(&shot).unwrap().to_rgba8(),
-            image::open(&out).unwrap().to_rgba8(),
-        );
-        assert!(
-            a == b,
-            "{shader} {extra:?}: the window and render differ ({} vs {})",
-            shot.display(),
-            out.display()
-        );
+        assert_window_matches_render(&d, shader, extra, &format!("options-{k}"));
     }
 }

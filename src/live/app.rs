@@ -156,8 +156,29 @@ pub fn run(opts: RunOptions) -> anyhow::Result<()> {
     }))?);
     let mut app = App::new(opts, gpu)?;
     event_loop.set_control_flow(ControlFlow::Poll);
-    event_loop.run_app(&mut app)?;
-    match app.fatal {
+    let result = event_loop.run_app(&mut app);
+    // Tear down in order, with the queue idle: the surface before its window, the hot
+    // reload worker, then the GPU objects, before the display goes.
+    let _ = app.gpu.wait();
+    if let Some(s) = app.surface.take() {
+        let Surface {
+            window,
+            surface,
+            egui_renderer,
+            composite,
+            ..
+        } = s;
+        drop(surface);
+        drop(egui_renderer);
+        drop(composite);
+        drop(window);
+    }
+    app.hot = None;
+    let _ = app.gpu.wait();
+    let fatal = app.fatal.take();
+    drop(app);
+    result?;
+    match fatal {
         Some(e) => Err(anyhow::anyhow!(e)),
         None => Ok(()),
     }
