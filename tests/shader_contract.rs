@@ -561,3 +561,39 @@ fn inspector_reads_one_pixel() {
     assert!(bg.triangle.is_none(), "the corner is background");
     assert!(p.renderer.inspect(999, 0).is_err());
 }
+
+#[test]
+fn field_uv_screen() {
+    // the affine uv: screen-space barycentrics s_i = b_i·w_i / Σ b_j·w_j applied to the vertex uvs
+    let (mesh, cam) = scene();
+    let vp = cam.proj(1.0) * cam.view();
+    let w: Vec<f32> = mesh.positions.iter().map(|p| (vp * p.extend(1.0)).w).collect();
+    let uvs = mesh.uvs.clone();
+    check_field(
+        "uv_screen",
+        "vec4<f32>(in.uv_screen, 0.0, 1.0)",
+        move |t, _, _| {
+            let s = Vec3::new(t.bary.x * w[0], t.bary.y * w[1], t.bary.z * w[2]);
+            let s = s / (s.x + s.y + s.z);
+            (uvs[0] * s.x + uvs[1] * s.y + uvs[2] * s.z).extend(0.0).extend(1.0)
+        },
+        T,
+    );
+}
+
+#[test]
+fn field_barycentric_derivatives() {
+    // analytic ∂b/∂x and ∂b/∂y against the central difference of the ray-cast barycentrics
+    let (mesh, cam) = scene();
+    let b_at = move |x: u32, y: u32| truth(&mesh, &cam, x, y).bary;
+    check_field(
+        "dbary",
+        "vec4<f32>(in.dbary_dx.xy * 8.0 + 0.5, in.dbary_dy.xy * 8.0 + 0.5)",
+        move |_, x, y| {
+            let dx = (b_at(x + 1, y) - b_at(x - 1, y)) * 0.5;
+            let dy = (b_at(x, y + 1) - b_at(x, y - 1)) * 0.5;
+            Vec4::new(dx.x * 8.0 + 0.5, dx.y * 8.0 + 0.5, dy.x * 8.0 + 0.5, dy.y * 8.0 + 0.5)
+        },
+        2.0 * T,
+    );
+}
