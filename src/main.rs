@@ -850,20 +850,28 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
                     Tuning {
                         tile_cull: false,
                         early_out: false,
+                        row_walk: false,
                     },
                 ),
                 (
-                    "tile cull only",
-                    Tuning {
-                        tile_cull: true,
-                        early_out: false,
-                    },
-                ),
-                (
-                    "early-out only",
+                    "no tile cull",
                     Tuning {
                         tile_cull: false,
-                        early_out: true,
+                        ..Tuning::default()
+                    },
+                ),
+                (
+                    "no early-out",
+                    Tuning {
+                        early_out: false,
+                        ..Tuning::default()
+                    },
+                ),
+                (
+                    "no row walk",
+                    Tuning {
+                        row_walk: false,
+                        ..Tuning::default()
                     },
                 ),
             ] {

@@ -167,6 +167,8 @@ pub struct Tuning {
     pub tile_cull: bool,
     /// read the visibility key before the atomic, and skip it when nearer is there
     pub early_out: bool,
+    /// step edge functions along tile rows with adds, not per-pixel multiplies
+    pub row_walk: bool,
 }
 
 impl Default for Tuning {
@@ -174,6 +176,7 @@ impl Default for Tuning {
         Tuning {
             tile_cull: true,
             early_out: true,
+            row_walk: true,
         }
     }
 }
@@ -1170,6 +1173,7 @@ impl Renderer {
             depth_bits: opts.depth_bits.min(24),
             tile_cull: opts.tuning.tile_cull as u32,
             early_out: opts.tuning.early_out as u32,
+            row_walk: opts.tuning.row_walk as u32,
             ..Default::default()
         };
         let gpu = self.gpu.clone();

@@ -20,7 +20,7 @@ pub struct RtParams {
     pub depth_bits: u32,
     pub tile_cull: u32,
     pub early_out: u32,
-    pub _pad0: u32,
+    pub row_walk: u32,
     pub _pad1: u32,
     pub _pad2: u32,
 }
@@ -162,7 +162,7 @@ mod tests {
                 depth_bits,
                 tile_cull,
                 early_out,
-                _pad0,
+                row_walk,
                 _pad1,
                 _pad2
             ]

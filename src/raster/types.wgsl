@@ -22,7 +22,7 @@ struct RtParams {
     // optimisations, switchable so that the bench can measure each (1 = on)
     tile_cull: u32,
     early_out: u32,
-    _pad0: u32,
+    row_walk: u32,
     _pad1: u32,
     _pad2: u32,
 }
