@@ -917,9 +917,9 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
         println!("{:<28} {:>10} {:>10} {:>8}", "", "compute", "hardware", "ratio");
         let sweep_frames = frames.min(5);
         let mut cases: Vec<(String, Mesh, (u32, u32))> = Vec::new();
-        // sphere:N has about N² triangles; 1800² ≈ 3.2M is the largest whose vertex
-        // records fit a 128 MiB storage binding
-        for n in [32u32, 100, 316, 1000, 1800] {
+        // sphere:N has about N² triangles (2000 → 4M, whose 2M 64-byte vertex records
+        // just fit a 128 MiB storage binding)
+        for n in [32u32, 100, 316, 1000, 2000] {
             let mesh = Mesh::load(&format!("builtin:sphere:{n}"))?;
             cases.push((
                 format!("{} triangles @ 1280x720", mesh.triangle_count()),

@@ -13,7 +13,7 @@ fn ci() -> bool {
     std::env::var("CI").is_ok_and(|v| v == "true")
 }
 
-/// An X display: $DISPLAY, or a private Xvfb. Skips (None) without one outside CI.
+/// An X display the tests use: $DISPLAY, or a private Xvfb they start (see `display`).
 struct Display {
     name: String,
     xvfb: Option<Child>,
@@ -22,32 +22,32 @@ struct Display {
 impl Drop for Display {
     fn drop(&mut self) {
         if let Some(x) = &mut self.xvfb {
+            // SIGTERM lets Xvfb remove its socket and lock file; SIGKILL would leave them
+            let _ = Command::new("kill").args(["-TERM", &x.id().to_string()]).status();
+            let deadline = Instant::now() + Duration::from_secs(5);
+            while x.try_wait().ok().flatten().is_none() && Instant::now() < deadline {
+                std::thread::sleep(Duration::from_millis(20));
+            }
             let _ = x.kill();
             let _ = x.wait();
         }
     }
 }
 
-fn display(tag: u32) -> Option<Display> {
+/// $DISPLAY, or a private Xvfb on a free display number (Xvfb picks it with
+/// -displayfd and writes it once it accepts connections). Skips without one outside CI.
+fn display() -> Option<Display> {
     if let Ok(d) = std::env::var("DISPLAY") {
         if !d.is_empty() && std::env::var("RASTERTOY_TEST_OWN_XVFB").is_err() {
             return Some(Display { name: d, xvfb: None });
         }
     }
-    let n = 40 + (std::process::id() % 400) * 2 + tag;
     let child = Command::new("Xvfb")
-        .args([
-            format!(":{n}"),
-            "-screen".into(),
-            "0".into(),
-            "1024x768x24".into(),
-            "-nolisten".into(),
-            "tcp".into(),
-        ])
-        .stdout(Stdio::null())
+        .args(["-displayfd", "1", "-screen", "0", "1024x768x24", "-nolisten", "tcp"])
+        .stdout(Stdio::piped())
         .stderr(Stdio::null())
         .spawn();
-    let child = match child {
+    let mut child = match child {
         Ok(c) => c,
         Err(e) => {
             if ci() {
@@ -57,12 +57,13 @@ fn display(tag: u32) -> Option<Display> {
             return None;
         }
     };
-    let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
-    let deadline = Instant::now() + Duration::from_secs(10);
-    while !socket.exists() {
-        assert!(Instant::now() < deadline, "Xvfb :{n} did not come up");
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    let mut line = String::new();
+    let mut out = std::io::BufReader::new(child.stdout.take().expect("piped"));
+    let _ = std::io::BufRead::read_line(&mut out, &mut line);
+    let n: u32 = line
+        .trim()
+        .parse()
+        .unwrap_or_else(|_| panic!("Xvfb did not report a display ({line:?})"));
     Some(Display {
         name: format!(":{n}"),
         xvfb: Some(child),
@@ -124,7 +125,7 @@ fn window_shows_the_headless_pixels() {
     if common::gpu().is_none() {
         return;
     }
-    let Some(d) = display(0) else { return };
+    let Some(d) = display() else { return };
     let shot = tmp("window-shot.png");
     let _ = std::fs::remove_file(&shot);
     let o = Command::new(bin())
@@ -233,7 +234,7 @@ fn edit_save_loop_on_a_real_display() {
     if common::gpu().is_none() {
         return;
     }
-    let Some(d) = display(1) else { return };
+    let Some(d) = display() else { return };
     if grab(&d.name).is_none() {
         return;
     }
@@ -341,7 +342,7 @@ fn every_playground_shader_opens_in_the_window() {
     if common::gpu().is_none() {
         return;
     }
-    let Some(d) = display(2) else { return };
+    let Some(d) = display() else { return };
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut shaders: Vec<PathBuf> = std::fs::read_dir(root.join("playground"))
         .unwrap()
@@ -424,7 +425,7 @@ fn window_options_match_render() {
     if common::gpu().is_none() {
         return;
     }
-    let Some(d) = display(3) else { return };
+    let Some(d) = display() else { return };
     let cases: [(&str, &[&str]); 4] = [
         ("playground/zbuffer.wgsl", &["--visibility", "painter"]),
         (

@@ -16,9 +16,9 @@ fn rt_hw_vs(@builtin(vertex_index) i: u32) -> RtHwVarying {
     let r = rt_vertex_out[rt_indices[i]];
     var o: RtHwVarying;
     o.position = r.clip;
-    o.world_position = r.world_position.xyz;
-    o.normal = r.normal.xyz;
-    o.uv = r.uv.xy;
+    o.world_position = r.world_u.xyz;
+    o.normal = r.normal_v.xyz;
+    o.uv = rt_uv(r);
     o.color = r.color;
     return o;
 }

@@ -1550,7 +1550,9 @@ impl Renderer {
                 .zip([b.x, b.y, b.z])
                 .fold(glam::Vec4::ZERO, |acc, (r, bi)| acc + glam::Vec4::from_array(f(r)) * bi)
         };
-        let n = lerp4(|r| r.normal).truncate();
+        let world_u = lerp4(|r| r.world_u);
+        let normal_v = lerp4(|r| r.normal_v);
+        let n = normal_v.truncate();
         Ok(PixelInfo {
             x,
             y,
@@ -1563,7 +1565,7 @@ impl Renderer {
                 depth: f32::from_bits(depth_bits),
                 linear_depth: wsum,
                 normal: n.normalize_or_zero(),
-                uv: lerp4(|r| r.uv).truncate().truncate(),
+                uv: glam::Vec2::new(world_u.w, normal_v.w),
                 color: lerp4(|r| r.color),
             }),
         })

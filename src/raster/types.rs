@@ -40,9 +40,10 @@ pub struct RtVertexIn {
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct RtVertexRecord {
     pub clip: [f32; 4],
-    pub world_position: [f32; 4],
-    pub normal: [f32; 4],
-    pub uv: [f32; 4],
+    /// xyz world position, w = u
+    pub world_u: [f32; 4],
+    /// xyz normal, w = v
+    pub normal_v: [f32; 4],
     pub color: [f32; 4],
 }
 
@@ -172,7 +173,7 @@ mod tests {
             types,
             RtVertexRecord,
             "RtVertexRecord",
-            [clip, world_position, normal, uv, color]
+            [clip, world_u, normal_v, color]
         );
         let prelude = include_str!("../shader/prelude.wgsl");
         check!(prelude, Light, "Light", [position, intensity]);

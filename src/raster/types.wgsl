@@ -38,10 +38,15 @@ struct RtVertexIn {
     color: vec4<f32>,
 }
 
+// 64 bytes, so that 2M vertices (a 4M-triangle mesh) fit a 128 MiB binding: uv rides
+// in the w of the world position (u) and of the normal (v).
 struct RtVertexRecord {
     clip: vec4<f32>,
-    world_position: vec4<f32>,
-    normal: vec4<f32>,
-    uv: vec4<f32>,
+    world_u: vec4<f32>,
+    normal_v: vec4<f32>,
     color: vec4<f32>,
+}
+
+fn rt_uv(r: RtVertexRecord) -> vec2<f32> {
+    return vec2<f32>(r.world_u.w, r.normal_v.w);
 }

@@ -13,6 +13,6 @@ fn rt_vertex_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     vin.color = v.color;
     vin.index = i;
     let o = vertex(vin);
-    rt_vertex_out[i] = RtVertexRecord(o.clip_position, vec4<f32>(o.world_position, 1.0),
-        vec4<f32>(o.normal, 0.0), vec4<f32>(o.uv, 0.0, 0.0), o.color);
+    rt_vertex_out[i] = RtVertexRecord(o.clip_position, vec4<f32>(o.world_position, o.uv.x),
+        vec4<f32>(o.normal, o.uv.y), o.color);
 }
