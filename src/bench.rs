@@ -10,11 +10,6 @@ use glam::{Vec2, Vec3, Vec4};
 use std::sync::Arc;
 use std::time::Instant;
 
-thread_local! {
-    /// Time with the wall clock even where timestamps exist (`bench --wall`).
-    pub static WALL: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
 /// One bench scene.
 pub struct Scene {
     pub name: String,
@@ -121,7 +116,7 @@ pub fn time_with(
         .camera
         .unwrap_or_else(|| CameraSpec::default().resolve(&scene.mesh, scene.size.0 as f32 / scene.size.1 as f32));
     let mut frame = frame_for(&scene.mesh, cam, 0.0);
-    let profiled = WALL.with(|w| !w.get()) && r.enable_profiling();
+    let profiled = r.is_profiling();
     let mut t = Timing {
         clock: if profiled { "gpu timestamps" } else { "wall time" },
         ..Default::default()
@@ -154,7 +149,7 @@ pub fn time_with(
 /// The memory floor of a scene: clear, then read the visibility buffer and write every
 /// output texel (no raster, no shading).
 pub fn time_floor(r: &mut Renderer, gpu: &Gpu, frames: usize) -> anyhow::Result<f64> {
-    let profiled = WALL.with(|w| !w.get()) && r.enable_profiling();
+    let profiled = r.is_profiling();
     let mut v = Vec::new();
     for i in 0..frames + 1 {
         let start = Instant::now();
@@ -169,8 +164,9 @@ pub fn time_floor(r: &mut Renderer, gpu: &Gpu, frames: usize) -> anyhow::Result<
     Ok(median(&v))
 }
 
-/// A renderer set up for a scene, with both paths' shaders.
-pub fn prepare(gpu: &Arc<Gpu>, atomics64: bool, scene: &Scene) -> anyhow::Result<Renderer> {
+/// A renderer set up for a scene, with both paths' shaders, timing with GPU timestamps
+/// where the adapter has them unless `wall` asks for the wall clock.
+pub fn prepare(gpu: &Arc<Gpu>, atomics64: bool, scene: &Scene, wall: bool) -> anyhow::Result<Renderer> {
     let caps = capabilities(gpu.device.features());
     let render = |d: Vec<crate::Diagnostic>| anyhow::anyhow!(crate::shader::diagnostics::render_all(&d));
     let compute = compose_for(&scene.shader, caps, Stages::Compute).map_err(render)?;
@@ -185,5 +181,8 @@ pub fn prepare(gpu: &Arc<Gpu>, atomics64: bool, scene: &Scene) -> anyhow::Result
     }
     r.set_mesh(&scene.mesh)?;
     r.resize(scene.size.0, scene.size.1)?;
+    if !wall {
+        r.enable_profiling();
+    }
     Ok(r)
 }

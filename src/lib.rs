@@ -65,6 +65,27 @@ impl CameraSpec {
     }
 }
 
+/// Puts the user's inputs on a renderer: textures (`--tex0..3` specs) and parameter
+/// assignments (`--set name=value`) over the shader's defaults. Returns the values.
+pub fn apply_inputs(
+    renderer: &mut Renderer,
+    module: &ShadingModule,
+    textures: &[Option<String>; 4],
+    sets: &[String],
+) -> anyhow::Result<Vec<[f32; 4]>> {
+    for (slot, spec) in textures.iter().enumerate() {
+        if let Some(spec) = spec {
+            renderer.set_texture(slot, &scene::texture::TextureData::load(spec)?)?;
+        }
+    }
+    let mut values = module.params.defaults();
+    for s in sets {
+        module.params.set(&mut values, s).map_err(|e| anyhow::anyhow!(e))?;
+    }
+    renderer.set_param_bytes(&module.params.bytes(&values))?;
+    Ok(values)
+}
+
 /// A frame at time `time` for `camera`, with default lights for `mesh`.
 pub fn frame_for(mesh: &Mesh, camera: Camera, time: f32) -> Frame {
     let (centre, radius) = mesh.bounding_sphere();

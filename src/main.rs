@@ -239,15 +239,18 @@ enum NormalsArg {
 
 impl SceneArgs {
     fn load_mesh(&self) -> Result<Mesh> {
-        let mut mesh = Mesh::load(&self.mesh)?;
+        Ok(Mesh::load_with_normals(&self.mesh, self.weighting())?)
+    }
+
+    /// None keeps the file's normals.
+    fn weighting(&self) -> Option<rastertoy::scene::mesh::NormalWeighting> {
         use rastertoy::scene::mesh::NormalWeighting as W;
         match self.normals {
-            NormalsArg::File => {}
-            NormalsArg::Unweighted => mesh.recompute_normals(W::Unweighted),
-            NormalsArg::Area => mesh.recompute_normals(W::Area),
-            NormalsArg::Angle => mesh.recompute_normals(W::Angle),
+            NormalsArg::File => None,
+            NormalsArg::Unweighted => Some(W::Unweighted),
+            NormalsArg::Area => Some(W::Area),
+            NormalsArg::Angle => Some(W::Angle),
         }
-        Ok(mesh)
     }
 }
 
@@ -297,18 +300,17 @@ struct InputArgs {
 
 impl InputArgs {
     /// Textures and parameter values onto the renderer.
+    fn textures(&self) -> [Option<String>; 4] {
+        [
+            self.tex0.clone(),
+            self.tex1.clone(),
+            self.tex2.clone(),
+            self.tex3.clone(),
+        ]
+    }
+
     fn apply(&self, renderer: &mut Renderer, module: &shader::ShadingModule) -> Result<()> {
-        for (slot, spec) in [&self.tex0, &self.tex1, &self.tex2, &self.tex3].into_iter().enumerate() {
-            if let Some(spec) = spec {
-                let data = rastertoy::scene::texture::TextureData::load(spec)?;
-                renderer.set_texture(slot, &data)?;
-            }
-        }
-        let mut values = module.params.defaults();
-        for s in &self.set {
-            module.params.set(&mut values, s).map_err(|e| anyhow::anyhow!(e))?;
-        }
-        renderer.set_param_bytes(&module.params.bytes(&values))?;
+        rastertoy::apply_inputs(renderer, module, &self.textures(), &self.set)?;
         Ok(())
     }
 }
@@ -464,12 +466,7 @@ fn run(args: RunArgs) -> Result<ExitCode> {
     let opts = rastertoy::live::app::RunOptions {
         shader: args.shader.clone(),
         mesh: s.mesh.clone(),
-        textures: [
-            args.inputs.tex0.clone(),
-            args.inputs.tex1.clone(),
-            args.inputs.tex2.clone(),
-            args.inputs.tex3.clone(),
-        ],
+        textures: args.inputs.textures(),
         sets: args.inputs.set.clone(),
         size: s.size,
         camera: s.camera_spec(),
@@ -489,12 +486,7 @@ fn run(args: RunArgs) -> Result<ExitCode> {
         side_by_side: s.visibility == VisibilityArg::Both,
         raster: s.raster.into(),
         depth_bits: s.depth_bits.unwrap_or(0),
-        normals: match s.normals {
-            NormalsArg::File => None,
-            NormalsArg::Unweighted => Some(rastertoy::scene::mesh::NormalWeighting::Unweighted),
-            NormalsArg::Area => Some(rastertoy::scene::mesh::NormalWeighting::Area),
-            NormalsArg::Angle => Some(rastertoy::scene::mesh::NormalWeighting::Angle),
-        },
+        normals: s.weighting(),
     };
     let result = rastertoy::live::app::run(opts);
     #[cfg(unix)]
@@ -765,7 +757,6 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
     let gpu = open_gpu()?;
     let atomics64 = gpu.atomics(atomics_of(args.atomics))?;
     let frames = args.frames.max(1);
-    rastertoy::bench::WALL.with(|w| w.set(args.wall));
     println!("adapter:  {}", gpu.summary());
     println!(
         "atomics:  {}",
@@ -795,7 +786,7 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
     let mut json_scenes = Vec::new();
     let mut clock = "wall time";
     for s in &scenes {
-        let mut r = prepare(&gpu, atomics64, s)?;
+        let mut r = prepare(&gpu, atomics64, s, args.wall)?;
         let c = time_path(&mut r, &gpu, s, Raster::Compute, frames, 3)?;
         clock = c.clock;
         let h = if gpu.has_hardware_path {
@@ -943,7 +934,7 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
                 tex0: None,
                 camera: None,
             };
-            let mut r = prepare(&gpu, atomics64, &scene)?;
+            let mut r = prepare(&gpu, atomics64, &scene, args.wall)?;
             let c = time_path(&mut r, &gpu, &scene, Raster::Compute, sweep_frames, 1)?;
             let h = if gpu.has_hardware_path {
                 Some(time_path(&mut r, &gpu, &scene, Raster::Hardware, sweep_frames, 1)?)

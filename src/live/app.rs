@@ -5,7 +5,6 @@
 use super::orbit::Orbit;
 use super::watch::{HotReload, Inputs, Reload};
 use crate::raster::{Cull, DrawOptions, PixelInfo, View};
-use crate::scene::texture::TextureData;
 use crate::scene::{Filter, Lighting};
 use crate::shader::{self, Diagnostic, ShadingModule, UserShader};
 use crate::{Atomics, CameraSpec, Frame, Gpu, Mesh, Renderer};
@@ -196,20 +195,8 @@ impl App {
         // The first shader must be good: there is no last good one yet.
         let module = shader::compose(&user, caps).map_err(|d| anyhow::anyhow!(shader::diagnostics::render_all(&d)))?;
         renderer.set_shader(&module)?;
-        let mut params = module.params.defaults();
-        for s in &opts.sets {
-            module.params.set(&mut params, s).map_err(|e| anyhow::anyhow!(e))?;
-        }
-        renderer.set_param_bytes(&module.params.bytes(&params))?;
-        for (slot, spec) in opts.textures.iter().enumerate() {
-            if let Some(spec) = spec {
-                renderer.set_texture(slot, &TextureData::load(spec)?)?;
-            }
-        }
-        let mut mesh = Mesh::load(&opts.mesh)?;
-        if let Some(w) = opts.normals {
-            mesh.recompute_normals(w);
-        }
+        let params = crate::apply_inputs(&mut renderer, &module, &opts.textures, &opts.sets)?;
+        let mesh = Mesh::load_with_normals(&opts.mesh, opts.normals)?;
         renderer.set_mesh(&mesh)?;
         let (w, h) = opts.size;
         let camera = opts.camera.resolve(&mesh, w as f32 / h as f32);

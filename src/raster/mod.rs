@@ -1363,6 +1363,11 @@ impl Renderer {
         true
     }
 
+    /// Whether frames are being timed with GPU timestamps.
+    pub fn is_profiling(&self) -> bool {
+        self.profiler.is_some()
+    }
+
     /// GPU time per stage of the last frame, in milliseconds, summed over passes of
     /// the same stage (the 32-bit path runs setup and raster twice). Waits for the frame.
     pub fn stage_times(&self) -> Result<Vec<(&'static str, f64)>, GpuError> {

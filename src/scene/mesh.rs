@@ -74,6 +74,15 @@ impl Mesh {
         self.weighted_face_normals(&key, weighting);
     }
 
+    /// As [`Mesh::load`], then recomputes the normals with `weighting` (None keeps them).
+    pub fn load_with_normals(spec: &str, weighting: Option<NormalWeighting>) -> Result<Mesh, MeshError> {
+        let mut mesh = Mesh::load(spec)?;
+        if let Some(w) = weighting {
+            mesh.recompute_normals(w);
+        }
+        Ok(mesh)
+    }
+
     /// Loads `builtin:…` or an OBJ file.
     pub fn load(spec: &str) -> Result<Mesh, MeshError> {
         if let Some(name) = spec.strip_prefix("builtin:") {

@@ -57,19 +57,8 @@ pub struct Composition {
 impl Composition {
     /// Appends a whole file.
     pub fn push_file(&mut self, name: &str, text: &str) {
-        let file = self.files.len();
-        self.files.push(SourceFile {
-            name: name.to_string(),
-            text: text.to_string(),
-        });
-        self.segments.push(Segment {
-            start: self.source.len(),
-            len: text.len(),
-            file,
-            file_offset: 0,
-        });
-        self.source.push_str(text);
-        self.source.push('\n');
+        let file = self.add_file(name, text);
+        self.push_range(file, 0..text.len());
     }
 
     /// Adds a file to the list without composing it (its text arrives in ranges).
