@@ -43,8 +43,10 @@ fn golden(name: &str, img: &image::RgbaImage) {
     }
 }
 
-fn render(shader: &str, extra: &[&str]) -> image::RgbaImage {
-    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("playground-{}.png", shader.replace('/', "_")));
+/// Renders `shader` into a file named after the test: tests run in parallel, and
+/// several render the same shader with other arguments.
+fn render(test: &str, shader: &str, extra: &[&str]) -> image::RgbaImage {
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("playground-{test}.png"));
     let mut args = vec!["render", shader, "--size", SIZE, "-o", out.to_str().unwrap()];
     args.extend_from_slice(extra);
     let o = Command::new(env!("CARGO_BIN_EXE_rastertoy"))
@@ -64,7 +66,7 @@ macro_rules! playground_golden {
                 return;
             }
             let extra: Vec<&str> = vec![$($extra),*];
-            golden(stringify!($name), &render(concat!("playground/", $file, ".wgsl"), &extra));
+            golden(stringify!($name), &render(stringify!($name), concat!("playground/", $file, ".wgsl"), &extra));
         }
     };
 }
@@ -124,6 +126,7 @@ fn texture_mapping_spot() {
     golden(
         "texture_mapping_spot",
         &render(
+            "texture_mapping_spot",
             "playground/texture.wgsl",
             &["--mesh", spot.to_str().unwrap(), "--tex0", tex.to_str().unwrap()],
         ),
