@@ -90,60 +90,65 @@ pub fn time_path(
     frames: usize,
     warmup: usize,
 ) -> anyhow::Result<Timing> {
-    time_with(
-        r,
-        gpu,
-        scene,
-        DrawOptions {
-            raster,
-            ..Default::default()
-        },
-        frames,
-        warmup,
-    )
+    let opts = DrawOptions {
+        raster,
+        ..Default::default()
+    };
+    Ok(time_interleaved(r, gpu, scene, &[opts], frames, warmup)?.remove(0))
 }
 
-/// As [`time_path`], with any draw options (for the ablation of optimisations).
-pub fn time_with(
+/// Times several variants of a scene (paths, or optimisations switched off) with their
+/// frames interleaved: frame i of every variant, then frame i + 1 of every variant. A
+/// slow moment of the machine then falls on all variants alike, so their ratios hold
+/// even when the absolute times drift.
+pub fn time_interleaved(
     r: &mut Renderer,
     gpu: &Gpu,
     scene: &Scene,
-    opts: DrawOptions,
+    variants: &[DrawOptions],
     frames: usize,
     warmup: usize,
-) -> anyhow::Result<Timing> {
+) -> anyhow::Result<Vec<Timing>> {
     let cam = scene
         .camera
         .unwrap_or_else(|| CameraSpec::default().resolve(&scene.mesh, scene.size.0 as f32 / scene.size.1 as f32));
     let mut frame = frame_for(&scene.mesh, cam, 0.0);
     let profiled = r.is_profiling();
-    let mut t = Timing {
-        clock: if profiled { "gpu timestamps" } else { "wall time" },
-        ..Default::default()
-    };
-    let mut stage_samples: Vec<(String, Vec<f64>)> = Vec::new();
+    let mut timings: Vec<Timing> = variants
+        .iter()
+        .map(|_| Timing {
+            clock: if profiled { "gpu timestamps" } else { "wall time" },
+            ..Default::default()
+        })
+        .collect();
+    let mut stage_samples: Vec<Vec<(String, Vec<f64>)>> = vec![Vec::new(); variants.len()];
     for i in 0..warmup + frames {
         frame.frame = i as u32;
-        let start = Instant::now();
-        r.render(&frame, &opts)?;
-        gpu.wait()?;
-        let wall = start.elapsed().as_secs_f64() * 1e3;
-        if i < warmup {
-            continue;
-        }
-        let stages = r.stage_times()?;
-        let total: f64 = stages.iter().map(|s| s.1).sum();
-        t.frames_ms.push(if profiled { total } else { wall });
-        t.wall_ms.push(wall);
-        for (name, ms) in stages {
-            match stage_samples.iter_mut().find(|(n, _)| n == name) {
-                Some((_, v)) => v.push(ms),
-                None => stage_samples.push((name.to_string(), vec![ms])),
+        for (k, opts) in variants.iter().enumerate() {
+            let start = Instant::now();
+            r.render(&frame, opts)?;
+            gpu.wait()?;
+            let wall = start.elapsed().as_secs_f64() * 1e3;
+            if i < warmup {
+                continue;
+            }
+            let stages = r.stage_times()?;
+            let total: f64 = stages.iter().map(|s| s.1).sum();
+            let t = &mut timings[k];
+            t.frames_ms.push(if profiled { total } else { wall });
+            t.wall_ms.push(wall);
+            for (name, ms) in stages {
+                match stage_samples[k].iter_mut().find(|(n, _)| n == name) {
+                    Some((_, v)) => v.push(ms),
+                    None => stage_samples[k].push((name.to_string(), vec![ms])),
+                }
             }
         }
     }
-    t.stages = stage_samples.into_iter().map(|(n, v)| (n, median(&v))).collect();
-    Ok(t)
+    for (t, samples) in timings.iter_mut().zip(stage_samples) {
+        t.stages = samples.into_iter().map(|(n, v)| (n, median(&v))).collect();
+    }
+    Ok(timings)
 }
 
 /// The memory floor of a scene: clear, then read the visibility buffer and write every

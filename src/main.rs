@@ -679,9 +679,59 @@ fn info() -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn bench(args: BenchArgs) -> Result<ExitCode> {
-    use rastertoy::bench::{overdraw_quads, percentile, prepare, time_floor, time_path, Scene};
+/// The compute and the hardware path of one scene, their frames interleaved.
+fn time_both(
+    r: &mut Renderer,
+    gpu: &Gpu,
+    scene: &rastertoy::bench::Scene,
+    frames: usize,
+    warmup: usize,
+) -> Result<(rastertoy::bench::Timing, Option<rastertoy::bench::Timing>)> {
     use rastertoy::raster::Raster;
+    let mut paths = vec![DrawOptions::default()];
+    if gpu.has_hardware_path {
+        paths.push(DrawOptions {
+            raster: Raster::Hardware,
+            ..Default::default()
+        });
+    }
+    let mut t = rastertoy::bench::time_interleaved(r, gpu, scene, &paths, frames, warmup)?.into_iter();
+    let compute = t.next().context("no compute timing")?;
+    Ok((compute, t.next()))
+}
+
+/// `bench --ablation`: every optimisation on, then each one off alone, then all off.
+fn ablation_variants() -> Vec<(&'static str, rastertoy::raster::Tuning)> {
+    use rastertoy::raster::Tuning;
+    let on = Tuning::default();
+    vec![
+        ("all on", on),
+        (
+            "none",
+            Tuning {
+                tile_cull: false,
+                early_out: false,
+                row_walk: false,
+                hiz: false,
+                native_wide: false,
+            },
+        ),
+        ("no tile cull", Tuning { tile_cull: false, ..on }),
+        ("no early-out", Tuning { early_out: false, ..on }),
+        ("no row walk", Tuning { row_walk: false, ..on }),
+        ("no hi-z", Tuning { hiz: false, ..on }),
+        (
+            "no native i64",
+            Tuning {
+                native_wide: false,
+                ..on
+            },
+        ),
+    ]
+}
+
+fn bench(args: BenchArgs) -> Result<ExitCode> {
+    use rastertoy::bench::{overdraw_quads, percentile, prepare, time_floor, Scene};
     let started = std::time::Instant::now();
     let corpus = args
         .corpus
@@ -787,13 +837,9 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
     let mut clock = "wall time";
     for s in &scenes {
         let mut r = prepare(&gpu, atomics64, s, args.wall)?;
-        let c = time_path(&mut r, &gpu, s, Raster::Compute, frames, 3)?;
+        let (c, h) = time_both(&mut r, &gpu, s, frames, 3)?;
+        let counts = r.raster_counts()?;
         clock = c.clock;
-        let h = if gpu.has_hardware_path {
-            Some(time_path(&mut r, &gpu, s, Raster::Hardware, frames, 3)?)
-        } else {
-            None
-        };
         let floor = time_floor(&mut r, &gpu, frames.min(10))?;
         let tris = s.mesh.triangle_count() as f64;
         let pixels = (s.size.0 * s.size.1) as f64;
@@ -815,6 +861,12 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
         );
         let stages: Vec<String> = c.stages.iter().map(|(n, ms)| format!("{n} {ms:.2}")).collect();
         println!("{:<11}   compute stages (ms): {}", "", stages.join(", "));
+        if counts.tile_items > 0 {
+            println!(
+                "{:<11}   tile pass: {} large triangles, {} tile items, {} skipped by hierarchical z",
+                "", counts.large_triangles, counts.tile_items, counts.hiz_skipped
+            );
+        }
         if c.clock != "wall time" {
             println!(
                 "{:<11}   wall clock (submit to done): compute {:.2} ms, hardware {}",
@@ -833,51 +885,25 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
         }
         let mut ablation = serde_json::Map::new();
         if args.ablation {
-            use rastertoy::raster::Tuning;
-            let base = c.median();
-            for (label, tuning) in [
-                (
-                    "none",
-                    Tuning {
-                        tile_cull: false,
-                        early_out: false,
-                        row_walk: false,
-                    },
-                ),
-                (
-                    "no tile cull",
-                    Tuning {
-                        tile_cull: false,
-                        ..Tuning::default()
-                    },
-                ),
-                (
-                    "no early-out",
-                    Tuning {
-                        early_out: false,
-                        ..Tuning::default()
-                    },
-                ),
-                (
-                    "no row walk",
-                    Tuning {
-                        row_walk: false,
-                        ..Tuning::default()
-                    },
-                ),
-            ] {
-                let opts = DrawOptions {
-                    tuning,
+            // all on, then each optimisation off, frames interleaved so the ratios hold
+            let variants = ablation_variants();
+            let opts: Vec<DrawOptions> = variants
+                .iter()
+                .map(|(_, tuning)| DrawOptions {
+                    tuning: *tuning,
                     ..Default::default()
-                };
-                let t = rastertoy::bench::time_with(&mut r, &gpu, s, opts, frames, 3)?;
+                })
+                .collect();
+            let times = rastertoy::bench::time_interleaved(&mut r, &gpu, s, &opts, frames, 3)?;
+            let base = times[0].median();
+            for ((label, _), t) in variants.iter().zip(&times) {
                 println!(
                     "{:<11}   ablation: {label:<15} {:>8.2} ms  (all on takes {:.2}x this time)",
                     "",
                     t.median(),
                     base / t.median()
                 );
-                ablation.insert(label.into(), serde_json::json!(t.median()));
+                ablation.insert((*label).into(), serde_json::json!(t.median()));
             }
         }
         json_scenes.push(serde_json::json!({
@@ -897,6 +923,9 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
             "hardware_ms_p95": h.as_ref().map(|h| h.p95()),
             "hardware_stages_ms": h.as_ref().map(|h| h.stages.iter().map(|(n, ms)| (n.clone(), serde_json::json!(ms))).collect::<serde_json::Map<_, _>>()),
             "ratio": ratio,
+            "large_triangles": counts.large_triangles,
+            "tile_items": counts.tile_items,
+            "hiz_skipped_items": counts.hiz_skipped,
             "floor_ms": floor,
         }));
     }
@@ -935,12 +964,7 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
                 camera: None,
             };
             let mut r = prepare(&gpu, atomics64, &scene, args.wall)?;
-            let c = time_path(&mut r, &gpu, &scene, Raster::Compute, sweep_frames, 1)?;
-            let h = if gpu.has_hardware_path {
-                Some(time_path(&mut r, &gpu, &scene, Raster::Hardware, sweep_frames, 1)?)
-            } else {
-                None
-            };
+            let (c, h) = time_both(&mut r, &gpu, &scene, sweep_frames, 1)?;
             println!(
                 "{:<28} {:>10.2} {:>10} {:>8}",
                 label,

@@ -572,3 +572,135 @@ fn hardware_path_agrees_with_compute() {
         assert!(a >= 0.995, "{name}: hardware and compute agree on {a:.5} of pixels");
     }
 }
+
+/// Large triangles at random depths and slopes, some interpenetrating, over a
+/// `w`-wide screen-filling area: work for the tile pass and for hierarchical z.
+fn large_random_triangles(count: u32, seed: u32) -> Mesh {
+    let mut rng = seed.wrapping_mul(2654435761).wrapping_add(1);
+    let mut next = || {
+        rng ^= rng << 13;
+        rng ^= rng >> 17;
+        rng ^= rng << 5;
+        rng as f32 / u32::MAX as f32
+    };
+    let mut positions = Vec::new();
+    let mut indices = Vec::new();
+    for k in 0..count {
+        let base = positions.len() as u32;
+        let z = -1.5 - 2.0 * next();
+        for _ in 0..3 {
+            positions.push(Vec3::new(
+                next() * 6.0 - 3.0,
+                next() * 6.0 - 3.0,
+                z + next() * 1.2 - 0.6,
+            ));
+        }
+        indices.push([base, base + 1, base + 2]);
+        let _ = k;
+    }
+    mesh_from(positions, indices)
+}
+
+/// Hierarchical z skips tile items, and changes no pixel: the visibility keys with and
+/// without it are identical (both atomics paths, sizes with partial tiles), and equal
+/// the CPU reference; in the scenes with whole-tile occluders it really skips items.
+#[test]
+fn hierarchical_z_skips_work_and_changes_nothing() {
+    let Some(gpu) = gpu() else { return };
+    let module = default_shader();
+    let quads = rastertoy::bench::overdraw_quads();
+    let mut near_first = quads.clone();
+    near_first.indices.reverse();
+    let cam = camera(Vec3::ZERO, Vec3::new(0.0, 0.0, -1.0), 0.5, 10.0);
+    let scenes: Vec<(&str, Mesh, bool)> = vec![
+        ("overdraw far first", quads, true),
+        ("overdraw near first", near_first, true),
+        ("random large", large_random_triangles(40, 3), false),
+        ("random large 2", large_random_triangles(12, 11), false),
+    ];
+    let paths: &[bool] = if gpu.has_atomics64 { &[true, false] } else { &[false] };
+    for (name, mesh, expect_skips) in &scenes {
+        for &atomics64 in paths {
+            for size in [(320u32, 240u32), (97, 61)] {
+                let mut keys = Vec::new();
+                let mut skipped = Vec::new();
+                for hiz in [true, false] {
+                    let mut r = rastertoy::Renderer::new(gpu.clone(), atomics64).expect("renderer");
+                    r.set_shader(&module).expect("shader");
+                    r.set_mesh(mesh).expect("mesh");
+                    r.resize(size.0, size.1).expect("size");
+                    let opts = DrawOptions {
+                        view: View::TriangleId,
+                        tuning: rastertoy::raster::Tuning {
+                            hiz,
+                            ..Default::default()
+                        },
+                        ..Default::default()
+                    };
+                    r.render(&rastertoy::frame_for(mesh, cam, 0.0), &opts).expect("render");
+                    keys.push(r.read_visibility().expect("visibility"));
+                    skipped.push(r.raster_counts().expect("counts").hiz_skipped);
+                }
+                let what = format!("{name}, {size:?}, 64-bit atomics {atomics64}");
+                let (n, first) = differences(&keys[0], &keys[1]);
+                assert_eq!(n, 0, "{what}: hierarchical z changed {n} keys, first {first:?}");
+                assert_eq!(skipped[1], 0, "{what}: items skipped with hierarchical z off");
+                if *expect_skips {
+                    assert!(skipped[0] > 0, "{what}: hierarchical z skipped nothing");
+                }
+                eprintln!("{what}: {} tile items skipped", skipped[0]);
+                let cpu = cpu_reference(mesh, cam, size, Cull::None, Accumulate::MinKey).ids();
+                let ids: Vec<Option<u32>> = keys[0].iter().map(|k| (k[0] != u32::MAX).then_some(k[0])).collect();
+                assert!(covered(&cpu) > 0);
+                let a = agreement(&ids, &cpu);
+                assert!(a >= 0.999, "{what}: agreement with the CPU reference {a}");
+            }
+        }
+    }
+}
+
+/// The edge arithmetic on native i64 and on the u32-pair emulation decide every pixel
+/// alike: identical visibility keys, small and large triangles, both atomics paths.
+#[test]
+fn native_and_emulated_wide_arithmetic_agree() {
+    let Some(gpu) = gpu() else { return };
+    if !gpu.device.features().contains(wgpu::Features::SHADER_INT64) {
+        if std::env::var("CI").is_ok_and(|v| v == "true") {
+            panic!("CI=true: the Vulkan adapter should have SHADER_INT64");
+        }
+        eprintln!("skipping: no SHADER_INT64 here");
+        return;
+    }
+    let module = default_shader();
+    let meshes = [
+        Mesh::load("builtin:sphere:120").unwrap(),
+        jittered_grid(9, 5),
+        large_random_triangles(30, 5),
+        rastertoy::bench::overdraw_quads(),
+    ];
+    for (k, mesh) in meshes.iter().enumerate() {
+        let cam = rastertoy::CameraSpec::default().resolve(mesh, 4.0 / 3.0);
+        for atomics64 in [true, false] {
+            let keys: Vec<Vec<[u32; 2]>> = [true, false]
+                .into_iter()
+                .map(|native_wide| {
+                    let opts = DrawOptions {
+                        view: View::TriangleId,
+                        tuning: rastertoy::raster::Tuning {
+                            native_wide,
+                            ..Default::default()
+                        },
+                        ..Default::default()
+                    };
+                    render(&gpu, atomics64, mesh, cam, (200, 150), opts, &module).visibility
+                })
+                .collect();
+            let (n, first) = differences(&keys[0], &keys[1]);
+            assert_eq!(
+                n, 0,
+                "mesh {k}, 64-bit atomics {atomics64}: {n} keys differ, first {first:?}"
+            );
+            assert!(keys[0].iter().any(|k| k[0] != u32::MAX), "mesh {k}: nothing drawn");
+        }
+    }
+}

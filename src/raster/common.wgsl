@@ -7,8 +7,14 @@
 // binding 3 is the visibility buffer, declared by the visibility snippet
 @group(0) @binding(4) var<storage, read_write> records: array<u32>;
 @group(0) @binding(5) var<storage, read_write> items: array<vec2<u32>>;
-// [0] records reserved, [1] tile items reserved
+// [0] records reserved, [1] tile items reserved, [2] tile items skipped by hierarchical
+// z, [3] tile items it kept
 @group(0) @binding(6) var<storage, read_write> counts: array<atomic<u32>, 4>;
+// Hierarchical z, one word per 16×16 tile: an upper bound of the depth that every
+// pixel of the tile ends with, as !bits(z) so that a cleared (zero) word means none.
+@group(0) @binding(7) var<storage, read_write> hiz: array<atomic<u32>>;
+// The tile items that hierarchical z keeps ([3] of counts), for the tile pass.
+@group(0) @binding(8) var<storage, read_write> live_items: array<vec2<u32>>;
 
 const SUBPIXEL: f32 = 256.0;
 // Guard band in NDC units: geometry beyond |x|,|y| > GUARD·w is clipped, which
@@ -46,7 +52,7 @@ fn edge_small(a: vec2<i32>, b: vec2<i32>, p: vec2<i32>) -> i32 {
     return (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
 }
 
-fn edge_wide(a: vec2<i32>, b: vec2<i32>, p: vec2<i32>) -> vec2<u32> {
+fn edge_wide(a: vec2<i32>, b: vec2<i32>, p: vec2<i32>) -> Wide {
     return wide_sub(wide_mul(b.x - a.x, p.y - a.y), wide_mul(b.y - a.y, p.x - a.x));
 }
 
@@ -151,11 +157,52 @@ fn load_record(r: u32) -> Tri {
     return t;
 }
 
-// Large triangles go to a record and one work item per touched 16×16 tile. If the
-// buffers are full, the thread walks the triangle itself: slower, never wrong.
-// Whether a tile may hold covered pixels: not when all its pixel centres lie strictly
-// outside one edge. E is linear, so its maximum over the tile is at a corner.
-fn tile_touches(t: Tri, tile: vec2<u32>) -> bool {
+// The depth range of the triangle's plane over the pixel centres of the rectangle
+// lo..hi: (min, max), each widened by a bound of the rounding in emit(). z is linear
+// in the pixel, so its extremes lie at corners; emit() evaluates the same formula
+// on the same exact edge values, so its z at any pixel inside lies in the range.
+fn depth_range(t: Tri, lo: vec2<u32>, hi: vec2<u32>) -> vec2<f32> {
+    let c0 = pixel_centre(lo.x, lo.y);
+    let c1 = pixel_centre(hi.x, hi.y);
+    let corners = array<vec2<i32>, 4>(c0, vec2<i32>(c1.x, c0.y), vec2<i32>(c0.x, c1.y), c1);
+    var r = vec2<f32>(3.0e38, -3.0e38);
+    var err = 0.0;
+    for (var c = 0; c < 4; c++) {
+        let d1 = wide_to_f32(edge_wide(t.v2, t.v0, corners[c])) * t.inv_area * (t.z.y - t.z.x);
+        let d2 = wide_to_f32(edge_wide(t.v0, t.v1, corners[c])) * t.inv_area * (t.z.z - t.z.x);
+        let z = t.z.x + d1 + d2;
+        r = vec2<f32>(min(r.x, z), max(r.y, z));
+        // a few ulps of the terms, with a wide margin
+        err = max(err, 4e-6 * (1.0 + abs(t.z.x) + abs(d1) + abs(d2)));
+    }
+    return r + vec2<f32>(-2.0 * err, 2.0 * err);
+}
+
+fn tile_index(tile: vec2<u32>) -> u32 {
+    return tile.y * ((params.width + TILE - 1u) / TILE) + tile.x;
+}
+
+// A triangle that covers all of a tile's pixels, at depths within [0, 1], bounds the
+// depth each of them ends with by its own maximum there, whatever else is drawn.
+fn hiz_register(t: Tri, tile: vec2<u32>) {
+    let lo = tile * TILE;
+    let hi = min(lo + vec2<u32>(TILE - 1u), vec2<u32>(params.width - 1u, params.height - 1u));
+    let range = depth_range(t, lo, hi);
+    if range.x >= 0.0 && range.y <= 1.0 {
+        atomicMax(&hiz[tile_index(tile)], ~bitcast<u32>(range.y));
+    }
+}
+
+const TILE_NONE: u32 = 0u;
+const TILE_PARTIAL: u32 = 1u;
+const TILE_FULL: u32 = 2u;
+
+// How a large triangle meets a tile, from its edge functions at the corners of the
+// tile's pixels within the bounding box (each E is linear, so its extremes over them
+// lie at corners): none when they all lie strictly outside one edge; full when they
+// all pass the in-test of every edge and the box holds the whole tile (up to the
+// screen's edge), so that every pixel of the tile is covered (the triangle is convex).
+fn tile_coverage(t: Tri, tile: vec2<u32>) -> u32 {
     let lo = max(tile * TILE, t.lo);
     let hi = min(tile * TILE + vec2<u32>(TILE - 1u), t.hi);
     let c0 = pixel_centre(lo.x, lo.y);
@@ -163,18 +210,28 @@ fn tile_touches(t: Tri, tile: vec2<u32>) -> bool {
     let corners = array<vec2<i32>, 4>(c0, vec2<i32>(c1.x, c0.y), vec2<i32>(c0.x, c1.y), c1);
     let a = array<vec2<i32>, 3>(t.v1, t.v2, t.v0);
     let b = array<vec2<i32>, 3>(t.v2, t.v0, t.v1);
+    // No early return from inside the loops: lavapipe (Mesa 22.3) then loses lanes of
+    // the caller's loop (tests/raster.rs, full_screen_triangle_covers_every_pixel).
+    var touches = true;
+    var inside = true;
     for (var k = 0; k < 3; k++) {
+        let tl = is_top_left(a[k], b[k]);
         var outside = true;
         for (var c = 0; c < 4; c++) {
-            outside = outside && wide_is_neg(edge_wide(a[k], b[k], corners[c]));
+            let e = edge_wide(a[k], b[k], corners[c]);
+            outside = outside && wide_is_neg(e);
+            inside = inside && !wide_is_neg(e) && (!wide_is_zero(e) || tl);
         }
-        if outside {
-            return false;
-        }
+        touches = touches && !outside;
     }
-    return true;
+    let whole_lo = tile * TILE;
+    let whole_hi = min(whole_lo + vec2<u32>(TILE - 1u), vec2<u32>(params.width - 1u, params.height - 1u));
+    let whole = all(lo == whole_lo) && all(hi == whole_hi);
+    return select(select(TILE_NONE, TILE_PARTIAL, touches), TILE_FULL, inside && whole);
 }
 
+// Large triangles go to a record and one work item per touched 16×16 tile. If the
+// buffers are full, the thread walks the triangle itself: slower, never wrong.
 fn bin_large(t: Tri) {
     let t0 = t.lo / TILE;
     let t1 = t.hi / TILE;
@@ -185,8 +242,15 @@ fn bin_large(t: Tri) {
         for (var y = t0.y; y <= t1.y; y++) {
             for (var x = t0.x; x <= t1.x; x++) {
                 let tile = vec2<u32>(x, y);
-                if params.tile_cull == 1u && !tile_touches(t, tile) {
+                var cover = TILE_PARTIAL;
+                if params.tile_cull == 1u || params.hiz == 1u {
+                    cover = tile_coverage(t, tile);
+                }
+                if params.tile_cull == 1u && cover == TILE_NONE {
                     continue;
+                }
+                if params.hiz == 1u && cover == TILE_FULL {
+                    hiz_register(t, tile);
                 }
                 let i = atomicAdd(&counts[1], 1u);
                 if i < params.item_capacity {
@@ -372,6 +436,32 @@ fn setup(@builtin(global_invocation_id) gid: vec3<u32>) {
     setup_triangle(tri);
 }
 
+// Hierarchical z, between binning and the tile pass (which then reads live_items):
+// one thread per tile item keeps it unless the whole item lies behind what its tile
+// is known to end with. The bounds are final here: all binning is done.
+@compute @workgroup_size(64)
+fn hiz_cull(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>,
+            @builtin(local_invocation_id) lid: vec3<u32>) {
+    let index = (wg.y * groups.x + wg.x) * 64u + lid.x;
+    if index >= min(atomicLoad(&counts[1]), params.item_capacity) {
+        return;
+    }
+    let item = items[index];
+    if item.x == NO_RECORD {
+        return;
+    }
+    let t = load_record(item.x);
+    let tile = vec2<u32>(item.y & 0xffffu, item.y >> 16u);
+    let bound = atomicLoad(&hiz[tile_index(tile)]);
+    let lo = max(tile * TILE, t.lo);
+    let hi = min(tile * TILE + vec2<u32>(TILE - 1u), t.hi);
+    if bound != 0u && depth_range(t, lo, hi).x > bitcast<f32>(~bound) {
+        atomicAdd(&counts[2], 1u);
+    } else {
+        live_items[atomicAdd(&counts[3], 1u)] = item;
+    }
+}
+
 // One thread per row of a 16×16 tile. With row stepping the edge functions are
 // evaluated once at the row's first pixel and then stepped by dE/dx = −(b.y − a.y)·256,
 // an exact 64-bit add per pixel, instead of two emulated multiplies per edge and pixel;
@@ -380,10 +470,16 @@ fn setup(@builtin(global_invocation_id) gid: vec3<u32>) {
 fn raster_tiles(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>,
                 @builtin(local_invocation_id) lid: vec3<u32>) {
     let index = wg.y * groups.x + wg.x;
-    if index >= min(atomicLoad(&counts[1]), params.item_capacity) {
+    let count = select(atomicLoad(&counts[1]), atomicLoad(&counts[3]), params.hiz == 1u);
+    if index >= min(count, params.item_capacity) {
         return;
     }
-    let item = items[index];
+    var item: vec2<u32>;
+    if params.hiz == 1u {
+        item = live_items[index];
+    } else {
+        item = items[index];
+    }
     if item.x == NO_RECORD {
         return;
     }

@@ -16,6 +16,7 @@ use wgpu::util::DeviceExt;
 
 const TYPES: &str = include_str!("types.wgsl");
 const WIDE: &str = include_str!("wide.wgsl");
+const WIDE_NATIVE: &str = include_str!("wide_native.wgsl");
 const COMMON: &str = include_str!("common.wgsl");
 const UTIL: &str = include_str!("util.wgsl");
 
@@ -88,8 +89,11 @@ impl VisibilityMode {
 }
 
 /// The WGSL source of the raster module (setup and tiles) for one visibility mode.
-pub fn raster_source(mode: VisibilityMode) -> String {
-    format!("{TYPES}\n{WIDE}\n{}\n{COMMON}", mode.snippet())
+/// `native64` takes the wide (64-bit) edge arithmetic on native i64 (SHADER_INT64),
+/// else on the exact vec2<u32> emulation.
+pub fn raster_source(mode: VisibilityMode, native64: bool) -> String {
+    let wide = if native64 { WIDE_NATIVE } else { WIDE };
+    format!("{TYPES}\n{wide}\n{}\n{COMMON}", mode.snippet())
 }
 
 /// The WGSL source of the clear and indirect-argument passes.
@@ -169,6 +173,12 @@ pub struct Tuning {
     pub early_out: bool,
     /// step edge functions along tile rows with adds, not per-pixel multiplies
     pub row_walk: bool,
+    /// hierarchical z: a triangle that covers a whole tile bounds the tile's depth
+    /// while binning; the tile pass then skips the items that lie behind that bound
+    pub hiz: bool,
+    /// 64-bit edge arithmetic on native i64 where the adapter has SHADER_INT64 (else,
+    /// and always without it, on the exact u32-pair emulation of wide.wgsl)
+    pub native_wide: bool,
 }
 
 impl Default for Tuning {
@@ -177,6 +187,8 @@ impl Default for Tuning {
             tile_cull: true,
             early_out: true,
             row_walk: true,
+            hiz: true,
+            native_wide: true,
         }
     }
 }
@@ -276,6 +288,8 @@ struct Target {
     width: u32,
     height: u32,
     visibility: wgpu::Buffer,
+    /// hierarchical z: one word per 16×16 tile (see `Tuning::hiz`)
+    hiz: wgpu::Buffer,
     output: wgpu::Texture,
     output_view: wgpu::TextureView,
     /// for the hardware reference path
@@ -394,7 +408,33 @@ impl ShadingBuilder {
 
 struct RasterPipelines {
     setup: wgpu::ComputePipeline,
+    hiz_cull: wgpu::ComputePipeline,
     tiles: wgpu::ComputePipeline,
+}
+
+impl RasterPipelines {
+    fn new(device: &wgpu::Device, layout: &wgpu::PipelineLayout, mode: VisibilityMode, native64: bool) -> Self {
+        let label = format!("raster.{}{}", mode.name(), if native64 { "" } else { ".emulated64" });
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(&label),
+            source: wgpu::ShaderSource::Wgsl(raster_source(mode, native64).into()),
+        });
+        let pipeline = |entry: &str| {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(&format!("{label}.{entry}")),
+                layout: Some(layout),
+                module: &module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        };
+        RasterPipelines {
+            setup: pipeline("setup"),
+            hiz_cull: pipeline("hiz_cull"),
+            tiles: pipeline("raster_tiles"),
+        }
+    }
 }
 
 /// The renderer shared by the window, `render` and the tests.
@@ -402,6 +442,9 @@ pub struct Renderer {
     gpu: Arc<Gpu>,
     atomics64: bool,
     raster_layout: wgpu::BindGroupLayout,
+    raster_pipeline_layout: wgpu::PipelineLayout,
+    /// the adapter has SHADER_INT64 (see `Tuning::native_wide`)
+    native64: bool,
     util_layout: wgpu::BindGroupLayout,
     hardware_layout: wgpu::BindGroupLayout,
     hardware_pipeline_layout: wgpu::PipelineLayout,
@@ -409,9 +452,12 @@ pub struct Renderer {
     globals_layout: wgpu::BindGroupLayout,
     shading_layout: wgpu::BindGroupLayout,
     shading_pipeline_layout: wgpu::PipelineLayout,
-    raster: Vec<(VisibilityMode, RasterPipelines)>,
+    /// per visibility mode and wide arithmetic (native i64 or not); the emulated
+    /// variants on an i64 adapter are built when first asked for
+    raster: Vec<(VisibilityMode, bool, RasterPipelines)>,
     clear: wgpu::ComputePipeline,
     tile_args: wgpu::ComputePipeline,
+    hiz_args: wgpu::ComputePipeline,
     floor: wgpu::ComputePipeline,
     shading: Option<ShadingPipelines>,
     mesh: Option<MeshBuffers>,
@@ -429,6 +475,8 @@ pub struct Renderer {
     profile_labels: Vec<&'static str>,
     records: wgpu::Buffer,
     items: wgpu::Buffer,
+    /// the tile items that hierarchical z keeps
+    live_items: wgpu::Buffer,
     counts: wgpu::Buffer,
     tile_dispatch: wgpu::Buffer,
 }
@@ -498,6 +546,7 @@ impl Renderer {
     /// (see [`Gpu::atomics`]).
     pub fn new(gpu: Arc<Gpu>, atomics64: bool) -> Result<Renderer, GpuError> {
         let device = &gpu.device;
+        let native64 = device.features().contains(wgpu::Features::SHADER_INT64);
         let g = gpu.clone();
         g.scoped("creating the rasterizer pipelines", || {
             let raster_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -510,6 +559,8 @@ impl Renderer {
                     storage(4, false),
                     storage(5, false),
                     storage(6, false),
+                    storage(7, false),
+                    storage(8, false),
                 ],
             });
             let util_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -616,30 +667,18 @@ impl Renderer {
                     cache: None,
                 })
             };
-            let mut raster = Vec::new();
-            for mode in VisibilityMode::ALL {
-                if mode.needs_int64() && !atomics64 {
-                    continue;
-                }
-                let label = format!("raster.{}", mode.name());
-                let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some(&label),
-                    source: wgpu::ShaderSource::Wgsl(raster_source(mode).into()),
-                });
-                raster.push((
-                    mode,
-                    RasterPipelines {
-                        setup: pipeline(&format!("{label}.setup"), &module, "setup", &raster_pl),
-                        tiles: pipeline(&format!("{label}.tiles"), &module, "raster_tiles", &raster_pl),
-                    },
-                ));
-            }
+            let raster = VisibilityMode::ALL
+                .into_iter()
+                .filter(|m| atomics64 || !m.needs_int64())
+                .map(|m| (m, native64, RasterPipelines::new(device, &raster_pl, m, native64)))
+                .collect();
             let util = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("raster.util"),
                 source: wgpu::ShaderSource::Wgsl(util_source().into()),
             });
             let clear = pipeline("raster.clear", &util, "clear_visibility", &util_pl);
             let tile_args = pipeline("raster.tile_args", &util, "tile_args", &util_pl);
+            let hiz_args = pipeline("raster.hiz_args", &util, "hiz_args", &util_pl);
             let floor = pipeline("raster.memory_floor", &util, "memory_floor", &util_pl);
             let buffer = |label: &str, size: u64, usage: wgpu::BufferUsages| {
                 device.create_buffer(&wgpu::BufferDescriptor {
@@ -682,13 +721,16 @@ impl Renderer {
                 }),
                 records: buffer("raster.records", RECORD_CAPACITY as u64 * RECORD_WORDS * 4, st),
                 items: buffer("raster.items", ITEM_CAPACITY as u64 * 8, st),
+                live_items: buffer("raster.live_items", ITEM_CAPACITY as u64 * 8, st),
                 counts: buffer("raster.counts", 16, st),
                 tile_dispatch: buffer(
                     "raster.tile_dispatch",
-                    12,
+                    24,
                     wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::INDIRECT,
                 ),
                 raster_layout,
+                raster_pipeline_layout: raster_pl,
+                native64,
                 util_layout,
                 hardware_layout,
                 hardware_pipeline_layout,
@@ -699,6 +741,7 @@ impl Renderer {
                 raster,
                 clear,
                 tile_args,
+                hiz_args,
                 floor,
                 shading: None,
                 mesh: None,
@@ -1008,6 +1051,12 @@ impl Renderer {
                 usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
+            let hiz = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("raster.hiz"),
+                size: width.div_ceil(types::TILE) as u64 * height.div_ceil(types::TILE) as u64 * 4,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
             let output = device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("raster.output"),
                 size: wgpu::Extent3d {
@@ -1045,6 +1094,7 @@ impl Renderer {
                 width,
                 height,
                 visibility,
+                hiz,
                 output,
                 output_view,
                 depth_view,
@@ -1087,6 +1137,8 @@ impl Renderer {
                         (4, bind_all(&self.records)),
                         (5, bind_all(&self.items)),
                         (6, bind_all(&self.counts)),
+                        (7, bind_all(&target.hiz)),
+                        (8, bind_all(&self.live_items)),
                     ],
                 ),
                 hardware: group(
@@ -1174,10 +1226,18 @@ impl Renderer {
             tile_cull: opts.tuning.tile_cull as u32,
             early_out: opts.tuning.early_out as u32,
             row_walk: opts.tuning.row_walk as u32,
+            // not where every fragment counts (overdraw), nor where depth is not the
+            // key (painter) or is rounded after the bound is taken (depth bits)
+            hiz: (opts.tuning.hiz
+                && opts.view != View::Overdraw
+                && opts.visibility == Visibility::ZBuffer
+                && opts.depth_bits == 0) as u32,
             ..Default::default()
         };
         let gpu = self.gpu.clone();
         let visibility = target.visibility.clone();
+        let target_hiz = target.hiz.clone();
+        let hiz = params.hiz == 1;
         self.bind();
         let mut globals = frame.globals(w, h);
         for (slot, t) in globals.texture_size.iter_mut().zip(&self.textures) {
@@ -1199,13 +1259,24 @@ impl Renderer {
             self.profile_labels = self.render_hardware(opts, tri_count, vertex_count)?;
             return Ok(());
         }
+        let native = self.native64 && opts.tuning.native_wide;
+        for &m in &phases {
+            let built = self.raster.iter().any(|(k, n, _)| *k == m && *n == native);
+            if !built && (self.atomics64 || !m.needs_int64()) {
+                let device = &self.gpu.device;
+                let p = self.gpu.scoped("building a raster pipeline", || {
+                    RasterPipelines::new(device, &self.raster_pipeline_layout, m, native)
+                })?;
+                self.raster.push((m, native, p));
+            }
+        }
         let rasters = phases
             .iter()
             .map(|m| {
                 self.raster
                     .iter()
-                    .find(|(k, _)| k == m)
-                    .map(|(_, r)| r)
+                    .find(|(k, n, _)| k == m && *n == native)
+                    .map(|(_, _, r)| r)
                     .ok_or_else(|| GpuError::Scope {
                         what: "rendering".into(),
                         message: format!("no raster pipeline for {m:?} on this device"),
@@ -1260,14 +1331,26 @@ impl Renderer {
                 }
                 // the counters are reset before each raster phase (outside any pass)
                 enc.clear_buffer(&self.counts, 0, None);
+                enc.clear_buffer(&target_hiz, 0, None);
+                let args = |p: &mut wgpu::ComputePass, pipeline: &wgpu::ComputePipeline| {
+                    p.set_pipeline(pipeline);
+                    p.set_bind_group(0, &bound.util, &[]);
+                    p.dispatch_workgroups(1, 1, 1);
+                };
                 pass(&mut enc, "setup/bin", &|p| {
                     p.set_pipeline(&raster.setup);
                     p.set_bind_group(0, &bound.raster, &[]);
                     p.dispatch_workgroups(tx, ty, 1);
-                    p.set_pipeline(&self.tile_args);
-                    p.set_bind_group(0, &bound.util, &[]);
-                    p.dispatch_workgroups(1, 1, 1);
+                    args(p, if hiz { &self.hiz_args } else { &self.tile_args });
                 });
+                if hiz {
+                    pass(&mut enc, "hi-z", &|p| {
+                        p.set_pipeline(&raster.hiz_cull);
+                        p.set_bind_group(0, &bound.raster, &[]);
+                        p.dispatch_workgroups_indirect(&self.tile_dispatch, 12);
+                        args(p, &self.tile_args);
+                    });
+                }
                 pass(&mut enc, "raster", &|p| {
                     p.set_pipeline(&raster.tiles);
                     p.set_bind_group(0, &bound.raster, &[]);
@@ -1589,6 +1672,30 @@ impl Renderer {
         })?;
         Ok(bytemuck::pod_collect_to_vec::<u8, [u32; 2]>(&data))
     }
+
+    /// The work counts of the last compute frame's last raster phase.
+    pub fn raster_counts(&self) -> Result<RasterCounts, GpuError> {
+        let data = self.gpu.read_copy("readback.counts", 16, |enc, staging| {
+            enc.copy_buffer_to_buffer(&self.counts, 0, staging, 0, 16);
+        })?;
+        let c: Vec<u32> = bytemuck::pod_collect_to_vec(&data);
+        Ok(RasterCounts {
+            large_triangles: c[0],
+            tile_items: c[1],
+            hiz_skipped: c[2],
+        })
+    }
+}
+
+/// What the raster phase did (see [`Renderer::raster_counts`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RasterCounts {
+    /// triangles binned to tiles (the rest were walked by their setup thread)
+    pub large_triangles: u32,
+    /// tile items made by binning
+    pub tile_items: u32,
+    /// tile items skipped whole by hierarchical z
+    pub hiz_skipped: u32,
 }
 
 #[cfg(test)]
@@ -1606,7 +1713,9 @@ mod tests {
             } else {
                 C::empty()
             };
-            validate_internal(mode.name(), &raster_source(mode), caps).unwrap_or_else(|e| panic!("{e}"));
+            validate_internal(mode.name(), &raster_source(mode, false), caps).unwrap_or_else(|e| panic!("{e}"));
+            let native = caps | C::SHADER_INT64;
+            validate_internal(mode.name(), &raster_source(mode, true), native).unwrap_or_else(|e| panic!("{e}"));
         }
         validate_internal("util", &util_source(), C::empty()).unwrap_or_else(|e| panic!("{e}"));
     }
@@ -1615,7 +1724,7 @@ mod tests {
     /// the only one that can run without them).
     #[test]
     fn key64_needs_int64() {
-        assert!(validate_internal("key64", &raster_source(VisibilityMode::Key64), C::empty()).is_err());
+        assert!(validate_internal("key64", &raster_source(VisibilityMode::Key64, false), C::empty()).is_err());
     }
 
     #[test]

@@ -21,7 +21,7 @@ pub struct RtParams {
     pub tile_cull: u32,
     pub early_out: u32,
     pub row_walk: u32,
-    pub _pad1: u32,
+    pub hiz: u32,
     pub _pad2: u32,
 }
 
@@ -164,7 +164,7 @@ mod tests {
                 tile_cull,
                 early_out,
                 row_walk,
-                _pad1,
+                hiz,
                 _pad2
             ]
         );

@@ -23,7 +23,8 @@ struct RtParams {
     tile_cull: u32,
     early_out: u32,
     row_walk: u32,
-    _pad1: u32,
+    // hierarchical z: skip a tile item that lies behind a triangle covering its whole tile
+    hiz: u32,
     _pad2: u32,
 }
 

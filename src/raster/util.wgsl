@@ -3,7 +3,8 @@
 
 @group(0) @binding(0) var<uniform> params: RtParams;
 @group(0) @binding(1) var<storage, read> counts: array<u32, 4>;
-@group(0) @binding(2) var<storage, read_write> tile_dispatch: array<u32, 3>;
+// [0..3] the tile pass, [3..6] the hierarchical-z pass
+@group(0) @binding(2) var<storage, read_write> tile_dispatch: array<u32, 6>;
 @group(0) @binding(3) var<storage, read_write> visibility: array<vec2<u32>>;
 @group(0) @binding(4) var output: texture_storage_2d<rgba8unorm, write>;
 
@@ -15,14 +16,24 @@ fn clear_visibility(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
 }
 
-// One workgroup per tile item, in rows of 32768 groups (the limit per dimension is 65535).
+// n workgroups in rows of 32768 (the limit per dimension is 65535).
+fn groups_of(n: u32, at: u32) {
+    let x = min(n, 32768u);
+    tile_dispatch[at] = x;
+    tile_dispatch[at + 1u] = select(0u, (n + x - 1u) / max(x, 1u), n > 0u);
+    tile_dispatch[at + 2u] = 1u;
+}
+
+// The tile pass: one workgroup per tile item (those hierarchical z kept, when on).
 @compute @workgroup_size(1)
 fn tile_args() {
-    let n = min(counts[1], params.item_capacity);
-    let x = min(n, 32768u);
-    tile_dispatch[0] = x;
-    tile_dispatch[1] = select(0u, (n + x - 1u) / max(x, 1u), n > 0u);
-    tile_dispatch[2] = 1u;
+    groups_of(min(select(counts[1], counts[3], params.hiz == 1u), params.item_capacity), 0u);
+}
+
+// The hierarchical-z pass: one thread per tile item, 64 to a workgroup.
+@compute @workgroup_size(1)
+fn hiz_args() {
+    groups_of((min(counts[1], params.item_capacity) + 63u) / 64u, 3u);
 }
 
 // The memory floor (bench only): what any frame must move at least, with no raster
