@@ -94,7 +94,8 @@ pub fn time_path(
         raster,
         ..Default::default()
     };
-    Ok(time_interleaved(r, gpu, scene, &[opts], frames, warmup)?.remove(0))
+    let clock = Clock::auto(gpu, r.is_profiling());
+    Ok(time_interleaved(r, gpu, scene, &[opts], frames, warmup, clock)?.remove(0))
 }
 
 /// Times several variants of a scene (paths, or optimisations switched off) with their
@@ -108,16 +109,17 @@ pub fn time_interleaved(
     variants: &[DrawOptions],
     frames: usize,
     warmup: usize,
+    clock: Clock,
 ) -> anyhow::Result<Vec<Timing>> {
     let cam = scene
         .camera
         .unwrap_or_else(|| CameraSpec::default().resolve(&scene.mesh, scene.size.0 as f32 / scene.size.1 as f32));
     let mut frame = frame_for(&scene.mesh, cam, 0.0);
-    let profiled = r.is_profiling();
+    let profiled = r.is_profiling() && clock == Clock::Timestamps;
     let mut timings: Vec<Timing> = variants
         .iter()
         .map(|_| Timing {
-            clock: if profiled { "gpu timestamps" } else { "wall time" },
+            clock: clock.name(),
             ..Default::default()
         })
         .collect();
@@ -153,8 +155,8 @@ pub fn time_interleaved(
 
 /// The memory floor of a scene: clear, then read the visibility buffer and write every
 /// output texel (no raster, no shading).
-pub fn time_floor(r: &mut Renderer, gpu: &Gpu, frames: usize) -> anyhow::Result<f64> {
-    let profiled = r.is_profiling();
+pub fn time_floor(r: &mut Renderer, gpu: &Gpu, frames: usize, clock: Clock) -> anyhow::Result<f64> {
+    let profiled = r.is_profiling() && clock == Clock::Timestamps;
     let mut v = Vec::new();
     for i in 0..frames + 1 {
         let start = Instant::now();
@@ -169,8 +171,38 @@ pub fn time_floor(r: &mut Renderer, gpu: &Gpu, frames: usize) -> anyhow::Result<
     Ok(median(&v))
 }
 
-/// A renderer set up for a scene, with both paths' shaders, timing with GPU timestamps
-/// where the adapter has them unless `wall` asks for the wall clock.
+/// What a frame's time is read from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Clock {
+    /// the GPU time of all the frame's passes, from timestamp queries
+    Timestamps,
+    /// the wall time of submit and wait
+    Wall,
+}
+
+impl Clock {
+    /// Timestamps where the adapter has them, except on a CPU adapter (lavapipe): there
+    /// the device is this CPU, submit + wait is the device's time, and its timestamps
+    /// miss work (on lavapipe 22.3 the setup dispatch, where the small triangles are
+    /// drawn, falls outside every pass's timestamps; the bench prints what they miss).
+    pub fn auto(gpu: &Gpu, timestamps: bool) -> Clock {
+        if timestamps && gpu.info.device_type != wgpu::DeviceType::Cpu {
+            Clock::Timestamps
+        } else {
+            Clock::Wall
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Clock::Timestamps => "gpu timestamps",
+            Clock::Wall => "wall time (submit to done)",
+        }
+    }
+}
+
+/// A renderer set up for a scene, with both paths' shaders, and timestamp queries
+/// (for the stage times) where the adapter has them, unless `wall` turns them off.
 pub fn prepare(gpu: &Arc<Gpu>, atomics64: bool, scene: &Scene, wall: bool) -> anyhow::Result<Renderer> {
     let caps = capabilities(gpu.device.features());
     let render = |d: Vec<crate::Diagnostic>| anyhow::anyhow!(crate::shader::diagnostics::render_all(&d));

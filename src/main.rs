@@ -85,9 +85,9 @@ struct BenchArgs {
     /// Also time the compute path with each optimisation switched off (same run, ratios)
     #[arg(long)]
     ablation: bool,
-    /// Frame time from the wall clock (submit + wait) even where GPU timestamps exist
-    #[arg(long)]
-    wall: bool,
+    /// What the frame times are read from
+    #[arg(long, value_enum, default_value = "auto")]
+    clock: ClockArg,
     /// Only the scenes whose name contains this
     #[arg(long)]
     scene: Option<String>,
@@ -143,6 +143,17 @@ impl From<FilterArg> for rastertoy::scene::Filter {
             FilterArg::Trilinear => Self::Trilinear,
         }
     }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ClockArg {
+    /// GPU timestamps where the adapter has them, but the wall clock on a CPU adapter
+    /// such as lavapipe (its device time is this CPU's, and its timestamps miss work)
+    Auto,
+    /// the wall time of submit and wait
+    Wall,
+    /// GPU timestamp queries (the wall clock where the adapter has none)
+    Timestamps,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -686,6 +697,7 @@ fn time_both(
     scene: &rastertoy::bench::Scene,
     frames: usize,
     warmup: usize,
+    clock: rastertoy::bench::Clock,
 ) -> Result<(rastertoy::bench::Timing, Option<rastertoy::bench::Timing>)> {
     use rastertoy::raster::Raster;
     let mut paths = vec![DrawOptions::default()];
@@ -695,7 +707,7 @@ fn time_both(
             ..Default::default()
         });
     }
-    let mut t = rastertoy::bench::time_interleaved(r, gpu, scene, &paths, frames, warmup)?.into_iter();
+    let mut t = rastertoy::bench::time_interleaved(r, gpu, scene, &paths, frames, warmup, clock)?.into_iter();
     let compute = t.next().context("no compute timing")?;
     Ok((compute, t.next()))
 }
@@ -714,12 +726,14 @@ fn ablation_variants() -> Vec<(&'static str, rastertoy::raster::Tuning)> {
                 row_walk: false,
                 hiz: false,
                 native_wide: false,
+                flat_walk: false,
             },
         ),
         ("no tile cull", Tuning { tile_cull: false, ..on }),
         ("no early-out", Tuning { early_out: false, ..on }),
         ("no row walk", Tuning { row_walk: false, ..on }),
         ("no hi-z", Tuning { hiz: false, ..on }),
+        ("no flat walk", Tuning { flat_walk: false, ..on }),
         (
             "no native i64",
             Tuning {
@@ -834,13 +848,19 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
         "scene", "triangles", "size", "", "compute", "p95", "Mtri/s", "Mpix/s", "hardware", "p95", "ratio", "floor"
     );
     let mut json_scenes = Vec::new();
-    let mut clock = "wall time";
+    let has_timestamps = gpu.device.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+    let frame_clock = match args.clock {
+        ClockArg::Auto => rastertoy::bench::Clock::auto(&gpu, has_timestamps),
+        ClockArg::Timestamps if has_timestamps => rastertoy::bench::Clock::Timestamps,
+        _ => rastertoy::bench::Clock::Wall,
+    };
+    let mut clock = frame_clock.name();
     for s in &scenes {
-        let mut r = prepare(&gpu, atomics64, s, args.wall)?;
-        let (c, h) = time_both(&mut r, &gpu, s, frames, 3)?;
+        let mut r = prepare(&gpu, atomics64, s, args.clock == ClockArg::Wall)?;
+        let (c, h) = time_both(&mut r, &gpu, s, frames, 3, frame_clock)?;
         let counts = r.raster_counts()?;
         clock = c.clock;
-        let floor = time_floor(&mut r, &gpu, frames.min(10))?;
+        let floor = time_floor(&mut r, &gpu, frames.min(10), frame_clock)?;
         let tris = s.mesh.triangle_count() as f64;
         let pixels = (s.size.0 * s.size.1) as f64;
         let ratio = h.as_ref().map(|h| c.median() / h.median());
@@ -867,15 +887,21 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
                 "", counts.large_triangles, counts.tile_items, counts.hiz_skipped
             );
         }
-        if c.clock != "wall time" {
+        if !c.stages.is_empty() {
+            // what the timestamps account for, beside the wall clock
+            let sum = |t: &rastertoy::bench::Timing| t.stages.iter().map(|s| s.1).sum::<f64>();
             println!(
-                "{:<11}   wall clock (submit to done): compute {:.2} ms, hardware {}",
+                "{:<11}   timestamps: compute {:.2} ms (wall {:.2}, {:.0}% of it){}",
                 "",
+                sum(&c),
                 c.wall_median(),
-                h.as_ref().map_or("-".into(), |h| format!(
-                    "{:.2} ms, ratio {:.2}x",
+                100.0 * sum(&c) / c.wall_median(),
+                h.as_ref().map_or(String::new(), |h| format!(
+                    ", hardware {:.2} ms (wall {:.2}, {:.0}%); ratio by timestamps {:.2}x",
+                    sum(h),
                     h.wall_median(),
-                    c.wall_median() / h.wall_median()
+                    100.0 * sum(h) / h.wall_median(),
+                    sum(&c) / sum(h)
                 ))
             );
         }
@@ -894,7 +920,7 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
                     ..Default::default()
                 })
                 .collect();
-            let times = rastertoy::bench::time_interleaved(&mut r, &gpu, s, &opts, frames, 3)?;
+            let times = rastertoy::bench::time_interleaved(&mut r, &gpu, s, &opts, frames, 3, frame_clock)?;
             let base = times[0].median();
             for ((label, _), t) in variants.iter().zip(&times) {
                 println!(
@@ -963,8 +989,8 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
                 tex0: None,
                 camera: None,
             };
-            let mut r = prepare(&gpu, atomics64, &scene, args.wall)?;
-            let (c, h) = time_both(&mut r, &gpu, &scene, sweep_frames, 1)?;
+            let mut r = prepare(&gpu, atomics64, &scene, args.clock == ClockArg::Wall)?;
+            let (c, h) = time_both(&mut r, &gpu, &scene, sweep_frames, 1, frame_clock)?;
             println!(
                 "{:<28} {:>10.2} {:>10} {:>8}",
                 label,

@@ -179,6 +179,9 @@ pub struct Tuning {
     /// 64-bit edge arithmetic on native i64 where the adapter has SHADER_INT64 (else,
     /// and always without it, on the exact u32-pair emulation of wide.wgsl)
     pub native_wide: bool,
+    /// a small triangle's thread walks its bounding box in one loop over its pixels
+    /// (lanes of a SIMD batch then run max(w·h) steps, not max(h)·max(w))
+    pub flat_walk: bool,
 }
 
 impl Default for Tuning {
@@ -189,6 +192,7 @@ impl Default for Tuning {
             row_walk: true,
             hiz: true,
             native_wide: true,
+            flat_walk: true,
         }
     }
 }
@@ -290,6 +294,10 @@ struct Target {
     visibility: wgpu::Buffer,
     /// hierarchical z: one word per 16×16 tile (see `Tuning::hiz`)
     hiz: wgpu::Buffer,
+    /// the resolve's list of 8×8 tiles with covered pixels, its count, its dispatch
+    resolve_tiles: wgpu::Buffer,
+    resolve_count: wgpu::Buffer,
+    resolve_dispatch: wgpu::Buffer,
     output: wgpu::Texture,
     output_view: wgpu::TextureView,
     /// for the hardware reference path
@@ -368,6 +376,7 @@ struct Bound {
 /// The two pipelines built from a user's shader.
 pub struct ShadingPipelines {
     vertex: wgpu::ComputePipeline,
+    classify: wgpu::ComputePipeline,
     resolve: wgpu::ComputePipeline,
 }
 
@@ -400,6 +409,7 @@ impl ShadingBuilder {
             };
             ShadingPipelines {
                 vertex: pipeline("shading.vertex", "rt_vertex_main"),
+                classify: pipeline("shading.classify", "rt_resolve_classify"),
                 resolve: pipeline("shading.resolve", "rt_resolve_main"),
             }
         })
@@ -458,6 +468,7 @@ pub struct Renderer {
     clear: wgpu::ComputePipeline,
     tile_args: wgpu::ComputePipeline,
     hiz_args: wgpu::ComputePipeline,
+    resolve_args: wgpu::ComputePipeline,
     floor: wgpu::ComputePipeline,
     shading: Option<ShadingPipelines>,
     mesh: Option<MeshBuffers>,
@@ -571,6 +582,8 @@ impl Renderer {
                     storage(2, false),
                     storage(3, false),
                     storage_texture(4),
+                    storage(5, true),
+                    storage(6, false),
                 ],
             });
             // the user's bindings serve the compute passes and the hardware reference path
@@ -617,6 +630,8 @@ impl Renderer {
                     storage(3, true),
                     storage(4, true),
                     storage_texture(5),
+                    storage(6, false),
+                    storage(7, false),
                 ],
             });
             let raster_stages = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
@@ -679,6 +694,7 @@ impl Renderer {
             let clear = pipeline("raster.clear", &util, "clear_visibility", &util_pl);
             let tile_args = pipeline("raster.tile_args", &util, "tile_args", &util_pl);
             let hiz_args = pipeline("raster.hiz_args", &util, "hiz_args", &util_pl);
+            let resolve_args = pipeline("raster.resolve_args", &util, "resolve_args", &util_pl);
             let floor = pipeline("raster.memory_floor", &util, "memory_floor", &util_pl);
             let buffer = |label: &str, size: u64, usage: wgpu::BufferUsages| {
                 device.create_buffer(&wgpu::BufferDescriptor {
@@ -742,6 +758,7 @@ impl Renderer {
                 clear,
                 tile_args,
                 hiz_args,
+                resolve_args,
                 floor,
                 shading: None,
                 mesh: None,
@@ -1057,6 +1074,18 @@ impl Renderer {
                 usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
+            let storage = |label: &str, size: u64, extra: wgpu::BufferUsages| {
+                device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(label),
+                    size,
+                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | extra,
+                    mapped_at_creation: false,
+                })
+            };
+            let tiles8 = width.div_ceil(8) as u64 * height.div_ceil(8) as u64;
+            let resolve_tiles = storage("resolve.tiles", tiles8 * 4, wgpu::BufferUsages::empty());
+            let resolve_count = storage("resolve.count", 16, wgpu::BufferUsages::empty());
+            let resolve_dispatch = storage("resolve.dispatch", 12, wgpu::BufferUsages::INDIRECT);
             let output = device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("raster.output"),
                 size: wgpu::Extent3d {
@@ -1095,6 +1124,9 @@ impl Renderer {
                 height,
                 visibility,
                 hiz,
+                resolve_tiles,
+                resolve_count,
+                resolve_dispatch,
                 output,
                 output_view,
                 depth_view,
@@ -1159,6 +1191,8 @@ impl Renderer {
                         (2, bind_all(&self.tile_dispatch)),
                         (3, bind_all(&target.visibility)),
                         (4, wgpu::BindingResource::TextureView(&target.output_view)),
+                        (5, bind_all(&target.resolve_count)),
+                        (6, bind_all(&target.resolve_dispatch)),
                     ],
                 ),
                 globals: group(
@@ -1184,6 +1218,8 @@ impl Renderer {
                         (3, bind_all(&mesh.indices)),
                         (4, bind_all(&target.visibility)),
                         (5, wgpu::BindingResource::TextureView(&target.output_view)),
+                        (6, bind_all(&target.resolve_tiles)),
+                        (7, bind_all(&target.resolve_count)),
                     ],
                 ),
             });
@@ -1226,6 +1262,7 @@ impl Renderer {
             tile_cull: opts.tuning.tile_cull as u32,
             early_out: opts.tuning.early_out as u32,
             row_walk: opts.tuning.row_walk as u32,
+            flat_walk: opts.tuning.flat_walk as u32,
             // not where every fragment counts (overdraw), nor where depth is not the
             // key (painter) or is rounded after the bound is taken (depth bits)
             hiz: (opts.tuning.hiz
@@ -1237,6 +1274,8 @@ impl Renderer {
         let gpu = self.gpu.clone();
         let visibility = target.visibility.clone();
         let target_hiz = target.hiz.clone();
+        let resolve_count = target.resolve_count.clone();
+        let resolve_dispatch = target.resolve_dispatch.clone();
         let hiz = params.hiz == 1;
         self.bind();
         let mut globals = frame.globals(w, h);
@@ -1340,7 +1379,9 @@ impl Renderer {
                 pass(&mut enc, "setup/bin", &|p| {
                     p.set_pipeline(&raster.setup);
                     p.set_bind_group(0, &bound.raster, &[]);
-                    p.dispatch_workgroups(tx, ty, 1);
+                    if std::env::var_os("DBG_SKIP").is_none() {
+                        p.dispatch_workgroups(tx, ty, 1);
+                    }
                     args(p, if hiz { &self.hiz_args } else { &self.tile_args });
                 });
                 if hiz {
@@ -1357,11 +1398,18 @@ impl Renderer {
                     p.dispatch_workgroups_indirect(&self.tile_dispatch, 0);
                 });
             }
+            enc.clear_buffer(&resolve_count, 0, None);
             pass(&mut enc, "resolve", &|p| {
-                p.set_pipeline(&shading.resolve);
                 p.set_bind_group(0, &bound.globals, &[]);
                 p.set_bind_group(1, &bound.shading, &[]);
-                p.dispatch_workgroups(pixel_groups.0, pixel_groups.1, 1);
+                p.set_pipeline(&shading.classify);
+                p.dispatch_workgroups(w.div_ceil(8).div_ceil(8), h.div_ceil(8).div_ceil(8), 1);
+                p.set_pipeline(&self.resolve_args);
+                p.set_bind_group(0, &bound.util, &[]);
+                p.dispatch_workgroups(1, 1, 1);
+                p.set_bind_group(0, &bound.globals, &[]);
+                p.set_pipeline(&shading.resolve);
+                p.dispatch_workgroups_indirect(&resolve_dispatch, 0);
             });
             if let Some(p) = profiler {
                 p.resolve(&mut enc, labels.len());

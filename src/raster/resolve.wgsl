@@ -1,6 +1,50 @@
 // Resolve pass: for each pixel, the visible triangle's attributes, then fragment().
+//
+// lavapipe runs every branch of a shader for each SIMD batch of lanes, masked, even
+// when no lane takes it, so a dispatch over the whole screen pays for fragment() at
+// every background pixel. The resolve therefore runs in two steps: rt_resolve_classify
+// writes the background of the 8×8 tiles that hold no covered pixel and lists the
+// others, and rt_resolve_main shades only the listed tiles.
+
+fn rt_is_empty(key: vec2<u32>) -> bool {
+    return select(key.x == RT_EMPTY, key.y == 0u, rt_params.visibility == 1u);
+}
+
+// One thread per 8×8 tile.
 @compute @workgroup_size(8, 8)
-fn rt_resolve_main(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn rt_resolve_classify(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let origin = gid.xy * 8u;
+    if origin.x >= rt_params.width || origin.y >= rt_params.height {
+        return;
+    }
+    let size = min(vec2<u32>(8u), vec2<u32>(rt_params.width, rt_params.height) - origin);
+    // the overdraw view colours every pixel from its count: all tiles go to the resolve
+    var covered = rt_params.view == 6u;
+    for (var i = 0u; i < size.x * size.y; i++) {
+        let p = origin + vec2<u32>(i % size.x, i / size.x);
+        covered = covered || !rt_is_empty(rt_visibility[p.y * rt_params.width + p.x]);
+    }
+    if covered {
+        let slot = atomicAdd(&rt_tile_count[0], 1u);
+        rt_tiles[slot] = gid.x | (gid.y << 16u);
+    } else {
+        for (var i = 0u; i < size.x * size.y; i++) {
+            let p = origin + vec2<u32>(i % size.x, i / size.x);
+            let pixel = vec2<f32>(p) + vec2<f32>(0.5);
+            textureStore(rt_output, vec2<i32>(p), rt_background_color(pixel));
+        }
+    }
+}
+
+@compute @workgroup_size(8, 8)
+fn rt_resolve_main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>,
+                   @builtin(local_invocation_id) lid: vec3<u32>) {
+    let index = wg.y * groups.x + wg.x;
+    if index >= atomicLoad(&rt_tile_count[0]) {
+        return;
+    }
+    let tile = rt_tiles[index];
+    let gid = vec2<u32>(tile & 0xffffu, tile >> 16u) * 8u + lid.xy;
     if gid.x >= rt_params.width || gid.y >= rt_params.height {
         return;
     }
@@ -9,7 +53,7 @@ fn rt_resolve_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     var color: vec4<f32>;
     if rt_params.view == 6u {
         color = rt_heat(key.x);
-    } else if select(key.x == RT_EMPTY, key.y == 0u, rt_params.visibility == 1u) {
+    } else if rt_is_empty(key) {
         color = rt_background_color(pixel);
     } else {
         color = rt_view_color(rt_fragment(key.x, pixel));

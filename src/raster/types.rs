@@ -22,7 +22,7 @@ pub struct RtParams {
     pub early_out: u32,
     pub row_walk: u32,
     pub hiz: u32,
-    pub _pad2: u32,
+    pub flat_walk: u32,
 }
 
 /// `RtVertexIn`: one mesh vertex as uploaded.
@@ -165,7 +165,7 @@ mod tests {
                 early_out,
                 row_walk,
                 hiz,
-                _pad2
+                flat_walk
             ]
         );
         check!(types, RtVertexIn, "RtVertexIn", [position, normal, uv, color]);

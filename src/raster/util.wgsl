@@ -7,6 +7,9 @@
 @group(0) @binding(2) var<storage, read_write> tile_dispatch: array<u32, 6>;
 @group(0) @binding(3) var<storage, read_write> visibility: array<vec2<u32>>;
 @group(0) @binding(4) var output: texture_storage_2d<rgba8unorm, write>;
+// the resolve's count of listed tiles, and its indirect dispatch
+@group(0) @binding(5) var<storage, read> resolve_count: array<u32, 4>;
+@group(0) @binding(6) var<storage, read_write> resolve_dispatch: array<u32, 3>;
 
 // u64::MAX in every key: depth bits 0xffffffff lie above any depth in [0, 1].
 @compute @workgroup_size(8, 8)
@@ -17,11 +20,25 @@ fn clear_visibility(@builtin(global_invocation_id) gid: vec3<u32>) {
 }
 
 // n workgroups in rows of 32768 (the limit per dimension is 65535).
-fn groups_of(n: u32, at: u32) {
+fn rows_of(n: u32) -> vec3<u32> {
     let x = min(n, 32768u);
-    tile_dispatch[at] = x;
-    tile_dispatch[at + 1u] = select(0u, (n + x - 1u) / max(x, 1u), n > 0u);
-    tile_dispatch[at + 2u] = 1u;
+    return vec3<u32>(x, select(0u, (n + x - 1u) / max(x, 1u), n > 0u), 1u);
+}
+
+fn groups_of(n: u32, at: u32) {
+    let g = rows_of(n);
+    tile_dispatch[at] = g.x;
+    tile_dispatch[at + 1u] = g.y;
+    tile_dispatch[at + 2u] = g.z;
+}
+
+// The resolve: one workgroup per listed 8×8 tile.
+@compute @workgroup_size(1)
+fn resolve_args() {
+    let g = rows_of(resolve_count[0]);
+    resolve_dispatch[0] = g.x;
+    resolve_dispatch[1] = g.y;
+    resolve_dispatch[2] = g.z;
 }
 
 // The tile pass: one workgroup per tile item (those hierarchical z kept, when on).
