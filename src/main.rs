@@ -726,14 +726,20 @@ fn ablation_variants() -> Vec<(&'static str, rastertoy::raster::Tuning)> {
                 row_walk: false,
                 hiz: false,
                 native_wide: false,
-                flat_walk: false,
+                resolve_skip: false,
             },
         ),
         ("no tile cull", Tuning { tile_cull: false, ..on }),
         ("no early-out", Tuning { early_out: false, ..on }),
         ("no row walk", Tuning { row_walk: false, ..on }),
         ("no hi-z", Tuning { hiz: false, ..on }),
-        ("no flat walk", Tuning { flat_walk: false, ..on }),
+        (
+            "no resolve skip",
+            Tuning {
+                resolve_skip: false,
+                ..on
+            },
+        ),
         (
             "no native i64",
             Tuning {

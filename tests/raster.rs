@@ -704,3 +704,48 @@ fn native_and_emulated_wide_arithmetic_agree() {
         }
     }
 }
+
+/// The two-step resolve (background for the empty 8×8 tiles, fragment() only in the
+/// others) writes the very image of the resolve over every tile: shaded and debug
+/// views, sizes with partial tiles, both visibility algorithms.
+#[test]
+fn resolve_skipping_empty_tiles_changes_no_pixel() {
+    let Some(gpu) = gpu() else { return };
+    let module = default_shader();
+    let mesh = Mesh::load("builtin:sphere:40").unwrap();
+    for size in [(97u32, 61u32), (160, 120)] {
+        let cam = rastertoy::CameraSpec::default().resolve(&mesh, size.0 as f32 / size.1 as f32);
+        for (view, visibility) in [
+            (View::Shaded, rastertoy::Visibility::ZBuffer),
+            (View::TriangleId, rastertoy::Visibility::ZBuffer),
+            (View::Shaded, rastertoy::Visibility::Painter),
+            (View::Overdraw, rastertoy::Visibility::ZBuffer),
+        ] {
+            let images: Vec<image::RgbaImage> = [true, false]
+                .into_iter()
+                .map(|resolve_skip| {
+                    let opts = DrawOptions {
+                        view,
+                        visibility,
+                        tuning: rastertoy::raster::Tuning {
+                            resolve_skip,
+                            ..Default::default()
+                        },
+                        ..Default::default()
+                    };
+                    render(&gpu, gpu.has_atomics64, &mesh, cam, size, opts, &module).image
+                })
+                .collect();
+            let (n, first) = differences(images[0].as_raw(), images[1].as_raw());
+            assert_eq!(
+                n, 0,
+                "{size:?} {view:?} {visibility:?}: {n} bytes differ, first {first:?}"
+            );
+            let background = images[0].get_pixel(0, 0);
+            assert!(
+                images[0].pixels().any(|p| p != background),
+                "{size:?} {view:?}: the sphere is missing, the test shows nothing"
+            );
+        }
+    }
+}

@@ -101,25 +101,6 @@ fn walk_small(t: Tri) {
     let tl0 = is_top_left(r1, r2);
     let tl1 = is_top_left(r2, r0);
     let tl2 = is_top_left(r0, r1);
-    if params.flat_walk == 1u {
-        // one loop over the box's pixels, row after row
-        let n = (t.hi.x - t.lo.x + 1u) * (t.hi.y - t.lo.y + 1u);
-        var x = t.lo.x;
-        var y = t.lo.y;
-        for (var i = 0u; i < n; i++) {
-            let p = pixel_centre(x, y) - t.v0;
-            let e0 = edge_small(r1, r2, p);
-            let e1 = edge_small(r2, r0, p);
-            let e2 = edge_small(r0, r1, p);
-            if (e0 > 0 || (e0 == 0 && tl0)) && (e1 > 0 || (e1 == 0 && tl1)) && (e2 > 0 || (e2 == 0 && tl2)) {
-                emit(t, vec2<u32>(x, y), f32(e1), f32(e2));
-            }
-            let wrap = x == t.hi.x;
-            x = select(x + 1u, t.lo.x, wrap);
-            y = select(y, y + 1u, wrap);
-        }
-        return;
-    }
     for (var y = t.lo.y; y <= t.hi.y; y++) {
         for (var x = t.lo.x; x <= t.hi.x; x++) {
             let p = pixel_centre(x, y) - t.v0;

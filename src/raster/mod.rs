@@ -179,9 +179,10 @@ pub struct Tuning {
     /// 64-bit edge arithmetic on native i64 where the adapter has SHADER_INT64 (else,
     /// and always without it, on the exact u32-pair emulation of wide.wgsl)
     pub native_wide: bool,
-    /// a small triangle's thread walks its bounding box in one loop over its pixels
-    /// (lanes of a SIMD batch then run max(w·h) steps, not max(h)·max(w))
-    pub flat_walk: bool,
+    /// the resolve shades only the 8×8 tiles that hold a covered pixel, and writes the
+    /// background of the others in a cheap pass (lavapipe runs every branch masked,
+    /// so a full-screen resolve pays for fragment() at every background pixel)
+    pub resolve_skip: bool,
 }
 
 impl Default for Tuning {
@@ -192,7 +193,7 @@ impl Default for Tuning {
             row_walk: true,
             hiz: true,
             native_wide: true,
-            flat_walk: true,
+            resolve_skip: true,
         }
     }
 }
@@ -1262,7 +1263,7 @@ impl Renderer {
             tile_cull: opts.tuning.tile_cull as u32,
             early_out: opts.tuning.early_out as u32,
             row_walk: opts.tuning.row_walk as u32,
-            flat_walk: opts.tuning.flat_walk as u32,
+            resolve_skip: opts.tuning.resolve_skip as u32,
             // not where every fragment counts (overdraw), nor where depth is not the
             // key (painter) or is rounded after the bound is taken (depth bits)
             hiz: (opts.tuning.hiz

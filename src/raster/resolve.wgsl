@@ -19,7 +19,8 @@ fn rt_resolve_classify(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let size = min(vec2<u32>(8u), vec2<u32>(rt_params.width, rt_params.height) - origin);
     // the overdraw view colours every pixel from its count: all tiles go to the resolve
-    var covered = rt_params.view == 6u;
+    // (as they all do with the skip switched off)
+    var covered = rt_params.view == 6u || rt_params.resolve_skip == 0u;
     for (var i = 0u; i < size.x * size.y; i++) {
         let p = origin + vec2<u32>(i % size.x, i / size.x);
         covered = covered || !rt_is_empty(rt_visibility[p.y * rt_params.width + p.x]);

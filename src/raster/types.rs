@@ -22,7 +22,11 @@ pub struct RtParams {
     pub early_out: u32,
     pub row_walk: u32,
     pub hiz: u32,
-    pub flat_walk: u32,
+    pub resolve_skip: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
+    pub _pad3: u32,
 }
 
 /// `RtVertexIn`: one mesh vertex as uploaded.
@@ -165,7 +169,11 @@ mod tests {
                 early_out,
                 row_walk,
                 hiz,
-                flat_walk
+                resolve_skip,
+                _pad0,
+                _pad1,
+                _pad2,
+                _pad3
             ]
         );
         check!(types, RtVertexIn, "RtVertexIn", [position, normal, uv, color]);

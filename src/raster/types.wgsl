@@ -25,8 +25,12 @@ struct RtParams {
     row_walk: u32,
     // hierarchical z: skip a tile item that lies behind a triangle covering its whole tile
     hiz: u32,
-    // small triangles: one loop over the bounding box's pixels, not a loop per row
-    flat_walk: u32,
+    // resolve: shade only the 8×8 tiles that hold a covered pixel (else every tile)
+    resolve_skip: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+    _pad3: u32,
 }
 
 // Threads in one row of a 2-D dispatch: 1024 groups of 64. Counts above it
