@@ -1380,9 +1380,7 @@ impl Renderer {
                 pass(&mut enc, "setup/bin", &|p| {
                     p.set_pipeline(&raster.setup);
                     p.set_bind_group(0, &bound.raster, &[]);
-                    if std::env::var_os("DBG_SKIP").is_none() {
-                        p.dispatch_workgroups(tx, ty, 1);
-                    }
+                    p.dispatch_workgroups(tx, ty, 1);
                     args(p, if hiz { &self.hiz_args } else { &self.tile_args });
                 });
                 if hiz {
