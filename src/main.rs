@@ -727,6 +727,7 @@ fn ablation_variants() -> Vec<(&'static str, rastertoy::raster::Tuning)> {
                 hiz: false,
                 native_wide: false,
                 resolve_skip: false,
+                split_setup: false,
             },
         ),
         ("no tile cull", Tuning { tile_cull: false, ..on }),
@@ -737,6 +738,13 @@ fn ablation_variants() -> Vec<(&'static str, rastertoy::raster::Tuning)> {
             "no resolve skip",
             Tuning {
                 resolve_skip: false,
+                ..on
+            },
+        ),
+        (
+            "no split setup",
+            Tuning {
+                split_setup: false,
                 ..on
             },
         ),
@@ -889,8 +897,8 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
         println!("{:<11}   compute stages (ms): {}", "", stages.join(", "));
         if counts.tile_items > 0 {
             println!(
-                "{:<11}   tile pass: {} large triangles, {} tile items, {} skipped by hierarchical z",
-                "", counts.large_triangles, counts.tile_items, counts.hiz_skipped
+                "{:<11}   tile pass: {} large triangles, {} tile items, {} skipped by hierarchical z; {} triangles deferred by setup",
+                "", counts.large_triangles, counts.tile_items, counts.hiz_skipped, counts.deferred
             );
         }
         if !c.stages.is_empty() {
@@ -958,6 +966,7 @@ fn bench(args: BenchArgs) -> Result<ExitCode> {
             "large_triangles": counts.large_triangles,
             "tile_items": counts.tile_items,
             "hiz_skipped_items": counts.hiz_skipped,
+            "deferred_triangles": counts.deferred,
             "floor_ms": floor,
         }));
     }

@@ -749,3 +749,70 @@ fn resolve_skipping_empty_tiles_changes_no_pixel() {
         }
     }
 }
+
+/// Every optimisation switch changes only the speed: with each one off, the visibility
+/// keys equal those with all on (small, large and near-clipped triangles, both atomics
+/// paths).
+#[test]
+fn optimisation_switches_change_no_key() {
+    let Some(gpu) = gpu() else { return };
+    use rastertoy::raster::Tuning;
+    let module = default_shader();
+    let on = Tuning::default();
+    let switches = [
+        (
+            "split setup",
+            Tuning {
+                split_setup: false,
+                ..on
+            },
+        ),
+        ("tile cull", Tuning { tile_cull: false, ..on }),
+        ("early-out", Tuning { early_out: false, ..on }),
+        ("row walk", Tuning { row_walk: false, ..on }),
+    ];
+    let sphere = Mesh::load("builtin:sphere:120").unwrap();
+    let cube = Mesh::load("builtin:cube").unwrap();
+    let scenes = [
+        (
+            "sphere",
+            rastertoy::CameraSpec::default().resolve(&sphere, 4.0 / 3.0),
+            sphere.clone(),
+        ),
+        (
+            "inside a cube (all clipped)",
+            camera(Vec3::new(0.2, 0.1, 0.3), Vec3::new(1.0, 0.2, -1.0), 0.05, 10.0),
+            cube,
+        ),
+        (
+            "large random",
+            camera(Vec3::ZERO, Vec3::new(0.0, 0.0, -1.0), 0.5, 10.0),
+            large_random_triangles(30, 9),
+        ),
+    ];
+    let paths: &[bool] = if gpu.has_atomics64 { &[true, false] } else { &[false] };
+    for (name, cam, mesh) in &scenes {
+        for &atomics64 in paths {
+            let keys = |tuning: Tuning| {
+                let opts = DrawOptions {
+                    view: View::TriangleId,
+                    tuning,
+                    ..Default::default()
+                };
+                render(&gpu, atomics64, mesh, *cam, (160, 120), opts, &module).visibility
+            };
+            let all_on = keys(on);
+            assert!(
+                all_on.iter().filter(|k| k[0] != u32::MAX).count() > 100,
+                "{name}: too little drawn"
+            );
+            for (switch, tuning) in &switches {
+                let (n, first) = differences(&all_on, &keys(*tuning));
+                assert_eq!(
+                    n, 0,
+                    "{name}, 64-bit {atomics64}, {switch} off: {n} keys differ, first {first:?}"
+                );
+            }
+        }
+    }
+}

@@ -8,13 +8,15 @@
 @group(0) @binding(4) var<storage, read_write> records: array<u32>;
 @group(0) @binding(5) var<storage, read_write> items: array<vec2<u32>>;
 // [0] records reserved, [1] tile items reserved, [2] tile items skipped by hierarchical
-// z, [3] tile items it kept
-@group(0) @binding(6) var<storage, read_write> counts: array<atomic<u32>, 4>;
+// z, [3] tile items it kept, [4] triangles listed for setup_deferred
+@group(0) @binding(6) var<storage, read_write> counts: array<atomic<u32>, 8>;
 // Hierarchical z, one word per 16×16 tile: an upper bound of the depth that every
 // pixel of the tile ends with, as !bits(z) so that a cleared (zero) word means none.
 @group(0) @binding(7) var<storage, read_write> hiz: array<atomic<u32>>;
 // The tile items that hierarchical z keeps ([3] of counts), for the tile pass.
 @group(0) @binding(8) var<storage, read_write> live_items: array<vec2<u32>>;
+// The triangles that the split setup pass leaves to setup_deferred ([4] of counts).
+@group(0) @binding(9) var<storage, read_write> deferred: array<u32>;
 
 const SUBPIXEL: f32 = 256.0;
 // Guard band in NDC units: geometry beyond |x|,|y| > GUARD·w is clipped, which
@@ -285,17 +287,27 @@ fn project(c: vec4<f32>) -> Screen {
     return s;
 }
 
-fn raster_triangle(s0: Screen, s1: Screen, s2: Screen, id: u32, order: u32) {
+struct Setup {
+    t: Tri,
+    // false: nothing to draw (degenerate, culled, or off screen)
+    draw: bool,
+    // walked by the setup thread, else binned to tiles
+    small: bool,
+}
+
+fn triangle_of(s0: Screen, s1: Screen, s2: Screen, id: u32, order: u32) -> Setup {
+    var s: Setup;
+    s.draw = false;
     let a = s1.xy - s0.xy;
     let b = s2.xy - s0.xy;
     // twice the signed area; negative is counter-clockwise in NDC, a front face
     let area = wide_sub(wide_mul(a.x, b.y), wide_mul(b.x, a.y));
     if wide_is_zero(area) {
-        return;
+        return s;
     }
     let front = wide_is_neg(area);
     if (params.cull == 1u && !front) || (params.cull == 2u && front) {
-        return;
+        return s;
     }
     var t: Tri;
     t.id = id;
@@ -318,16 +330,27 @@ fn raster_triangle(s0: Screen, s1: Screen, s2: Screen, id: u32, order: u32) {
     let plo = max((mn + vec2<i32>(127)) >> vec2<u32>(8u), vec2<i32>(0));
     let phi = min((mx - vec2<i32>(128)) >> vec2<u32>(8u), vec2<i32>(i32(params.width) - 1, i32(params.height) - 1));
     if plo.x > phi.x || plo.y > phi.y {
-        return;
+        return s;
     }
     t.lo = vec2<u32>(plo);
     t.hi = vec2<u32>(phi);
     let extent = mx - mn;
     let pixels = (t.hi.x - t.lo.x + 1u) * (t.hi.y - t.lo.y + 1u);
-    if extent.x <= SMALL_EXTENT && extent.y <= SMALL_EXTENT && pixels <= params.small_area {
-        walk_small(t);
+    s.t = t;
+    s.draw = true;
+    s.small = extent.x <= SMALL_EXTENT && extent.y <= SMALL_EXTENT && pixels <= params.small_area;
+    return s;
+}
+
+fn raster_triangle(s0: Screen, s1: Screen, s2: Screen, id: u32, order: u32) {
+    let s = triangle_of(s0, s1, s2, id, order);
+    if !s.draw {
+        return;
+    }
+    if s.small {
+        walk_small(s.t);
     } else {
-        bin_large(t);
+        bin_large(s.t);
     }
 }
 
@@ -361,26 +384,74 @@ fn finite(c: vec4<f32>) -> bool {
     return all(abs(c) < vec4<f32>(1e30));
 }
 
-fn setup_triangle(tri: u32) {
-    let c0 = vertices[indices[3u * tri + 0u]].clip;
-    let c1 = vertices[indices[3u * tri + 1u]].clip;
-    let c2 = vertices[indices[3u * tri + 2u]].clip;
-    if !(finite(c0) && finite(c1) && finite(c2)) {
-        return;
-    }
-    // all three outside one frustum plane: nothing to draw
-    if (c0.x > c0.w && c1.x > c1.w && c2.x > c2.w) || (c0.x < -c0.w && c1.x < -c1.w && c2.x < -c2.w)
-        || (c0.y > c0.w && c1.y > c1.w && c2.y > c2.w) || (c0.y < -c0.w && c1.y < -c1.w && c2.y < -c2.w)
-        || (c0.z < 0.0 && c1.z < 0.0 && c2.z < 0.0) || (c0.z > c0.w && c1.z > c1.w && c2.z > c2.w) {
-        return;
-    }
+struct Clip {
+    c0: vec4<f32>,
+    c1: vec4<f32>,
+    c2: vec4<f32>,
     // the painter sorts by the centroid's view depth; geometry behind the eye counts as 0
-    let order = bitcast<u32>(max((c0.w + c1.w + c2.w) / 3.0, 0.0));
+    order: u32,
+    // false: nothing of it can be seen
+    visible: bool,
+    // within the near plane and the guard band: no clipping needed
+    inside: bool,
+}
+
+fn clip_of(tri: u32) -> Clip {
+    var k: Clip;
+    k.c0 = vertices[indices[3u * tri + 0u]].clip;
+    k.c1 = vertices[indices[3u * tri + 1u]].clip;
+    k.c2 = vertices[indices[3u * tri + 2u]].clip;
+    let c0 = k.c0;
+    let c1 = k.c1;
+    let c2 = k.c2;
+    // not finite, or all three outside one frustum plane: nothing to draw
+    k.visible = finite(c0) && finite(c1) && finite(c2)
+        && !((c0.x > c0.w && c1.x > c1.w && c2.x > c2.w) || (c0.x < -c0.w && c1.x < -c1.w && c2.x < -c2.w)
+        || (c0.y > c0.w && c1.y > c1.w && c2.y > c2.w) || (c0.y < -c0.w && c1.y < -c1.w && c2.y < -c2.w)
+        || (c0.z < 0.0 && c1.z < 0.0 && c2.z < 0.0) || (c0.z > c0.w && c1.z > c1.w && c2.z > c2.w));
+    k.order = bitcast<u32>(max((c0.w + c1.w + c2.w) / 3.0, 0.0));
     var inside = true;
     for (var p = 0u; p < 5u; p++) {
         inside = inside && plane_distance(p, c0) >= 0.0 && plane_distance(p, c1) >= 0.0 && plane_distance(p, c2) >= 0.0;
     }
-    if inside {
+    k.inside = inside;
+    return k;
+}
+
+// The setup pass's own path (when split): a small triangle that needs no clipping
+// is walked here; any other is listed for setup_deferred. lavapipe runs every branch
+// for each batch of lanes, masked, so keeping the clipper and the binning out of this
+// entry point saves their cost on the batches that need neither.
+fn setup_small(tri: u32) {
+    let k = clip_of(tri);
+    if !k.visible {
+        return;
+    }
+    if !k.inside {
+        deferred[atomicAdd(&counts[4], 1u)] = tri;
+        return;
+    }
+    let s = triangle_of(project(k.c0), project(k.c1), project(k.c2), tri, k.order);
+    if !s.draw {
+        return;
+    }
+    if s.small {
+        walk_small(s.t);
+    } else {
+        deferred[atomicAdd(&counts[4], 1u)] = tri;
+    }
+}
+
+fn setup_triangle(tri: u32) {
+    let k = clip_of(tri);
+    if !k.visible {
+        return;
+    }
+    let c0 = k.c0;
+    let c1 = k.c1;
+    let c2 = k.c2;
+    let order = k.order;
+    if k.inside {
         raster_triangle(project(c0), project(c1), project(c2), tri, order);
         return;
     }
@@ -427,8 +498,30 @@ fn setup_triangle(tri: u32) {
     }
 }
 
+// The setup pass, split: small unclipped triangles here, the others listed.
 @compute @workgroup_size(64)
 fn setup(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let tri = gid.y * RT_DISPATCH_ROW + gid.x;
+    if tri >= params.triangle_count {
+        return;
+    }
+    setup_small(tri);
+}
+
+// The listed triangles: clipping, then walking or binning.
+@compute @workgroup_size(64)
+fn setup_deferred(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>,
+                  @builtin(local_invocation_id) lid: vec3<u32>) {
+    let index = (wg.y * groups.x + wg.x) * 64u + lid.x;
+    if index >= atomicLoad(&counts[4]) {
+        return;
+    }
+    setup_triangle(deferred[index]);
+}
+
+// The setup pass in one (Tuning::split_setup off): every triangle's whole setup.
+@compute @workgroup_size(64)
+fn setup_all(@builtin(global_invocation_id) gid: vec3<u32>) {
     let tri = gid.y * RT_DISPATCH_ROW + gid.x;
     if tri >= params.triangle_count {
         return;

@@ -70,15 +70,20 @@ fn rt_heat(count: u32) -> vec4<f32> {
 
 // The colour a pixel gets in view `rt_params.view` (all but overdraw).
 fn rt_view_color(f: Fragment) -> vec4<f32> {
+    // fragment() is called in one place only: lavapipe runs every case of the switch
+    // for each batch of pixels, masked, so a second call would cost a second fragment()
+    var shaded = vec4<f32>(0.0);
+    if rt_params.view == 0u || rt_params.view == 7u {
+        shaded = fragment(f);
+    }
     switch rt_params.view {
-        case 0u: { return fragment(f); }
+        case 0u: { return shaded; }
         case 1u: { return vec4<f32>(vec3<f32>(f.depth), 1.0); }
         case 2u: { return vec4<f32>(f.normal * 0.5 + 0.5, 1.0); }
         case 3u: { return vec4<f32>(f.uv, 0.0, 1.0); }
         case 4u: { return vec4<f32>(f.barycentric, 1.0); }
         case 7u: {
             // wireframe over the user's shading: edges one pixel wide
-            let shaded = fragment(f);
             let edge = 1.0 - smoothstep(0.5, 1.5, edge_distance(f));
             return vec4<f32>(mix(shaded.rgb, vec3<f32>(1.0, 1.0, 1.0), edge), 1.0);
         }

@@ -183,6 +183,9 @@ pub struct Tuning {
     /// background of the others in a cheap pass (lavapipe runs every branch masked,
     /// so a full-screen resolve pays for fragment() at every background pixel)
     pub resolve_skip: bool,
+    /// the setup pass walks the small triangles that need no clipping and lists the
+    /// others for a second dispatch, which alone holds the clipper and the binning
+    pub split_setup: bool,
 }
 
 impl Default for Tuning {
@@ -194,6 +197,7 @@ impl Default for Tuning {
             hiz: true,
             native_wide: true,
             resolve_skip: true,
+            split_setup: true,
         }
     }
 }
@@ -285,6 +289,8 @@ struct MeshBuffers {
     vertex_in: wgpu::Buffer,
     vertex_out: wgpu::Buffer,
     indices: wgpu::Buffer,
+    /// the triangles the split setup pass leaves to its deferred dispatch
+    deferred: wgpu::Buffer,
     vertex_count: u32,
     triangle_count: u32,
 }
@@ -419,6 +425,8 @@ impl ShadingBuilder {
 
 struct RasterPipelines {
     setup: wgpu::ComputePipeline,
+    setup_deferred: wgpu::ComputePipeline,
+    setup_all: wgpu::ComputePipeline,
     hiz_cull: wgpu::ComputePipeline,
     tiles: wgpu::ComputePipeline,
 }
@@ -442,6 +450,8 @@ impl RasterPipelines {
         };
         RasterPipelines {
             setup: pipeline("setup"),
+            setup_deferred: pipeline("setup_deferred"),
+            setup_all: pipeline("setup_all"),
             hiz_cull: pipeline("hiz_cull"),
             tiles: pipeline("raster_tiles"),
         }
@@ -469,6 +479,7 @@ pub struct Renderer {
     clear: wgpu::ComputePipeline,
     tile_args: wgpu::ComputePipeline,
     hiz_args: wgpu::ComputePipeline,
+    deferred_args: wgpu::ComputePipeline,
     resolve_args: wgpu::ComputePipeline,
     floor: wgpu::ComputePipeline,
     shading: Option<ShadingPipelines>,
@@ -573,6 +584,7 @@ impl Renderer {
                     storage(6, false),
                     storage(7, false),
                     storage(8, false),
+                    storage(9, false),
                 ],
             });
             let util_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -696,6 +708,7 @@ impl Renderer {
             let tile_args = pipeline("raster.tile_args", &util, "tile_args", &util_pl);
             let hiz_args = pipeline("raster.hiz_args", &util, "hiz_args", &util_pl);
             let resolve_args = pipeline("raster.resolve_args", &util, "resolve_args", &util_pl);
+            let deferred_args = pipeline("raster.deferred_args", &util, "deferred_args", &util_pl);
             let floor = pipeline("raster.memory_floor", &util, "memory_floor", &util_pl);
             let buffer = |label: &str, size: u64, usage: wgpu::BufferUsages| {
                 device.create_buffer(&wgpu::BufferDescriptor {
@@ -739,10 +752,10 @@ impl Renderer {
                 records: buffer("raster.records", RECORD_CAPACITY as u64 * RECORD_WORDS * 4, st),
                 items: buffer("raster.items", ITEM_CAPACITY as u64 * 8, st),
                 live_items: buffer("raster.live_items", ITEM_CAPACITY as u64 * 8, st),
-                counts: buffer("raster.counts", 16, st),
+                counts: buffer("raster.counts", 32, st),
                 tile_dispatch: buffer(
                     "raster.tile_dispatch",
-                    24,
+                    36,
                     wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::INDIRECT,
                 ),
                 raster_layout,
@@ -759,6 +772,7 @@ impl Renderer {
                 clear,
                 tile_args,
                 hiz_args,
+                deferred_args,
                 resolve_args,
                 floor,
                 shading: None,
@@ -1037,6 +1051,12 @@ impl Renderer {
                     contents: bytemuck::cast_slice(&pad_indices),
                     usage: st | wgpu::BufferUsages::COPY_SRC,
                 }),
+                deferred: device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("mesh.deferred"),
+                    size: (pad_indices.len() / 3 * 4) as u64,
+                    usage: st,
+                    mapped_at_creation: false,
+                }),
                 vertex_count: verts.len() as u32,
                 triangle_count: mesh.indices.len() as u32,
             }
@@ -1172,6 +1192,7 @@ impl Renderer {
                         (6, bind_all(&self.counts)),
                         (7, bind_all(&target.hiz)),
                         (8, bind_all(&self.live_items)),
+                        (9, bind_all(&mesh.deferred)),
                     ],
                 ),
                 hardware: group(
@@ -1278,6 +1299,7 @@ impl Renderer {
         let resolve_count = target.resolve_count.clone();
         let resolve_dispatch = target.resolve_dispatch.clone();
         let hiz = params.hiz == 1;
+        let split_setup = opts.tuning.split_setup;
         self.bind();
         let mut globals = frame.globals(w, h);
         for (slot, t) in globals.texture_size.iter_mut().zip(&self.textures) {
@@ -1378,9 +1400,18 @@ impl Renderer {
                     p.dispatch_workgroups(1, 1, 1);
                 };
                 pass(&mut enc, "setup/bin", &|p| {
-                    p.set_pipeline(&raster.setup);
                     p.set_bind_group(0, &bound.raster, &[]);
-                    p.dispatch_workgroups(tx, ty, 1);
+                    if split_setup {
+                        p.set_pipeline(&raster.setup);
+                        p.dispatch_workgroups(tx, ty, 1);
+                        args(p, &self.deferred_args);
+                        p.set_pipeline(&raster.setup_deferred);
+                        p.set_bind_group(0, &bound.raster, &[]);
+                        p.dispatch_workgroups_indirect(&self.tile_dispatch, 24);
+                    } else {
+                        p.set_pipeline(&raster.setup_all);
+                        p.dispatch_workgroups(tx, ty, 1);
+                    }
                     args(p, if hiz { &self.hiz_args } else { &self.tile_args });
                 });
                 if hiz {
@@ -1722,14 +1753,15 @@ impl Renderer {
 
     /// The work counts of the last compute frame's last raster phase.
     pub fn raster_counts(&self) -> Result<RasterCounts, GpuError> {
-        let data = self.gpu.read_copy("readback.counts", 16, |enc, staging| {
-            enc.copy_buffer_to_buffer(&self.counts, 0, staging, 0, 16);
+        let data = self.gpu.read_copy("readback.counts", 32, |enc, staging| {
+            enc.copy_buffer_to_buffer(&self.counts, 0, staging, 0, 32);
         })?;
         let c: Vec<u32> = bytemuck::pod_collect_to_vec(&data);
         Ok(RasterCounts {
             large_triangles: c[0],
             tile_items: c[1],
             hiz_skipped: c[2],
+            deferred: c[4],
         })
     }
 }
@@ -1743,6 +1775,8 @@ pub struct RasterCounts {
     pub tile_items: u32,
     /// tile items skipped whole by hierarchical z
     pub hiz_skipped: u32,
+    /// triangles the split setup pass left to its deferred dispatch (clipped or large)
+    pub deferred: u32,
 }
 
 #[cfg(test)]

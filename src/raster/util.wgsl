@@ -2,9 +2,9 @@
 // arguments of the tile pass.
 
 @group(0) @binding(0) var<uniform> params: RtParams;
-@group(0) @binding(1) var<storage, read> counts: array<u32, 4>;
-// [0..3] the tile pass, [3..6] the hierarchical-z pass
-@group(0) @binding(2) var<storage, read_write> tile_dispatch: array<u32, 6>;
+@group(0) @binding(1) var<storage, read> counts: array<u32, 8>;
+// [0..3] the tile pass, [3..6] the hierarchical-z pass, [6..9] the deferred setup
+@group(0) @binding(2) var<storage, read_write> tile_dispatch: array<u32, 9>;
 @group(0) @binding(3) var<storage, read_write> visibility: array<vec2<u32>>;
 @group(0) @binding(4) var output: texture_storage_2d<rgba8unorm, write>;
 // the resolve's count of listed tiles, and its indirect dispatch
@@ -30,6 +30,12 @@ fn groups_of(n: u32, at: u32) {
     tile_dispatch[at] = g.x;
     tile_dispatch[at + 1u] = g.y;
     tile_dispatch[at + 2u] = g.z;
+}
+
+// The deferred setup: one thread per listed triangle, 64 to a workgroup.
+@compute @workgroup_size(1)
+fn deferred_args() {
+    groups_of((counts[4] + 63u) / 64u, 6u);
 }
 
 // The resolve: one workgroup per listed 8×8 tile.
