@@ -712,7 +712,7 @@ fn time_both(
     Ok((compute, t.next()))
 }
 
-/// `bench --ablation`: every optimisation on, then each one off alone, then all off.
+/// `bench --ablation`: every optimisation on, all off, then each one off alone.
 fn ablation_variants() -> Vec<(&'static str, rastertoy::raster::Tuning)> {
     use rastertoy::raster::Tuning;
     let on = Tuning::default();
