@@ -2,7 +2,6 @@
 //! running the same fragment()) on the same adapter, side by side in one run. Figures
 //! only: nothing here passes or fails.
 
-use crate::raster::Raster;
 use crate::scene::texture::TextureData;
 use crate::shader::compose::{capabilities, compose_for, Stages};
 use crate::{frame_for, Camera, CameraSpec, DrawOptions, Gpu, Mesh, Renderer, UserShader};
@@ -78,24 +77,6 @@ pub fn overdraw_quads() -> Mesh {
     m.average_face_normals(&key);
     m.has_uv = true;
     m
-}
-
-/// Times `frames` frames of one path after `warmup` untimed ones. With timestamps the
-/// frame time is the GPU time of all its passes; without, the wall time of submit + wait.
-pub fn time_path(
-    r: &mut Renderer,
-    gpu: &Gpu,
-    scene: &Scene,
-    raster: Raster,
-    frames: usize,
-    warmup: usize,
-) -> anyhow::Result<Timing> {
-    let opts = DrawOptions {
-        raster,
-        ..Default::default()
-    };
-    let clock = Clock::auto(gpu, r.is_profiling());
-    Ok(time_interleaved(r, gpu, scene, &[opts], frames, warmup, clock)?.remove(0))
 }
 
 /// Times several variants of a scene (paths, or optimisations switched off) with their

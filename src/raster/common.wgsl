@@ -26,7 +26,6 @@ const TILE: u32 = 16u;
 const RECORD_WORDS: u32 = 16u;
 // Largest edge extent (in 1/256 px) for which the 32-bit edge functions are exact.
 const SMALL_EXTENT: i32 = 16384;
-const NO_RECORD: u32 = 0xffffffffu;
 
 struct Tri {
     v0: vec2<i32>,
@@ -163,10 +162,8 @@ fn load_record(r: u32) -> Tri {
 // lo..hi: (min, max), each widened by a bound of the rounding in emit(). z is linear
 // in the pixel, so its extremes lie at corners; emit() evaluates the same formula
 // on the same exact edge values, so its z at any pixel inside lies in the range.
-fn depth_range(t: Tri, lo: vec2<u32>, hi: vec2<u32>) -> vec2<f32> {
-    let c0 = pixel_centre(lo.x, lo.y);
-    let c1 = pixel_centre(hi.x, hi.y);
-    let corners = array<vec2<i32>, 4>(c0, vec2<i32>(c1.x, c0.y), vec2<i32>(c0.x, c1.y), c1);
+fn depth_range(t: Tri, rect: Rect) -> vec2<f32> {
+    let corners = corners_of(rect);
     var r = vec2<f32>(3.0e38, -3.0e38);
     var err = 0.0;
     for (var c = 0; c < 4; c++) {
@@ -180,6 +177,31 @@ fn depth_range(t: Tri, lo: vec2<u32>, hi: vec2<u32>) -> vec2<f32> {
     return r + vec2<f32>(-2.0 * err, 2.0 * err);
 }
 
+// A rectangle of pixels, lo..hi inclusive.
+struct Rect {
+    lo: vec2<u32>,
+    hi: vec2<u32>,
+}
+
+// The pixels of a tile that lie on the screen.
+fn tile_rect(tile: vec2<u32>) -> Rect {
+    let lo = tile * TILE;
+    return Rect(lo, min(lo + vec2<u32>(TILE - 1u), vec2<u32>(params.width - 1u, params.height - 1u)));
+}
+
+// The pixels of a tile within a triangle's bounding box (the box lies on the screen).
+fn item_rect(t: Tri, tile: vec2<u32>) -> Rect {
+    let lo = tile * TILE;
+    return Rect(max(lo, t.lo), min(lo + vec2<u32>(TILE - 1u), t.hi));
+}
+
+// The pixel centres at a rectangle's corners, in 1/256 px.
+fn corners_of(r: Rect) -> array<vec2<i32>, 4> {
+    let c0 = pixel_centre(r.lo.x, r.lo.y);
+    let c1 = pixel_centre(r.hi.x, r.hi.y);
+    return array<vec2<i32>, 4>(c0, vec2<i32>(c1.x, c0.y), vec2<i32>(c0.x, c1.y), c1);
+}
+
 fn tile_index(tile: vec2<u32>) -> u32 {
     return tile.y * ((params.width + TILE - 1u) / TILE) + tile.x;
 }
@@ -187,9 +209,7 @@ fn tile_index(tile: vec2<u32>) -> u32 {
 // A triangle that covers all of a tile's pixels, at depths within [0, 1], bounds the
 // depth each of them ends with by its own maximum there, whatever else is drawn.
 fn hiz_register(t: Tri, tile: vec2<u32>) {
-    let lo = tile * TILE;
-    let hi = min(lo + vec2<u32>(TILE - 1u), vec2<u32>(params.width - 1u, params.height - 1u));
-    let range = depth_range(t, lo, hi);
+    let range = depth_range(t, tile_rect(tile));
     if range.x >= 0.0 && range.y <= 1.0 {
         atomicMax(&hiz[tile_index(tile)], ~bitcast<u32>(range.y));
     }
@@ -205,11 +225,8 @@ const TILE_FULL: u32 = 2u;
 // all pass the in-test of every edge and the box holds the whole tile (up to the
 // screen's edge), so that every pixel of the tile is covered (the triangle is convex).
 fn tile_coverage(t: Tri, tile: vec2<u32>) -> u32 {
-    let lo = max(tile * TILE, t.lo);
-    let hi = min(tile * TILE + vec2<u32>(TILE - 1u), t.hi);
-    let c0 = pixel_centre(lo.x, lo.y);
-    let c1 = pixel_centre(hi.x, hi.y);
-    let corners = array<vec2<i32>, 4>(c0, vec2<i32>(c1.x, c0.y), vec2<i32>(c0.x, c1.y), c1);
+    let rect = item_rect(t, tile);
+    let corners = corners_of(rect);
     let a = array<vec2<i32>, 3>(t.v1, t.v2, t.v0);
     let b = array<vec2<i32>, 3>(t.v2, t.v0, t.v1);
     // No early return from inside the loops: lavapipe (Mesa 22.3) then loses lanes of
@@ -226,9 +243,8 @@ fn tile_coverage(t: Tri, tile: vec2<u32>) -> u32 {
         }
         touches = touches && !outside;
     }
-    let whole_lo = tile * TILE;
-    let whole_hi = min(whole_lo + vec2<u32>(TILE - 1u), vec2<u32>(params.width - 1u, params.height - 1u));
-    let whole = all(lo == whole_lo) && all(hi == whole_hi);
+    let whole_tile = tile_rect(tile);
+    let whole = all(rect.lo == whole_tile.lo) && all(rect.hi == whole_tile.hi);
     return select(select(TILE_NONE, TILE_PARTIAL, touches), TILE_FULL, inside && whole);
 }
 
@@ -540,15 +556,10 @@ fn hiz_cull(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) group
         return;
     }
     let item = items[index];
-    if item.x == NO_RECORD {
-        return;
-    }
     let t = load_record(item.x);
     let tile = vec2<u32>(item.y & 0xffffu, item.y >> 16u);
     let bound = atomicLoad(&hiz[tile_index(tile)]);
-    let lo = max(tile * TILE, t.lo);
-    let hi = min(tile * TILE + vec2<u32>(TILE - 1u), t.hi);
-    if bound != 0u && depth_range(t, lo, hi).x > bitcast<f32>(~bound) {
+    if bound != 0u && depth_range(t, item_rect(t, tile)).x > bitcast<f32>(~bound) {
         atomicAdd(&counts[2], 1u);
     } else {
         live_items[atomicAdd(&counts[3], 1u)] = item;
@@ -572,9 +583,6 @@ fn raster_tiles(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) g
         item = live_items[index];
     } else {
         item = items[index];
-    }
-    if item.x == NO_RECORD {
-        return;
     }
     let t = load_record(item.x);
     let y = (item.y >> 16u) * TILE + lid.x;
