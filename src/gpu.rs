@@ -19,36 +19,63 @@ pub enum GpuError {
     /// A wgpu validation or out-of-memory error inside an error scope.
     #[error("GPU error while {what}: {message}")]
     Scope { what: String, message: String },
-    /// 64-bit atomics were forced but the device lacks them.
-    #[error("--atomics 64 needs SHADER_INT64 and SHADER_INT64_ATOMIC_MIN_MAX; {adapter} lacks {missing}")]
-    MissingFeatures { adapter: String, missing: String },
+    /// Something asked for needs device features the adapter lacks.
+    #[error("{needed_for} needs {missing}, which {adapter} lacks")]
+    MissingFeatures {
+        adapter: String,
+        /// the missing features, as wgpu names them
+        missing: String,
+        /// what needs them (an option, a path)
+        needed_for: String,
+    },
+    /// A size or count beyond what the device (or rastertoy) can hold.
+    #[error("{what} needs {needed}, over the limit of {limit}")]
+    Limit {
+        what: String,
+        needed: String,
+        limit: String,
+    },
+    /// A draw was asked for before everything it needs was set.
+    #[error("cannot render yet: {0}")]
+    NotReady(&'static str),
+    /// A combination of options that this path cannot draw.
+    #[error("{0}")]
+    Unsupported(String),
     /// Mapping a buffer for readback failed.
     #[error("GPU readback failed: {0}")]
     Readback(String),
+    /// rastertoy's own wiring is wrong (a bug: the tests catch these).
+    #[error("internal error (please report it): {0}")]
+    Internal(String),
+}
+
+/// The error for `required` features that `available` lacks (None when it has them all).
+pub fn missing_features(
+    adapter: &wgpu::AdapterInfo,
+    available: wgpu::Features,
+    required: wgpu::Features,
+    needed_for: &str,
+) -> Option<GpuError> {
+    let missing = required - available;
+    (!missing.is_empty()).then(|| GpuError::MissingFeatures {
+        adapter: describe(adapter),
+        missing: format!("{missing:?}"),
+        needed_for: needed_for.to_string(),
+    })
 }
 
 /// Which visibility path to use.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum Atomics {
-    /// 64-bit when the device has it, else 32-bit.
+    /// 64-bit when the adapter has it, else 32-bit
     #[default]
     Auto,
-    /// One 64-bit atomicMin of (depth | id).
+    /// one 64-bit atomicMin of (depth | id)
+    #[value(name = "64")]
     Bits64,
-    /// A depth pass, then an id pass, with 32-bit atomics.
+    /// a depth pass, then an id pass, with 32-bit atomics
+    #[value(name = "32")]
     Bits32,
-}
-
-impl std::str::FromStr for Atomics {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "auto" => Ok(Atomics::Auto),
-            "64" => Ok(Atomics::Bits64),
-            "32" => Ok(Atomics::Bits32),
-            _ => Err(format!("expected auto, 64 or 32, not {s:?}")),
-        }
-    }
 }
 
 /// The features the 64-bit visibility key needs.
@@ -204,11 +231,10 @@ impl Gpu {
         match wanted {
             Atomics::Auto => Ok(self.has_atomics64),
             Atomics::Bits32 => Ok(false),
-            Atomics::Bits64 if self.has_atomics64 => Ok(true),
-            Atomics::Bits64 => Err(GpuError::MissingFeatures {
-                adapter: describe(&self.info),
-                missing: format!("{:?}", ATOMICS64 - self.adapter.features()),
-            }),
+            Atomics::Bits64 => match missing_features(&self.info, self.device.features(), ATOMICS64, "--atomics 64") {
+                Some(e) => Err(e),
+                None => Ok(true),
+            },
         }
     }
 
@@ -225,6 +251,14 @@ impl Gpu {
                 message: e.to_string(),
             }),
             None => Ok(out),
+        }
+    }
+
+    /// Fails with [`GpuError::MissingFeatures`] unless the device has `required`.
+    pub fn require(&self, required: wgpu::Features, needed_for: &str) -> Result<(), GpuError> {
+        match missing_features(&self.info, self.device.features(), required, needed_for) {
+            Some(e) => Err(e),
+            None => Ok(()),
         }
     }
 
@@ -325,5 +359,34 @@ impl Gpu {
             .to_vec();
         buffer.unmap();
         Ok(data)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn info() -> wgpu::AdapterInfo {
+        let mut i = wgpu::AdapterInfo::new(wgpu::DeviceType::Cpu, wgpu::Backend::Gl);
+        i.name = "test adapter".into();
+        i
+    }
+
+    /// A bug once said "--atomics 64 needs SHADER_INT64" for every missing feature,
+    /// PRIMITIVE_INDEX (the hardware path) included.
+    #[test]
+    fn missing_features_name_what_is_missing_and_for_what() {
+        let e = missing_features(&info(), ATOMICS64, wgpu::Features::PRIMITIVE_INDEX, "--raster hardware")
+            .expect("missing");
+        let m = e.to_string();
+        assert!(m.contains("PRIMITIVE_INDEX") && m.contains("--raster hardware"), "{m}");
+        assert!(!m.contains("atomics") && !m.contains("INT64"), "{m}");
+        let e = missing_features(&info(), wgpu::Features::SHADER_INT64, ATOMICS64, "--atomics 64").expect("missing");
+        let m = e.to_string();
+        assert!(
+            m.contains("SHADER_INT64_ATOMIC_MIN_MAX") && m.contains("--atomics 64"),
+            "{m}"
+        );
+        assert!(missing_features(&info(), ATOMICS64, ATOMICS64, "x").is_none());
     }
 }

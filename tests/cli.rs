@@ -69,7 +69,7 @@ fn invalid_shader_is_reported_at_its_line_and_column() {
 fn bad_inputs_give_errors_not_panics() {
     let cases: Vec<Vec<&str>> = vec![
         vec!["render", "--mesh", "/no/such/mesh.obj"],
-        vec!["render", "--mesh", "builtin:torus"],
+        vec!["render", "--mesh", "builtin:donut"],
         vec!["render", "--mesh", "builtin:sphere:x"],
         vec!["render", "/no/such/shader.wgsl"],
         vec!["render", "--size", "0x10"],

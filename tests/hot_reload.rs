@@ -32,12 +32,8 @@ fn rig(name: &str) -> Option<Rig> {
     let file = dir.join("live.wgsl");
     std::fs::write(&file, shader_for(10)).unwrap();
     let user = UserShader::load(&file).unwrap();
-    let module = rastertoy::compose(&user, naga::valid::Capabilities::default()).unwrap();
-    let mut renderer = Renderer::new(gpu.clone(), gpu.has_atomics64).unwrap();
-    renderer.set_shader(&module).unwrap();
     let mesh = Mesh::load("builtin:cube").unwrap();
-    renderer.set_mesh(&mesh).unwrap();
-    renderer.resize(16, 16).unwrap();
+    let renderer = session(&gpu, gpu.has_atomics64, &mesh, &user, (16, 16), false).renderer;
     let inputs = Inputs {
         shader: Some(file.clone()),
         ..Default::default()
@@ -45,7 +41,7 @@ fn rig(name: &str) -> Option<Rig> {
     let hot = HotReload::start(
         inputs,
         vec![file.clone()],
-        renderer.shading_builder(),
+        renderer.pipeline_builder(),
         naga::valid::Capabilities::default(),
     )
     .unwrap();

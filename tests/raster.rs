@@ -5,6 +5,7 @@ mod common;
 use common::*;
 use glam::{Vec2, Vec3};
 use rastertoy::raster::cpu::Accumulate;
+use rastertoy::raster::{Switch, Tuning};
 use rastertoy::{Cull, DrawOptions, Mesh, View};
 
 fn check_against_cpu(
@@ -529,10 +530,6 @@ fn hardware_path_agrees_with_compute() {
         eprintln!("skipping: no PRIMITIVE_INDEX here");
         return;
     }
-    let user = rastertoy::UserShader::default_shader();
-    let caps = rastertoy::shader::compose::capabilities(gpu.device.features());
-    let hw =
-        rastertoy::shader::compose::compose_for(&user, caps, rastertoy::shader::compose::Stages::Hardware).unwrap();
     let module = default_shader();
     let mut meshes = vec![("sphere".to_string(), Mesh::load("builtin:sphere:64").unwrap())];
     if let Some(files) = corpus() {
@@ -546,11 +543,8 @@ fn hardware_path_agrees_with_compute() {
     let size = (320u32, 240u32);
     for (name, mesh) in &meshes {
         let cam = rastertoy::CameraSpec::default().resolve(mesh, size.0 as f32 / size.1 as f32);
-        let mut r = rastertoy::Renderer::new(gpu.clone(), gpu.has_atomics64).unwrap();
-        r.set_shader(&module).unwrap();
-        r.set_hardware_shader(&hw).unwrap();
-        r.set_mesh(mesh).unwrap();
-        r.resize(size.0, size.1).unwrap();
+        let mut s = session(&gpu, gpu.has_atomics64, mesh, &module, size, true);
+        let r = &mut s.renderer;
         let frame = rastertoy::frame_for(mesh, cam, 0.0);
         let mut ids = Vec::new();
         for raster in [rastertoy::raster::Raster::Compute, rastertoy::raster::Raster::Hardware] {
@@ -625,16 +619,11 @@ fn hierarchical_z_skips_work_and_changes_nothing() {
                 let mut keys = Vec::new();
                 let mut skipped = Vec::new();
                 for hiz in [true, false] {
-                    let mut r = rastertoy::Renderer::new(gpu.clone(), atomics64).expect("renderer");
-                    r.set_shader(&module).expect("shader");
-                    r.set_mesh(mesh).expect("mesh");
-                    r.resize(size.0, size.1).expect("size");
+                    let mut s = session(&gpu, atomics64, mesh, &module, size, false);
+                    let r = &mut s.renderer;
                     let opts = DrawOptions {
                         view: View::TriangleId,
-                        tuning: rastertoy::raster::Tuning {
-                            hiz,
-                            ..Default::default()
-                        },
+                        tuning: Tuning::default().with(Switch::Hiz, hiz),
                         ..Default::default()
                     };
                     r.render(&rastertoy::frame_for(mesh, cam, 0.0), &opts).expect("render");
@@ -686,10 +675,7 @@ fn native_and_emulated_wide_arithmetic_agree() {
                 .map(|native_wide| {
                     let opts = DrawOptions {
                         view: View::TriangleId,
-                        tuning: rastertoy::raster::Tuning {
-                            native_wide,
-                            ..Default::default()
-                        },
+                        tuning: Tuning::default().with(Switch::NativeWide, native_wide),
                         ..Default::default()
                     };
                     render(&gpu, atomics64, mesh, cam, (200, 150), opts, &module).visibility
@@ -727,10 +713,7 @@ fn resolve_skipping_empty_tiles_changes_no_pixel() {
                     let opts = DrawOptions {
                         view,
                         visibility,
-                        tuning: rastertoy::raster::Tuning {
-                            resolve_skip,
-                            ..Default::default()
-                        },
+                        tuning: Tuning::default().with(Switch::ResolveSkip, resolve_skip),
                         ..Default::default()
                     };
                     render(&gpu, gpu.has_atomics64, &mesh, cam, size, opts, &module).image
@@ -756,21 +739,10 @@ fn resolve_skipping_empty_tiles_changes_no_pixel() {
 #[test]
 fn optimisation_switches_change_no_key() {
     let Some(gpu) = gpu() else { return };
-    use rastertoy::raster::Tuning;
     let module = default_shader();
     let on = Tuning::default();
-    let switches = [
-        (
-            "split setup",
-            Tuning {
-                split_setup: false,
-                ..on
-            },
-        ),
-        ("tile cull", Tuning { tile_cull: false, ..on }),
-        ("early-out", Tuning { early_out: false, ..on }),
-        ("row walk", Tuning { row_walk: false, ..on }),
-    ];
+    let switches = [Switch::SplitSetup, Switch::TileCull, Switch::EarlyOut, Switch::RowWalk]
+        .map(|s| (s.name(), on.with(s, false)));
     let sphere = Mesh::load("builtin:sphere:120").unwrap();
     let cube = Mesh::load("builtin:cube").unwrap();
     let scenes = [

@@ -94,18 +94,11 @@ struct Probe {
 fn probe(src: &str) -> Option<Probe> {
     let gpu = gpu()?;
     let (mesh, cam) = scene();
-    let module = rastertoy::compose(
-        &UserShader {
-            name: "probe.wgsl".into(),
-            text: src.into(),
-        },
-        naga::valid::Capabilities::default(),
-    )
-    .unwrap_or_else(|d| panic!("{}", rastertoy::shader::diagnostics::render_all(&d)));
-    let mut renderer = Renderer::new(gpu.clone(), gpu.has_atomics64).unwrap();
-    renderer.set_shader(&module).unwrap();
-    renderer.set_mesh(&mesh).unwrap();
-    renderer.resize(SIZE, SIZE).unwrap();
+    let user = UserShader {
+        name: "probe.wgsl".into(),
+        text: src.into(),
+    };
+    let renderer = session(&gpu, gpu.has_atomics64, &mesh, &user, (SIZE, SIZE), false).renderer;
     let frame = rastertoy::frame_for(&mesh, cam, 0.0);
     Some(Probe { renderer, frame })
 }
@@ -331,11 +324,7 @@ fn uniforms_arrive() {
     // a triangle covering the whole view, so every probe pixel is shaded
     let Some(gpu) = gpu() else { return };
     let mesh = big_triangle();
-    let module = shader(src);
-    let mut r = Renderer::new(gpu.clone(), gpu.has_atomics64).unwrap();
-    r.set_shader(&module).unwrap();
-    r.set_mesh(&mesh).unwrap();
-    r.resize(32, 16).unwrap();
+    let mut r = session(&gpu, gpu.has_atomics64, &mesh, &shader(src), (32, 16), false).renderer;
     r.set_texture(
         1,
         &TextureData {
@@ -453,10 +442,7 @@ fn textures_and_filters() {
         return textureLoad(tex0, vec2<i32>(0, 0), 0);
     }";
     let mesh = big_triangle();
-    let mut r = Renderer::new(gpu.clone(), gpu.has_atomics64).unwrap();
-    r.set_shader(&shader(src)).unwrap();
-    r.set_mesh(&mesh).unwrap();
-    r.resize(8, 4).unwrap();
+    let mut r = session(&gpu, gpu.has_atomics64, &mesh, &shader(src), (8, 4), false).renderer;
     r.set_texture(2, &tex).unwrap();
     let cam = Camera {
         eye: Vec3::new(0.0, 0.0, 2.0),
@@ -499,7 +485,7 @@ fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(params.tint, params.ga
     let Some(mut p) = probe(src) else { return };
     let px = p.run().get_pixel(16, 16).0;
     assert_eq!(px, [51, 102, 153, 64]);
-    let module = shader(src);
+    let module = rastertoy::compose(&shader(src), naga::valid::Capabilities::default()).unwrap();
     let mut values = module.params.defaults();
     module.params.set(&mut values, "gain=1").unwrap();
     module.params.set(&mut values, "tint=1,0,0.5").unwrap();

@@ -1,11 +1,14 @@
 //! Hot reload: notify watches the parent folders of every input (editors save by
 //! writing a temporary file and renaming it), a worker thread debounces, skips
 //! saves whose content did not change, validates, and builds the new pipelines in
-//! its own error scope. The main loop only swaps in what succeeded.
+//! its own error scope. The main loop only swaps in what succeeded. The same worker
+//! builds the hardware path's pipelines when the window asks for them, so that no
+//! build ever runs on the frame thread.
 
-use crate::raster::{ShadingBuilder, ShadingPipelines};
+use crate::raster::{HardwareBuildError, HardwarePipelines, PipelineBuilder, Raster, ShadingPipelines};
 use crate::scene::texture::TextureData;
-use crate::shader::{compose, Diagnostic, ShadingModule, UserShader};
+use crate::scene::Normals;
+use crate::shader::{Diagnostic, ShadingModule, UserShader};
 use crate::Mesh;
 use notify::Watcher as _;
 use std::collections::{HashMap, HashSet};
@@ -34,6 +37,12 @@ pub enum Reload {
     ShaderFailed {
         diagnostics: Vec<Diagnostic>,
     },
+    /// The hardware path's pipelines asked for with [`HotReload::build_hardware`], for
+    /// the shader of that `generation`.
+    Hardware {
+        generation: u64,
+        result: Result<HardwarePipelines, HardwareBuildError>,
+    },
     Mesh {
         mesh: Box<Mesh>,
     },
@@ -54,7 +63,24 @@ pub struct Inputs {
     pub shader: Option<PathBuf>,
     /// An OBJ file (built-ins are not watched).
     pub mesh: Option<PathBuf>,
+    /// the vertex normals a reloaded mesh gets (as `--normals`)
+    pub normals: Normals,
     pub textures: [Option<PathBuf>; 4],
+}
+
+/// Why hot reload could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum WatchError {
+    #[error("cannot start the file watcher: {0}")]
+    Watcher(#[from] notify::Error),
+    #[error("cannot start the reload thread: {0}")]
+    Thread(#[from] std::io::Error),
+}
+
+/// What the worker receives: file events, and build requests.
+enum Msg {
+    File(notify::Result<notify::Event>),
+    Hardware { user: UserShader, generation: u64 },
 }
 
 fn hash(bytes: &[u8]) -> u64 {
@@ -79,6 +105,7 @@ fn key(p: &Path) -> PathBuf {
 /// The running watcher; dropping it stops the worker.
 pub struct HotReload {
     pub events: Receiver<Reload>,
+    requests: Sender<Msg>,
     _stop: Sender<()>,
 }
 
@@ -90,7 +117,7 @@ enum Kind {
 
 struct Worker {
     inputs: Inputs,
-    builder: ShadingBuilder,
+    builder: PipelineBuilder,
     caps: naga::valid::Capabilities,
     out: Sender<Reload>,
     watcher: notify::RecommendedWatcher,
@@ -107,16 +134,16 @@ impl HotReload {
     pub fn start(
         inputs: Inputs,
         shader_files: Vec<PathBuf>,
-        builder: ShadingBuilder,
+        builder: PipelineBuilder,
         caps: naga::valid::Capabilities,
-    ) -> Result<HotReload, String> {
+    ) -> Result<HotReload, WatchError> {
         let (out, events) = mpsc::channel();
         let (stop_tx, stop_rx) = mpsc::channel::<()>();
-        let (fs_tx, fs_rx) = mpsc::channel::<notify::Result<notify::Event>>();
+        let (msg_tx, msg_rx) = mpsc::channel::<Msg>();
+        let fs_tx = msg_tx.clone();
         let watcher = notify::recommended_watcher(move |e| {
-            let _ = fs_tx.send(e);
-        })
-        .map_err(|e| format!("cannot start the file watcher: {e}"))?;
+            let _ = fs_tx.send(Msg::File(e));
+        })?;
         let mut w = Worker {
             inputs,
             builder,
@@ -148,9 +175,18 @@ impl HotReload {
         }
         std::thread::Builder::new()
             .name("hot-reload".into())
-            .spawn(move || w.run(fs_rx, stop_rx))
-            .map_err(|e| format!("cannot start the reload thread: {e}"))?;
-        Ok(HotReload { events, _stop: stop_tx })
+            .spawn(move || w.run(msg_rx, stop_rx))?;
+        Ok(HotReload {
+            events,
+            requests: msg_tx,
+            _stop: stop_tx,
+        })
+    }
+
+    /// Asks the worker to build the hardware path for `user`; the answer comes back as
+    /// [`Reload::Hardware`] with this `generation`.
+    pub fn build_hardware(&self, user: UserShader, generation: u64) {
+        let _ = self.requests.send(Msg::Hardware { user, generation });
     }
 
     fn shader_state_key() -> PathBuf {
@@ -201,7 +237,7 @@ impl Worker {
             .map(Kind::Texture)
     }
 
-    fn run(mut self, fs: Receiver<notify::Result<notify::Event>>, stop: Receiver<()>) {
+    fn run(mut self, msgs: Receiver<Msg>, stop: Receiver<()>) {
         // pending reloads: kind → (first event, deadline)
         let mut pending: Vec<(u8, Instant, Instant)> = Vec::new();
         let code = |k: &Kind| match k {
@@ -220,8 +256,14 @@ impl Worker {
                 .map_or(Duration::from_millis(200), |d| {
                     d.saturating_duration_since(Instant::now())
                 });
-            match fs.recv_timeout(timeout) {
-                Ok(Ok(event)) => {
+            match msgs.recv_timeout(timeout) {
+                Ok(Msg::Hardware { user, generation }) => {
+                    let t0 = Instant::now();
+                    let result = self.builder.compose_hardware(&user);
+                    log::debug!("hardware path built in {:.1} ms", t0.elapsed().as_secs_f64() * 1e3);
+                    let _ = self.out.send(Reload::Hardware { generation, result });
+                }
+                Ok(Msg::File(Ok(event))) => {
                     for p in &event.paths {
                         let k = key(p);
                         if !self.files.contains_key(&k) {
@@ -237,7 +279,7 @@ impl Worker {
                         }
                     }
                 }
-                Ok(Err(e)) => log::warn!("file watcher: {e}"),
+                Ok(Msg::File(Err(e))) => log::warn!("file watcher: {e}"),
                 Err(RecvTimeoutError::Disconnected) => return,
                 Err(RecvTimeoutError::Timeout) => {}
             }
@@ -298,7 +340,7 @@ impl Worker {
             }
         };
         let t0 = Instant::now();
-        let composed = compose(&user, self.caps);
+        let composed = crate::raster::compose(&user, self.caps, Raster::Compute);
         log::debug!(
             "{}: composed and validated in {:.1} ms",
             user.name,
@@ -307,14 +349,7 @@ impl Worker {
         match composed {
             Ok(module) => {
                 // includes may have changed: watch what the shader uses now
-                let files: Vec<PathBuf> = module
-                    .composition
-                    .files
-                    .iter()
-                    .filter(|f| !f.name.starts_with('<'))
-                    .map(|f| PathBuf::from(&f.name))
-                    .collect();
-                self.track_shader(&files);
+                self.track_shader(&module.composition.user_files());
                 // the state now covers the includes this shader really uses
                 if let Some(h) = self.shader_hash(&root) {
                     self.hashes.insert(HotReload::shader_state_key(), h);
@@ -361,7 +396,7 @@ impl Worker {
             Ok(None) => true,
             Ok(Some(b)) => {
                 if self.changed(&path, &b) {
-                    let msg = match Mesh::load(&path.to_string_lossy()) {
+                    let msg = match Mesh::load_with_normals(&path.to_string_lossy(), self.inputs.normals) {
                         Ok(mesh) => Reload::Mesh { mesh: Box::new(mesh) },
                         Err(e) => Reload::InputFailed {
                             message: format!("{e}; keeping the previous mesh"),

@@ -1,5 +1,6 @@
 // What a pixel's fragment is: shared by the resolve pass and the hardware reference path.
 
+// The id word of a pixel that no triangle covers.
 const RT_EMPTY: u32 = 0xffffffffu;
 
 // Perspective-correct barycentrics from clip space (homogeneous rasterization):
@@ -52,52 +53,4 @@ fn rt_fragment(tri: u32, pixel: vec2<f32>) -> Fragment {
     f.front_facing = dot(vec3<f32>(a.clip.x, a.clip.y, a.clip.w),
         cross(vec3<f32>(b.clip.x, b.clip.y, b.clip.w), vec3<f32>(c.clip.x, c.clip.y, c.clip.w))) > 0.0;
     return f;
-}
-
-fn rt_byte(v: u32) -> f32 {
-    return f32(v & 0xffu) / 255.0;
-}
-
-// Overdraw heatmap: 0 black, 1 blue, 2 green, 4 yellow, 8 and more red.
-fn rt_heat(count: u32) -> vec4<f32> {
-    if count == 0u {
-        return vec4<f32>(0.0, 0.0, 0.0, 1.0);
-    }
-    let t = clamp(log2(f32(count)) / 3.0, 0.0, 1.0);
-    let cold = mix(vec3<f32>(0.1, 0.2, 1.0), vec3<f32>(0.1, 0.9, 0.2), clamp(t * 2.0, 0.0, 1.0));
-    return vec4<f32>(mix(cold, vec3<f32>(1.0, 0.15, 0.1), clamp(t * 2.0 - 1.0, 0.0, 1.0)), 1.0);
-}
-
-// The colour a pixel gets in view `rt_params.view` (all but overdraw).
-fn rt_view_color(f: Fragment) -> vec4<f32> {
-    // fragment() is called in one place only: lavapipe runs every case of the switch
-    // for each batch of pixels, masked, so a second call would cost a second fragment()
-    var shaded = vec4<f32>(0.0);
-    if rt_params.view == 0u || rt_params.view == 7u {
-        shaded = fragment(f);
-    }
-    switch rt_params.view {
-        case 0u: { return shaded; }
-        case 1u: { return vec4<f32>(vec3<f32>(f.depth), 1.0); }
-        case 2u: { return vec4<f32>(f.normal * 0.5 + 0.5, 1.0); }
-        case 3u: { return vec4<f32>(f.uv, 0.0, 1.0); }
-        case 4u: { return vec4<f32>(f.barycentric, 1.0); }
-        case 7u: {
-            // wireframe over the user's shading: edges one pixel wide
-            let edge = 1.0 - smoothstep(0.5, 1.5, edge_distance(f));
-            return vec4<f32>(mix(shaded.rgb, vec3<f32>(1.0, 1.0, 1.0), edge), 1.0);
-        }
-        default: {
-            let id = f.triangle_id + 1u;
-            return vec4<f32>(rt_byte(id >> 16u), rt_byte(id >> 8u), rt_byte(id), 1.0);
-        }
-    }
-}
-
-// Background pixels: background() in the shaded views, black in the debug views.
-fn rt_background_color(pixel: vec2<f32>) -> vec4<f32> {
-    if rt_params.view == 0u || rt_params.view == 7u {
-        return background(pixel);
-    }
-    return vec4<f32>(0.0, 0.0, 0.0, 1.0);
 }

@@ -7,7 +7,7 @@
 // others, and rt_resolve_main shades only the listed tiles.
 
 fn rt_is_empty(key: vec2<u32>) -> bool {
-    return select(key.x == RT_EMPTY, key.y == 0u, rt_params.visibility == 1u);
+    return select(key.x == RT_EMPTY, key.y == 0u, rt_params.visibility == RT_VISIBILITY_PAINTER);
 }
 
 // One thread per 8×8 tile.
@@ -20,7 +20,7 @@ fn rt_resolve_classify(@builtin(global_invocation_id) gid: vec3<u32>) {
     let size = min(vec2<u32>(8u), vec2<u32>(rt_params.width, rt_params.height) - origin);
     // the overdraw view colours every pixel from its count: all tiles go to the resolve
     // (as they all do with the skip switched off)
-    var covered = rt_params.view == 6u || rt_params.resolve_skip == 0u;
+    var covered = rt_params.view == RT_VIEW_OVERDRAW || !rt_tuned(RT_TUNE_RESOLVE_SKIP);
     for (var i = 0u; i < size.x * size.y; i++) {
         let p = origin + vec2<u32>(i % size.x, i / size.x);
         covered = covered || !rt_is_empty(rt_visibility[p.y * rt_params.width + p.x]);
@@ -52,7 +52,7 @@ fn rt_resolve_main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups
     let key = rt_visibility[gid.y * rt_params.width + gid.x];
     let pixel = vec2<f32>(gid.xy) + vec2<f32>(0.5);
     var color: vec4<f32>;
-    if rt_params.view == 6u {
+    if rt_params.view == RT_VIEW_OVERDRAW {
         color = rt_heat(key.x);
     } else if rt_is_empty(key) {
         color = rt_background_color(pixel);

@@ -1,5 +1,6 @@
 // Bindings of the two passes that run user code (vertex and resolve). They follow
-// the prelude and the user's file in one composed module.
+// the prelude and the user's file in one composed module. Declared once in Rust
+// (bindings.rs, SHADING), which a test checks against these lines.
 @group(1) @binding(0) var<uniform> rt_params: RtParams;
 @group(1) @binding(1) var<storage, read> rt_vertex_in: array<RtVertexIn>;
 @group(1) @binding(2) var<storage, read_write> rt_vertex_out: array<RtVertexRecord>;
@@ -11,3 +12,7 @@
 // in [0] (see resolve.wgsl; util.wgsl makes the resolve's dispatch from it).
 @group(1) @binding(6) var<storage, read_write> rt_tiles: array<u32>;
 @group(1) @binding(7) var<storage, read_write> rt_tile_count: array<atomic<u32>, 4>;
+
+fn rt_tuned(s: u32) -> bool {
+    return (rt_params.tuning & s) != 0u;
+}

@@ -18,11 +18,7 @@ pub struct RtParams {
     pub small_area: u32,
     pub visibility: u32,
     pub depth_bits: u32,
-    pub tile_cull: u32,
-    pub early_out: u32,
-    pub row_walk: u32,
-    pub hiz: u32,
-    pub resolve_skip: u32,
+    pub tuning: u32,
     pub _pad0: u32,
     pub _pad1: u32,
     pub _pad2: u32,
@@ -100,13 +96,6 @@ pub struct Globals {
     pub _pad2: u32,
 }
 
-/// Words per large-triangle record (`RECORD_WORDS` in common.wgsl).
-pub const RECORD_WORDS: u64 = 16;
-/// Side of a binning tile in pixels (`TILE` in common.wgsl).
-pub const TILE: u32 = 16;
-/// Threads per dispatch row (`RT_DISPATCH_ROW` in types.wgsl).
-pub const DISPATCH_ROW: u32 = 65536;
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -165,11 +154,7 @@ mod tests {
                 small_area,
                 visibility,
                 depth_bits,
-                tile_cull,
-                early_out,
-                row_walk,
-                hiz,
-                resolve_skip,
+                tuning,
                 _pad0,
                 _pad1,
                 _pad2,
@@ -219,13 +204,5 @@ mod tests {
                 _pad2
             ]
         );
-    }
-
-    #[test]
-    fn shared_constants_match_wgsl() {
-        let common = include_str!("common.wgsl");
-        assert!(common.contains(&format!("const RECORD_WORDS: u32 = {RECORD_WORDS}u;")));
-        assert!(common.contains(&format!("const TILE: u32 = {TILE}u;")));
-        assert!(include_str!("types.wgsl").contains(&format!("const RT_DISPATCH_ROW: u32 = {DISPATCH_ROW}u;")));
     }
 }

@@ -6,7 +6,7 @@
 fn vis_write(pixel: u32, depth_bits: u32, tri: u32) {
     let key = (u64(depth_bits) << 32u) | u64(tri);
     // a plain read first: skip the atomic when the pixel already holds something nearer
-    if params.early_out == 1u && atomicLoad(&visibility[pixel]) <= key {
+    if rt_tuned(RT_TUNE_EARLY_OUT) && atomicLoad(&visibility[pixel]) <= key {
         return;
     }
     atomicMin(&visibility[pixel], key);

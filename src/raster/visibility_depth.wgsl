@@ -3,7 +3,7 @@
 @group(0) @binding(3) var<storage, read_write> visibility: array<atomic<u32>>;
 
 fn vis_write(pixel: u32, depth_bits: u32, tri: u32) {
-    if params.early_out == 1u && atomicLoad(&visibility[2u * pixel + 1u]) <= depth_bits {
+    if rt_tuned(RT_TUNE_EARLY_OUT) && atomicLoad(&visibility[2u * pixel + 1u]) <= depth_bits {
         return;
     }
     atomicMin(&visibility[2u * pixel + 1u], depth_bits);

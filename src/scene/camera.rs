@@ -54,3 +54,52 @@ pub fn depth_range(eye: Vec3, centre: Vec3, radius: f32) -> (f32, f32) {
     let near = ((d - radius) * 0.5).max(radius * 1e-3);
     (near, (d + radius) * 2.0)
 }
+
+/// How the camera is given: nothing (frame the mesh) or explicit parts.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CameraSpec {
+    pub eye: Option<Vec3>,
+    pub target: Option<Vec3>,
+    pub up: Option<Vec3>,
+    pub fov_y_deg: Option<f32>,
+    pub near: Option<f32>,
+    pub far: Option<f32>,
+}
+
+impl CameraSpec {
+    /// The camera for `mesh` at `aspect`. With no eye and no target the camera frames
+    /// the bounding sphere; with either given, nothing is re-framed: a missing
+    /// target is the sphere's centre, a missing eye sits at the framing distance
+    /// from the target. Near and far default to planes that hold the sphere.
+    pub fn resolve(&self, mesh: &super::Mesh, aspect: f32) -> Camera {
+        let (centre, radius) = mesh.bounding_sphere();
+        let fov = self.fov_y_deg.unwrap_or(DEFAULT_FOV);
+        let framed = Camera::framing(centre, radius, fov, aspect);
+        let mut cam = match (self.eye, self.target) {
+            (None, None) => framed,
+            (eye, target) => {
+                let target = target.unwrap_or(centre);
+                let eye = eye.unwrap_or(target + (framed.eye - framed.target));
+                let (near, far) = depth_range(eye, centre, radius);
+                Camera {
+                    eye,
+                    target,
+                    up: Vec3::Y,
+                    fov_y_deg: fov,
+                    near,
+                    far,
+                }
+            }
+        };
+        if let Some(up) = self.up {
+            cam.up = up;
+        }
+        if let Some(n) = self.near {
+            cam.near = n;
+        }
+        if let Some(f) = self.far {
+            cam.far = f;
+        }
+        cam
+    }
+}

@@ -1,4 +1,5 @@
-//! Triangle meshes: OBJ files through tobj, built-in shapes, vertex normals.
+//! Triangle meshes and their vertex normals. Loading: obj.rs (OBJ files) and
+//! builtin.rs (the built-in shapes).
 
 use glam::{Vec2, Vec3, Vec4};
 use std::path::Path;
@@ -29,6 +30,32 @@ pub enum NormalWeighting {
     Angle,
 }
 
+/// Where vertex normals come from (`--normals`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum Normals {
+    /// from the file (averaged face normals where it has none)
+    #[default]
+    File,
+    /// averaged face normals, N_v = ΣN_i/‖ΣN_i‖
+    Unweighted,
+    /// averaged face normals weighted by face area
+    Area,
+    /// averaged face normals weighted by the face's angle at the vertex
+    Angle,
+}
+
+impl Normals {
+    /// The averaging asked for (None keeps the file's normals).
+    pub fn weighting(self) -> Option<NormalWeighting> {
+        match self {
+            Normals::File => None,
+            Normals::Unweighted => Some(NormalWeighting::Unweighted),
+            Normals::Area => Some(NormalWeighting::Area),
+            Normals::Angle => Some(NormalWeighting::Angle),
+        }
+    }
+}
+
 /// Vertex keys that weld bit-identical positions, so that seams (uv or normal splits)
 /// share one averaged normal.
 pub fn weld_keys(positions: &[Vec3]) -> Vec<u32> {
@@ -54,10 +81,7 @@ pub enum MeshError {
         index: u32,
         count: usize,
     },
-    #[error(
-        "unknown built-in mesh {0:?}: use builtin:cube, builtin:sphere[:N], builtin:plane[:N], builtin:triangle, \
-         builtin:cyclic or builtin:interpenetrating"
-    )]
+    #[error("unknown built-in mesh {0:?}: use {list}", list = super::builtin::names())]
     UnknownBuiltin(String),
     #[error("built-in mesh {name}: {message}")]
     BadBuiltin { name: String, message: String },
@@ -74,10 +98,10 @@ impl Mesh {
         self.weighted_face_normals(&key, weighting);
     }
 
-    /// As [`Mesh::load`], then recomputes the normals with `weighting` (None keeps them).
-    pub fn load_with_normals(spec: &str, weighting: Option<NormalWeighting>) -> Result<Mesh, MeshError> {
+    /// As [`Mesh::load`], with the vertex normals `normals` asks for.
+    pub fn load_with_normals(spec: &str, normals: Normals) -> Result<Mesh, MeshError> {
         let mut mesh = Mesh::load(spec)?;
-        if let Some(w) = weighting {
+        if let Some(w) = normals.weighting() {
             mesh.recompute_normals(w);
         }
         Ok(mesh)
@@ -86,25 +110,27 @@ impl Mesh {
     /// Loads `builtin:…` or an OBJ file.
     pub fn load(spec: &str) -> Result<Mesh, MeshError> {
         if let Some(name) = spec.strip_prefix("builtin:") {
-            builtin(name)
+            super::builtin::builtin(name)
         } else {
-            load_obj(Path::new(spec))
+            super::obj::load_obj(Path::new(spec))
         }
     }
 
     /// Centre and radius of the bounding sphere: the box centre and the farthest vertex.
+    /// Vertices that are not finite are left out (they draw nothing).
     pub fn bounding_sphere(&self) -> (Vec3, f32) {
-        if self.positions.is_empty() {
-            return (Vec3::ZERO, 1.0);
-        }
+        let finite = || self.positions.iter().filter(|p| p.is_finite());
         let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-        for p in &self.positions {
+        for p in finite() {
             lo = lo.min(*p);
             hi = hi.max(*p);
         }
+        if !(lo.is_finite() && hi.is_finite()) {
+            return (Vec3::ZERO, 1.0);
+        }
         let c = (lo + hi) * 0.5;
-        let r = self.positions.iter().map(|p| p.distance(c)).fold(0.0f32, f32::max);
-        (c, if r > 0.0 { r } else { 1.0 })
+        let r = finite().map(|p| p.distance(c)).fold(0.0f32, f32::max);
+        (c, if r > 0.0 && r.is_finite() { r } else { 1.0 })
     }
 
     /// Fills `normals` with averaged face normals, N_v = ΣN_i / ‖ΣN_i‖, summed
@@ -155,311 +181,28 @@ impl Mesh {
     }
 }
 
-fn load_obj(path: &Path) -> Result<Mesh, MeshError> {
-    let name = path.display().to_string();
-    let opts = tobj::LoadOptions {
-        triangulate: true,
-        single_index: false,
-        ignore_points: true,
-        ignore_lines: true,
-    };
-    let (models, _) = tobj::load_obj(path, &opts).map_err(|e| MeshError::Load {
-        path: name.clone(),
-        message: e.to_string(),
-    })?;
-    // Unify (position, uv, normal) triples into GPU vertices, in file order.
-    let mut mesh = Mesh::default();
-    let mut position_of: Vec<u32> = Vec::new();
-    let mut map = std::collections::HashMap::new();
-    let mut base_p = 0u32;
-    let has_uv = models
-        .iter()
-        .all(|m| !m.mesh.texcoord_indices.is_empty() || m.mesh.indices.is_empty());
-    let has_n = models
-        .iter()
-        .all(|m| !m.mesh.normal_indices.is_empty() || m.mesh.indices.is_empty());
-    let mut all_positions = Vec::new();
-    for m in &models {
-        let tm = &m.mesh;
-        let count = tm.positions.len() / 3;
-        for face in 0..tm.indices.len() / 3 {
-            let mut tri = [0u32; 3];
-            for k in 0..3 {
-                let j = face * 3 + k;
-                let p = tm.indices[j];
-                if p as usize >= count {
-                    return Err(MeshError::BadIndex {
-                        path: name,
-                        face,
-                        index: p,
-                        count,
-                    });
-                }
-                let t = if has_uv {
-                    tm.texcoord_indices.get(j).copied()
-                } else {
-                    None
-                };
-                let n = if has_n { tm.normal_indices.get(j).copied() } else { None };
-                let key = (
-                    base_p + p,
-                    t.map(|t| (m.name.clone(), t)),
-                    n.map(|n| (m.name.clone(), n)),
-                );
-                let next = mesh.positions.len() as u32;
-                let v = *map.entry(key).or_insert_with(|| {
-                    let pi = p as usize;
-                    mesh.positions.push(Vec3::new(
-                        tm.positions[3 * pi],
-                        tm.positions[3 * pi + 1],
-                        tm.positions[3 * pi + 2],
-                    ));
-                    let uv = t
-                        .and_then(|t| tm.texcoords.get(2 * t as usize..2 * t as usize + 2))
-                        .map_or(Vec2::ZERO, |s| Vec2::new(s[0], s[1]));
-                    mesh.uvs.push(uv);
-                    let nn = n
-                        .and_then(|n| tm.normals.get(3 * n as usize..3 * n as usize + 3))
-                        .map_or(Vec3::ZERO, |s| Vec3::new(s[0], s[1], s[2]));
-                    mesh.normals.push(nn);
-                    let col = tm
-                        .vertex_color
-                        .get(3 * pi..3 * pi + 3)
-                        .map_or(Vec4::ONE, |s| Vec4::new(s[0], s[1], s[2], 1.0));
-                    mesh.colors.push(col);
-                    position_of.push(base_p + p);
-                    next
-                });
-                tri[k] = v;
-            }
-            mesh.indices.push(tri);
-        }
-        for i in 0..count {
-            all_positions.push(i);
-        }
-        base_p += count as u32;
-    }
-    if mesh.indices.is_empty() {
-        return Err(MeshError::Empty { path: name });
-    }
-    mesh.has_uv = has_uv;
-    if has_n && mesh.normals.iter().all(|n| n.length_squared() > 0.0) {
-        mesh.normals = mesh.normals.iter().map(|n| n.normalize()).collect();
-        mesh.normals_from_file = true;
-    } else {
-        mesh.average_face_normals(&position_of);
-    }
-    Ok(mesh)
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-fn parse_n(name: &str, arg: Option<&str>, default: u32, max: u32) -> Result<u32, MeshError> {
-    let Some(a) = arg else { return Ok(default) };
-    let n: u32 = a.parse().map_err(|_| MeshError::BadBuiltin {
-        name: name.to_string(),
-        message: format!("{a:?} is not a whole number"),
-    })?;
-    if n == 0 || n > max {
-        return Err(MeshError::BadBuiltin {
-            name: name.to_string(),
-            message: format!("N must be 1..={max}, not {n}"),
-        });
-    }
-    Ok(n)
-}
-
-/// `cube`, `sphere[:N]` (N segments around, N/2 rings: about N² triangles) and
-/// `plane[:N]` (N×N quads in the xz plane, 2N² triangles).
-pub fn builtin(spec: &str) -> Result<Mesh, MeshError> {
-    let mut parts = spec.splitn(2, ':');
-    let name = parts.next().unwrap_or("");
-    let arg = parts.next();
-    match name {
-        "cube" if arg.is_none() => Ok(cube()),
-        "sphere" => Ok(sphere(parse_n("sphere", arg, 48, 4096)?.max(3))),
-        "plane" => Ok(plane(parse_n("plane", arg, 1, 2048)?)),
-        "triangle" if arg.is_none() => Ok(rgb_triangle()),
-        "cyclic" if arg.is_none() => Ok(cyclic()),
-        "interpenetrating" if arg.is_none() => Ok(interpenetrating()),
-        _ => Err(MeshError::UnknownBuiltin(spec.to_string())),
-    }
-}
-
-fn finish(mut m: Mesh) -> Mesh {
-    m.colors = vec![Vec4::ONE; m.positions.len()];
-    m.has_uv = true;
-    m.normals_from_file = true;
-    m
-}
-
-/// A unit cube (−1..1), 24 vertices so each face has its own normal and uv.
-pub fn cube() -> Mesh {
-    let mut m = Mesh::default();
-    let faces = [
-        (Vec3::X, Vec3::NEG_Z, Vec3::Y),
-        (Vec3::NEG_X, Vec3::Z, Vec3::Y),
-        (Vec3::Y, Vec3::X, Vec3::NEG_Z),
-        (Vec3::NEG_Y, Vec3::X, Vec3::Z),
-        (Vec3::Z, Vec3::X, Vec3::Y),
-        (Vec3::NEG_Z, Vec3::NEG_X, Vec3::Y),
-    ];
-    for (n, u, v) in faces {
-        let base = m.positions.len() as u32;
-        for (s, t) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
-            m.positions.push(n + u * s + v * t);
-            m.normals.push(n);
-            m.uvs.push(Vec2::new((s + 1.0) * 0.5, (1.0 - t) * 0.5));
-        }
-        // counter-clockwise seen from outside
-        m.indices.push([base, base + 1, base + 2]);
-        m.indices.push([base, base + 2, base + 3]);
-    }
-    finish(m)
-}
-
-/// A unit UV sphere with `n` segments and `n/2` rings (poles are fans).
-pub fn sphere(n: u32) -> Mesh {
-    let mut m = Mesh::default();
-    let rings = (n / 2).max(2);
-    for r in 0..=rings {
-        let v = r as f32 / rings as f32;
-        let theta = v * std::f32::consts::PI;
-        for s in 0..=n {
-            let u = s as f32 / n as f32;
-            let phi = u * std::f32::consts::TAU;
-            let p = Vec3::new(theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin());
-            m.positions.push(p);
-            m.normals.push(p);
-            m.uvs.push(Vec2::new(u, v));
-        }
-    }
-    let row = n + 1;
-    for r in 0..rings {
-        for s in 0..n {
-            let a = r * row + s;
-            let b = a + row;
-            if r != 0 {
-                m.indices.push([a, b, a + 1]);
-            }
-            if r != rings - 1 {
-                m.indices.push([a + 1, b, b + 1]);
-            }
-        }
-    }
-    finish(m)
-}
-
-/// An N×N grid of quads spanning −1..1 in x and z at y = 0, facing +y.
-pub fn plane(n: u32) -> Mesh {
-    let mut m = Mesh::default();
-    for j in 0..=n {
-        for i in 0..=n {
-            let (u, v) = (i as f32 / n as f32, j as f32 / n as f32);
-            m.positions.push(Vec3::new(u * 2.0 - 1.0, 0.0, v * 2.0 - 1.0));
-            m.normals.push(Vec3::Y);
-            m.uvs.push(Vec2::new(u, v));
-        }
-    }
-    let row = n + 1;
-    for j in 0..n {
-        for i in 0..n {
-            let a = j * row + i;
-            m.indices.push([a, a + row, a + 1]);
-            m.indices.push([a + 1, a + row, a + row + 1]);
-        }
-    }
-    finish(m)
-}
-
-fn flat(mut m: Mesh) -> Mesh {
-    let n = m.positions.len();
-    if m.colors.is_empty() {
-        m.colors = vec![Vec4::ONE; n];
-    }
-    if m.uvs.is_empty() {
-        m.uvs = vec![Vec2::ZERO; n];
-    }
-    let key: Vec<u32> = (0..n as u32).collect();
-    m.average_face_normals(&key);
-    m
-}
-
-/// One triangle with a red, a green and a blue corner (barycentric interpolation).
-pub fn rgb_triangle() -> Mesh {
-    flat(Mesh {
-        positions: vec![
-            Vec3::new(-1.0, -0.8, 0.0),
-            Vec3::new(1.0, -0.8, 0.0),
-            Vec3::new(0.0, 0.95, 0.0),
-        ],
-        colors: vec![
-            Vec4::new(1.0, 0.0, 0.0, 1.0),
-            Vec4::new(0.0, 1.0, 0.0, 1.0),
-            Vec4::new(0.0, 0.0, 1.0, 1.0),
-        ],
-        uvs: vec![Vec2::new(0.0, 1.0), Vec2::new(1.0, 1.0), Vec2::new(0.5, 0.0)],
-        indices: vec![[0, 1, 2]],
-        has_uv: true,
-        ..Default::default()
-    })
-}
-
-/// Three mutually overlapping triangles, each in front of the next (the cyclic case
-/// of the notes): no order of whole triangles paints them right. Each is a long wedge
-/// that rises in depth along its length; the three are turned by 120° about the view
-/// axis. Their centroids lie at the same depth, so the painter breaks the tie by id.
-pub fn cyclic() -> Mesh {
-    let mut m = Mesh::default();
-    let colours = [
-        Vec4::new(0.9, 0.25, 0.2, 1.0),
-        Vec4::new(0.2, 0.75, 0.3, 1.0),
-        Vec4::new(0.25, 0.4, 0.95, 1.0),
-    ];
-    for (k, colour) in colours.iter().enumerate() {
-        let a = k as f32 * std::f32::consts::TAU / 3.0;
-        let rot = |p: Vec3| Vec3::new(p.x * a.cos() - p.y * a.sin(), p.x * a.sin() + p.y * a.cos(), p.z);
-        let base = m.positions.len() as u32;
-        // far, wide end at x = −1.2; near tip at x = +1.2 (z rises towards the camera)
-        for p in [
-            Vec3::new(-1.2, 0.05, -0.5),
-            Vec3::new(1.2, 0.35, 0.5),
-            Vec3::new(-1.2, 0.65, -0.5),
-        ] {
-            m.positions.push(rot(p));
-            m.colors.push(*colour);
-        }
-        m.indices.push([base, base + 1, base + 2]);
-    }
-    flat(m)
-}
-
-/// Two triangles that pass through each other: each is in front on one side.
-pub fn interpenetrating() -> Mesh {
-    let mut m = Mesh::default();
-    let tris = [
-        (
-            [
-                Vec3::new(-1.0, -0.7, -0.6),
-                Vec3::new(1.0, -0.5, 0.6),
-                Vec3::new(0.0, 0.9, 0.0),
+    /// Non-finite vertices draw nothing, so they must not move the framing camera (a
+    /// NaN centre once gave "near inf, far NaN" for a mesh with one bad vertex).
+    #[test]
+    fn bounding_sphere_ignores_non_finite_vertices() {
+        let m = Mesh {
+            positions: vec![
+                Vec3::new(-1.0, 0.0, 0.0),
+                Vec3::new(1.0, 0.0, 0.0),
+                Vec3::new(f32::NAN, 0.0, 0.0),
+                Vec3::new(0.0, f32::INFINITY, 0.0),
             ],
-            Vec4::new(0.9, 0.4, 0.2, 1.0),
-        ),
-        (
-            [
-                Vec3::new(-1.0, 0.6, 0.6),
-                Vec3::new(0.0, -0.9, 0.0),
-                Vec3::new(1.0, 0.7, -0.6),
-            ],
-            Vec4::new(0.2, 0.6, 0.9, 1.0),
-        ),
-    ];
-    for (ps, colour) in tris {
-        let base = m.positions.len() as u32;
-        for p in ps {
-            m.positions.push(p);
-            m.colors.push(colour);
-        }
-        m.indices.push([base, base + 1, base + 2]);
+            ..Default::default()
+        };
+        assert_eq!(m.bounding_sphere(), (Vec3::ZERO, 1.0));
+        let only_bad = Mesh {
+            positions: vec![Vec3::splat(f32::NAN)],
+            ..Default::default()
+        };
+        assert_eq!(only_bad.bounding_sphere(), (Vec3::ZERO, 1.0));
     }
-    flat(m)
 }

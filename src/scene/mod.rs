@@ -1,11 +1,14 @@
 //! What is drawn: mesh, camera, lights and material.
 
+mod builtin;
 pub mod camera;
 pub mod mesh;
+mod obj;
 pub mod texture;
 
-pub use camera::Camera;
-pub use mesh::Mesh;
+pub use builtin::builtin;
+pub use camera::{Camera, CameraSpec};
+pub use mesh::{Mesh, MeshError, Normals};
 
 use crate::raster::types::{Globals, Light, Material};
 use glam::{Mat4, Vec3, Vec4};
@@ -65,12 +68,16 @@ pub struct Frame {
 }
 
 /// The texture filter `sample_filtered` uses (`globals.texture_filter`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum Filter {
+    /// the nearest texel
     Nearest = 0,
+    /// the four nearest texels, blended
     #[default]
     Bilinear = 1,
+    /// Catmull-Rom over the 4×4 nearest texels
     Bicubic = 2,
+    /// mipmapped, by the GPU's sampler
     Trilinear = 3,
 }
 
@@ -111,5 +118,20 @@ impl Frame {
             _pad1: 0,
             _pad2: 0,
         }
+    }
+}
+
+/// A frame at time `time` for `camera`, with default lights for `mesh`.
+pub fn frame_for(mesh: &Mesh, camera: Camera, time: f32) -> Frame {
+    let (centre, radius) = mesh.bounding_sphere();
+    Frame {
+        lighting: Lighting::default_for(&camera, centre, radius),
+        camera,
+        time,
+        delta: 0.0,
+        frame: 0,
+        mouse: Vec4::ZERO,
+        date: Vec4::ZERO,
+        filter: Filter::default(),
     }
 }

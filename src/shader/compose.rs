@@ -1,35 +1,30 @@
-//! Splices the prelude, the user's file and rastertoy's stage code into one WGSL
-//! module, validates it with naga, and maps every diagnostic back to the file
-//! and line where the text came from.
+//! Splices the prelude, the user's file (with its includes) and rastertoy's stage code
+//! into one WGSL module, validates it with naga, and keeps a source map so that every
+//! diagnostic points at the file and line where its text came from. The stage code
+//! belongs to the rasterizer (`raster::wgsl::stages`); this module knows only that it
+//! follows the user's code.
 
 use super::diagnostics::{Diagnostic, Severity};
 use super::params::{parse_annotations, Param, ParamLayout};
+use super::source::UserShader;
+use super::validate::{check_contract, compute_only_checks, function_named, parse_errors, validation_errors};
 
 /// The prelude every user file is spliced after.
 pub const PRELUDE: &str = include_str!("prelude.wgsl");
-const TYPES: &str = include_str!("../raster/types.wgsl");
-const SHADING_BINDINGS: &str = include_str!("../raster/shading_bindings.wgsl");
-const VERTEX_STAGE: &str = include_str!("../raster/vertex.wgsl");
-const FRAGMENT_INPUT: &str = include_str!("../raster/fragment_input.wgsl");
-const RESOLVE_STAGE: &str = include_str!("../raster/resolve.wgsl");
-const HARDWARE_BINDINGS: &str = include_str!("../raster/hardware_bindings.wgsl");
-const HARDWARE_STAGE: &str = include_str!("../raster/hardware.wgsl");
-
-/// Which passes a composition is for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Stages {
-    /// the compute path: vertex and resolve passes
-    Compute,
-    /// the hardware reference path: a render pipeline (needs primitive_index)
-    Hardware,
-}
 
 /// The name diagnostics give the prelude.
 pub const PRELUDE_NAME: &str = "<prelude>";
 /// The name diagnostics give rastertoy's own stage code.
 pub const INTERNAL_NAME: &str = "<rastertoy>";
-/// The largest user source accepted, in bytes.
-pub const MAX_SOURCE_BYTES: usize = 4 << 20;
+
+/// rastertoy's own code that follows the user's in a composed module.
+#[derive(Clone, Debug, Default)]
+pub struct Stages {
+    /// directives that must open the module (`enable primitive_index;`)
+    pub directives: String,
+    /// the entry points and everything they need
+    pub code: String,
+}
 
 /// One file that went into a composition.
 #[derive(Clone, Debug)]
@@ -116,6 +111,15 @@ impl Composition {
         }
     }
 
+    /// The user's files (the root and its includes), as paths to watch.
+    pub fn user_files(&self) -> Vec<std::path::PathBuf> {
+        self.files
+            .iter()
+            .filter(|f| f.name != PRELUDE_NAME && f.name != INTERNAL_NAME)
+            .map(|f| std::path::PathBuf::from(&f.name))
+            .collect()
+    }
+
     /// The user's own (first) file.
     pub fn root_user_file(&self) -> &str {
         self.files
@@ -123,82 +127,6 @@ impl Composition {
             .map(|f| f.name.as_str())
             .find(|n| *n != PRELUDE_NAME && *n != INTERNAL_NAME)
             .unwrap_or(INTERNAL_NAME)
-    }
-}
-
-/// A user's shader file as read from disk.
-#[derive(Clone, Debug)]
-pub struct UserShader {
-    /// The path as the user gave it (diagnostics print it as is).
-    pub name: String,
-    pub text: String,
-}
-
-/// The default shader, embedded so that rastertoy runs with no files at all.
-pub const DEFAULT_SHADER: &str = include_str!("../../playground/default.wgsl");
-
-impl UserShader {
-    /// The embedded default (`playground/default.wgsl`).
-    pub fn default_shader() -> UserShader {
-        UserShader {
-            name: "playground/default.wgsl".to_string(),
-            text: DEFAULT_SHADER.to_string(),
-        }
-    }
-
-    /// Reads a file; refuses what is too large, not UTF-8, or holds NUL bytes.
-    pub fn load(path: &std::path::Path) -> Result<UserShader, Diagnostic> {
-        let name = path.display().to_string();
-        let err = |m: String| Diagnostic::file_level(Severity::Error, m, &name);
-        let meta = std::fs::metadata(path).map_err(|e| err(format!("cannot read {name}: {e}")))?;
-        if meta.len() > MAX_SOURCE_BYTES as u64 {
-            return Err(err(format!(
-                "{name} is {} bytes; shader files are limited to {} bytes",
-                meta.len(),
-                MAX_SOURCE_BYTES
-            )));
-        }
-        let bytes = std::fs::read(path).map_err(|e| err(format!("cannot read {name}: {e}")))?;
-        UserShader::from_bytes(&name, &bytes)
-    }
-
-    /// Checks and wraps raw bytes.
-    pub fn from_bytes(name: &str, bytes: &[u8]) -> Result<UserShader, Diagnostic> {
-        if bytes.len() > MAX_SOURCE_BYTES {
-            return Err(Diagnostic::file_level(
-                Severity::Error,
-                format!(
-                    "{name} is {} bytes; shader files are limited to {MAX_SOURCE_BYTES} bytes",
-                    bytes.len()
-                ),
-                name,
-            ));
-        }
-        let text = match std::str::from_utf8(bytes) {
-            Ok(t) => t,
-            Err(e) => {
-                let valid = &bytes[..e.valid_up_to()];
-                let text = String::from_utf8_lossy(valid);
-                let mut d = Diagnostic::at(
-                    Severity::Error,
-                    "the file is not valid UTF-8",
-                    name,
-                    &text,
-                    text.len()..text.len(),
-                );
-                d.label = format!("invalid byte 0x{:02x} here", bytes[e.valid_up_to()]);
-                return Err(d);
-            }
-        };
-        if let Some(i) = text.find('\0') {
-            let mut d = Diagnostic::at(Severity::Error, "the file contains a NUL byte", name, text, i..i + 1);
-            d.label = "NUL".into();
-            return Err(d);
-        }
-        Ok(UserShader {
-            name: name.to_string(),
-            text: text.to_string(),
-        })
     }
 }
 
@@ -227,155 +155,9 @@ pub fn capabilities(features: wgpu::Features) -> naga::valid::Capabilities {
     caps
 }
 
-/// Turns located labels into one diagnostic. The primary location is the first label
-/// in the user's files, so that our own code is never blamed for the user's mistake.
-fn located(
-    c: &Composition,
-    message: &str,
-    labels: Vec<(Option<std::ops::Range<usize>>, String)>,
-    notes: Vec<String>,
-) -> Diagnostic {
-    let primary = labels
-        .iter()
-        .position(|(r, _)| r.as_ref().is_some_and(|r| c.in_user_file(r.start)))
-        .unwrap_or(0);
-    let mut message = message.to_string();
-    // a clash with a name of ours: say so plainly
-    if message.starts_with("redefinition of") {
-        if let Some((r, _)) = labels
-            .iter()
-            .find(|(r, _)| r.as_ref().is_some_and(|r| !c.in_user_file(r.start)))
-        {
-            let ours = c
-                .locate(r.as_ref().map_or(0, |r| r.start))
-                .map(|(f, _)| f.name.clone())
-                .unwrap_or_default();
-            let name = message.trim_start_matches("redefinition of ").to_string();
-            message = if ours == PRELUDE_NAME {
-                format!(
-                    "{name} is already defined by the rastertoy prelude (see docs/shader-api.md); choose another name"
-                )
-            } else {
-                format!(
-                    "{name} is reserved by rastertoy (names starting with rt_ / Rt are reserved); choose another name"
-                )
-            };
-        }
-    }
-    if notes.iter().any(|n| n.contains("recursion limit")) {
-        message = "the code nests too deeply for the WGSL parser (its recursion limit)".into();
-    }
-    let (range, label) = labels.get(primary).cloned().unwrap_or((None, String::new()));
-    let unlocated = range.is_none();
-    let mut d = c.diagnostic(Severity::Error, &message, range);
-    d.label = label;
-    for (k, (r, l)) in labels.iter().enumerate() {
-        if k != primary {
-            let other = c.diagnostic(Severity::Error, l, r.clone());
-            d.notes.push(format!("{}: {}", other.location(), l));
-        }
-    }
-    d.notes.extend(notes);
-    if !unlocated && (d.file == PRELUDE_NAME || d.file == INTERNAL_NAME) {
-        d.notes.push(
-            "this location is in rastertoy's own code, which your file cannot have caused alone: please report it"
-                .into(),
-        );
-    }
-    d
-}
-
-fn parse_errors(c: &Composition, e: &naga::front::wgsl::ParseError) -> Vec<Diagnostic> {
-    let labels = e.labels().map(|(s, l)| (s.to_range(), l.to_string())).collect();
-    vec![located(c, e.message(), labels, e.notes().map(str::to_string).collect())]
-}
-
-/// Replaces naga's arena handles (`Type [3]`, `Function [2] 'f'`) with WGSL names.
-fn readable(module: &naga::Module, text: &str) -> String {
-    let mut text = text.to_string();
-    // "Function [18] 'fragment' is invalid: " → "in function `fragment`: "
-    while let Some(i) = text.find("Function [") {
-        let Some(j) = text[i..].find("] '").map(|j| i + j) else {
-            break;
-        };
-        let Some(k) = text[j + 3..].find('\'').map(|k| j + 3 + k) else {
-            break;
-        };
-        let name = text[j + 3..k].to_string();
-        let tail = text[k + 1..]
-            .strip_prefix(" is invalid")
-            .unwrap_or(&text[k + 1..])
-            .to_string();
-        text = format!("{}in function `{name}`{tail}", &text[..i]);
-    }
-    for pat in ["Expression [", "Statement ["] {
-        while let Some(i) = text.find(pat) {
-            let Some(j) = text[i..].find(']').map(|j| i + j) else {
-                break;
-            };
-            let tail = text[j + 1..].strip_prefix(" is invalid: ").map(str::to_string);
-            text = match tail {
-                Some(t) => format!("{}{t}", &text[..i]),
-                None => format!("{}an expression{}", &text[..i], &text[j + 1..]),
-            };
-        }
-    }
-    let mut out = String::new();
-    let mut rest = text.as_str();
-    while let Some(i) = rest.find('[') {
-        let (head, tail) = rest.split_at(i);
-        let close = tail.find(']');
-        let index = close.and_then(|j| tail[1..j].parse::<usize>().ok());
-        let is_type = head.trim_end().ends_with("type") || head.trim_end().ends_with("Type");
-        match (index, close) {
-            (Some(n), Some(j)) if is_type => {
-                let name = module.types.iter().nth(n).map(|(h, _)| ty_to_string(module, h));
-                out.push_str(head);
-                match name {
-                    Some(name) => out.push_str(&format!("`{name}`")),
-                    None => out.push_str(&tail[..=j]),
-                }
-                rest = &tail[j + 1..];
-            }
-            _ => {
-                out.push_str(head);
-                out.push('[');
-                rest = &tail[1..];
-            }
-        }
-    }
-    out.push_str(rest);
-    out
-}
-
-fn validation_errors(
-    c: &Composition,
-    module: &naga::Module,
-    e: &naga::WithSpan<naga::valid::ValidationError>,
-) -> Vec<Diagnostic> {
-    let mut message = e.as_inner().to_string();
-    let mut source: Option<&dyn std::error::Error> = std::error::Error::source(e.as_inner());
-    while let Some(s) = source {
-        message.push_str(": ");
-        message.push_str(&s.to_string());
-        source = s.source();
-    }
-    // naga lists spans outermost first (function, then expression): the innermost
-    // one in the user's files is where the mistake is
-    let mut labels: Vec<(Option<std::ops::Range<usize>>, String)> =
-        e.spans().map(|(s, l)| (s.to_range(), readable(module, l))).collect();
-    labels.reverse();
-    for (_, l) in &mut labels {
-        if l.starts_with("naga::") {
-            *l = "here".into();
-        }
-    }
-    vec![located(c, &readable(module, &message), labels, Vec::new())]
-}
-
 /// Runs `f` on a thread with a large stack, turning a panic into an error, so that
 /// hostile input (deep nesting, huge files) cannot take the program down.
-pub fn guarded<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> Result<T, String> {
+fn guarded<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> Result<T, String> {
     let handle = std::thread::Builder::new()
         .name("shader-parse".into())
         .stack_size(256 << 20)
@@ -394,111 +176,15 @@ pub fn guarded<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> Res
     }
 }
 
-fn function_named<'m>(
-    module: &'m naga::Module,
-    name: &str,
-) -> Option<(naga::Handle<naga::Function>, &'m naga::Function)> {
-    module.functions.iter().find(|(_, f)| f.name.as_deref() == Some(name))
-}
-
-fn type_name(module: &naga::Module, ty: naga::Handle<naga::Type>) -> String {
-    ty_to_string(module, ty)
-}
-
-/// A readable WGSL spelling of a type (`vec4<f32>`, `Fragment`), never `[35]`.
-pub fn ty_to_string(module: &naga::Module, ty: naga::Handle<naga::Type>) -> String {
-    let t = &module.types[ty];
-    if let Some(n) = &t.name {
-        return n.clone();
-    }
-    match &t.inner {
-        naga::TypeInner::Scalar(s) => scalar_name(*s),
-        naga::TypeInner::Vector { size, scalar } => {
-            format!("vec{}<{}>", *size as u8, scalar_name(*scalar))
-        }
-        naga::TypeInner::Matrix { columns, rows, scalar } => {
-            format!("mat{}x{}<{}>", *columns as u8, *rows as u8, scalar_name(*scalar))
-        }
-        naga::TypeInner::Array { base, size, .. } => match size {
-            naga::ArraySize::Constant(n) => format!("array<{}, {n}>", ty_to_string(module, *base)),
-            _ => format!("array<{}>", ty_to_string(module, *base)),
-        },
-        other => format!("{other:?}"),
-    }
-}
-
-fn scalar_name(s: naga::Scalar) -> String {
-    let k = match s.kind {
-        naga::ScalarKind::Float => "f",
-        naga::ScalarKind::Sint => "i",
-        naga::ScalarKind::Uint => "u",
-        naga::ScalarKind::Bool => return "bool".into(),
-        _ => return format!("{s:?}"),
-    };
-    format!("{k}{}", s.width * 8)
-}
-
-/// Checks the user's entry contract up front, with plain messages.
-fn check_contract(c: &Composition, module: &naga::Module, user: &UserShader) -> Vec<Diagnostic> {
-    let mut out = Vec::new();
-    let user_range = |h: naga::Handle<naga::Function>| module.functions.get_span(h).to_range();
-    let expect = |name: &str, args: &[&str], ret: &str, out: &mut Vec<Diagnostic>| {
-        let Some((h, f)) = function_named(module, name) else {
-            return;
-        };
-        let got_args: Vec<String> = f.arguments.iter().map(|a| type_name(module, a.ty)).collect();
-        let got_ret = f
-            .result
-            .as_ref()
-            .map(|r| type_name(module, r.ty))
-            .unwrap_or_else(|| "nothing".into());
-        if got_args != args || got_ret != ret {
-            let mut d = c.diagnostic(
-                Severity::Error,
-                &format!(
-                    "`{name}` must be `fn {name}({}) -> {ret}`, but it takes ({}) and returns {got_ret}",
-                    args.iter()
-                        .enumerate()
-                        .map(|(i, a)| format!("in{}: {a}", if i == 0 { String::new() } else { i.to_string() }))
-                        .collect::<Vec<_>>()
-                        .join(", "),
-                    got_args.join(", ")
-                ),
-                user_range(h),
-            );
-            d.label = "wrong signature".into();
-            out.push(d);
-        }
-    };
-    if function_named(module, "fragment").is_none() {
-        let mut d = Diagnostic::file_level(
-            Severity::Error,
-            "no `fragment` function: a shader file must define `fn fragment(in: Fragment) -> vec4<f32>`",
-            &user.name,
-        );
-        d.line_text.clear();
-        out.push(d);
-    }
-    expect("fragment", &["Fragment"], "vec4<f32>", &mut out);
-    expect("vertex", &["VertexInput"], "VertexOutput", &mut out);
-    expect("background", &["vec2<f32>"], "vec4<f32>", &mut out);
-    out
-}
-
-/// Composes and validates a user shader. Errors and warnings come back located
-/// in the user's file; an error in our own code is named as such.
-pub fn compose(user: &UserShader, caps: naga::valid::Capabilities) -> Result<ShadingModule, Vec<Diagnostic>> {
-    compose_for(user, caps, Stages::Compute)
-}
-
-/// As [`compose`], for the given passes.
-pub fn compose_for(
+/// Composes and validates a user shader before `stages`. Errors and warnings come back
+/// located in the user's files; an error in our own code is named as such.
+pub fn compose(
     user: &UserShader,
     caps: naga::valid::Capabilities,
-    stages: Stages,
+    stages: &Stages,
 ) -> Result<ShadingModule, Vec<Diagnostic>> {
-    let user = user.clone();
-    guarded(move || compose_inner(&user, caps, stages))
+    let (user, stages) = (user.clone(), stages.clone());
+    guarded(move || compose_inner(&user, caps, &stages))
         .map_err(|m| vec![Diagnostic::file_level(Severity::Error, m, INTERNAL_NAME)])?
 }
 
@@ -593,74 +279,17 @@ impl Gather<'_> {
     }
 }
 
-/// Things a fragment shader may do but a compute shader may not, caught with a plain
-/// message at the call (naga would only say the entry point is invalid).
-fn compute_only_checks(c: &Composition) -> Vec<Diagnostic> {
-    const IMPLICIT: [&str; 7] = [
-        "textureSample(",
-        "textureSampleBias(",
-        "textureSampleCompare(",
-        "dpdx",
-        "dpdy",
-        "fwidth",
-        "discard",
-    ];
-    let mut out = Vec::new();
-    for f in c
-        .files
-        .iter()
-        .filter(|f| f.name != PRELUDE_NAME && f.name != INTERNAL_NAME)
-    {
-        let mut offset = 0;
-        for line in f.text.split_inclusive('\n') {
-            let code = line.split("//").next().unwrap_or("");
-            for pat in IMPLICIT {
-                let Some(i) = code.find(pat) else { continue };
-                let before_ok = code[..i]
-                    .chars()
-                    .last()
-                    .is_none_or(|ch| !(ch.is_alphanumeric() || ch == '_'));
-                let after = code[i + pat.len()..].chars().next();
-                let after_ok = pat.ends_with('(') || after.is_none_or(|ch| !(ch.is_alphanumeric() || ch == '_'));
-                if !(before_ok && after_ok) {
-                    continue;
-                }
-                let name = pat.trim_end_matches('(');
-                let hint = if name == "discard" {
-                    "the resolve pass is a compute shader: return the background colour, or an alpha of 0, instead of `discard`"
-                } else {
-                    "the resolve pass is a compute shader, which has no implicit derivatives: use \
-                     sample_trilinear(t, uv, in.duv_dx, in.duv_dy), textureSampleGrad or textureSampleLevel, \
-                     and in.duv_dx / in.duv_dy for derivatives"
-                };
-                let mut d = Diagnostic::at(
-                    Severity::Error,
-                    format!("`{name}` is not available in rastertoy shaders"),
-                    &f.name,
-                    &f.text,
-                    offset + i..offset + i + name.len(),
-                );
-                d.label = "needs a fragment shader".into();
-                d.notes.push(hint.into());
-                out.push(d);
-            }
-            offset += line.len();
-        }
-    }
-    out
-}
-
 fn compose_inner(
     user: &UserShader,
     caps: naga::valid::Capabilities,
-    stages: Stages,
+    stages: &Stages,
 ) -> Result<ShadingModule, Vec<Diagnostic>> {
     // First the prelude and the user's files alone: their errors, and which
     // optional functions the user wrote.
     let mut head = Composition::default();
-    if stages == Stages::Hardware {
+    if !stages.directives.is_empty() {
         // enable directives must precede every declaration
-        head.push_file(INTERNAL_NAME, "enable primitive_index;");
+        head.push_file(INTERNAL_NAME, &stages.directives);
     }
     head.push_file(PRELUDE_NAME, PRELUDE);
     let mut g = Gather {
@@ -692,10 +321,7 @@ fn compose_inner(
     if function_named(&module, "background").is_none() {
         internal.push_str("fn background(pixel: vec2<f32>) -> vec4<f32> { return default_background(pixel); }\n");
     }
-    internal.push_str(&match stages {
-        Stages::Compute => format!("{TYPES}{SHADING_BINDINGS}{VERTEX_STAGE}{FRAGMENT_INPUT}{RESOLVE_STAGE}"),
-        Stages::Hardware => format!("{TYPES}{HARDWARE_BINDINGS}{FRAGMENT_INPUT}{HARDWARE_STAGE}"),
-    });
+    internal.push_str(&stages.code);
     full.push_file(INTERNAL_NAME, &internal);
     let module = naga::front::wgsl::parse_str(&full.source).map_err(|e| parse_errors(&full, &e))?;
     let mut validator = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps);
@@ -710,11 +336,28 @@ fn compose_inner(
     })
 }
 
-/// Validates one of rastertoy's own modules (no user code).
-pub fn validate_internal(name: &str, source: &str, caps: naga::valid::Capabilities) -> Result<(), String> {
-    let module = naga::front::wgsl::parse_str(source).map_err(|e| e.emit_to_string_with_path(source, name))?;
+/// One of rastertoy's own modules failed naga (a bug of ours: tests catch it).
+#[derive(Debug, thiserror::Error)]
+#[error("rastertoy's built-in module {name} is invalid:\n{report}")]
+pub struct InternalShaderError {
+    pub name: String,
+    /// naga's report, rendered against the module's source
+    pub report: String,
+}
+
+/// Parses and validates one of rastertoy's own modules (no user code).
+pub fn validate_internal(
+    name: &str,
+    source: &str,
+    caps: naga::valid::Capabilities,
+) -> Result<naga::Module, InternalShaderError> {
+    let err = |report: String| InternalShaderError {
+        name: name.to_string(),
+        report,
+    };
+    let module = naga::front::wgsl::parse_str(source).map_err(|e| err(e.emit_to_string_with_path(source, name)))?;
     naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps)
         .validate(&module)
-        .map_err(|e| e.emit_to_string_with_path(source, name))?;
-    Ok(())
+        .map_err(|e| err(e.emit_to_string_with_path(source, name)))?;
+    Ok(module)
 }

@@ -155,3 +155,45 @@ pub fn render_all(diagnostics: &[Diagnostic]) -> String {
         .collect::<Vec<_>>()
         .join("\n")
 }
+
+/// Diagnostics as an error: what composing or validating a shader gives back. Kept as
+/// data (the window lists them, `check --format json` prints them); `Display` renders
+/// them all.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Diagnostics(pub Vec<Diagnostic>);
+
+impl std::fmt::Display for Diagnostics {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(render_all(&self.0).trim_end())
+    }
+}
+
+impl std::error::Error for Diagnostics {}
+
+impl From<Vec<Diagnostic>> for Diagnostics {
+    fn from(v: Vec<Diagnostic>) -> Self {
+        Diagnostics(v)
+    }
+}
+
+impl From<Diagnostic> for Diagnostics {
+    fn from(d: Diagnostic) -> Self {
+        Diagnostics(vec![d])
+    }
+}
+
+impl Diagnostic {
+    /// The form `check --format json` prints.
+    pub fn json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "file": self.file,
+            "line": self.start.line,
+            "column": self.start.column,
+            "end": { "line": self.end.line, "column": self.end.column },
+            "severity": self.severity.as_str(),
+            "message": self.message,
+            "label": self.label,
+            "notes": self.notes,
+        })
+    }
+}

@@ -3,6 +3,11 @@
 pub mod compose;
 pub mod diagnostics;
 pub mod params;
+mod reserved;
+pub mod source;
+mod validate;
 
-pub use compose::{compose, ShadingModule, UserShader};
-pub use diagnostics::{Diagnostic, Severity};
+pub use compose::{capabilities, compose, ShadingModule, Stages};
+pub use diagnostics::{Diagnostic, Diagnostics, Severity};
+pub use source::{UserShader, DEFAULT_SHADER, MAX_SOURCE_BYTES};
+pub use validate::ty_to_string;

@@ -5,6 +5,7 @@
 //! Defaults of vectors are comma lists, optionally wrapped: `vec3(1, 0.5, 0)`.
 
 use super::diagnostics::{Diagnostic, Severity};
+use super::reserved::RESERVED;
 
 /// A parameter's WGSL type.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -73,6 +74,28 @@ pub struct Param {
     pub offset: u32,
 }
 
+/// A `--set name=value` that cannot be applied.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ParamError {
+    #[error("--set expects name=value, not {0:?}")]
+    Syntax(String),
+    #[error("unknown parameter `{name}`{}", if known.is_empty() {
+        ": this shader declares no // @param".to_string()
+    } else {
+        format!("; this shader has: {}", known.join(", "))
+    })]
+    Unknown { name: String, known: Vec<String> },
+    #[error("--set {name}: {message}")]
+    BadValue { name: String, message: String },
+    #[error("--set {name}={value} is outside range({}, {}) declared at {declared_at}", range.0, range.1)]
+    OutOfRange {
+        name: String,
+        value: f32,
+        range: (f32, f32),
+        declared_at: String,
+    },
+}
+
 /// The parameters of a shader, in declaration order, with their uniform layout.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ParamLayout {
@@ -130,182 +153,6 @@ fn parse_values(ty: ParamType, text: &str) -> Result<[f32; 4], String> {
     }
     Ok(out)
 }
-
-/// WGSL keywords and reserved words that cannot name a struct member.
-const RESERVED: &[&str] = &[
-    "alias",
-    "break",
-    "case",
-    "const",
-    "const_assert",
-    "continue",
-    "continuing",
-    "default",
-    "diagnostic",
-    "discard",
-    "else",
-    "enable",
-    "false",
-    "fn",
-    "for",
-    "if",
-    "let",
-    "loop",
-    "override",
-    "requires",
-    "return",
-    "struct",
-    "switch",
-    "true",
-    "var",
-    "while",
-    "NULL",
-    "Self",
-    "abstract",
-    "active",
-    "alignas",
-    "alignof",
-    "as",
-    "asm",
-    "asm_fragment",
-    "async",
-    "attribute",
-    "auto",
-    "await",
-    "become",
-    "cast",
-    "catch",
-    "class",
-    "co_await",
-    "co_return",
-    "co_yield",
-    "coherent",
-    "column_major",
-    "common",
-    "compile",
-    "compile_fragment",
-    "concept",
-    "const_cast",
-    "consteval",
-    "constexpr",
-    "constinit",
-    "crate",
-    "debugger",
-    "decltype",
-    "delete",
-    "demote",
-    "demote_to_helper",
-    "do",
-    "dynamic_cast",
-    "enum",
-    "explicit",
-    "export",
-    "extends",
-    "extern",
-    "external",
-    "fallthrough",
-    "filter",
-    "final",
-    "finally",
-    "friend",
-    "from",
-    "fxgroup",
-    "get",
-    "goto",
-    "groupshared",
-    "highp",
-    "impl",
-    "implements",
-    "import",
-    "inline",
-    "instanceof",
-    "interface",
-    "layout",
-    "lowp",
-    "macro",
-    "macro_rules",
-    "match",
-    "mediump",
-    "meta",
-    "mod",
-    "module",
-    "move",
-    "mut",
-    "mutable",
-    "namespace",
-    "new",
-    "nil",
-    "noexcept",
-    "noinline",
-    "nointerpolation",
-    "non_coherent",
-    "noncoherent",
-    "noperspective",
-    "null",
-    "nullptr",
-    "of",
-    "operator",
-    "package",
-    "packoffset",
-    "partition",
-    "pass",
-    "patch",
-    "pixelfragment",
-    "precise",
-    "precision",
-    "premerge",
-    "priv",
-    "protected",
-    "pub",
-    "public",
-    "readonly",
-    "ref",
-    "regardless",
-    "register",
-    "reinterpret_cast",
-    "require",
-    "resource",
-    "restrict",
-    "self",
-    "set",
-    "shared",
-    "sizeof",
-    "smooth",
-    "snorm",
-    "static",
-    "static_assert",
-    "static_cast",
-    "std",
-    "subroutine",
-    "super",
-    "target",
-    "template",
-    "this",
-    "thread_local",
-    "throw",
-    "trait",
-    "try",
-    "type",
-    "typedef",
-    "typeid",
-    "typename",
-    "typeof",
-    "union",
-    "unless",
-    "unorm",
-    "unsafe",
-    "unsized",
-    "use",
-    "using",
-    "varying",
-    "virtual",
-    "volatile",
-    "wgsl",
-    "where",
-    "with",
-    "writeonly",
-    "yield",
-];
 
 fn is_identifier(s: &str) -> bool {
     let mut c = s.chars();
@@ -456,27 +303,30 @@ impl ParamLayout {
     }
 
     /// Parses `name=value` into `values`, checking name, type and range.
-    pub fn set(&self, values: &mut [[f32; 4]], assignment: &str) -> Result<(), String> {
+    pub fn set(&self, values: &mut [[f32; 4]], assignment: &str) -> Result<(), ParamError> {
         let (name, value) = assignment
             .split_once('=')
-            .ok_or_else(|| format!("expected name=value, not {assignment:?}"))?;
+            .ok_or_else(|| ParamError::Syntax(assignment.to_string()))?;
         let name = name.trim();
         let Some(i) = self.params.iter().position(|p| p.name == name) else {
-            let known: Vec<&str> = self.params.iter().map(|p| p.name.as_str()).collect();
-            return Err(if known.is_empty() {
-                format!("unknown parameter `{name}`: this shader declares no // @param")
-            } else {
-                format!("unknown parameter `{name}`; this shader has: {}", known.join(", "))
+            return Err(ParamError::Unknown {
+                name: name.to_string(),
+                known: self.params.iter().map(|p| p.name.clone()).collect(),
             });
         };
         let p = &self.params[i];
-        let v = parse_values(p.ty, value).map_err(|m| format!("--set {name}: {m}"))?;
+        let v = parse_values(p.ty, value).map_err(|message| ParamError::BadValue {
+            name: name.to_string(),
+            message,
+        })?;
         if let Some((lo, hi)) = p.range {
             if let Some(bad) = v[..p.ty.components()].iter().find(|x| **x < lo || **x > hi) {
-                return Err(format!(
-                    "--set {name}={bad} is outside range({lo}, {hi}) declared at {}",
-                    p.declared_at
-                ));
+                return Err(ParamError::OutOfRange {
+                    name: name.to_string(),
+                    value: *bad,
+                    range: (lo, hi),
+                    declared_at: p.declared_at.clone(),
+                });
             }
         }
         values[i] = v;
@@ -573,10 +423,12 @@ mod tests {
         assert!(layout
             .set(&mut v, "glos=1")
             .unwrap_err()
+            .to_string()
             .contains("this shader has: gloss"));
         assert!(layout
             .set(&mut v, "gloss=1000")
             .unwrap_err()
+            .to_string()
             .contains("outside range(1, 256)"));
         assert!(layout.set(&mut v, "gloss=abc").is_err());
     }

@@ -3,7 +3,8 @@
 
 use glam::{Vec3, Vec4};
 use rastertoy::raster::cpu::{clip_positions, Accumulate, CpuRaster};
-use rastertoy::{Camera, Cull, DrawOptions, Gpu, Mesh, Renderer, UserShader, View};
+use rastertoy::session::{Loaded, Session, SessionSpec};
+use rastertoy::{Atomics, Camera, Cull, DrawOptions, Gpu, Mesh, Raster, UserShader, View};
 use std::sync::{Arc, OnceLock};
 
 /// The test adapter. With no adapter the test is skipped, except under CI=true,
@@ -75,17 +76,52 @@ pub struct Rendered {
     pub visibility: Vec<[u32; 2]>,
 }
 
-pub fn shader(src: &str) -> rastertoy::ShadingModule {
+/// A test's shader file (checked to compose, so that a typo fails here, plainly).
+pub fn shader(src: &str) -> UserShader {
     let user = UserShader {
         name: "test.wgsl".into(),
         text: src.into(),
     };
-    rastertoy::compose(&user, naga::valid::Capabilities::default())
-        .unwrap_or_else(|d| panic!("{}", rastertoy::shader::diagnostics::render_all(&d)))
+    if let Err(d) = rastertoy::compose(&user, naga::valid::Capabilities::default()) {
+        panic!("{}", rastertoy::shader::diagnostics::render_all(&d));
+    }
+    user
 }
 
-pub fn default_shader() -> rastertoy::ShadingModule {
-    rastertoy::compose(&UserShader::default_shader(), naga::valid::Capabilities::default()).expect("default shader")
+pub fn default_shader() -> UserShader {
+    UserShader::default_shader()
+}
+
+pub fn atomics(atomics64: bool) -> Atomics {
+    if atomics64 {
+        Atomics::Bits64
+    } else {
+        Atomics::Bits32
+    }
+}
+
+/// A session for `mesh` and `user` at `size`, through the path `render` takes (with the
+/// hardware path's pipelines too when `hardware`).
+pub fn session(
+    gpu: &Arc<Gpu>,
+    atomics64: bool,
+    mesh: &Mesh,
+    user: &UserShader,
+    size: (u32, u32),
+    hardware: bool,
+) -> Session {
+    let spec = SessionSpec {
+        size,
+        atomics: atomics(atomics64),
+        raster: if hardware { Raster::Hardware } else { Raster::Compute },
+        ..Default::default()
+    };
+    let loaded = Loaded {
+        user: user.clone(),
+        mesh: mesh.clone(),
+        textures: vec![None; 4],
+    };
+    Session::from_loaded(gpu.clone(), &spec, loaded).unwrap_or_else(|e| panic!("session: {e}"))
 }
 
 /// Renders `mesh` with `camera` on `gpu`.
@@ -96,16 +132,13 @@ pub fn render(
     camera: Camera,
     size: (u32, u32),
     opts: DrawOptions,
-    module: &rastertoy::ShadingModule,
+    user: &UserShader,
 ) -> Rendered {
-    let mut r = Renderer::new(gpu.clone(), atomics64).expect("renderer");
-    r.set_shader(module).expect("shader");
-    r.set_mesh(mesh).expect("mesh");
-    r.resize(size.0, size.1).expect("size");
+    let mut s = session(gpu, atomics64, mesh, user, size, false);
     let frame = rastertoy::frame_for(mesh, camera, 0.0);
-    r.render(&frame, &opts).expect("render");
-    let image = r.read_rgba().expect("readback");
-    let visibility = r.read_visibility().expect("visibility");
+    s.renderer.render(&frame, &opts).expect("render");
+    let image = s.renderer.read_rgba().expect("readback");
+    let visibility = s.renderer.read_visibility().expect("visibility");
     assert!(gpu.take_uncaptured().is_empty(), "uncaptured GPU errors");
     Rendered { image, visibility }
 }

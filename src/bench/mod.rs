@@ -1,22 +1,38 @@
 //! `rastertoy bench`: the compute rasterizer against the GPU's own (a render pipeline
 //! running the same fragment()) on the same adapter, side by side in one run. Figures
-//! only: nothing here passes or fails.
+//! only: nothing here passes or fails. The binary prints what this module measures.
+//!
+//! - this file: timing (interleaved frames, the clock, the memory floor);
+//! - scenes.rs: the scene catalogue and the sweep;
+//! - measure.rs: one scene's figures, the ablation, and the JSON;
+//! - reload.rs: the headless hot-reload latency.
 
-use crate::scene::texture::TextureData;
-use crate::shader::compose::{capabilities, compose_for, Stages};
-use crate::{frame_for, Camera, CameraSpec, DrawOptions, Gpu, Mesh, Renderer, UserShader};
-use glam::{Vec2, Vec3, Vec4};
-use std::sync::Arc;
+mod measure;
+mod reload;
+mod scenes;
+
+pub use measure::{
+    ablation_variants, json_report, measure_scene, measure_sweep, prepare, BenchConfig, SceneResult, SweepResult,
+};
+pub use reload::reload_latency;
+pub use scenes::{catalogue, overdraw_quads, sweep_cases, Scene};
+
+use crate::{frame_for, DrawOptions, Gpu, GpuError, Renderer};
 use std::time::Instant;
 
-/// One bench scene.
-pub struct Scene {
-    pub name: String,
-    pub mesh: Mesh,
-    pub size: (u32, u32),
-    pub shader: UserShader,
-    pub tex0: Option<TextureData>,
-    pub camera: Option<Camera>,
+/// What can stop the bench.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    #[error(transparent)]
+    Session(#[from] crate::SessionError),
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+    #[error(transparent)]
+    Mesh(#[from] crate::scene::MeshError),
+    #[error("{what}: {source}")]
+    Io { what: String, source: std::io::Error },
+    #[error("hot reload: {0}")]
+    Reload(#[from] crate::live::watch::WatchError),
 }
 
 /// Frame times of one path, in milliseconds.
@@ -58,27 +74,6 @@ impl Timing {
     }
 }
 
-/// 8 full-screen quads at different depths (overdraw 8, large triangles).
-pub fn overdraw_quads() -> Mesh {
-    let mut m = Mesh::default();
-    for k in 0..8 {
-        let z = -1.0 - k as f32 * 0.25;
-        let base = m.positions.len() as u32;
-        for (x, y) in [(-4.0, -4.0), (4.0, -4.0), (4.0, 4.0), (-4.0, 4.0)] {
-            m.positions.push(Vec3::new(x, y, z));
-            m.uvs.push(Vec2::new((x + 4.0) / 8.0, (y + 4.0) / 8.0));
-            m.colors.push(Vec4::new(0.3 + 0.08 * k as f32, 0.5, 0.7, 1.0));
-        }
-        // far quads first, so the compute and hardware depth tests both work for their keep
-        m.indices.push([base, base + 1, base + 2]);
-        m.indices.push([base, base + 2, base + 3]);
-    }
-    let key: Vec<u32> = (0..m.positions.len() as u32).collect();
-    m.average_face_normals(&key);
-    m.has_uv = true;
-    m
-}
-
 /// Times several variants of a scene (paths, or optimisations switched off) with their
 /// frames interleaved: frame i of every variant, then frame i + 1 of every variant. A
 /// slow moment of the machine then falls on all variants alike, so their ratios hold
@@ -91,11 +86,8 @@ pub fn time_interleaved(
     frames: usize,
     warmup: usize,
     clock: Clock,
-) -> anyhow::Result<Vec<Timing>> {
-    let cam = scene
-        .camera
-        .unwrap_or_else(|| CameraSpec::default().resolve(&scene.mesh, scene.size.0 as f32 / scene.size.1 as f32));
-    let mut frame = frame_for(&scene.mesh, cam, 0.0);
+) -> Result<Vec<Timing>, GpuError> {
+    let mut frame = frame_for(&scene.mesh, scene.camera(), 0.0);
     let profiled = r.is_profiling() && clock == Clock::Timestamps;
     let mut timings: Vec<Timing> = variants
         .iter()
@@ -136,7 +128,7 @@ pub fn time_interleaved(
 
 /// The memory floor of a scene: clear, then read the visibility buffer and write every
 /// output texel (no raster, no shading).
-pub fn time_floor(r: &mut Renderer, gpu: &Gpu, frames: usize, clock: Clock) -> anyhow::Result<f64> {
+pub fn time_floor(r: &mut Renderer, gpu: &Gpu, frames: usize, clock: Clock) -> Result<f64, GpuError> {
     let profiled = r.is_profiling() && clock == Clock::Timestamps;
     let mut v = Vec::new();
     for i in 0..frames + 1 {
@@ -150,6 +142,31 @@ pub fn time_floor(r: &mut Renderer, gpu: &Gpu, frames: usize, clock: Clock) -> a
         }
     }
     Ok(median(&v))
+}
+
+/// `--clock`: what the frame times are read from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum ClockChoice {
+    /// GPU timestamps where the adapter has them, but the wall clock on a CPU adapter
+    /// such as lavapipe (its device time is this CPU's, and its timestamps miss work)
+    #[default]
+    Auto,
+    /// the wall time of submit and wait
+    Wall,
+    /// GPU timestamp queries (the wall clock where the adapter has none)
+    Timestamps,
+}
+
+impl ClockChoice {
+    /// The clock this choice gives on `gpu`.
+    pub fn resolve(self, gpu: &Gpu) -> Clock {
+        let timestamps = gpu.device.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        match self {
+            ClockChoice::Auto => Clock::auto(gpu, timestamps),
+            ClockChoice::Timestamps if timestamps => Clock::Timestamps,
+            _ => Clock::Wall,
+        }
+    }
 }
 
 /// What a frame's time is read from.
@@ -180,27 +197,4 @@ impl Clock {
             Clock::Wall => "wall time (submit to done)",
         }
     }
-}
-
-/// A renderer set up for a scene, with both paths' shaders, and timestamp queries
-/// (for the stage times) where the adapter has them, unless `wall` turns them off.
-pub fn prepare(gpu: &Arc<Gpu>, atomics64: bool, scene: &Scene, wall: bool) -> anyhow::Result<Renderer> {
-    let caps = capabilities(gpu.device.features());
-    let render = |d: Vec<crate::Diagnostic>| anyhow::anyhow!(crate::shader::diagnostics::render_all(&d));
-    let compute = compose_for(&scene.shader, caps, Stages::Compute).map_err(render)?;
-    let mut r = Renderer::new(gpu.clone(), atomics64)?;
-    r.set_shader(&compute)?;
-    if gpu.has_hardware_path {
-        let hw = compose_for(&scene.shader, caps, Stages::Hardware).map_err(render)?;
-        r.set_hardware_shader(&hw)?;
-    }
-    if let Some(t) = &scene.tex0 {
-        r.set_texture(0, t)?;
-    }
-    r.set_mesh(&scene.mesh)?;
-    r.resize(scene.size.0, scene.size.1)?;
-    if !wall {
-        r.enable_profiling();
-    }
-    Ok(r)
 }

@@ -1,0 +1,266 @@
+//! The command line: the arguments `run` and `render` share, and one file per
+//! subcommand. Everything they do goes through the library's session path.
+
+pub mod bench;
+pub mod check;
+pub mod info;
+pub mod render;
+pub mod run;
+
+use clap::{Parser, Subcommand};
+use glam::Vec3;
+use rastertoy::raster::{Cull, Raster, View, MAX_SIZE};
+use rastertoy::scene::{Filter, Normals};
+use rastertoy::{Atomics, CameraSpec, SessionSpec, VisibilityChoice};
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(
+    name = "rastertoy",
+    version,
+    about = "A live WGSL shader playground whose pixels come from a compute-shader rasterizer",
+    long_about = "rastertoy rasterizes triangle meshes in compute shaders: a visibility buffer \
+                  written with 64-bit atomicMin of (depth | triangle id), then your WGSL \
+                  fragment() once per covered pixel.\n\n\
+                  Environment: WGPU_BACKEND (vulkan, gl) and WGPU_ADAPTER_NAME pick the adapter; \
+                  RUST_LOG=debug shows more."
+)]
+#[command(
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true,
+    args_override_self = true
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+    /// With no command: open the playground window (as `rastertoy run`)
+    #[command(flatten)]
+    pub run: run::RunArgs,
+}
+
+#[derive(Subcommand)]
+pub enum Command {
+    /// Open the playground window on a shader; saving the file updates the picture (the default command)
+    Run(run::RunArgs),
+    /// Render a shader on a mesh to PNG (one image, or a frame sequence), headless.
+    Render(render::RenderArgs),
+    /// Validate shader files without rendering; exit 0 when all are valid, 1 otherwise.
+    Check(check::CheckArgs),
+    /// Print the adapter, backend and driver, and whether 64-bit atomics are in use.
+    Info,
+    /// Time fixed scenes (median and p95 frame time); figures, never pass/fail.
+    Bench(bench::BenchArgs),
+}
+
+/// What `run` and `render` both take: the shader, the scene, its inputs.
+#[derive(clap::Args)]
+pub struct SessionArgs {
+    /// The .wgsl file with fn fragment(in: Fragment) -> vec4<f32> [default: the embedded playground/default.wgsl]
+    pub shader: Option<PathBuf>,
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    #[command(flatten)]
+    pub inputs: InputArgs,
+    /// Shader time in seconds (of the first frame)
+    #[arg(long, default_value_t = 0.0)]
+    pub time: f32,
+}
+
+#[derive(clap::Args)]
+pub struct SceneArgs {
+    /// Mesh: an OBJ file, or a built-in: builtin:cube, builtin:sphere[:N] (about N² triangles),
+    /// builtin:icosphere[:N] (20·4^N), builtin:torus[:N] (N²), builtin:plane[:N] (2N²),
+    /// builtin:triangle, builtin:cyclic, builtin:interpenetrating
+    #[arg(long, default_value = "builtin:sphere")]
+    pub mesh: String,
+    /// Image size in pixels, WxH (at most 16384 each way)
+    #[arg(long, default_value = "800x600", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Camera position x,y,z. Given --eye or --target, nothing is re-framed; given neither, the camera frames the mesh's bounding sphere
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub eye: Option<Vec3>,
+    /// Point the camera looks at, x,y,z [default: the bounding sphere's centre]
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub target: Option<Vec3>,
+    /// Up direction x,y,z
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true, default_value = "0,1,0")]
+    pub up: Vec3,
+    /// Vertical field of view in degrees
+    #[arg(long, default_value_t = 45.0)]
+    pub fov: f32,
+    /// Near plane distance [default: max((d−r)/2, r/1000), d = eye to sphere centre, r = radius]
+    #[arg(long)]
+    pub near: Option<f32>,
+    /// Far plane distance [default: 2(d + r)]
+    #[arg(long)]
+    pub far: Option<f32>,
+    /// Face culling; counter-clockwise as seen from the camera is the front
+    #[arg(long, value_enum, default_value = "none")]
+    pub cull: Cull,
+    /// What to write: your shader, or a built-in debug view
+    #[arg(long, value_enum, default_value = "shaded")]
+    pub view: View,
+    /// Visibility path: one 64-bit atomicMin, or a 32-bit depth pass then id pass
+    #[arg(long, value_enum, default_value = "auto")]
+    pub atomics: Atomics,
+    /// Visible-surface algorithm: the z-buffer, the painter's algorithm (back to front by
+    /// centroid depth, no depth test), or both side by side (painter left)
+    #[arg(long, value_enum, default_value = "zbuffer")]
+    pub visibility: VisibilityChoice,
+    /// Quantise depth to N bits (1..=24) before the z-test, to show z-fighting [default: full f32]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=24))]
+    pub depth_bits: Option<u32>,
+    /// Rasterizer: rastertoy's compute rasterizer, or the GPU's own (a render pipeline
+    /// running the same fragment()), for comparison
+    #[arg(long, value_enum, default_value = "compute")]
+    pub raster: Raster,
+    /// Vertex normals: from the file (else averaged), or averaged from face normals,
+    /// unweighted (N_v = ΣN_i/‖ΣN_i‖), area- or angle-weighted
+    #[arg(long, value_enum, default_value = "file")]
+    pub normals: Normals,
+}
+
+#[derive(clap::Args)]
+pub struct InputArgs {
+    /// Set a shader parameter declared with `// @param` (repeatable), e.g. --set gloss=64
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+    /// Texture tex0: a PNG/JPEG file, builtin:uv-grid, builtin:checker[:N], builtin:tiny16 or builtin:white [default: builtin:uv-grid]
+    #[arg(long)]
+    pub tex0: Option<String>,
+    /// Texture tex1 [default: builtin:checker]
+    #[arg(long)]
+    pub tex1: Option<String>,
+    /// Texture tex2 [default: builtin:white]
+    #[arg(long)]
+    pub tex2: Option<String>,
+    /// Texture tex3 [default: builtin:white]
+    #[arg(long)]
+    pub tex3: Option<String>,
+    /// The filter that sample_filtered() uses (globals.texture_filter)
+    #[arg(long, value_enum, default_value = "bilinear")]
+    pub filter: Filter,
+}
+
+impl SessionArgs {
+    /// The session these arguments ask for.
+    pub fn spec(&self) -> SessionSpec {
+        let (s, i) = (&self.scene, &self.inputs);
+        SessionSpec {
+            shader: self.shader.clone(),
+            mesh: s.mesh.clone(),
+            normals: s.normals,
+            textures: [i.tex0.clone(), i.tex1.clone(), i.tex2.clone(), i.tex3.clone()],
+            sets: i.set.clone(),
+            size: s.size,
+            camera: CameraSpec {
+                eye: s.eye,
+                target: s.target,
+                up: Some(s.up),
+                fov_y_deg: Some(s.fov),
+                near: s.near,
+                far: s.far,
+            },
+            atomics: s.atomics,
+            raster: s.raster,
+            view: s.view,
+            cull: s.cull,
+            visibility: s.visibility,
+            depth_bits: s.depth_bits.unwrap_or(0),
+            filter: i.filter,
+            time: self.time,
+        }
+    }
+}
+
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("expected WxH, like 800x600, not {s:?}"))?;
+    let w: u32 = w.trim().parse().map_err(|_| format!("bad width in {s:?}"))?;
+    let h: u32 = h.trim().parse().map_err(|_| format!("bad height in {s:?}"))?;
+    if w == 0 || h == 0 || w > MAX_SIZE || h > MAX_SIZE {
+        return Err(format!("each side must be 1..={MAX_SIZE}, got {w}x{h}"));
+    }
+    Ok((w, h))
+}
+
+pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if parts.len() != 3 {
+        return Err(format!("expected x,y,z, not {s:?}"));
+    }
+    let mut v = [0.0f32; 3];
+    for (slot, p) in v.iter_mut().zip(&parts) {
+        *slot = p.trim().parse().map_err(|_| format!("{p:?} is not a number"))?;
+        if !slot.is_finite() {
+            return Err(format!("{p:?} is not finite"));
+        }
+    }
+    Ok(Vec3::from_array(v))
+}
+
+/// `// rastertoy: --mesh builtin:plane --tex0 builtin:checker` lines in a shader file
+/// are default arguments for `run` and `render`: they go before the command line's own,
+/// which override them. This is how each playground shader opens with one command.
+pub fn with_file_defaults(mut args: Vec<std::ffi::OsString>) -> Vec<std::ffi::OsString> {
+    let commands = ["render", "run", "check", "info", "bench", "help"];
+    let first = args.get(1).and_then(|a| a.to_str()).map(str::to_string);
+    let insert_at = match first.as_deref() {
+        Some("render") | Some("run") => 2,
+        Some(c) if commands.contains(&c) => return args,
+        _ => 1,
+    };
+    let shader = args[insert_at.min(args.len())..]
+        .iter()
+        .filter_map(|a| a.to_str())
+        .find(|a| a.ends_with(".wgsl") && !a.starts_with('-'))
+        .map(PathBuf::from);
+    let Some(text) = shader.and_then(|p| std::fs::read_to_string(p).ok()) else {
+        return args;
+    };
+    let mut defaults: Vec<std::ffi::OsString> = Vec::new();
+    for line in text.lines() {
+        if let Some(rest) = line.trim_start().strip_prefix("// rastertoy:") {
+            defaults.extend(rest.split_whitespace().map(Into::into));
+        }
+    }
+    let tail = args.split_off(insert_at.min(args.len()));
+    args.extend(defaults);
+    args.extend(tail);
+    args
+}
+
+/// Mesa's Vulkan and EGL drivers print "XDG_RUNTIME_DIR is invalid" on every start
+/// when it is unset (containers, CI). Point it at a private folder before any driver loads.
+pub fn quiet_mesa() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        #[cfg(unix)]
+        let owner = {
+            use std::os::unix::fs::MetadataExt;
+            std::fs::metadata("/proc/self")
+                .map(|m| m.uid().to_string())
+                .unwrap_or_else(|_| "user".into())
+        };
+        #[cfg(not(unix))]
+        let owner = "user";
+        let dir = std::env::temp_dir().join(format!("rastertoy-runtime-{owner}"));
+        if std::fs::create_dir_all(&dir).is_ok() {
+            #[cfg(unix)]
+            {
+                use std::os::unix::fs::PermissionsExt;
+                let _ = std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700));
+            }
+            std::env::set_var("XDG_RUNTIME_DIR", &dir);
+        }
+    }
+}
+
+/// A session that failed to open, as the user should read it: diagnostics as they are
+/// (each starts with `error:`), anything else as an error line.
+pub fn report(e: &rastertoy::SessionError) {
+    match e {
+        rastertoy::SessionError::Shader(d) => eprintln!("{d}"),
+        other => eprintln!("error: {other}"),
+    }
+}

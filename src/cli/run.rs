@@ -1,0 +1,64 @@
+//! `rastertoy [run]`: the playground window.
+
+use super::SessionArgs;
+use rastertoy::live::{RunOptions, WindowError};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct RunArgs {
+    #[command(flatten)]
+    pub session: SessionArgs,
+    /// Write a screenshot of the rendered pixels here when the window closes (with --exit-after)
+    #[arg(long)]
+    pub screenshot: Option<PathBuf>,
+    /// Close the window after this many presented frames (for scripts and tests)
+    #[arg(long)]
+    pub exit_after: Option<u64>,
+    /// Start with the overlay hidden (F1 or Tab shows it)
+    #[arg(long)]
+    pub hide_overlay: bool,
+}
+
+pub fn run(args: RunArgs) -> ExitCode {
+    let opts = RunOptions {
+        spec: args.session.spec(),
+        screenshot: args.screenshot,
+        exit_after: args.exit_after,
+        overlay: !args.hide_overlay,
+    };
+    let code = match rastertoy::live::run(opts) {
+        Ok(()) => 0,
+        Err(WindowError::Session(e)) => {
+            super::report(&e);
+            1
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            1
+        }
+    };
+    exit_without_handlers(code)
+}
+
+/// Ends the process without running C exit handlers. Mesa's window-system code can leave
+/// an exit handler of an unloaded library behind, and after a window closed exit()
+/// sometimes calls it and crashes (seen on lavapipe with X11: signal 11 in
+/// __run_exit_handlers, after all of rastertoy's work was done). Everything of ours is
+/// flushed and dropped before this.
+#[cfg(unix)]
+fn exit_without_handlers(code: i32) -> ExitCode {
+    use std::io::Write;
+    let _ = std::io::stdout().flush();
+    let _ = std::io::stderr().flush();
+    extern "C" {
+        fn _exit(status: i32) -> !;
+    }
+    // SAFETY: _exit takes any status and never returns; nothing is left to clean up.
+    unsafe { _exit(code) }
+}
+
+#[cfg(not(unix))]
+fn exit_without_handlers(code: i32) -> ExitCode {
+    ExitCode::from(code as u8)
+}

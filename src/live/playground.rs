@@ -1,0 +1,573 @@
+//! The playground's logic, with no window: controls → draw options, hot reloads applied,
+//! the hardware path's pipeline state, the frame, screenshots and the inspector. The
+//! winit/egui shell (shell.rs) feeds it [`Action`]s and presents its output; the tests
+//! drive it directly.
+
+use super::orbit::Orbit;
+use super::watch::{HotReload, Inputs, Reload};
+use crate::raster::{Cull, DrawOptions, PixelInfo, Raster, View, Visibility};
+use crate::scene::{Filter, Lighting};
+use crate::session::{panels, Session, SessionError, SessionSpec, VisibilityChoice};
+use crate::shader::{Diagnostic, UserShader};
+use crate::{Frame, Gpu, GpuError};
+use glam::{Vec2, Vec4};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Instant, SystemTime};
+
+/// What `rastertoy run` was asked to show.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    pub spec: SessionSpec,
+    /// write a screenshot of the rendered pixels here after `exit_after` frames
+    pub screenshot: Option<PathBuf>,
+    /// close after this many presented frames (for tests and scripts)
+    pub exit_after: Option<u64>,
+    /// start with the overlay shown
+    pub overlay: bool,
+}
+
+/// Shadertoy's iMouse.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct MouseState {
+    pos: Vec2,
+    held_pos: Vec2,
+    click: Vec2,
+    down: bool,
+    clicked_this_frame: bool,
+    ever: bool,
+}
+
+impl MouseState {
+    /// xy: the position while a button is held; zw: the click, z > 0 while held,
+    /// w > 0 on the frame of the click.
+    pub fn uniform(&self) -> Vec4 {
+        if !self.ever {
+            return Vec4::ZERO;
+        }
+        let z = if self.down { self.click.x } else { -self.click.x };
+        let w = if self.clicked_this_frame {
+            self.click.y
+        } else {
+            -self.click.y
+        };
+        Vec4::new(self.held_pos.x, self.held_pos.y, z, w)
+    }
+
+    fn moved(&mut self, p: Vec2) {
+        self.pos = p;
+        if self.down {
+            self.held_pos = p;
+        }
+    }
+
+    fn button(&mut self, down: bool) {
+        self.down = down;
+        if down {
+            self.ever = true;
+            self.click = self.pos;
+            self.held_pos = self.pos;
+            self.clicked_this_frame = true;
+        }
+    }
+}
+
+/// What the overlay edits.
+#[derive(Clone, Debug)]
+pub struct Controls {
+    pub overlay: bool,
+    pub view: View,
+    pub visibility: Visibility,
+    pub side_by_side: bool,
+    pub raster: Raster,
+    pub depth_bits: u32,
+    pub cull: Cull,
+    pub filter: Filter,
+    pub paused: bool,
+    pub lighting: Lighting,
+    pub light_strength: f32,
+    /// the `// @param` values
+    pub params: Vec<[f32; 4]>,
+}
+
+/// The hardware path's pipelines for the shader in use: built on the reload worker when
+/// first asked for, never on the frame thread.
+#[derive(Clone, Debug, PartialEq)]
+pub enum HardwareState {
+    Unbuilt,
+    Building,
+    Ready,
+    Failed(String),
+}
+
+/// What the user did, in the window's terms but without its types.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Action {
+    ToggleOverlay,
+    TogglePause,
+    /// step the time by this many seconds (while paused)
+    Step(f32),
+    Screenshot,
+    ResetCamera,
+    /// drag by this many pixels in a window this many pixels high
+    Orbit(Vec2, f32),
+    Pan(Vec2, f32),
+    Zoom(f32),
+    /// the cursor is here (window pixels)
+    Cursor(Vec2),
+    /// the left button went down or up (Shadertoy's mouse)
+    Button(bool),
+    /// inspect the pixel under the cursor position
+    Inspect(Vec2),
+}
+
+/// The playground, window-free.
+pub struct Playground {
+    pub session: Session,
+    pub opts: RunOptions,
+    hot: Option<HotReload>,
+    /// the last bad save's errors (the last good shader keeps running)
+    pub errors: Vec<Diagnostic>,
+    /// a short message for the overlay, and when it came
+    pub message: Option<(String, Instant)>,
+    orbit: Orbit,
+    home: Orbit,
+    pub controls: Controls,
+    mouse: MouseState,
+    time: f32,
+    frame: u64,
+    /// a running mean of the frame time
+    pub frame_ms: f32,
+    pub inspector: Option<PixelInfo>,
+    pub hardware: HardwareState,
+    /// shaders installed so far (the hardware path is built for one of them)
+    generation: u64,
+    /// a reload waiting for its first presented frame: (file write, worker saw it)
+    latency: Option<(Option<SystemTime>, Instant)>,
+    /// the panels of the last frame drawn
+    last_panels: usize,
+}
+
+impl Playground {
+    pub fn new(gpu: Arc<Gpu>, opts: RunOptions) -> Result<Playground, SessionError> {
+        let spec = &opts.spec;
+        let session = Session::open(gpu.clone(), spec)?;
+        let (centre, radius) = session.mesh.bounding_sphere();
+        let explicit = spec.camera.near.is_some() || spec.camera.far.is_some();
+        let orbit = Orbit::from_camera(&session.camera, centre, radius, explicit);
+        let inputs = Inputs {
+            shader: spec.shader.clone(),
+            mesh: (!spec.mesh.starts_with("builtin:")).then(|| PathBuf::from(&spec.mesh)),
+            normals: spec.normals,
+            textures: std::array::from_fn(|i| {
+                spec.textures[i]
+                    .as_ref()
+                    .filter(|t| !t.starts_with("builtin:"))
+                    .map(PathBuf::from)
+            }),
+        };
+        let files = session.module.composition.user_files();
+        let caps = crate::shader::capabilities(gpu.device.features());
+        // the worker runs even with nothing to watch: it builds the hardware path
+        let hot = match HotReload::start(inputs, files, session.renderer.pipeline_builder(), caps) {
+            Ok(h) => Some(h),
+            Err(e) => {
+                log::warn!("{e}: hot reload is off");
+                None
+            }
+        };
+        let hardware = if session.renderer.has_hardware() {
+            HardwareState::Ready
+        } else {
+            HardwareState::Unbuilt
+        };
+        let controls = Controls {
+            overlay: opts.overlay,
+            view: spec.view,
+            visibility: spec.draw_options().visibility,
+            side_by_side: spec.visibility == VisibilityChoice::Both,
+            raster: spec.raster,
+            depth_bits: spec.depth_bits,
+            cull: spec.cull,
+            filter: spec.filter,
+            paused: false,
+            lighting: Lighting::default_for(&session.camera, centre, radius),
+            light_strength: 1.0,
+            params: session.params.clone(),
+        };
+        Ok(Playground {
+            time: spec.time,
+            session,
+            opts,
+            hot,
+            errors: Vec::new(),
+            message: None,
+            home: orbit,
+            orbit,
+            controls,
+            mouse: MouseState::default(),
+            frame: 0,
+            frame_ms: 0.0,
+            inspector: None,
+            hardware,
+            generation: 0,
+            latency: None,
+            last_panels: 1,
+        })
+    }
+
+    pub fn gpu(&self) -> &Arc<Gpu> {
+        self.session.renderer.gpu()
+    }
+
+    /// A message for the terminal and the overlay.
+    pub fn say(&mut self, m: impl Into<String>) {
+        let m = m.into();
+        eprintln!("{m}");
+        self.message = Some((m, Instant::now()));
+    }
+
+    /// Applies what the reload worker finished.
+    pub fn apply_reloads(&mut self) {
+        let Some(hot) = &self.hot else { return };
+        let events: Vec<Reload> = hot.events.try_iter().collect();
+        for e in events {
+            self.apply(e);
+        }
+    }
+
+    fn apply(&mut self, e: Reload) {
+        let s = &mut self.session;
+        match e {
+            Reload::Shader {
+                module,
+                pipelines,
+                written,
+                seen,
+            } => {
+                s.renderer.install_shader(pipelines);
+                // the hardware path's pipelines were the old shader's
+                s.renderer.install_hardware(None);
+                self.hardware = HardwareState::Unbuilt;
+                self.generation += 1;
+                // keep slider values of parameters that kept their name and type
+                let old = std::mem::replace(&mut s.module, *module);
+                let mut values = s.module.params.defaults();
+                for (i, p) in s.module.params.params.iter().enumerate() {
+                    if let Some(j) = old.params.params.iter().position(|q| q.name == p.name && q.ty == p.ty) {
+                        values[i] = self.controls.params[j];
+                    }
+                }
+                self.controls.params = values;
+                if !self.errors.is_empty() {
+                    eprintln!("shader fixed: {}", s.module.composition.root_user_file());
+                }
+                self.errors.clear();
+                self.latency = Some((written, seen));
+            }
+            Reload::ShaderFailed { diagnostics } => {
+                eprint!("{}", crate::shader::diagnostics::render_all(&diagnostics));
+                eprintln!("(keeping the last good shader)");
+                self.errors = diagnostics;
+            }
+            Reload::Hardware { generation, result } if generation == self.generation => match result {
+                Ok(p) => {
+                    s.renderer.install_hardware(Some(p));
+                    self.hardware = HardwareState::Ready;
+                }
+                Err(e) => {
+                    let m = format!("the hardware path is unavailable for this shader: {e}");
+                    self.hardware = HardwareState::Failed(m.clone());
+                    self.controls.raster = Raster::Compute;
+                    self.say(m);
+                }
+            },
+            // built for a shader that has been replaced since
+            Reload::Hardware { .. } => {}
+            Reload::Mesh { mesh } => match s.renderer.set_mesh(&mesh) {
+                Ok(()) => {
+                    let n = mesh.triangle_count();
+                    s.mesh = *mesh;
+                    self.say(format!("mesh reloaded: {n} triangles"));
+                }
+                Err(e) => self.say(format!("{e}; keeping the previous mesh")),
+            },
+            Reload::Texture { slot, data } => match s.renderer.set_texture(slot, &data) {
+                Ok(()) => self.say(format!("tex{slot} reloaded: {}x{}", data.width, data.height)),
+                Err(e) => self.say(format!("{e}; keeping the previous tex{slot}")),
+            },
+            Reload::InputFailed { message } => self.say(message),
+        }
+    }
+
+    /// Applies one action.
+    pub fn handle(&mut self, a: Action) {
+        match a {
+            Action::ToggleOverlay => self.controls.overlay = !self.controls.overlay,
+            Action::TogglePause => self.controls.paused = !self.controls.paused,
+            Action::Step(dt) if self.controls.paused => self.time += dt,
+            Action::Step(_) => {}
+            Action::Screenshot => self.screenshot(None),
+            Action::ResetCamera => self.orbit = self.home,
+            Action::Orbit(d, h) => self.orbit.rotate(d, h),
+            Action::Pan(d, h) => self.orbit.pan(d, h),
+            Action::Zoom(steps) => self.orbit.zoom(steps),
+            Action::Cursor(p) => self.mouse.moved(p),
+            Action::Button(down) => self.mouse.button(down),
+            Action::Inspect(p) => self.inspect(p),
+        }
+    }
+
+    /// Whether the hardware path draws this frame: asked for, and its pipelines built.
+    /// The first ask sends the build to the worker; frames render on the compute path
+    /// until it is done.
+    fn hardware_ready(&mut self) -> bool {
+        if self.controls.raster != Raster::Hardware {
+            return false;
+        }
+        if self.hardware == HardwareState::Unbuilt {
+            if !self.gpu().has_hardware_path {
+                self.hardware = HardwareState::Failed("this adapter has no PRIMITIVE_INDEX".into());
+                self.controls.raster = Raster::Compute;
+                return false;
+            }
+            if let (Some(hot), Some(user)) = (&self.hot, self.root_shader()) {
+                hot.build_hardware(user, self.generation);
+                self.hardware = HardwareState::Building;
+            }
+        }
+        self.hardware == HardwareState::Ready
+    }
+
+    /// The user's root file of the shader in use, as it was composed.
+    fn root_shader(&self) -> Option<UserShader> {
+        let c = &self.session.module.composition;
+        let root = c.root_user_file();
+        c.files.iter().find(|f| f.name == root).map(|f| UserShader {
+            name: f.name.clone(),
+            text: f.text.clone(),
+        })
+    }
+
+    /// The panels this frame draws.
+    pub fn panels(&mut self) -> Vec<DrawOptions> {
+        if self.hardware_ready() {
+            // the GPU's rasterizer has only the z-buffer at full precision, and no overdraw count
+            let view = if self.controls.view == View::Overdraw {
+                View::Shaded
+            } else {
+                self.controls.view
+            };
+            return vec![DrawOptions {
+                cull: self.controls.cull,
+                view,
+                raster: Raster::Hardware,
+                ..Default::default()
+            }];
+        }
+        let c = &self.controls;
+        let draw = DrawOptions {
+            cull: c.cull,
+            view: c.view,
+            visibility: c.visibility,
+            depth_bits: c.depth_bits,
+            ..Default::default()
+        };
+        panels(draw, c.side_by_side)
+    }
+
+    /// The frame's inputs after `dt` seconds, for panels `pane` wide.
+    fn frame_inputs(&mut self, dt: f32) -> Frame {
+        self.frame_ms = if self.frame_ms == 0.0 {
+            dt * 1e3
+        } else {
+            self.frame_ms * 0.9 + dt * 1e3 * 0.1
+        };
+        if !self.controls.paused {
+            self.time += dt;
+        }
+        let mut lighting = self.controls.lighting.clone();
+        for l in &mut lighting.lights {
+            for c in &mut l.intensity[..3] {
+                *c *= self.controls.light_strength;
+            }
+        }
+        let secs = SystemTime::now()
+            .duration_since(SystemTime::UNIX_EPOCH)
+            .map(|d| d.as_secs())
+            .unwrap_or(0);
+        Frame {
+            camera: self.orbit.camera(),
+            lighting,
+            time: self.time,
+            delta: if self.controls.paused { 0.0 } else { dt },
+            frame: self.frame as u32,
+            mouse: self.mouse.uniform(),
+            date: civil_date(secs),
+            filter: self.controls.filter,
+        }
+    }
+
+    /// Renders the next frame, `dt` seconds after the last, at `size` (the window's),
+    /// into the renderer's output ([`Playground::output`]).
+    pub fn draw(&mut self, size: (u32, u32), dt: f32) -> Result<(), GpuError> {
+        let size = (size.0.min(crate::raster::MAX_SIZE), size.1.min(crate::raster::MAX_SIZE));
+        let mut panels = self.panels();
+        if size.0 < panels.len() as u32 {
+            panels.truncate(1);
+        }
+        let r = &mut self.session.renderer;
+        r.resize(size.0, size.1)?;
+        let bytes = self.session.module.params.bytes(&self.controls.params);
+        r.set_param_bytes(&bytes)?;
+        let frame = self.frame_inputs(dt);
+        self.last_panels = panels.len();
+        self.session.renderer.render_panels(&frame, &panels)?;
+        self.mouse.clicked_this_frame = false;
+        self.frame += 1;
+        Ok(())
+    }
+
+    /// What the last frame drew (all panels).
+    pub fn output(&self) -> Option<&wgpu::Texture> {
+        self.session.renderer.output()
+    }
+
+    /// After the frame was shown: logs a reload's latency, from the file write.
+    pub fn presented(&mut self) {
+        if let Some((written, seen)) = self.latency.take() {
+            let from_write = written.and_then(|t| SystemTime::now().duration_since(t).ok());
+            log::debug!(
+                "shader reload presented: {:.1} ms after the file write, {:.1} ms after the file event",
+                from_write.map_or(f64::NAN, |d| d.as_secs_f64() * 1e3),
+                seen.elapsed().as_secs_f64() * 1e3
+            );
+        }
+    }
+
+    /// Writes the last frame's pixels to `path` (or `rastertoy-<unix seconds>.png`).
+    pub fn screenshot(&mut self, path: Option<&Path>) {
+        let path = path.map(Path::to_path_buf).unwrap_or_else(|| {
+            let secs = SystemTime::now()
+                .duration_since(SystemTime::UNIX_EPOCH)
+                .map(|d| d.as_secs())
+                .unwrap_or(0);
+            PathBuf::from(format!("rastertoy-{secs}.png"))
+        });
+        match self.session.renderer.read_rgba() {
+            Ok(img) => match img.save(&path) {
+                Ok(()) => self.say(format!("screenshot: {}", path.display())),
+                Err(e) => self.say(format!("cannot write {}: {e}", path.display())),
+            },
+            Err(e) => self.say(format!("screenshot failed: {e}")),
+        }
+    }
+
+    /// The inspector on the pixel under `cursor`.
+    pub fn inspect(&mut self, cursor: Vec2) {
+        let (mut x, y) = (cursor.x.max(0.0) as u32, cursor.y.max(0.0) as u32);
+        if self.last_panels > 1 {
+            // the renderer holds the last panel drawn: the z-buffer, on the right
+            let pane = self.session.renderer.panel_size(self.last_panels).0.max(1);
+            if x < pane * (self.last_panels as u32 - 1) {
+                self.say("the inspector reads the z-buffer half (right)");
+                return;
+            }
+            x -= pane * (self.last_panels as u32 - 1);
+        }
+        match self.session.renderer.inspect(x, y) {
+            Ok(info) => {
+                eprintln!("{}", inspector_text(&info));
+                self.inspector = Some(info);
+            }
+            Err(e) => self.say(format!("inspector: {e}")),
+        }
+    }
+}
+
+/// The inspector panel's text.
+pub fn inspector_text(info: &PixelInfo) -> String {
+    let mut s = format!(
+        "pixel ({}, {})\nfragment() returned rgba {:?}\n",
+        info.x, info.y, info.output
+    );
+    match &info.triangle {
+        None => s.push_str("no triangle (background)"),
+        Some(t) => {
+            s.push_str(&format!(
+                "triangle {}  vertices {} {} {}\n\
+                 barycentric  (perspective) {:.4} {:.4} {:.4}\n\
+                 barycentric  (screen)      {:.4} {:.4} {:.4}\n\
+                 depth  NDC {:.6}   linear {:.4}\n\
+                 normal {:.3} {:.3} {:.3}\n\
+                 uv     {:.4} {:.4}\n\
+                 colour {:.3} {:.3} {:.3} {:.3}",
+                t.id,
+                t.vertices[0],
+                t.vertices[1],
+                t.vertices[2],
+                t.barycentric.x,
+                t.barycentric.y,
+                t.barycentric.z,
+                t.barycentric_screen.x,
+                t.barycentric_screen.y,
+                t.barycentric_screen.z,
+                t.depth,
+                t.linear_depth,
+                t.normal.x,
+                t.normal.y,
+                t.normal.z,
+                t.uv.x,
+                t.uv.y,
+                t.color.x,
+                t.color.y,
+                t.color.z,
+                t.color.w
+            ));
+        }
+    }
+    s
+}
+
+/// Year, month, day and seconds since midnight (UTC) of a Unix time.
+pub fn civil_date(secs: u64) -> Vec4 {
+    let days = (secs / 86400) as i64;
+    let rem = (secs % 86400) as f32;
+    // Howard Hinnant's days-to-civil
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    Vec4::new(y as f32, m as f32, d as f32, rem)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn civil_dates() {
+        assert_eq!(civil_date(0), Vec4::new(1970.0, 1.0, 1.0, 0.0));
+        // 2026-12-13 12:00:00 UTC
+        assert_eq!(civil_date(1_797_163_200), Vec4::new(2026.0, 12.0, 13.0, 43200.0));
+    }
+
+    #[test]
+    fn mouse_follows_shadertoy() {
+        let mut m = MouseState::default();
+        assert_eq!(m.uniform(), Vec4::ZERO);
+        m.moved(Vec2::new(10.0, 20.0));
+        m.button(true);
+        assert_eq!(m.uniform(), Vec4::new(10.0, 20.0, 10.0, 20.0));
+        m.clicked_this_frame = false;
+        m.moved(Vec2::new(15.0, 25.0));
+        assert_eq!(m.uniform(), Vec4::new(15.0, 25.0, 10.0, -20.0));
+        m.button(false);
+        assert_eq!(m.uniform(), Vec4::new(15.0, 25.0, -10.0, -20.0));
+    }
+}

@@ -1,0 +1,311 @@
+//! The GPU memory of the rasterizer: per-frame buffers, the mesh, the render target and
+//! the user's textures. Each is allocated inside an error scope, and sizes past the
+//! device's limits are refused before anything is allocated.
+
+use super::options::{Counter, Indirect, ITEM_CAPACITY, MAX_SIZE, RECORD_CAPACITY, RECORD_WORDS, TILE};
+use super::types::{Globals, RtParams, RtVertexIn, RtVertexRecord};
+use crate::gpu::{Gpu, GpuError};
+use crate::scene::texture::TextureData;
+use crate::scene::Mesh;
+use wgpu::util::DeviceExt;
+
+const STORAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE
+    .union(wgpu::BufferUsages::COPY_DST)
+    .union(wgpu::BufferUsages::COPY_SRC);
+
+fn buffer(device: &wgpu::Device, label: &str, size: u64, usage: wgpu::BufferUsages) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size,
+        usage,
+        mapped_at_creation: false,
+    })
+}
+
+/// Buffers every frame uses, whatever the mesh and size.
+pub(super) struct FrameBuffers {
+    /// the rasterizer's own uniform (RtParams)
+    pub params: wgpu::Buffer,
+    /// the user's `globals`
+    pub globals: wgpu::Buffer,
+    /// the user's `params` (from `// @param`), resized to the shader's layout
+    pub user_params: wgpu::Buffer,
+    /// large-triangle records, and their (record, tile) work items
+    pub records: wgpu::Buffer,
+    pub items: wgpu::Buffer,
+    /// the tile items that hierarchical z keeps
+    pub live_items: wgpu::Buffer,
+    /// one word per [`Counter`]
+    pub counts: wgpu::Buffer,
+    /// the arguments of the indirect dispatches ([`Indirect`])
+    pub tile_dispatch: wgpu::Buffer,
+}
+
+impl FrameBuffers {
+    pub fn new(device: &wgpu::Device) -> FrameBuffers {
+        let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
+        FrameBuffers {
+            params: buffer(device, "raster.params", std::mem::size_of::<RtParams>() as u64, uniform),
+            globals: buffer(
+                device,
+                "shading.globals",
+                std::mem::size_of::<Globals>() as u64,
+                uniform,
+            ),
+            user_params: buffer(device, "shading.params", 16, uniform),
+            records: buffer(
+                device,
+                "raster.records",
+                RECORD_CAPACITY as u64 * RECORD_WORDS as u64 * 4,
+                STORAGE,
+            ),
+            items: buffer(device, "raster.items", ITEM_CAPACITY as u64 * 8, STORAGE),
+            live_items: buffer(device, "raster.live_items", ITEM_CAPACITY as u64 * 8, STORAGE),
+            counts: buffer(device, "raster.counts", Counter::WORDS as u64 * 4, STORAGE),
+            tile_dispatch: buffer(
+                device,
+                "raster.tile_dispatch",
+                Indirect::ALL.len() as u64 * 12,
+                wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::INDIRECT,
+            ),
+        }
+    }
+}
+
+/// A mesh on the GPU.
+pub(super) struct MeshBuffers {
+    pub vertex_in: wgpu::Buffer,
+    /// what the vertex pass writes: clip position and attributes per vertex
+    pub vertex_out: wgpu::Buffer,
+    pub indices: wgpu::Buffer,
+    /// the triangles the split setup pass leaves to its deferred dispatch
+    pub deferred: wgpu::Buffer,
+    pub vertex_count: u32,
+    pub triangle_count: u32,
+}
+
+impl MeshBuffers {
+    /// Uploads `mesh`, refusing what a storage binding cannot hold.
+    pub fn upload(gpu: &Gpu, mesh: &Mesh) -> Result<MeshBuffers, GpuError> {
+        let limit = gpu.device.limits().max_storage_buffer_binding_size as u64;
+        let record = std::mem::size_of::<RtVertexRecord>() as u64;
+        let out_size = mesh.positions.len().max(1) as u64 * record;
+        let index_size = mesh.indices.len().max(1) as u64 * 12;
+        for (what, size) in [("vertex records", out_size), ("triangle indices", index_size)] {
+            if size > limit {
+                return Err(GpuError::Limit {
+                    what: format!(
+                        "a mesh of {} vertices and {} triangles ({what})",
+                        mesh.positions.len(),
+                        mesh.indices.len()
+                    ),
+                    needed: format!("{size} bytes in one storage binding"),
+                    limit: format!("{limit} bytes on this adapter"),
+                });
+            }
+        }
+        let mut verts: Vec<RtVertexIn> = (0..mesh.positions.len())
+            .map(|i| RtVertexIn {
+                position: mesh.positions[i].extend(1.0).into(),
+                normal: mesh.normals.get(i).copied().unwrap_or(glam::Vec3::Y).extend(0.0).into(),
+                uv: mesh.uvs.get(i).map_or([0.0; 4], |u| [u.x, u.y, 0.0, 0.0]),
+                color: mesh.colors.get(i).copied().unwrap_or(glam::Vec4::ONE).into(),
+            })
+            .collect();
+        let mut indices: Vec<u32> = mesh.indices.iter().flatten().copied().collect();
+        // a binding cannot be empty
+        if verts.is_empty() {
+            verts.push(RtVertexIn::default());
+        }
+        if indices.is_empty() {
+            indices = vec![0; 3];
+        }
+        let device = &gpu.device;
+        gpu.scoped("uploading the mesh", || MeshBuffers {
+            vertex_in: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("mesh.vertices"),
+                contents: bytemuck::cast_slice(&verts),
+                usage: STORAGE,
+            }),
+            vertex_out: buffer(device, "mesh.vertex_records", out_size, STORAGE),
+            indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("mesh.indices"),
+                contents: bytemuck::cast_slice(&indices),
+                usage: STORAGE,
+            }),
+            deferred: buffer(device, "mesh.deferred", (indices.len() / 3 * 4) as u64, STORAGE),
+            vertex_count: mesh.positions.len() as u32,
+            triangle_count: mesh.indices.len() as u32,
+        })
+    }
+}
+
+/// The render target of one panel: visibility buffer, output and their helpers.
+pub(super) struct Target {
+    pub width: u32,
+    pub height: u32,
+    pub visibility: wgpu::Buffer,
+    /// hierarchical z: one word per 16×16 tile (see `Switch::Hiz`)
+    pub hiz: wgpu::Buffer,
+    /// the resolve's list of 8×8 tiles with covered pixels, its count, its dispatch
+    pub resolve_tiles: wgpu::Buffer,
+    pub resolve_count: wgpu::Buffer,
+    pub resolve_dispatch: wgpu::Buffer,
+    pub output: wgpu::Texture,
+    pub output_view: wgpu::TextureView,
+    /// for the hardware reference path
+    pub depth_view: wgpu::TextureView,
+}
+
+fn texture(
+    device: &wgpu::Device,
+    label: &str,
+    (width, height): (u32, u32),
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    })
+}
+
+/// Sizes a target can have.
+pub(super) fn check_size(width: u32, height: u32) -> Result<(), GpuError> {
+    if width == 0 || height == 0 || width > MAX_SIZE || height > MAX_SIZE {
+        return Err(GpuError::Limit {
+            what: format!("a {width}×{height} image"),
+            needed: "sides of 1 or more".into(),
+            limit: format!("{MAX_SIZE} a side"),
+        });
+    }
+    Ok(())
+}
+
+impl Target {
+    pub fn new(gpu: &Gpu, width: u32, height: u32) -> Result<Target, GpuError> {
+        check_size(width, height)?;
+        let device = &gpu.device;
+        gpu.scoped("allocating the render target", || {
+            let output = texture(
+                device,
+                "raster.output",
+                (width, height),
+                wgpu::TextureFormat::Rgba8Unorm,
+                wgpu::TextureUsages::STORAGE_BINDING
+                    | wgpu::TextureUsages::COPY_SRC
+                    | wgpu::TextureUsages::TEXTURE_BINDING
+                    | wgpu::TextureUsages::RENDER_ATTACHMENT,
+            );
+            let depth = texture(
+                device,
+                "hardware.depth",
+                (width, height),
+                wgpu::TextureFormat::Depth32Float,
+                wgpu::TextureUsages::RENDER_ATTACHMENT,
+            );
+            let tiles8 = width.div_ceil(8) as u64 * height.div_ceil(8) as u64;
+            let tiles16 = width.div_ceil(TILE) as u64 * height.div_ceil(TILE) as u64;
+            let rw = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
+            Target {
+                width,
+                height,
+                visibility: buffer(device, "raster.visibility", width as u64 * height as u64 * 8, STORAGE),
+                hiz: buffer(device, "raster.hiz", tiles16 * 4, rw),
+                resolve_tiles: buffer(device, "resolve.tiles", tiles8 * 4, rw),
+                resolve_count: buffer(device, "resolve.count", 16, rw),
+                resolve_dispatch: buffer(device, "resolve.dispatch", 12, rw | wgpu::BufferUsages::INDIRECT),
+                output_view: output.create_view(&Default::default()),
+                output,
+                depth_view: depth.create_view(&Default::default()),
+            }
+        })
+    }
+}
+
+/// Several panels side by side: the full-size picture they are copied into.
+pub(super) fn composite(gpu: &Gpu, size: (u32, u32)) -> Result<wgpu::Texture, GpuError> {
+    gpu.scoped("allocating the side-by-side picture", || {
+        texture(
+            &gpu.device,
+            "raster.panels",
+            size,
+            wgpu::TextureFormat::Rgba8Unorm,
+            wgpu::TextureUsages::COPY_DST
+                | wgpu::TextureUsages::COPY_SRC
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::RENDER_ATTACHMENT,
+        )
+    })
+}
+
+/// A texture of the user's, with its mip chain.
+pub(super) struct GpuTexture {
+    pub size: (u32, u32),
+    pub view: wgpu::TextureView,
+}
+
+impl GpuTexture {
+    pub fn upload(gpu: &Gpu, data: &TextureData) -> Result<GpuTexture, GpuError> {
+        let max = gpu.device.limits().max_texture_dimension_2d;
+        if data.width == 0 || data.height == 0 || data.width > max || data.height > max {
+            return Err(GpuError::Limit {
+                what: format!("texture {} ({}×{})", data.name, data.width, data.height),
+                needed: "sides of 1 or more".into(),
+                limit: format!("{max} a side on this adapter"),
+            });
+        }
+        let chain = data.mip_chain();
+        gpu.scoped("uploading a texture", || {
+            let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(&data.name),
+                size: wgpu::Extent3d {
+                    width: data.width,
+                    height: data.height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: chain.len() as u32,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba8Unorm,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            });
+            for (level, (w, h, bytes)) in chain.iter().enumerate() {
+                gpu.queue.write_texture(
+                    wgpu::TexelCopyTextureInfo {
+                        texture: &texture,
+                        mip_level: level as u32,
+                        origin: wgpu::Origin3d::ZERO,
+                        aspect: wgpu::TextureAspect::All,
+                    },
+                    bytes,
+                    wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(w * 4),
+                        rows_per_image: Some(*h),
+                    },
+                    wgpu::Extent3d {
+                        width: *w,
+                        height: *h,
+                        depth_or_array_layers: 1,
+                    },
+                );
+            }
+            GpuTexture {
+                size: (data.width, data.height),
+                view: texture.create_view(&Default::default()),
+            }
+        })
+    }
+}

@@ -1,0 +1,103 @@
+//! OBJ files through tobj: faces in file order, polygons fan-triangulated, (position,
+//! uv, normal) triples unified into GPU vertices.
+
+use super::mesh::{Mesh, MeshError};
+use glam::{Vec2, Vec3, Vec4};
+use std::path::Path;
+
+pub(super) fn load_obj(path: &Path) -> Result<Mesh, MeshError> {
+    let name = path.display().to_string();
+    let opts = tobj::LoadOptions {
+        triangulate: true,
+        single_index: false,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    let (models, _) = tobj::load_obj(path, &opts).map_err(|e| MeshError::Load {
+        path: name.clone(),
+        message: e.to_string(),
+    })?;
+    // Unify (position, uv, normal) triples into GPU vertices, in file order.
+    let mut mesh = Mesh::default();
+    let mut position_of: Vec<u32> = Vec::new();
+    let mut map = std::collections::HashMap::new();
+    let mut base_p = 0u32;
+    let has_uv = models
+        .iter()
+        .all(|m| !m.mesh.texcoord_indices.is_empty() || m.mesh.indices.is_empty());
+    let has_n = models
+        .iter()
+        .all(|m| !m.mesh.normal_indices.is_empty() || m.mesh.indices.is_empty());
+    let mut all_positions = Vec::new();
+    for m in &models {
+        let tm = &m.mesh;
+        let count = tm.positions.len() / 3;
+        for face in 0..tm.indices.len() / 3 {
+            let mut tri = [0u32; 3];
+            for k in 0..3 {
+                let j = face * 3 + k;
+                let p = tm.indices[j];
+                if p as usize >= count {
+                    return Err(MeshError::BadIndex {
+                        path: name,
+                        face,
+                        index: p,
+                        count,
+                    });
+                }
+                let t = if has_uv {
+                    tm.texcoord_indices.get(j).copied()
+                } else {
+                    None
+                };
+                let n = if has_n { tm.normal_indices.get(j).copied() } else { None };
+                let key = (
+                    base_p + p,
+                    t.map(|t| (m.name.clone(), t)),
+                    n.map(|n| (m.name.clone(), n)),
+                );
+                let next = mesh.positions.len() as u32;
+                let v = *map.entry(key).or_insert_with(|| {
+                    let pi = p as usize;
+                    mesh.positions.push(Vec3::new(
+                        tm.positions[3 * pi],
+                        tm.positions[3 * pi + 1],
+                        tm.positions[3 * pi + 2],
+                    ));
+                    let uv = t
+                        .and_then(|t| tm.texcoords.get(2 * t as usize..2 * t as usize + 2))
+                        .map_or(Vec2::ZERO, |s| Vec2::new(s[0], s[1]));
+                    mesh.uvs.push(uv);
+                    let nn = n
+                        .and_then(|n| tm.normals.get(3 * n as usize..3 * n as usize + 3))
+                        .map_or(Vec3::ZERO, |s| Vec3::new(s[0], s[1], s[2]));
+                    mesh.normals.push(nn);
+                    let col = tm
+                        .vertex_color
+                        .get(3 * pi..3 * pi + 3)
+                        .map_or(Vec4::ONE, |s| Vec4::new(s[0], s[1], s[2], 1.0));
+                    mesh.colors.push(col);
+                    position_of.push(base_p + p);
+                    next
+                });
+                tri[k] = v;
+            }
+            mesh.indices.push(tri);
+        }
+        for i in 0..count {
+            all_positions.push(i);
+        }
+        base_p += count as u32;
+    }
+    if mesh.indices.is_empty() {
+        return Err(MeshError::Empty { path: name });
+    }
+    mesh.has_uv = has_uv;
+    if has_n && mesh.normals.iter().all(|n| n.length_squared() > 0.0) {
+        mesh.normals = mesh.normals.iter().map(|n| n.normalize()).collect();
+        mesh.normals_from_file = true;
+    } else {
+        mesh.average_face_normals(&position_of);
+    }
+    Ok(mesh)
+}

@@ -1,0 +1,265 @@
+//! One session path: what a user asks for (a [`SessionSpec`]: shader, mesh, textures,
+//! parameters, normals, size, camera, atomics, rasterizer and draw settings) opens a
+//! [`Session`] — renderer, composed module, mesh, parameter values and camera. `render`,
+//! the window, `bench` and the tests all start here.
+
+use crate::gpu::{Atomics, Gpu, GpuError};
+use crate::raster::{self, Cull, DrawOptions, HardwareBuildError, Raster, Renderer, View, Visibility};
+use crate::scene::mesh::MeshError;
+use crate::scene::texture::{TextureData, TextureError};
+use crate::scene::{frame_for, Camera, CameraSpec, Filter, Frame, Mesh, Normals};
+use crate::shader::params::ParamError;
+use crate::shader::{Diagnostics, ShadingModule, UserShader};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// `--visibility`: one algorithm, or both side by side.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum VisibilityChoice {
+    /// the z-buffer: the nearest fragment wins
+    #[default]
+    Zbuffer,
+    /// the painter's algorithm: back to front by centroid depth, no depth test
+    Painter,
+    /// the painter's algorithm (left) beside the z-buffer (right)
+    Both,
+}
+
+/// Everything a session is asked for.
+#[derive(Clone, Debug)]
+pub struct SessionSpec {
+    /// None: the embedded `playground/default.wgsl`
+    pub shader: Option<PathBuf>,
+    /// an OBJ file or `builtin:…`
+    pub mesh: String,
+    pub normals: Normals,
+    /// `--tex0..3` specs (None: the defaults)
+    pub textures: [Option<String>; 4],
+    /// `--set name=value`
+    pub sets: Vec<String>,
+    /// the output size (all panels together)
+    pub size: (u32, u32),
+    pub camera: CameraSpec,
+    pub atomics: Atomics,
+    pub raster: Raster,
+    pub view: View,
+    pub cull: Cull,
+    pub visibility: VisibilityChoice,
+    /// 0: full precision
+    pub depth_bits: u32,
+    pub filter: Filter,
+    /// shader time of the first frame
+    pub time: f32,
+}
+
+impl Default for SessionSpec {
+    fn default() -> Self {
+        SessionSpec {
+            shader: None,
+            mesh: "builtin:sphere".into(),
+            normals: Normals::File,
+            textures: Default::default(),
+            sets: Vec::new(),
+            size: (800, 600),
+            camera: CameraSpec::default(),
+            atomics: Atomics::Auto,
+            raster: Raster::Compute,
+            view: View::Shaded,
+            cull: Cull::None,
+            visibility: VisibilityChoice::Zbuffer,
+            depth_bits: 0,
+            filter: Filter::Bilinear,
+            time: 0.0,
+        }
+    }
+}
+
+/// What can stop a session from opening.
+#[derive(Debug, thiserror::Error)]
+pub enum SessionError {
+    /// The shader does not compose or validate.
+    #[error("{0}")]
+    Shader(Diagnostics),
+    #[error(transparent)]
+    Mesh(#[from] MeshError),
+    #[error(transparent)]
+    Texture(#[from] TextureError),
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+    /// Camera values that make no picture.
+    #[error("{0}")]
+    Camera(String),
+}
+
+impl From<HardwareBuildError> for SessionError {
+    fn from(e: HardwareBuildError) -> Self {
+        match e {
+            HardwareBuildError::Shader(d) => SessionError::Shader(Diagnostics(d)),
+            HardwareBuildError::Gpu(g) => SessionError::Gpu(g),
+        }
+    }
+}
+
+impl SessionSpec {
+    /// The draw settings of one panel.
+    pub fn draw_options(&self) -> DrawOptions {
+        DrawOptions {
+            cull: self.cull,
+            view: self.view,
+            visibility: match self.visibility {
+                VisibilityChoice::Painter => Visibility::Painter,
+                _ => Visibility::ZBuffer,
+            },
+            depth_bits: self.depth_bits,
+            raster: self.raster,
+            ..Default::default()
+        }
+    }
+
+    /// The panels side by side (one unless `--visibility both`).
+    pub fn panels(&self) -> Vec<DrawOptions> {
+        panels(self.draw_options(), self.visibility == VisibilityChoice::Both)
+    }
+
+    /// The user's shader file, or the embedded default.
+    pub fn user_shader(&self) -> Result<UserShader, SessionError> {
+        match &self.shader {
+            Some(p) => UserShader::load(p).map_err(|d| SessionError::Shader(d.into())),
+            None => Ok(UserShader::default_shader()),
+        }
+    }
+
+    /// Reads every input that needs no GPU (so that a bad path fails before a device
+    /// opens).
+    pub fn load(&self) -> Result<Loaded, SessionError> {
+        let user = self.user_shader()?;
+        let mesh = Mesh::load_with_normals(&self.mesh, self.normals)?;
+        let textures = self
+            .textures
+            .iter()
+            .map(|t| t.as_deref().map(TextureData::load).transpose())
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Loaded { user, mesh, textures })
+    }
+}
+
+/// The panels of a frame: the painter beside the z-buffer when `side_by_side`.
+pub fn panels(draw: DrawOptions, side_by_side: bool) -> Vec<DrawOptions> {
+    if side_by_side && draw.raster == Raster::Compute {
+        [Visibility::Painter, Visibility::ZBuffer]
+            .map(|visibility| DrawOptions { visibility, ..draw })
+            .to_vec()
+    } else {
+        vec![draw]
+    }
+}
+
+/// A session's inputs, read from disk.
+pub struct Loaded {
+    pub user: UserShader,
+    pub mesh: Mesh,
+    /// the textures given (None: the slot keeps its default)
+    pub textures: Vec<Option<TextureData>>,
+}
+
+/// An open session.
+pub struct Session {
+    pub spec: SessionSpec,
+    pub renderer: Renderer,
+    pub user: UserShader,
+    pub module: ShadingModule,
+    pub mesh: Mesh,
+    /// the `// @param` values in use (defaults, then `--set`)
+    pub params: Vec<[f32; 4]>,
+    /// the camera of the first frame, for one panel's aspect
+    pub camera: Camera,
+}
+
+impl Session {
+    /// Opens a session on `gpu`.
+    pub fn open(gpu: Arc<Gpu>, spec: &SessionSpec) -> Result<Session, SessionError> {
+        let loaded = spec.load()?;
+        Session::from_loaded(gpu, spec, loaded)
+    }
+
+    /// Opens a session from inputs read with [`SessionSpec::load`].
+    pub fn from_loaded(gpu: Arc<Gpu>, spec: &SessionSpec, loaded: Loaded) -> Result<Session, SessionError> {
+        let Loaded { user, mesh, textures } = loaded;
+        let caps = crate::shader::capabilities(gpu.device.features());
+        let module = raster::compose(&user, caps, Raster::Compute).map_err(|d| SessionError::Shader(d.into()))?;
+        let mut renderer = Renderer::new(gpu, spec.atomics)?;
+        renderer.set_shader(&module)?;
+        if spec.raster == Raster::Hardware {
+            raster::check_hardware_options(&spec.draw_options())?;
+            let hw = renderer.pipeline_builder().compose_hardware(&user)?;
+            renderer.install_hardware(Some(hw));
+        }
+        for (slot, t) in textures.iter().enumerate() {
+            if let Some(t) = t {
+                renderer.set_texture(slot, t)?;
+            }
+        }
+        let mut params = module.params.defaults();
+        for s in &spec.sets {
+            module.params.set(&mut params, s)?;
+        }
+        renderer.set_param_bytes(&module.params.bytes(&params))?;
+        renderer.set_mesh(&mesh)?;
+        renderer.resize(spec.size.0, spec.size.1)?;
+        let panels = spec.panels();
+        let pane = renderer.panel_size(panels.len());
+        if pane.0 == 0 {
+            return Err(GpuError::Unsupported(format!(
+                "{} panels side by side need an image at least {} pixels wide",
+                panels.len(),
+                panels.len()
+            ))
+            .into());
+        }
+        let camera = spec.camera.resolve(&mesh, pane.0 as f32 / pane.1 as f32);
+        check_camera(&camera)?;
+        Ok(Session {
+            spec: spec.clone(),
+            renderer,
+            user,
+            module,
+            mesh,
+            params,
+            camera,
+        })
+    }
+
+    /// Frame `index` of a sequence at `fps` (time = spec.time + index / fps).
+    pub fn frame(&self, index: u32, fps: f32) -> Frame {
+        let mut frame = frame_for(&self.mesh, self.camera, self.spec.time + index as f32 / fps);
+        frame.frame = index;
+        frame.delta = if index == 0 { 0.0 } else { 1.0 / fps };
+        frame.filter = self.spec.filter;
+        frame
+    }
+
+    /// Renders `frame` (every panel) into the renderer's output.
+    pub fn render(&mut self, frame: &Frame) -> Result<(), GpuError> {
+        let panels = self.spec.panels();
+        self.renderer.render_panels(frame, &panels)
+    }
+
+    /// Renders `frame` and reads it back.
+    pub fn render_image(&mut self, frame: &Frame) -> Result<image::RgbaImage, GpuError> {
+        self.render(frame)?;
+        self.renderer.read_rgba()
+    }
+}
+
+/// Near and far planes that make a picture.
+pub fn check_camera(camera: &Camera) -> Result<(), SessionError> {
+    if !(camera.near > 0.0 && camera.far > camera.near) {
+        return Err(SessionError::Camera(format!(
+            "need 0 < near < far, got near {} and far {}",
+            camera.near, camera.far
+        )));
+    }
+    Ok(())
+}

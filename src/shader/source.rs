@@ -1,0 +1,82 @@
+//! A user's shader file: read with a size cap, checked for UTF-8 and NUL bytes.
+
+use super::diagnostics::{Diagnostic, Severity};
+
+/// The largest user source accepted, in bytes.
+pub const MAX_SOURCE_BYTES: usize = 4 << 20;
+
+/// A user's shader file as read from disk.
+#[derive(Clone, Debug)]
+pub struct UserShader {
+    /// The path as the user gave it (diagnostics print it as is).
+    pub name: String,
+    pub text: String,
+}
+
+/// The default shader, embedded so that rastertoy runs with no files at all.
+pub const DEFAULT_SHADER: &str = include_str!("../../playground/default.wgsl");
+
+impl UserShader {
+    /// The embedded default (`playground/default.wgsl`).
+    pub fn default_shader() -> UserShader {
+        UserShader {
+            name: "playground/default.wgsl".to_string(),
+            text: DEFAULT_SHADER.to_string(),
+        }
+    }
+
+    /// Reads a file; refuses what is too large, not UTF-8, or holds NUL bytes.
+    pub fn load(path: &std::path::Path) -> Result<UserShader, Diagnostic> {
+        let name = path.display().to_string();
+        let err = |m: String| Diagnostic::file_level(Severity::Error, m, &name);
+        let meta = std::fs::metadata(path).map_err(|e| err(format!("cannot read {name}: {e}")))?;
+        if meta.len() > MAX_SOURCE_BYTES as u64 {
+            return Err(err(format!(
+                "{name} is {} bytes; shader files are limited to {} bytes",
+                meta.len(),
+                MAX_SOURCE_BYTES
+            )));
+        }
+        let bytes = std::fs::read(path).map_err(|e| err(format!("cannot read {name}: {e}")))?;
+        UserShader::from_bytes(&name, &bytes)
+    }
+
+    /// Checks and wraps raw bytes.
+    pub fn from_bytes(name: &str, bytes: &[u8]) -> Result<UserShader, Diagnostic> {
+        if bytes.len() > MAX_SOURCE_BYTES {
+            return Err(Diagnostic::file_level(
+                Severity::Error,
+                format!(
+                    "{name} is {} bytes; shader files are limited to {MAX_SOURCE_BYTES} bytes",
+                    bytes.len()
+                ),
+                name,
+            ));
+        }
+        let text = match std::str::from_utf8(bytes) {
+            Ok(t) => t,
+            Err(e) => {
+                let valid = &bytes[..e.valid_up_to()];
+                let text = String::from_utf8_lossy(valid);
+                let mut d = Diagnostic::at(
+                    Severity::Error,
+                    "the file is not valid UTF-8",
+                    name,
+                    &text,
+                    text.len()..text.len(),
+                );
+                d.label = format!("invalid byte 0x{:02x} here", bytes[e.valid_up_to()]);
+                return Err(d);
+            }
+        };
+        if let Some(i) = text.find('\0') {
+            let mut d = Diagnostic::at(Severity::Error, "the file contains a NUL byte", name, text, i..i + 1);
+            d.label = "NUL".into();
+            return Err(d);
+        }
+        Ok(UserShader {
+            name: name.to_string(),
+            text: text.to_string(),
+        })
+    }
+}
