@@ -223,3 +223,45 @@ fn an_edited_include_reloads() {
         }
     }
 }
+
+/// A reloaded mesh keeps `--normals` (a bug once reloaded it with the file's normals).
+#[test]
+fn a_reloaded_mesh_keeps_the_normals_option() {
+    let Some(gpu) = gpu() else { return };
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("hot").join("normals");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let obj = dir.join("quad.obj");
+    // a folded quad whose file normals all point along +x: averaged normals differ
+    let quad =
+        |lift: f32| format!("v 0 0 0\nv 1 0 0\nv 1 1 {lift}\nv 0 1 0\nvn 1 0 0\nf 1//1 2//1 3//1\nf 1//1 3//1 4//1\n");
+    std::fs::write(&obj, quad(0.5)).unwrap();
+    let mesh = Mesh::load(obj.to_str().unwrap()).unwrap();
+    let renderer = session(&gpu, gpu.has_atomics64, &mesh, &default_shader(), (16, 16), false).renderer;
+    let inputs = Inputs {
+        mesh: Some(obj.clone()),
+        normals: rastertoy::scene::Normals::Angle,
+        ..Default::default()
+    };
+    let hot = HotReload::start(
+        inputs,
+        vec![],
+        renderer.pipeline_builder(),
+        naga::valid::Capabilities::default(),
+    )
+    .unwrap();
+    std::thread::sleep(Duration::from_millis(100));
+    std::fs::write(&obj, quad(0.8)).unwrap();
+    let deadline = Instant::now() + Duration::from_secs(10);
+    loop {
+        assert!(Instant::now() < deadline, "no mesh reload");
+        if let Ok(Reload::Mesh { mesh }) = hot.events.recv_timeout(Duration::from_millis(50)) {
+            let mut want = Mesh::load(obj.to_str().unwrap()).unwrap();
+            assert!(want.normals_from_file, "the file has normals");
+            want.recompute_normals(rastertoy::scene::mesh::NormalWeighting::Angle);
+            assert!(!mesh.normals_from_file, "the reload kept the file's normals");
+            assert_eq!(mesh.normals, want.normals);
+            break;
+        }
+    }
+}
