@@ -3,10 +3,13 @@
 // texture, whatever its size or aspect ratio.
 //
 // Try:  show = 1: uv as colour (u red, v green)
-//       --tex0 assets/uv-grid.png or --tex0 assets/checkerboard.png
+//       --tex0 assets/checkerboard.png, or any PNG/JPEG of yours
 //       --filter nearest | bilinear | bicubic | trilinear
+//       spot, with its own texture (one of the public test meshes, docs/meshes.md):
+//         --mesh "$RASTERTOY_MESH_CORPUS/spot/spot_triangulated.obj"
+//         --tex0 "$RASTERTOY_MESH_CORPUS/spot/spot_texture.png" --eye 2.4,0.9,-1.8 --target 0,0.15,0.1
 //
-// rastertoy: --mesh ../shared/meshes/spot/spot_triangulated.obj --tex0 ../shared/meshes/spot/spot_texture.png --eye 2.4,0.9,-1.8 --target 0,0.15,0.1
+// rastertoy: --mesh builtin:torus:64 --tex0 builtin:uv-grid --eye 0,2.8,2.8 --target 0,0,0
 
 // @param show: u32 = 0 range(0, 1)
 

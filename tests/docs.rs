@@ -34,3 +34,43 @@ fn shader_api_doc_covers_the_prelude() {
     }
     assert!(missing.is_empty(), "docs/shader-api.md does not mention: {missing:?}");
 }
+
+/// A user's clone has only the repository: the README, docs/ and the playground link
+/// and point only inside it (or to the web).
+#[test]
+fn docs_point_only_inside_the_repository() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = vec![root.join("README.md"), root.join("playground/README.md")];
+    for dir in ["docs", "playground"] {
+        for e in std::fs::read_dir(root.join(dir)).unwrap().flatten() {
+            let p = e.path();
+            if p.extension().is_some_and(|x| x == "md" || x == "wgsl") {
+                files.push(p);
+            }
+        }
+    }
+    let mut bad = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        let name = f.strip_prefix(root).unwrap().display().to_string();
+        if text.contains("../shared") || text.contains("shared/meshes") || text.contains("DESIGN.md") {
+            bad.push(format!("{name}: names a path outside the repository"));
+        }
+        // markdown links and images: ](target)
+        for (i, _) in text.match_indices("](") {
+            let rest = &text[i + 2..];
+            let Some(end) = rest.find(')') else { continue };
+            let target = rest[..end].split('#').next().unwrap_or("");
+            if target.is_empty() || target.starts_with("http://") || target.starts_with("https://") {
+                continue;
+            }
+            let path = f.parent().unwrap().join(target);
+            match path.canonicalize() {
+                Ok(p) if p.starts_with(root.canonicalize().unwrap()) => {}
+                Ok(_) => bad.push(format!("{name}: {target} is outside the repository")),
+                Err(_) => bad.push(format!("{name}: {target} does not exist")),
+            }
+        }
+    }
+    assert!(bad.is_empty(), "{bad:#?}");
+}

@@ -100,6 +100,7 @@ playground_golden!(barycentric, "barycentric");
 playground_golden!(perspective_correction, "perspective");
 playground_golden!(magnification, "magnification");
 playground_golden!(minification, "minification");
+playground_golden!(texture_mapping, "texture");
 playground_golden!(
     uv_view,
     "texture",
@@ -128,7 +129,16 @@ fn texture_mapping_spot() {
         &render(
             "texture_mapping_spot",
             "playground/texture.wgsl",
-            &["--mesh", spot.to_str().unwrap(), "--tex0", tex.to_str().unwrap()],
+            &[
+                "--mesh",
+                spot.to_str().unwrap(),
+                "--tex0",
+                tex.to_str().unwrap(),
+                "--eye",
+                "2.4,0.9,-1.8",
+                "--target",
+                "0,0.15,0.1",
+            ],
         ),
     );
 }

@@ -354,11 +354,6 @@ fn every_playground_shader_opens_in_the_window() {
     assert!(shaders.len() >= 10);
     for s in shaders {
         let rel = s.strip_prefix(root).unwrap().to_str().unwrap().to_string();
-        let text = std::fs::read_to_string(&s).unwrap();
-        if text.contains("../shared/meshes") && !root.join("../shared/meshes").exists() {
-            eprintln!("skipping {rel}: ../shared/meshes is not here");
-            continue;
-        }
         let name = s.file_stem().unwrap().to_string_lossy().to_string();
         assert_window_matches_render(&d, &rel, &[], &name);
     }

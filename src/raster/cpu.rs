@@ -1,6 +1,14 @@
-//! The CPU reference rasterizer: the same rules as common.wgsl (clipping, snapping,
-//! top-left fill, depth formula, key order), written plainly with i64 edge
-//! functions. Tests compare the GPU against it.
+//! The CPU reference rasterizer: the same rules as the GPU stages, written plainly with
+//! i64 edge functions, one pixel at a time. Tests compare the GPU against it. Its parts
+//! are named like the WGSL functions they mirror:
+//!
+//! | here | WGSL |
+//! |---|---|
+//! | `CpuRaster::setup_triangle` (reject, clip, fan) | setup.wgsl `setup_triangle` |
+//! | `CpuRaster::project` (snap to 1/256 px) | setup.wgsl `project` |
+//! | `CpuRaster::raster_triangle` (area, cull, top-left walk) | setup.wgsl `triangle_of` + coverage.wgsl `walk_small` / tiles.wgsl `raster_tiles` |
+//! | `CpuRaster::emit` (depth, quantisation, key) | coverage.wgsl `emit` + visibility_*.wgsl `vis_write` |
+//! | `perspective_barycentrics` | fragment_input.wgsl `rt_fragment` |
 
 use super::Cull;
 use glam::{Mat4, Vec4};
@@ -135,7 +143,7 @@ impl CpuRaster {
         }
     }
 
-    fn triangle(&mut self, s0: Screen, s1: Screen, s2: Screen, id: u32, order: u32) {
+    fn raster_triangle(&mut self, s0: Screen, s1: Screen, s2: Screen, id: u32, order: u32) {
         let area = (s1.x - s0.x) as i64 * (s2.y - s0.y) as i64 - (s2.x - s0.x) as i64 * (s1.y - s0.y) as i64;
         if area == 0 {
             return;
@@ -172,7 +180,7 @@ impl CpuRaster {
     }
 
     /// Rasterizes triangle `id` given its clip-space vertices.
-    pub fn clip_triangle(&mut self, c: [Vec4; 3], id: u32) {
+    pub fn setup_triangle(&mut self, c: [Vec4; 3], id: u32) {
         if !c.iter().all(|v| v.abs().cmplt(Vec4::splat(1e30)).all()) {
             return;
         }
@@ -190,7 +198,7 @@ impl CpuRaster {
         let inside = (0..5).all(|p| c.iter().all(|v| plane_distance(p, *v) >= 0.0));
         if inside {
             let s = c.map(|v| self.project(v));
-            self.triangle(s[0], s[1], s[2], id, order);
+            self.raster_triangle(s[0], s[1], s[2], id, order);
             return;
         }
         let mut poly: Vec<Vec4> = c.to_vec();
@@ -217,14 +225,14 @@ impl CpuRaster {
         }
         let s: Vec<Screen> = poly.iter().map(|v| self.project(*v)).collect();
         for i in 2..s.len() {
-            self.triangle(s[0], s[i - 1], s[i], id, order);
+            self.raster_triangle(s[0], s[i - 1], s[i], id, order);
         }
     }
 
     /// Rasterizes a whole mesh given per-vertex clip positions.
     pub fn draw(&mut self, clip: &[Vec4], indices: &[[u32; 3]]) {
         for (id, t) in indices.iter().enumerate() {
-            self.clip_triangle(t.map(|i| clip[i as usize]), id as u32);
+            self.setup_triangle(t.map(|i| clip[i as usize]), id as u32);
         }
     }
 }

@@ -9,7 +9,7 @@
 @group(1) @binding(4) var<storage, read> rt_visibility: array<vec2<u32>>;
 @group(1) @binding(5) var rt_output: texture_storage_2d<rgba8unorm, write>;
 // The resolve's 8×8 tiles that hold a covered pixel (x | y << 16), and their count
-// in [0] (see resolve.wgsl; util.wgsl makes the resolve's dispatch from it).
+// in [0] (see resolve.wgsl; dispatch.wgsl makes the resolve's dispatch from it).
 @group(1) @binding(6) var<storage, read_write> rt_tiles: array<u32>;
 @group(1) @binding(7) var<storage, read_write> rt_tile_count: array<atomic<u32>, 4>;
 
