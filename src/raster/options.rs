@@ -39,6 +39,9 @@ pub enum View {
     Overdraw,
     /// your fragment() with the triangle edges drawn over it
     Wireframe,
+    /// the light alone: Blinn-Phong with a white diffuse albedo,
+    /// ka·Ia + Σ (I/r²)(max(0, n·l) + ks·max(0, n·h)^p)
+    Light,
 }
 
 impl View {

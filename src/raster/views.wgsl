@@ -39,6 +39,20 @@ fn rt_view_wireframe(f: Fragment, shaded: vec4<f32>) -> vec4<f32> {
     return vec4<f32>(mix(shaded.rgb, vec3<f32>(1.0, 1.0, 1.0), edge), 1.0);
 }
 
+// The light that reaches the surface, without the surface's colour: Blinn-Phong with a
+// white diffuse albedo, ka·Ia + Σ (I/r²)(max(0, n·l) + ks·max(0, n·h)^p).
+fn rt_view_light(f: Fragment, shaded: vec4<f32>) -> vec4<f32> {
+    var m = globals.material;
+    m.kd = vec4<f32>(1.0);
+    let v = normalize(globals.eye.xyz - f.world_position);
+    let n = facing_normal(f);
+    var light = m.ka.rgb * globals.ambient.rgb;
+    for (var i = 0u; i < min(globals.light_count, 4u); i++) {
+        light += blinn_phong_light(f.world_position, n, v, globals.lights[i], m);
+    }
+    return vec4<f32>(light, 1.0);
+}
+
 // Overdraw heatmap: 0 black, 1 blue, 2 green, 4 yellow, 8 and more red.
 fn rt_heat(count: u32) -> vec4<f32> {
     if count == 0u {
