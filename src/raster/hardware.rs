@@ -7,11 +7,78 @@ use super::resources::Target;
 use crate::gpu::{Gpu, GpuError};
 use crate::shader::ShadingModule;
 
-/// The render pipelines of a shader on the hardware path.
+/// The render pipelines of a shader on the hardware path: the background, and the mesh
+/// per culling mode (none, back, front) for the views that call fragment(); the debug
+/// views' mesh pipelines are built when first used.
 pub struct HardwarePipelines {
-    /// per culling mode: none, back, front
+    module: wgpu::ShaderModule,
+    layout: wgpu::PipelineLayout,
     mesh: [wgpu::RenderPipeline; 3],
+    debug: Option<[wgpu::RenderPipeline; 3]>,
     background: wgpu::RenderPipeline,
+}
+
+/// One render pipeline of the hardware path: `fs` in `module`, culling `cull`; the
+/// background sits at the far plane, always drawn and never written.
+fn pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    module: &wgpu::ShaderModule,
+    (vs, fs): (&str, &str),
+    cull: Option<wgpu::Face>,
+    background: bool,
+) -> wgpu::RenderPipeline {
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(fs),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module,
+            entry_point: Some(vs),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        fragment: Some(wgpu::FragmentState {
+            module,
+            entry_point: Some(fs),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::ColorTargetState {
+                format: wgpu::TextureFormat::Rgba8Unorm,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        // counter-clockwise as seen is the front, as in the compute path
+        primitive: wgpu::PrimitiveState {
+            front_face: wgpu::FrontFace::Ccw,
+            cull_mode: cull,
+            ..Default::default()
+        },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: wgpu::TextureFormat::Depth32Float,
+            depth_write_enabled: Some(!background),
+            depth_compare: Some(if background {
+                wgpu::CompareFunction::Always
+            } else {
+                wgpu::CompareFunction::Less
+            }),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: Default::default(),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+/// The mesh pipelines of fragment entry point `fs`, per culling mode.
+fn mesh_pipelines(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    module: &wgpu::ShaderModule,
+    fs: &str,
+) -> [wgpu::RenderPipeline; 3] {
+    [None, Some(wgpu::Face::Back), Some(wgpu::Face::Front)]
+        .map(|cull| pipeline(device, layout, module, ("rt_hw_vs", fs), cull, false))
 }
 
 impl HardwarePipelines {
@@ -26,76 +93,25 @@ impl HardwarePipelines {
                 label: Some("hardware"),
                 source: wgpu::ShaderSource::Wgsl(shader.composition.source.as_str().into()),
             });
-            let pipeline = |label: &str, vs: &str, fs: &str, cull: Option<wgpu::Face>, background: bool| {
-                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some(label),
-                    layout: Some(layout),
-                    vertex: wgpu::VertexState {
-                        module: &module,
-                        entry_point: Some(vs),
-                        compilation_options: Default::default(),
-                        buffers: &[],
-                    },
-                    fragment: Some(wgpu::FragmentState {
-                        module: &module,
-                        entry_point: Some(fs),
-                        compilation_options: Default::default(),
-                        targets: &[Some(wgpu::ColorTargetState {
-                            format: wgpu::TextureFormat::Rgba8Unorm,
-                            blend: None,
-                            write_mask: wgpu::ColorWrites::ALL,
-                        })],
-                    }),
-                    // counter-clockwise as seen is the front, as in the compute path
-                    primitive: wgpu::PrimitiveState {
-                        front_face: wgpu::FrontFace::Ccw,
-                        cull_mode: cull,
-                        ..Default::default()
-                    },
-                    // the background sits at the far plane, always drawn, never written
-                    depth_stencil: Some(wgpu::DepthStencilState {
-                        format: wgpu::TextureFormat::Depth32Float,
-                        depth_write_enabled: Some(!background),
-                        depth_compare: Some(if background {
-                            wgpu::CompareFunction::Always
-                        } else {
-                            wgpu::CompareFunction::Less
-                        }),
-                        stencil: Default::default(),
-                        bias: Default::default(),
-                    }),
-                    multisample: Default::default(),
-                    multiview_mask: None,
-                    cache: None,
-                })
-            };
+            let background = ("rt_hw_background_vs", "rt_hw_background_fs");
             HardwarePipelines {
-                mesh: [
-                    pipeline("hardware.mesh", "rt_hw_vs", "rt_hw_fs", None, false),
-                    pipeline(
-                        "hardware.mesh.cull_back",
-                        "rt_hw_vs",
-                        "rt_hw_fs",
-                        Some(wgpu::Face::Back),
-                        false,
-                    ),
-                    pipeline(
-                        "hardware.mesh.cull_front",
-                        "rt_hw_vs",
-                        "rt_hw_fs",
-                        Some(wgpu::Face::Front),
-                        false,
-                    ),
-                ],
-                background: pipeline(
-                    "hardware.background",
-                    "rt_hw_background_vs",
-                    "rt_hw_background_fs",
-                    None,
-                    true,
-                ),
+                mesh: mesh_pipelines(device, layout, &module, "rt_hw_fs"),
+                debug: None,
+                background: pipeline(device, layout, &module, background, None, true),
+                layout: layout.clone(),
+                module,
             }
         })
+    }
+
+    /// Builds the debug views' pipelines if `shades` is false and they are missing.
+    pub(super) fn prepare(&mut self, gpu: &Gpu, shades: bool) -> Result<(), GpuError> {
+        if !shades && self.debug.is_none() {
+            self.debug = Some(gpu.scoped("building the hardware path's debug views", || {
+                mesh_pipelines(&gpu.device, &self.layout, &self.module, "rt_hw_fs_debug")
+            })?);
+        }
+        Ok(())
     }
 }
 
@@ -120,8 +136,13 @@ pub(super) fn record(
     target: &Target,
     groups: [&wgpu::BindGroup; 2],
     cull: Cull,
+    shades: bool,
     triangles: u32,
 ) {
+    let mesh = match (&pipelines.debug, shades) {
+        (Some(debug), false) => debug,
+        _ => &pipelines.mesh,
+    };
     let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
         label: Some("hardware"),
         timestamp_writes: passes.render_writes("raster+shade"),
@@ -140,6 +161,6 @@ pub(super) fn record(
     pass.set_bind_group(1, groups[1], &[]);
     pass.set_pipeline(&pipelines.background);
     pass.draw(0..3, 0..1);
-    pass.set_pipeline(&pipelines.mesh[cull as usize]);
+    pass.set_pipeline(&mesh[cull as usize]);
     pass.draw(0..triangles * 3, 0..1);
 }

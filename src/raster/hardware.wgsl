@@ -23,16 +23,27 @@ fn rt_hw_vs(@builtin(vertex_index) i: u32) -> RtHwVarying {
     return o;
 }
 
-@fragment
-fn rt_hw_fs(v: RtHwVarying, @builtin(primitive_index) tri: u32) -> @location(0) vec4<f32> {
-    // barycentrics, depth and derivatives as the resolve pass computes them, then the
-    // hardware's own interpolation of the varyings
+// Barycentrics, depth and derivatives as the resolve pass computes them, then the
+// hardware's own interpolation of the varyings.
+fn rt_hw_fragment(v: RtHwVarying, tri: u32) -> Fragment {
     var f = rt_fragment(tri, v.position.xy);
     f.world_position = v.world_position;
     f.normal = select(f.face_normal, normalize(v.normal), dot(v.normal, v.normal) > 0.0);
     f.uv = v.uv;
     f.color = v.color;
-    return rt_view_color(f);
+    return f;
+}
+
+// The views that call fragment().
+@fragment
+fn rt_hw_fs(v: RtHwVarying, @builtin(primitive_index) tri: u32) -> @location(0) vec4<f32> {
+    return rt_view_color_shaded(rt_hw_fragment(v, tri));
+}
+
+// The debug views (a pipeline of their own, as in the resolve pass).
+@fragment
+fn rt_hw_fs_debug(v: RtHwVarying, @builtin(primitive_index) tri: u32) -> @location(0) vec4<f32> {
+    return rt_view_color_debug(rt_hw_fragment(v, tri));
 }
 
 // One triangle over the whole target, at the far plane, for the background.

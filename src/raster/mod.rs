@@ -425,14 +425,16 @@ impl Renderer {
 
     /// One panel: the whole frame into the target.
     fn draw(&mut self, frame: &Frame, opts: &DrawOptions) -> Result<(), GpuError> {
-        if self.shading.is_none() {
-            return Err(GpuError::NotReady("no shader set"));
-        }
+        let shades = opts.view.shades();
+        let shading = self.shading.as_mut().ok_or(GpuError::NotReady("no shader set"))?;
+        shading.prepare(&self.gpu, shades)?;
         if opts.raster == Raster::Hardware {
             hardware::check_options(opts)?;
-            if self.hardware.is_none() {
-                return Err(GpuError::NotReady("no hardware shader set"));
-            }
+            let hw = self
+                .hardware
+                .as_mut()
+                .ok_or(GpuError::NotReady("no hardware shader set"))?;
+            hw.prepare(&self.gpu, shades)?;
         }
         let native = self.native64 && opts.tuning.is_on(Switch::NativeWide);
         let phases = KeyMode::phases(opts, self.atomics64);
@@ -448,6 +450,9 @@ impl Renderer {
         else {
             return Err(GpuError::NotReady("nothing bound"));
         };
+        let resolve_pipeline = shading
+            .resolve_for(shades)
+            .ok_or(GpuError::Internal("the resolve pipeline was not prepared".into()))?;
         let (w, h) = (target.width, target.height);
         let tuning = opts.effective_tuning();
         let params = RtParams {
@@ -499,6 +504,7 @@ impl Renderer {
                         target,
                         groups,
                         opts.cull,
+                        shades,
                         mesh.triangle_count,
                     );
                 }
@@ -556,6 +562,7 @@ impl Renderer {
             resolve::record(
                 &mut passes.compute(&mut enc, "resolve"),
                 shading,
+                resolve_pipeline,
                 &self.util,
                 groups,
                 &target.resolve_dispatch,

@@ -353,34 +353,42 @@ pub fn wgsl_constants() -> String {
     s
 }
 
-/// The view switch of the resolve pass and the hardware path, generated from [`View`]:
-/// fragment() is called in one place only (lavapipe runs every case of a switch for each
-/// batch of pixels, masked, so a second call would cost a second fragment()).
+/// The view switches of the resolve pass and the hardware path, generated from [`View`].
+///
+/// lavapipe runs every case of a switch for each batch of pixels, masked, whether a lane
+/// takes it or not, so every view's code would cost every shaded pixel. The views that
+/// call fragment() (`rt_view_color_shaded`) and the others (`rt_view_color_debug`) are
+/// therefore separate entry points and pipelines, and fragment() is called in one place.
 pub fn wgsl_view_switch() -> String {
-    let shading: Vec<String> = View::all()
-        .iter()
-        .filter(|v| v.shades())
-        .map(|v| format!("rt_params.view == {}u", v.code()))
-        .collect();
-    let mut s = String::from("// generated from View in src/raster/options.rs\n");
-    s.push_str("fn rt_view_color(f: Fragment) -> vec4<f32> {\n    var shaded = vec4<f32>(0.0);\n");
-    s.push_str(&format!(
-        "    if {} {{\n        shaded = fragment(f);\n    }}\n",
-        shading.join(" || ")
-    ));
-    s.push_str("    switch rt_params.view {\n");
-    for v in View::all().iter().filter(|v| !v.counts_fragments()) {
-        s.push_str(&format!(
+    let case = |v: &View| {
+        format!(
             "        case {}u: {{ return {}(f, shaded); }}\n",
             v.code(),
             v.wgsl_function()
-        ));
-    }
+        )
+    };
+    let shading: Vec<&View> = View::all().iter().filter(|v| v.shades()).collect();
+    let debug: Vec<&View> = View::all()
+        .iter()
+        .filter(|v| !v.shades() && !v.counts_fragments())
+        .collect();
+    let mut s = String::from("// generated from View in src/raster/options.rs\n");
+    s.push_str("fn rt_view_color_shaded(f: Fragment) -> vec4<f32> {\n    let shaded = fragment(f);\n");
+    s.push_str("    switch rt_params.view {\n");
+    s.extend(shading.iter().map(|v| case(v)));
     s.push_str("        default: { return shaded; }\n    }\n}\n\n");
-    s.push_str("// Whether the view in use shows background() on empty pixels (else black).\n");
+    s.push_str("fn rt_view_color_debug(f: Fragment) -> vec4<f32> {\n    let shaded = vec4<f32>(0.0);\n");
+    s.push_str("    switch rt_params.view {\n");
+    s.extend(debug.iter().map(|v| case(v)));
+    s.push_str("        default: { return shaded; }\n    }\n}\n\n");
+    let codes: Vec<String> = shading
+        .iter()
+        .map(|v| format!("rt_params.view == {}u", v.code()))
+        .collect();
+    s.push_str("// Whether the view in use calls fragment() and shows background() on empty pixels.\n");
     s.push_str(&format!(
         "fn rt_view_shades() -> bool {{\n    return {};\n}}\n",
-        shading.join(" || ")
+        codes.join(" || ")
     ));
     s
 }

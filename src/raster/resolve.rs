@@ -5,9 +5,11 @@
 use super::shading::ShadingPipelines;
 use super::util::{args, UtilPipelines};
 
+/// `resolve`: the shading or the debug views' pipeline (`ShadingPipelines::resolve_for`).
 pub(super) fn record(
     pass: &mut wgpu::ComputePass,
     p: &ShadingPipelines,
+    resolve: &wgpu::ComputePipeline,
     util: &UtilPipelines,
     groups: [&wgpu::BindGroup; 3],
     dispatch: &wgpu::Buffer,
@@ -21,6 +23,6 @@ pub(super) fn record(
     pass.dispatch_workgroups(size.0.div_ceil(64), size.1.div_ceil(64), 1);
     args(pass, &util.resolve_args, util_group);
     pass.set_bind_group(0, globals, &[]);
-    pass.set_pipeline(&p.resolve);
+    pass.set_pipeline(resolve);
     pass.dispatch_workgroups_indirect(dispatch, 0);
 }

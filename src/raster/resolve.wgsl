@@ -37,27 +37,60 @@ fn rt_resolve_classify(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
 }
 
+// The pixel of a listed tile that this invocation resolves (`ok` false: none).
+struct RtResolvePixel {
+    ok: bool,
+    gid: vec2<u32>,
+    key: vec2<u32>,
+    pixel: vec2<f32>,
+}
+
+fn rt_resolve_pixel(wg: vec3<u32>, groups: vec3<u32>, lid: vec3<u32>) -> RtResolvePixel {
+    var r: RtResolvePixel;
+    let index = wg.y * groups.x + wg.x;
+    let tile = rt_tiles[min(index, arrayLength(&rt_tiles) - 1u)];
+    r.gid = vec2<u32>(tile & 0xffffu, tile >> 16u) * 8u + lid.xy;
+    r.ok = index < atomicLoad(&rt_tile_count[0]) && r.gid.x < rt_params.width && r.gid.y < rt_params.height;
+    if r.ok {
+        r.key = rt_visibility[r.gid.y * rt_params.width + r.gid.x];
+    }
+    r.pixel = vec2<f32>(r.gid) + vec2<f32>(0.5);
+    return r;
+}
+
+// The views that call fragment() (shaded, wireframe).
 @compute @workgroup_size(8, 8)
 fn rt_resolve_main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>,
                    @builtin(local_invocation_id) lid: vec3<u32>) {
-    let index = wg.y * groups.x + wg.x;
-    if index >= atomicLoad(&rt_tile_count[0]) {
+    let r = rt_resolve_pixel(wg, groups, lid);
+    if !r.ok {
         return;
     }
-    let tile = rt_tiles[index];
-    let gid = vec2<u32>(tile & 0xffffu, tile >> 16u) * 8u + lid.xy;
-    if gid.x >= rt_params.width || gid.y >= rt_params.height {
+    var color: vec4<f32>;
+    if rt_is_empty(r.key) {
+        color = rt_background_color(r.pixel);
+    } else {
+        color = rt_view_color_shaded(rt_fragment(r.key.x, r.pixel));
+    }
+    textureStore(rt_output, vec2<i32>(r.gid), color);
+}
+
+// The debug views, which never call fragment() (a pipeline of their own: see
+// wgsl_view_switch in options.rs).
+@compute @workgroup_size(8, 8)
+fn rt_resolve_debug(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>,
+                    @builtin(local_invocation_id) lid: vec3<u32>) {
+    let r = rt_resolve_pixel(wg, groups, lid);
+    if !r.ok {
         return;
     }
-    let key = rt_visibility[gid.y * rt_params.width + gid.x];
-    let pixel = vec2<f32>(gid.xy) + vec2<f32>(0.5);
     var color: vec4<f32>;
     if rt_params.view == RT_VIEW_OVERDRAW {
-        color = rt_heat(key.x);
-    } else if rt_is_empty(key) {
-        color = rt_background_color(pixel);
+        color = rt_heat(r.key.x);
+    } else if rt_is_empty(r.key) {
+        color = rt_background_color(r.pixel);
     } else {
-        color = rt_view_color(rt_fragment(key.x, pixel));
+        color = rt_view_color_debug(rt_fragment(r.key.x, r.pixel));
     }
-    textureStore(rt_output, vec2<i32>(gid.xy), color);
+    textureStore(rt_output, vec2<i32>(r.gid), color);
 }

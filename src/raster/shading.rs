@@ -4,7 +4,7 @@
 
 use super::hardware::HardwarePipelines;
 use super::options::Raster;
-use super::wgsl;
+use super::{compute_pipeline, wgsl};
 use crate::gpu::{Gpu, GpuError};
 use crate::shader::{Diagnostic, ShadingModule, UserShader};
 use std::sync::Arc;
@@ -19,11 +19,38 @@ pub fn compose(
 }
 
 /// The compute pipelines built from a user's shader: its vertex pass, and the resolve's
-/// two steps (classify the tiles, shade the covered ones).
+/// two steps (classify the tiles, shade the covered ones). The debug views' resolve is
+/// built when first used: it runs no user code, so it builds quickly on any thread.
 pub struct ShadingPipelines {
+    module: wgpu::ShaderModule,
+    layout: wgpu::PipelineLayout,
     pub(super) vertex: wgpu::ComputePipeline,
     pub(super) classify: wgpu::ComputePipeline,
     pub(super) resolve: wgpu::ComputePipeline,
+    debug: Option<wgpu::ComputePipeline>,
+}
+
+impl ShadingPipelines {
+    /// Builds the debug views' pipeline if `shades` is false and it is missing.
+    pub(super) fn prepare(&mut self, gpu: &Gpu, shades: bool) -> Result<(), GpuError> {
+        if !shades && self.debug.is_none() {
+            let (module, layout) = (&self.module, &self.layout);
+            self.debug = Some(gpu.scoped("building the debug views' pipeline", || {
+                compute_pipeline(&gpu.device, layout, module, "shading.resolve_debug", "rt_resolve_debug")
+            })?);
+        }
+        Ok(())
+    }
+
+    /// The resolve pipeline of the views that call fragment(), or of the others (after
+    /// [`ShadingPipelines::prepare`]).
+    pub(super) fn resolve_for(&self, shades: bool) -> Option<&wgpu::ComputePipeline> {
+        if shades {
+            Some(&self.resolve)
+        } else {
+            self.debug.as_ref()
+        }
+    }
 }
 
 /// Builds the pipelines of a shader, on any thread.
@@ -48,20 +75,14 @@ impl PipelineBuilder {
                 label: Some("shading"),
                 source: wgpu::ShaderSource::Wgsl(shader.composition.source.as_str().into()),
             });
-            let pipeline = |label: &str, entry: &str| {
-                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(label),
-                    layout: Some(layout),
-                    module: &module,
-                    entry_point: Some(entry),
-                    compilation_options: Default::default(),
-                    cache: None,
-                })
-            };
+            let pipeline = |label: &str, entry: &str| compute_pipeline(device, layout, &module, label, entry);
             ShadingPipelines {
                 vertex: pipeline("shading.vertex", "rt_vertex_main"),
                 classify: pipeline("shading.classify", "rt_resolve_classify"),
                 resolve: pipeline("shading.resolve", "rt_resolve_main"),
+                debug: None,
+                layout: layout.clone(),
+                module,
             }
         })
     }
