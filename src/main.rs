@@ -8,7 +8,7 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     cli::quiet_mesa();
-    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    cli::init_logging();
     let cli = match Cli::try_parse_from(cli::with_file_defaults(std::env::args_os().collect())) {
         Ok(c) => c,
         Err(e) => e.exit(),

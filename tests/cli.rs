@@ -314,3 +314,22 @@ fn set_and_textures_from_the_command_line() {
         assert!(stderr(&o).contains(msg), "{}", stderr(&o));
     }
 }
+
+/// naga's own log lines (its validator logs what it rejects) stay out of the user's
+/// terminal, and diagnostics piped to a file carry no colour codes.
+#[test]
+fn diagnostics_are_plain_when_piped() {
+    let shader = tmp("return_vec3.wgsl");
+    std::fs::write(
+        &shader,
+        "fn fragment(in: Fragment) -> vec4<f32> {\n    return in.normal;\n}\n",
+    )
+    .unwrap();
+    let o = rastertoy(&["check", shader.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(!e.contains("naga::"), "naga's log reached stderr: {e}");
+    assert!(!e.contains('\x1b'), "colour codes in piped output: {e:?}");
+    assert!(e.contains("return_vec3.wgsl:2:12"), "{e}");
+    assert!(e.contains("but this `return` gives `vec3<f32>`"), "{e}");
+}

@@ -170,7 +170,7 @@ fn entry_contract_is_checked_up_front() {
         "{}",
         d[0].message
     );
-    assert_eq!(at(&d[0]), ("e.wgsl".into(), 1, 1));
+    assert_eq!(at(&d[0]), ("e.wgsl".into(), 1, 4));
     let d = diagnose("e.wgsl", "fn vertex(p: vec3<f32>) -> vec4<f32> { return vec4<f32>(p, 1.0); }\nfn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(1.0); }\n");
     assert!(d[0].message.contains("`vertex` must be"), "{}", d[0].message);
     golden(

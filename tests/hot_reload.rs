@@ -65,7 +65,8 @@ impl Rig {
             match self.hot.events.recv_timeout(Duration::from_millis(50)) {
                 Ok(Reload::Shader { module, pipelines, .. }) => {
                     self.renderer.install_shader(pipelines);
-                    let text = &module.composition.files[1].text;
+                    let c = &module.composition;
+                    let text = &c.files.iter().find(|f| f.name == c.root_user_file()).unwrap().text;
                     if text.starts_with(&format!("// colour {r}\n")) {
                         let frame = rastertoy::frame_for(
                             &self.mesh,

@@ -289,7 +289,12 @@ fn edit_save_loop_on_a_real_display() {
     // a syntax error: the message names the line, and the picture stays
     let broken = red.replace("let m = globals.material;", "let m = globals.material");
     std::fs::write(&file, &broken).unwrap();
-    let line = broken.lines().position(|l| l.contains("let v = normalize")).unwrap() + 1;
+    // the missing `;` is reported at the end of its own line
+    let line = broken
+        .lines()
+        .position(|l| l.contains("let m = globals.material"))
+        .unwrap()
+        + 1;
     let deadline = Instant::now() + Duration::from_secs(20);
     while !app.log().contains(&format!("live.wgsl:{line}:")) {
         assert!(Instant::now() < deadline, "no located error; app said: {}", app.log());

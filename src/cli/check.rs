@@ -45,7 +45,7 @@ pub fn check(args: CheckArgs) -> ExitCode {
             }
         };
         match args.format {
-            Format::Text => eprint!("{}", rastertoy::shader::diagnostics::render_all(&diagnostics)),
+            Format::Text => rastertoy::shader::diagnostics::eprint_all(&diagnostics),
             Format::Json => all.extend(diagnostics.iter().map(|d| d.json())),
         }
     }

@@ -260,7 +260,57 @@ pub fn quiet_mesa() {
 /// (each starts with `error:`), anything else as an error line.
 pub fn report(e: &rastertoy::SessionError) {
     match e {
-        rastertoy::SessionError::Shader(d) => eprintln!("{d}"),
+        rastertoy::SessionError::Shader(d) => rastertoy::shader::diagnostics::eprint_all(&d.0),
         other => eprintln!("error: {other}"),
+    }
+}
+
+/// naga logs what its validator rejects at error level ("Returning Some(Handle([12]))
+/// where Some([1]) is expected"), which rastertoy reports itself, plainly and at the
+/// user's line: naga's records are demoted to debug (`RUST_LOG=naga=debug` shows them).
+struct Logger(env_logger::Logger);
+
+impl Logger {
+    fn demoted<'a>(m: &log::Metadata<'a>) -> log::Metadata<'a> {
+        let level = if m.target().starts_with("naga") {
+            log::Level::Debug.max(m.level())
+        } else {
+            m.level()
+        };
+        log::Metadata::builder().level(level).target(m.target()).build()
+    }
+}
+
+impl log::Log for Logger {
+    fn enabled(&self, m: &log::Metadata) -> bool {
+        self.0.enabled(&Logger::demoted(m))
+    }
+
+    fn log(&self, r: &log::Record) {
+        let m = Logger::demoted(r.metadata());
+        if self.0.enabled(&m) {
+            self.0.log(
+                &log::Record::builder()
+                    .metadata(m)
+                    .args(*r.args())
+                    .module_path(r.module_path())
+                    .file(r.file())
+                    .line(r.line())
+                    .build(),
+            );
+        }
+    }
+
+    fn flush(&self) {
+        self.0.flush()
+    }
+}
+
+/// `RUST_LOG` (default: warnings), with naga's messages at debug level.
+pub fn init_logging() {
+    let inner = env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).build();
+    let max = inner.filter();
+    if log::set_boxed_logger(Box::new(Logger(inner))).is_ok() {
+        log::set_max_level(max);
     }
 }

@@ -1,13 +1,26 @@
-//! Splices the prelude, the user's file (with its includes) and rastertoy's stage code
+//! Splices rastertoy's stage code, the prelude and the user's file (with its includes)
 //! into one WGSL module, validates it with naga, and keeps a source map so that every
-//! diagnostic points at the file and line where its text came from. The stage code
-//! belongs to the rasterizer (`raster::wgsl::stages`); this module knows only that it
-//! follows the user's code.
+//! diagnostic points at the file and line where its text came from.
+//!
+//! The order is: directives (ours, then the user's, hoisted from their files), the
+//! prelude, rastertoy's code (the `// @param` struct, default hooks, the stages), and the
+//! user's files last, so that an unfinished file (a missing `}` or `;`, an open comment)
+//! ends the module inside the user's file. Before naga, a token scan of the user's
+//! files checks what naga would report badly or not survive (huge statements, reserved
+//! names, fragment-shader calls), blanks entry attributes on the hooks, and renames the
+//! user's declarations of WGSL's predeclared names (`fn max`), which would otherwise
+//! hide the built-ins from rastertoy's own code too.
 
 use super::diagnostics::{Diagnostic, Severity};
-use super::params::{parse_annotations, Param, ParamLayout};
+use super::gather::{gather, Gathered};
+use super::lex::{self, Kind, Token};
+use super::params::ParamLayout;
+use super::predeclared::is_predeclared;
 use super::source::UserShader;
-use super::validate::{check_contract, compute_only_checks, function_named, parse_errors, validation_errors};
+use super::validate::{check_contract, parse_errors, validation_errors};
+use std::collections::HashSet;
+use std::ops::Range;
+use std::time::Duration;
 
 /// The prelude every user file is spliced after.
 pub const PRELUDE: &str = include_str!("prelude.wgsl");
@@ -16,6 +29,15 @@ pub const PRELUDE: &str = include_str!("prelude.wgsl");
 pub const PRELUDE_NAME: &str = "<prelude>";
 /// The name diagnostics give rastertoy's own stage code.
 pub const INTERNAL_NAME: &str = "<rastertoy>";
+/// What a user's declaration of a predeclared name becomes in the composed module.
+pub const SHADOW_PREFIX: &str = "rt_shadow_";
+/// The most tokens one statement may have: naga parses expressions recursively, and a
+/// chain of hundreds of thousands of terms overflows any stack.
+pub const MAX_STATEMENT_TOKENS: usize = 20_000;
+/// The deepest nesting of brackets accepted, for the same reason.
+pub const MAX_NESTING: usize = 256;
+/// How long composing and validating may take before it is called off.
+pub const TIME_BUDGET: Duration = Duration::from_secs(10);
 
 /// rastertoy's own code that follows the user's in a composed module.
 #[derive(Clone, Debug, Default)]
@@ -33,12 +55,16 @@ pub struct SourceFile {
     pub text: String,
 }
 
+/// A piece of the composed source: `len` bytes at `start`, from `file_len` bytes at
+/// `file_offset` of a file (equal lengths for copied text; a renamed or blanked token
+/// maps each of its bytes to the token's).
 #[derive(Clone, Debug)]
 struct Segment {
     start: usize,
     len: usize,
     file: usize,
     file_offset: usize,
+    file_len: usize,
 }
 
 /// A composed source with its source map.
@@ -50,10 +76,11 @@ pub struct Composition {
 }
 
 impl Composition {
-    /// Appends a whole file.
+    /// Appends a whole file, and a line break.
     pub fn push_file(&mut self, name: &str, text: &str) {
         let file = self.add_file(name, text);
         self.push_range(file, 0..text.len());
+        self.source.push('\n');
     }
 
     /// Adds a file to the list without composing it (its text arrives in ranges).
@@ -65,24 +92,42 @@ impl Composition {
         self.files.len() - 1
     }
 
-    /// Appends `range` of file `file`.
-    pub fn push_range(&mut self, file: usize, range: std::ops::Range<usize>) {
-        let text = &self.files[file].text[range.clone()];
+    /// Appends `range` of file `file` as it is.
+    pub fn push_range(&mut self, file: usize, range: Range<usize>) {
+        let text = self.files[file].text[range.clone()].to_string();
+        self.push_mapped(file, range, &text);
+    }
+
+    /// Appends `text` in place of `range` of file `file`.
+    fn push_mapped(&mut self, file: usize, range: Range<usize>, text: &str) {
         self.segments.push(Segment {
             start: self.source.len(),
             len: text.len(),
             file,
             file_offset: range.start,
+            file_len: range.len(),
         });
-        let owned = text.to_string();
-        self.source.push_str(&owned);
-        self.source.push('\n');
+        self.source.push_str(text);
     }
 
-    /// Whether composed byte range `range` lies in one of the user's files.
+    /// Appends `range` of file `file`, with `edits` (sorted, inside the range, not
+    /// overlapping) put in place of their ranges.
+    fn push_edited(&mut self, file: usize, range: Range<usize>, edits: &[(Range<usize>, String)]) {
+        let mut at = range.start;
+        for (r, text) in edits
+            .iter()
+            .filter(|(r, _)| r.start >= range.start && r.end <= range.end)
+        {
+            self.push_range(file, at..r.start);
+            self.push_mapped(file, r.clone(), text);
+            at = r.end;
+        }
+        self.push_range(file, at..range.end);
+    }
+
+    /// Whether composed byte `offset` lies in one of the user's files.
     pub fn in_user_file(&self, offset: usize) -> bool {
-        self.locate(offset)
-            .is_some_and(|(f, _)| f.name != PRELUDE_NAME && f.name != INTERNAL_NAME)
+        self.locate(offset).is_some_and(|(f, _)| is_user_file(&f.name))
     }
 
     /// The file and file offset that composed byte `offset` came from.
@@ -90,24 +135,30 @@ impl Composition {
         let seg = self
             .segments
             .iter()
+            .rev()
             .find(|s| offset >= s.start && offset <= s.start + s.len)?;
-        Some((&self.files[seg.file], seg.file_offset + offset - seg.start))
+        let inside = (offset - seg.start).min(seg.file_len);
+        Some((&self.files[seg.file], seg.file_offset + inside))
     }
 
     /// A diagnostic at a composed byte range.
-    pub fn diagnostic(&self, severity: Severity, message: &str, range: Option<std::ops::Range<usize>>) -> Diagnostic {
+    pub fn diagnostic(&self, severity: Severity, message: &str, range: Option<Range<usize>>) -> Diagnostic {
         let located = range.as_ref().and_then(|r| {
             let (file, start) = self.locate(r.start)?;
             let end = self
                 .locate(r.end)
                 .filter(|(f, _)| f.name == file.name)
-                .map_or(start, |(_, e)| e);
+                .map_or(start, |(_, e)| e.max(start));
             Some((file, start..end))
         });
         match located {
             Some((file, r)) => Diagnostic::at(severity, message, &file.name, &file.text, r),
             // naga gave no position: the whole of the user's file
-            None => Diagnostic::file_level(severity, message, self.root_user_file()),
+            None => {
+                let root = self.root_user_file();
+                let text = self.files.iter().find(|f| f.name == root).map_or("", |f| &f.text);
+                Diagnostic::at(severity, message, root, text, 0..0)
+            }
         }
     }
 
@@ -115,7 +166,7 @@ impl Composition {
     pub fn user_files(&self) -> Vec<std::path::PathBuf> {
         self.files
             .iter()
-            .filter(|f| f.name != PRELUDE_NAME && f.name != INTERNAL_NAME)
+            .filter(|f| is_user_file(&f.name))
             .map(|f| std::path::PathBuf::from(&f.name))
             .collect()
     }
@@ -125,9 +176,13 @@ impl Composition {
         self.files
             .iter()
             .map(|f| f.name.as_str())
-            .find(|n| *n != PRELUDE_NAME && *n != INTERNAL_NAME)
+            .find(|n| is_user_file(n))
             .unwrap_or(INTERNAL_NAME)
     }
+}
+
+fn is_user_file(name: &str) -> bool {
+    name != PRELUDE_NAME && name != INTERNAL_NAME
 }
 
 /// A composed and validated shading module (vertex and resolve entry points).
@@ -155,17 +210,21 @@ pub fn capabilities(features: wgpu::Features) -> naga::valid::Capabilities {
     caps
 }
 
-/// Runs `f` on a thread with a large stack, turning a panic into an error, so that
-/// hostile input (deep nesting, huge files) cannot take the program down.
-fn guarded<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> Result<T, String> {
-    let handle = std::thread::Builder::new()
+/// Runs `f` on a thread with a large stack, turning a panic into an error and giving up
+/// after `budget`, so that hostile input (deep nesting, huge files) can neither take the
+/// program down nor hold it. A thread given up on runs on to its end, unwatched.
+fn guarded<T: Send + 'static>(budget: Duration, f: impl FnOnce() -> T + Send + 'static) -> Result<T, String> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::Builder::new()
         .name("shader-parse".into())
         .stack_size(256 << 20)
-        .spawn(move || std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)))
+        .spawn(move || {
+            let _ = tx.send(std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)));
+        })
         .map_err(|e| format!("cannot start the parser thread: {e}"))?;
-    match handle.join() {
+    match rx.recv_timeout(budget) {
         Ok(Ok(v)) => Ok(v),
-        Ok(Err(p)) | Err(p) => {
+        Ok(Err(p)) => {
             let what = p
                 .downcast_ref::<&str>()
                 .map(|s| s.to_string())
@@ -173,110 +232,232 @@ fn guarded<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> Result<
                 .unwrap_or_else(|| "unknown panic".into());
             Err(format!("the WGSL parser failed on this input: {what}"))
         }
+        Err(std::sync::mpsc::RecvTimeoutError::Timeout) => Err(format!(
+            "validating this file took longer than {} s: it is too large or too complex for the live loop",
+            budget.as_secs()
+        )),
+        Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => Err("the WGSL parser stopped".into()),
     }
 }
 
-/// Composes and validates a user shader before `stages`. Errors and warnings come back
+/// Composes and validates a user shader with `stages`. Errors and warnings come back
 /// located in the user's files; an error in our own code is named as such.
 pub fn compose(
     user: &UserShader,
     caps: naga::valid::Capabilities,
     stages: &Stages,
 ) -> Result<ShadingModule, Vec<Diagnostic>> {
-    let (user, stages) = (user.clone(), stages.clone());
-    guarded(move || compose_inner(&user, caps, &stages))
-        .map_err(|m| vec![Diagnostic::file_level(Severity::Error, m, INTERNAL_NAME)])?
+    let (u, stages) = (user.clone(), stages.clone());
+    guarded(TIME_BUDGET, move || compose_inner(&u, caps, &stages)).map_err(|m| {
+        let mut d = Diagnostic::at(Severity::Error, m, &user.name, &user.text, 0..0);
+        d.notes.push(format!(
+            "{} bytes; a shader file may have up to {} bytes",
+            user.text.len(),
+            super::MAX_SOURCE_BYTES
+        ));
+        vec![d]
+    })?
 }
 
-/// How deep `#include`s may nest.
-const MAX_INCLUDE_DEPTH: usize = 32;
-
-struct Gather<'a> {
-    composition: &'a mut Composition,
-    /// canonical paths of the include chain, for cycle detection
-    stack: Vec<std::path::PathBuf>,
-    /// files already spliced (each file is included once)
-    done: Vec<std::path::PathBuf>,
+/// What the token scan of the user's files found.
+#[derive(Default)]
+struct Scan {
     errors: Vec<Diagnostic>,
-    params: Vec<Param>,
+    /// per file: the text to put in place of byte ranges in the composed module
+    edits: Vec<Vec<(Range<usize>, String)>>,
+    /// (file, range) of the directives to hoist
+    directives: Vec<(usize, Range<usize>)>,
+    /// module-scope functions the user declared
+    functions: HashSet<String>,
 }
 
-fn canonical(name: &str) -> std::path::PathBuf {
-    std::fs::canonicalize(name).unwrap_or_else(|_| std::path::PathBuf::from(name))
+/// Names of the hooks, whose entry attributes rastertoy accepts and drops.
+const HOOKS: [&str; 3] = ["fragment", "vertex", "background"];
+/// Calls a compute shader cannot make (they need a fragment shader's derivatives).
+const IMPLICIT: [&str; 13] = [
+    "textureSample",
+    "textureSampleBias",
+    "textureSampleCompare",
+    "dpdx",
+    "dpdy",
+    "dpdxCoarse",
+    "dpdyCoarse",
+    "dpdxFine",
+    "dpdyFine",
+    "fwidth",
+    "fwidthCoarse",
+    "fwidthFine",
+    "discard",
+];
+
+fn error_at(name: &str, text: &str, range: Range<usize>, message: String, label: &str) -> Diagnostic {
+    let mut d = Diagnostic::at(Severity::Error, message, name, text, range);
+    d.label = label.into();
+    d
 }
 
-/// `#include "path"` on a line of its own: the path, and where the quotes are.
-fn include_target(line: &str) -> Option<Result<&str, ()>> {
-    let t = line.trim();
-    let rest = t.strip_prefix("#include")?;
-    let rest = rest.trim();
-    Some(
-        rest.strip_prefix('"')
-            .and_then(|r| r.strip_suffix('"'))
-            .filter(|p| !p.is_empty())
-            .ok_or(()),
-    )
-}
-
-impl Gather<'_> {
-    /// Splices file `name` (whose text is `text`), expanding its includes in place.
-    fn file(&mut self, name: &str, text: &str) {
-        let idx = self.composition.add_file(name, text);
-        parse_annotations(name, text, &mut self.params, &mut self.errors);
-        self.stack.push(canonical(name));
-        let mut offset = 0;
-        let mut chunk_start = 0;
-        for line in text.split_inclusive('\n') {
-            let line_start = offset;
-            offset += line.len();
-            let Some(target) = include_target(line) else { continue };
-            let span = line_start + (line.len() - line.trim_start().len())..line_start + line.trim_end().len();
-            let error = |m: String| {
-                let mut d = Diagnostic::at(Severity::Error, m, name, text, span.clone());
-                d.label = "in this #include".into();
-                d
-            };
-            self.composition.push_range(idx, chunk_start..line_start);
-            chunk_start = offset;
-            let Ok(rel) = target else {
-                self.errors
-                    .push(error("expected #include \"relative/path.wgsl\"".into()));
-                continue;
-            };
-            let base = std::path::Path::new(name).parent().unwrap_or(std::path::Path::new(""));
-            let path = base.join(rel);
-            let path_name = path.display().to_string();
-            let key = canonical(&path_name);
-            if let Some(i) = self.stack.iter().position(|p| *p == key) {
-                let mut chain: Vec<String> = self.stack[i..].iter().map(|p| p.display().to_string()).collect();
-                chain.push(key.display().to_string());
-                self.errors
-                    .push(error(format!("#include cycle: {}", chain.join(" → "))));
-                continue;
-            }
-            if self.done.contains(&key) {
-                continue;
-            }
-            if self.stack.len() >= MAX_INCLUDE_DEPTH {
-                self.errors
-                    .push(error(format!("#includes nest deeper than {MAX_INCLUDE_DEPTH}")));
-                continue;
-            }
-            match UserShader::load(&path) {
-                Ok(inc) => {
-                    self.done.push(key);
-                    self.file(&path_name, &inc.text);
+/// Checks a file's statements: size and bracket nesting.
+fn check_sizes(name: &str, text: &str, toks: &[Token], errors: &mut Vec<Diagnostic>) {
+    let mut start = 0usize;
+    let mut depth: Vec<usize> = Vec::new();
+    for (k, t) in toks.iter().enumerate() {
+        match t.kind {
+            Kind::Punct(';') | Kind::Punct('{') | Kind::Punct('}') => start = k + 1,
+            Kind::Punct('(') | Kind::Punct('[') => {
+                depth.push(k);
+                if depth.len() > MAX_NESTING {
+                    errors.push(error_at(
+                        name,
+                        text,
+                        t.range.clone(),
+                        format!(
+                            "brackets nest more than {MAX_NESTING} deep here; rastertoy accepts at most {MAX_NESTING}"
+                        ),
+                        "too deep",
+                    ));
+                    return;
                 }
-                Err(mut d) => {
-                    let mut e = error(format!("cannot include {path_name}: {}", d.message));
-                    e.notes.append(&mut d.notes);
-                    self.errors.push(e);
+            }
+            Kind::Punct(')') | Kind::Punct(']') => {
+                depth.pop();
+            }
+            _ => {}
+        }
+        if k + 1 - start > MAX_STATEMENT_TOKENS {
+            let r = toks[start].range.start..toks[start].range.end;
+            let total = toks[start..]
+                .iter()
+                .position(|t| t.punct(';') || t.punct('{') || t.punct('}'))
+                .unwrap_or(toks.len() - start);
+            let mut d = error_at(
+                name,
+                text,
+                r,
+                format!(
+                    "this statement is too long: {total} tokens, and rastertoy accepts at most {MAX_STATEMENT_TOKENS} in one"
+                ),
+                "the statement starts here",
+            );
+            d.notes
+                .push("split it into several statements (a long sum into partial sums, say)".into());
+            errors.push(d);
+            return;
+        }
+    }
+}
+
+/// The token scan: errors, edits and what the user declared.
+fn scan(g: &Gathered) -> Scan {
+    let mut s = Scan::default();
+    let toks: Vec<(Vec<Token>, Option<usize>)> = g.files.iter().map(|(_, t)| lex::tokens(t)).collect();
+    let decls: Vec<Vec<lex::Declaration>> = g
+        .files
+        .iter()
+        .zip(&toks)
+        .map(|((_, text), (t, _))| lex::declarations(text, t))
+        .collect();
+    let shadowed: HashSet<&str> = decls
+        .iter()
+        .flatten()
+        .map(|d| d.name.as_str())
+        .filter(|n| is_predeclared(n))
+        .collect();
+    for (f, ((name, text), (t, open_comment))) in g.files.iter().zip(&toks).enumerate() {
+        let mut edits: Vec<(Range<usize>, String)> = Vec::new();
+        if let Some(at) = open_comment {
+            s.errors.push(error_at(
+                name,
+                text,
+                *at..*at + 2,
+                "this comment is never closed: `*/` is missing".into(),
+                "opened here",
+            ));
+        }
+        check_sizes(name, text, t, &mut s.errors);
+        for r in lex::leading_directives(text, t) {
+            edits.push((r.clone(), " ".repeat(r.len())));
+            s.directives.push((f, r));
+        }
+        for d in &decls[f] {
+            if d.name.starts_with("rt_") || d.name.starts_with("Rt") {
+                s.errors.push(error_at(
+                    name,
+                    text,
+                    d.range.clone(),
+                    format!(
+                        "`{}`: names starting with rt_ or Rt are reserved for rastertoy; choose another name",
+                        d.name
+                    ),
+                    "reserved name",
+                ));
+            }
+            if d.keyword == "var"
+                && lex::attributes_before(t, d.token)
+                    .iter()
+                    .any(|a| text[a.clone()].starts_with("@group") || text[a.clone()].starts_with("@binding"))
+            {
+                let mut e = error_at(
+                    name,
+                    text,
+                    d.range.clone(),
+                    format!("`{}`: a shader file cannot bind resources of its own", d.name),
+                    "a @group/@binding variable",
+                );
+                e.notes.push(
+                    "rastertoy binds the resources: use `// @param name: f32 = 1.0` for values you set, \
+                     and tex0..tex3 (--tex0 FILE) for textures (docs/shader-api.md)"
+                        .into(),
+                );
+                s.errors.push(e);
+            }
+            if d.keyword == "fn" {
+                s.functions.insert(d.name.clone());
+                if HOOKS.contains(&d.name.as_str()) {
+                    // @fragment fn fragment(…): the hooks are ordinary functions here
+                    for a in lex::attributes_before(t, d.token) {
+                        let attr = text[a.clone()].trim_start_matches('@');
+                        if ["fragment", "vertex", "compute", "workgroup_size"]
+                            .iter()
+                            .any(|e| attr.starts_with(e))
+                        {
+                            edits.push((a.clone(), " ".repeat(a.len())));
+                        }
+                    }
                 }
             }
         }
-        self.composition.push_range(idx, chunk_start..text.len());
-        self.stack.pop();
+        for (k, tok) in t.iter().enumerate() {
+            if tok.kind != Kind::Ident {
+                continue;
+            }
+            let word = tok.text(text);
+            if shadowed.contains(word) {
+                edits.push((tok.range.clone(), format!("{SHADOW_PREFIX}{word}")));
+            } else if IMPLICIT.contains(&word) && !(k > 0 && t[k - 1].punct('.')) {
+                let mut d = error_at(
+                    name,
+                    text,
+                    tok.range.clone(),
+                    format!("`{word}` is not available in rastertoy shaders"),
+                    "needs a fragment shader",
+                );
+                d.notes.push(if word == "discard" {
+                    "the resolve pass is a compute shader: return the background's colour instead, \
+                     `return background(in.pixel);`"
+                        .into()
+                } else {
+                    "the resolve pass is a compute shader, which has no implicit derivatives: use \
+                     sample_trilinear(t, uv, in.duv_dx, in.duv_dy), textureSampleGrad or textureSampleLevel, \
+                     and in.duv_dx / in.duv_dy for derivatives"
+                        .into()
+                });
+                s.errors.push(d);
+            }
+        }
+        edits.sort_by_key(|(r, _)| r.start);
+        s.edits.push(edits);
     }
+    s
 }
 
 fn compose_inner(
@@ -284,46 +465,45 @@ fn compose_inner(
     caps: naga::valid::Capabilities,
     stages: &Stages,
 ) -> Result<ShadingModule, Vec<Diagnostic>> {
-    // First the prelude and the user's files alone: their errors, and which
-    // optional functions the user wrote.
-    let mut head = Composition::default();
-    if !stages.directives.is_empty() {
-        // enable directives must precede every declaration
-        head.push_file(INTERNAL_NAME, &stages.directives);
-    }
-    head.push_file(PRELUDE_NAME, PRELUDE);
-    let mut g = Gather {
-        composition: &mut head,
-        stack: Vec::new(),
-        done: vec![canonical(&user.name)],
-        errors: Vec::new(),
-        params: Vec::new(),
-    };
-    g.file(&user.name, &user.text);
-    let (mut errors, params) = (g.errors, g.params);
-    errors.extend(compute_only_checks(g.composition));
+    let g = gather(user);
+    let scan = scan(&g);
+    let mut errors = g.errors.clone();
+    errors.extend(scan.errors.iter().cloned());
     if !errors.is_empty() {
         return Err(errors);
     }
-    let params = ParamLayout::new(params);
-    let mut probe = head.clone();
-    probe.push_file(INTERNAL_NAME, &params.wgsl());
-    let module = naga::front::wgsl::parse_str(&probe.source).map_err(|e| parse_errors(&probe, &e))?;
-    let contract = check_contract(&probe, &module, user);
-    if !contract.is_empty() {
-        return Err(contract);
-    }
-    let mut full = head;
+    let params = ParamLayout::new(g.params.clone());
     let mut internal = params.wgsl();
-    if function_named(&module, "vertex").is_none() {
+    if !scan.functions.contains("vertex") {
         internal.push_str("fn vertex(in: VertexInput) -> VertexOutput { return default_vertex(in); }\n");
     }
-    if function_named(&module, "background").is_none() {
+    if !scan.functions.contains("background") {
         internal.push_str("fn background(pixel: vec2<f32>) -> vec4<f32> { return default_background(pixel); }\n");
     }
     internal.push_str(&stages.code);
-    full.push_file(INTERNAL_NAME, &internal);
-    let module = naga::front::wgsl::parse_str(&full.source).map_err(|e| parse_errors(&full, &e))?;
+    let full = assemble(&g, &scan, stages, Some(&internal));
+    let module = match naga::front::wgsl::parse_str(&full.source) {
+        Ok(m) => m,
+        Err(e) => {
+            let d = parse_errors(&full, &e);
+            // an error that lands in our code is most likely a hook the user wrote with
+            // the wrong signature: check the contract on the user's code alone
+            if d.iter().any(|d| !is_user_file(&d.file)) {
+                let probe = assemble(&g, &scan, stages, Some(&params.wgsl()));
+                if let Ok(m) = naga::front::wgsl::parse_str(&probe.source) {
+                    let contract = check_contract(&probe, &m, user);
+                    if !contract.is_empty() {
+                        return Err(contract);
+                    }
+                }
+            }
+            return Err(d);
+        }
+    };
+    let contract = check_contract(&full, &module, user);
+    if !contract.is_empty() {
+        return Err(contract);
+    }
     let mut validator = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps);
     validator
         .validate(&module)
@@ -334,6 +514,28 @@ fn compose_inner(
         params,
         warnings: Vec::new(),
     })
+}
+
+/// The composed source: directives, the prelude, `internal` and the user's files.
+fn assemble(g: &Gathered, scan: &Scan, stages: &Stages, internal: Option<&str>) -> Composition {
+    let mut c = Composition::default();
+    if !stages.directives.is_empty() {
+        // enable directives must precede every declaration
+        c.push_file(INTERNAL_NAME, &stages.directives);
+    }
+    let files: Vec<usize> = g.files.iter().map(|(n, t)| c.add_file(n, t)).collect();
+    for (f, r) in &scan.directives {
+        c.push_range(files[*f], r.clone());
+        c.source.push('\n');
+    }
+    c.push_file(PRELUDE_NAME, PRELUDE);
+    if let Some(code) = internal {
+        c.push_file(INTERNAL_NAME, code);
+    }
+    for (f, r) in &g.chunks {
+        c.push_edited(files[*f], r.clone(), &scan.edits[*f]);
+    }
+    c
 }
 
 /// One of rastertoy's own modules failed naga (a bug of ours: tests catch it).
@@ -360,4 +562,35 @@ pub fn validate_internal(
         .validate(&module)
         .map_err(|e| err(e.emit_to_string_with_path(source, name)))?;
     Ok(module)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Validation past its budget is called off with a plain error, not waited for.
+    #[test]
+    fn the_time_budget_ends_a_slow_validation() {
+        let t0 = std::time::Instant::now();
+        let r = guarded(Duration::from_millis(50), || std::thread::sleep(Duration::from_secs(3)));
+        assert!(t0.elapsed() < Duration::from_secs(1));
+        assert!(r.unwrap_err().contains("took longer than"));
+        let r = guarded(Duration::from_secs(5), || panic!("boom"));
+        assert!(r.unwrap_err().contains("boom"));
+    }
+
+    /// The source map sends renamed and blanked text back to the user's bytes.
+    #[test]
+    fn edits_map_back_to_the_file() {
+        let mut c = Composition::default();
+        let f = c.add_file("u.wgsl", "fn max() {}");
+        c.push_edited(f, 0..11, &[(3..6, "rt_shadow_max".into())]);
+        assert_eq!(c.source, "fn rt_shadow_max() {}");
+        let at = |o| c.locate(o).map(|(_, x)| x);
+        assert_eq!(at(0), Some(0));
+        assert_eq!(at(3), Some(3));
+        assert_eq!(at(10), Some(6), "inside the renamed token: its end");
+        assert_eq!(at(16), Some(6), "after the renamed token: the next byte");
+        assert_eq!(at(18), Some(8));
+    }
 }

@@ -2,9 +2,14 @@
 
 pub mod compose;
 pub mod diagnostics;
+mod gather;
+pub mod lex;
 pub mod params;
+pub mod predeclared;
 mod reserved;
 pub mod source;
+mod spelling;
+mod syntax;
 mod validate;
 
 pub use compose::{capabilities, compose, ShadingModule, Stages};

@@ -1,23 +1,33 @@
-//! naga's errors as diagnostics in the user's files, and the checks rastertoy makes
-//! before naga: the entry contract, and what a compute shader cannot do.
+//! naga's errors as diagnostics in the user's files: the primary location is the user's
+//! (never the prelude's or ours, unless our code really is at fault), the common
+//! mistakes get plain messages of their own, every type is spelled as WGSL spells it, and
+//! an unknown name gets a "did you mean". Also the entry contract (the hooks'
+//! signatures), checked before naga would report it from inside our code.
 
 use super::compose::{Composition, INTERNAL_NAME, PRELUDE_NAME};
-use super::diagnostics::{Diagnostic, Severity};
+use super::diagnostics::{Diagnostic, Label, Severity};
+use super::lex;
 use super::source::UserShader;
+use super::spelling::{did_you_mean, operator, readable};
+use naga::valid::{CallError, ExpressionError, FunctionError, ValidationError};
+use std::ops::Range;
+
+type Labels = Vec<(Option<Range<usize>>, String)>;
 
 /// Turns located labels into one diagnostic. The primary location is the first label
 /// in the user's files, so that our own code is never blamed for the user's mistake.
 fn located(
     c: &Composition,
+    module: Option<&naga::Module>,
     message: &str,
-    labels: Vec<(Option<std::ops::Range<usize>>, String)>,
+    labels: Labels,
     notes: Vec<String>,
 ) -> Diagnostic {
     let primary = labels
         .iter()
         .position(|(r, _)| r.as_ref().is_some_and(|r| c.in_user_file(r.start)))
         .unwrap_or(0);
-    let mut message = message.to_string();
+    let mut message = readable(message, module);
     // a clash with a name of ours: say so plainly
     if message.starts_with("redefinition of") {
         if let Some((r, _)) = labels
@@ -46,15 +56,20 @@ fn located(
     let (range, label) = labels.get(primary).cloned().unwrap_or((None, String::new()));
     let unlocated = range.is_none();
     let mut d = c.diagnostic(Severity::Error, &message, range);
-    d.label = label;
+    d.label = readable(&label, module);
     for (k, (r, l)) in labels.iter().enumerate() {
-        if k != primary {
-            let other = c.diagnostic(Severity::Error, l, r.clone());
-            d.notes.push(format!("{}: {}", other.location(), l));
+        let l = readable(l, module);
+        // naga's labels that only name the function or say "here" add nothing
+        if k == primary || l.is_empty() || l == "here" || l == "in this function" {
+            continue;
+        }
+        let other = c.diagnostic(Severity::Error, &l, r.clone());
+        if other.file == d.file || !is_ours(&other.file) {
+            d.secondary.push(Label::of(&other, &l));
         }
     }
-    d.notes.extend(notes);
-    if !unlocated && (d.file == PRELUDE_NAME || d.file == INTERNAL_NAME) {
+    d.notes.extend(notes.iter().map(|n| readable(n, module)));
+    if !unlocated && is_ours(&d.file) {
         d.notes.push(
             "this location is in rastertoy's own code, which your file cannot have caused alone: please report it"
                 .into(),
@@ -63,67 +78,280 @@ fn located(
     d
 }
 
-pub(super) fn parse_errors(c: &Composition, e: &naga::front::wgsl::ParseError) -> Vec<Diagnostic> {
-    let labels = e.labels().map(|(s, l)| (s.to_range(), l.to_string())).collect();
-    vec![located(c, e.message(), labels, e.notes().map(str::to_string).collect())]
+fn is_ours(file: &str) -> bool {
+    file == PRELUDE_NAME || file == INTERNAL_NAME
 }
 
-/// Replaces naga's arena handles (`Type [3]`, `Function [2] 'f'`) with WGSL names.
-fn readable(module: &naga::Module, text: &str) -> String {
-    let mut text = text.to_string();
-    // "Function [18] 'fragment' is invalid: " → "in function `fragment`: "
-    while let Some(i) = text.find("Function [") {
-        let Some(j) = text[i..].find("] '").map(|j| i + j) else {
-            break;
-        };
-        let Some(k) = text[j + 3..].find('\'').map(|k| j + 3 + k) else {
-            break;
-        };
-        let name = text[j + 3..k].to_string();
-        let tail = text[k + 1..]
-            .strip_prefix(" is invalid")
-            .unwrap_or(&text[k + 1..])
-            .to_string();
-        text = format!("{}in function `{name}`{tail}", &text[..i]);
+fn is_user_file(file: &str) -> bool {
+    !is_ours(file)
+}
+
+/// Every name a user could mean: the identifiers in their files and in the prelude,
+/// and WGSL's predeclared names.
+fn names_in_scope(c: &Composition) -> Vec<String> {
+    let mut names: Vec<String> = super::predeclared::PREDECLARED.iter().map(|s| s.to_string()).collect();
+    for f in c.files.iter().filter(|f| f.name != INTERNAL_NAME) {
+        let (toks, _) = lex::tokens(&f.text);
+        names.extend(
+            toks.iter()
+                .filter(|t| t.kind == lex::Kind::Ident)
+                .map(|t| t.text(&f.text).to_string()),
+        );
     }
-    for pat in ["Expression [", "Statement ["] {
-        while let Some(i) = text.find(pat) {
-            let Some(j) = text[i..].find(']').map(|j| i + j) else {
-                break;
-            };
-            let tail = text[j + 1..].strip_prefix(" is invalid: ").map(str::to_string);
-            text = match tail {
-                Some(t) => format!("{}{t}", &text[..i]),
-                None => format!("{}an expression{}", &text[..i], &text[j + 1..]),
-            };
-        }
-    }
-    let mut out = String::new();
-    let mut rest = text.as_str();
-    while let Some(i) = rest.find('[') {
-        let (head, tail) = rest.split_at(i);
-        let close = tail.find(']');
-        let index = close.and_then(|j| tail[1..j].parse::<usize>().ok());
-        let is_type = head.trim_end().ends_with("type") || head.trim_end().ends_with("Type");
-        match (index, close) {
-            (Some(n), Some(j)) if is_type => {
-                let name = module.types.iter().nth(n).map(|(h, _)| ty_to_string(module, h));
-                out.push_str(head);
-                match name {
-                    Some(name) => out.push_str(&format!("`{name}`")),
-                    None => out.push_str(&tail[..=j]),
+    names.sort();
+    names.dedup();
+    names
+}
+
+/// The fields of the prelude's `Globals` (what `globals.` reaches).
+fn globals_members() -> &'static [String] {
+    static MEMBERS: std::sync::OnceLock<Vec<String>> = std::sync::OnceLock::new();
+    MEMBERS.get_or_init(|| {
+        let Ok(m) = naga::front::wgsl::parse_str(super::compose::PRELUDE) else {
+            return Vec::new();
+        };
+        let members = m
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some("Globals"))
+            .and_then(|(_, t)| match &t.inner {
+                naga::TypeInner::Struct { members, .. } => {
+                    Some(members.iter().filter_map(|m| m.name.clone()).collect())
                 }
-                rest = &tail[j + 1..];
-            }
-            _ => {
-                out.push_str(head);
-                out.push('[');
-                rest = &tail[1..];
-            }
+                _ => None,
+            });
+        members.unwrap_or_default()
+    })
+}
+
+pub(super) fn parse_errors(c: &Composition, e: &naga::front::wgsl::ParseError) -> Vec<Diagnostic> {
+    let labels: Labels = e.labels().map(|(s, l)| (s.to_range(), l.to_string())).collect();
+    let notes: Vec<String> = e.notes().map(str::to_string).collect();
+    let at_end = labels
+        .first()
+        .and_then(|(r, _)| r.as_ref())
+        .is_some_and(|r| r.start >= c.source.trim_end().len());
+    let message = e.message().replace("found \"\"", "found the end of the file");
+    let mut notes = notes;
+    // `normalize` accepts …: the f32 forms only (a learner has no f16, f64 or abstract values to pass)
+    if notes.iter().any(|n| n.starts_with("allowed type: ")) {
+        let allowed: Vec<String> = notes
+            .iter()
+            .filter_map(|n| n.strip_prefix("allowed type: "))
+            .filter(|t| !t.contains("f16") && !t.contains("f64") && !t.contains("Abstract"))
+            .map(|t| format!("`{t}`"))
+            .collect();
+        notes.retain(|n| {
+            !n.starts_with("allowed type: ") && !n.ends_with("accepts the following types for argument #1:")
+        });
+        notes.retain(|n| !n.contains("accepts the following types"));
+        if !allowed.is_empty() {
+            notes.push(format!("it takes {}", allowed.join(", ")));
         }
     }
-    out.push_str(rest);
-    out
+    let mut d = located(c, None, &message, labels, notes);
+    if let Some(f) = c.files.iter().find(|f| f.name == d.file && is_user_file(&f.name)) {
+        let at = d.range().start;
+        d = super::syntax::refine(d, &f.text, at, at_end);
+    } else if at_end {
+        let root = c.root_user_file().to_string();
+        if let Some(f) = c.files.iter().find(|f| f.name == root) {
+            let end = f.text.len();
+            d = super::syntax::refine(
+                Diagnostic::at(Severity::Error, d.message.clone(), &f.name, &f.text, end..end),
+                &f.text,
+                end,
+                true,
+            );
+        }
+    }
+    // "wrong number of arguments: expected 3, found 2": name the function, which is under the caret
+    if let Some(counts) = d.message.strip_prefix("wrong number of arguments: ") {
+        let name: String = d
+            .line_text
+            .chars()
+            .skip(d.start.column.saturating_sub(1))
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect();
+        let num = |w: &str| {
+            counts
+                .split(w)
+                .nth(1)
+                .and_then(|r| r.split(|c: char| !c.is_ascii_digit()).nth(1))
+                .map(str::to_string)
+        };
+        if let (false, Some(want), Some(got)) = (name.is_empty(), num("expected"), num("found")) {
+            d.message = format!("`{name}` takes {want} arguments here, but {got} are given");
+        }
+    }
+    let unknown = [
+        "no definition in scope for identifier: `",
+        "invalid field accessor `",
+        "unknown type: `",
+    ];
+    if let Some(name) = unknown.iter().find_map(|p| {
+        let i = d.message.find(p)?;
+        let rest = &d.message[i + p.len()..];
+        rest.find('`').map(|j| rest[..j].to_string())
+    }) {
+        let names = names_in_scope(c);
+        let globals = globals_members();
+        match did_you_mean(&name, names.iter().map(String::as_str)) {
+            // a uniform's field used as a name: `material` is `globals.material`
+            Some(s) if d.message.starts_with("no definition") && globals.iter().any(|g| g == s) => {
+                d.notes.push(format!("did you mean `globals.{s}`?"))
+            }
+            Some(s) => d.notes.push(format!("did you mean `{s}`?")),
+            None => {}
+        }
+    }
+    vec![d]
+}
+
+/// The type of expression `expr` of function `f`, in WGSL spelling.
+fn expression_type(module: &naga::Module, f: &naga::Function, expr: naga::Handle<naga::Expression>) -> Option<String> {
+    let ctx = naga::proc::ResolveContext::with_locals(module, &f.local_variables, &f.arguments);
+    let mut typifier = naga::front::Typifier::new();
+    typifier.grow(expr, &f.expressions, &ctx).ok()?;
+    Some(inner_to_string(module, typifier.get(expr, &module.types)))
+}
+
+fn plural(n: usize, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
+}
+
+/// `name(a: f32, b: f32)`, the signature of function `h`.
+fn signature(module: &naga::Module, h: naga::Handle<naga::Function>) -> String {
+    let f = &module.functions[h];
+    let args: Vec<String> = f
+        .arguments
+        .iter()
+        .map(|a| format!("{}: {}", a.name.as_deref().unwrap_or("_"), ty_to_string(module, a.ty)))
+        .collect();
+    format!(
+        "{}({})",
+        readable(f.name.as_deref().unwrap_or("?"), None),
+        args.join(", ")
+    )
+}
+
+/// A plain message for the validation errors learners make most, at the place they
+/// would point to: (message, range in the composed source, label).
+fn plain(module: &naga::Module, e: &ValidationError) -> Option<(String, Option<Range<usize>>, String)> {
+    let ValidationError::Function { handle, name, source } = e else {
+        return None;
+    };
+    let f = &module.functions[*handle];
+    let fname = readable(name, None);
+    let span = |x: naga::Handle<naga::Expression>| f.expressions.get_span(x).to_range();
+    match source {
+        FunctionError::InvalidReturnType {
+            expression,
+            expected_ty,
+        } => {
+            let expected = expected_ty.map_or("nothing".into(), |t| format!("`{}`", ty_to_string(module, t)));
+            Some(match expression {
+                Some(x) => {
+                    let actual = expression_type(module, f, *x).unwrap_or_else(|| "another type".into());
+                    (
+                        format!("`{fname}` is declared to return {expected}, but this `return` gives `{actual}`"),
+                        span(*x),
+                        format!("this is a `{actual}`"),
+                    )
+                }
+                None => {
+                    let end = module
+                        .functions
+                        .get_span(*handle)
+                        .to_range()
+                        .map(|r| r.end.saturating_sub(1)..r.end);
+                    (
+                        format!("`{fname}` is declared to return {expected}, but it can end without returning a value"),
+                        end,
+                        "add `return …;` before this `}`".into(),
+                    )
+                }
+            })
+        }
+        FunctionError::InvalidCall { function, error } => {
+            let callee = readable(module.functions[*function].name.as_deref().unwrap_or("?"), None);
+            match error {
+                CallError::ArgumentCount { required, seen } => Some((
+                    format!(
+                        "`{callee}` takes {}, but {} given: `fn {}`",
+                        plural(*required, "argument", "arguments"),
+                        if *seen == 1 {
+                            "1 is".to_string()
+                        } else {
+                            format!("{seen} are")
+                        },
+                        signature(module, *function)
+                    ),
+                    None,
+                    "in this call".into(),
+                )),
+                CallError::ArgumentType {
+                    index,
+                    required,
+                    seen_expression,
+                } => {
+                    let actual = expression_type(module, f, *seen_expression).unwrap_or_else(|| "another type".into());
+                    Some((
+                        format!(
+                            "argument {} of `{callee}` must be a `{}`, but this is a `{actual}`: `fn {}`",
+                            index + 1,
+                            ty_to_string(module, *required),
+                            signature(module, *function)
+                        ),
+                        span(*seen_expression),
+                        format!("a `{actual}`"),
+                    ))
+                }
+                _ => None,
+            }
+        }
+        FunctionError::Expression {
+            handle,
+            source:
+                ExpressionError::InvalidBinaryOperandTypes {
+                    op, lhs_expr, rhs_expr, ..
+                },
+        } => {
+            let (l, r) = (
+                expression_type(module, f, *lhs_expr)?,
+                expression_type(module, f, *rhs_expr)?,
+            );
+            let op = operator(&format!("{op:?}")).to_string();
+            let range = span(*handle);
+            Some((
+                format!("`{l} {op} {r}` is not defined for these types"),
+                range,
+                format!("`{l}` {op} `{r}`"),
+            ))
+        }
+        FunctionError::InvalidIfType(x) => {
+            let t = expression_type(module, f, *x).unwrap_or_else(|| "another type".into());
+            Some((
+                format!("an `if` condition must be a `bool`, but this is a `{t}`"),
+                span(*x),
+                "compare it: `x > 0.0`".into(),
+            ))
+        }
+        FunctionError::InvalidStorePointer(x) => Some((
+            "this cannot be assigned to: it is read-only (a `let`, a uniform such as `globals`, or an argument)".into(),
+            span(*x),
+            "read-only".into(),
+        )),
+        FunctionError::Expression {
+            handle,
+            source: ExpressionError::Compose(naga::valid::ComposeError::ComponentCount { given, expected }),
+        } => Some((
+            format!("this constructor needs {expected} values (one per field of its type), but {given} were given"),
+            span(*handle),
+            format!("{given} values"),
+        )),
+        _ => None,
+    }
 }
 
 pub(super) fn validation_errors(
@@ -138,17 +366,28 @@ pub(super) fn validation_errors(
         message.push_str(&s.to_string());
         source = s.source();
     }
-    // naga lists spans outermost first (function, then expression): the innermost
-    // one in the user's files is where the mistake is
-    let mut labels: Vec<(Option<std::ops::Range<usize>>, String)> =
-        e.spans().map(|(s, l)| (s.to_range(), readable(module, l))).collect();
-    labels.reverse();
-    for (_, l) in &mut labels {
-        if l.starts_with("naga::") {
-            *l = "here".into();
+    // "Function [18] 'fragment' is invalid: …" reads as "in function `fragment`: …"
+    if let Some(rest) = message.split_once(" is invalid: ") {
+        if rest.0.starts_with("Function [") {
+            message = format!("in {}: {}", readable(rest.0, Some(module)).to_lowercase(), rest.1);
         }
     }
-    vec![located(c, &readable(module, &message), labels, Vec::new())]
+    // naga lists spans outermost first (function, then expression): the innermost
+    // one in the user's files is where the mistake is
+    let mut labels: Labels = e.spans().map(|(s, l)| (s.to_range(), l.clone())).collect();
+    labels.reverse();
+    if let Some((plain, range, label)) = plain(module, e.as_inner()) {
+        message = plain;
+        match range {
+            Some(r) => labels.insert(0, (Some(r), label)),
+            None => {
+                if let Some(first) = labels.first_mut() {
+                    first.1 = label;
+                }
+            }
+        }
+    }
+    vec![located(c, Some(module), &message, labels, Vec::new())]
 }
 
 pub(super) fn function_named<'m>(
@@ -158,29 +397,46 @@ pub(super) fn function_named<'m>(
     module.functions.iter().find(|(_, f)| f.name.as_deref() == Some(name))
 }
 
-fn type_name(module: &naga::Module, ty: naga::Handle<naga::Type>) -> String {
-    ty_to_string(module, ty)
-}
-
 /// A readable WGSL spelling of a type (`vec4<f32>`, `Fragment`), never `[35]`.
 pub fn ty_to_string(module: &naga::Module, ty: naga::Handle<naga::Type>) -> String {
     let t = &module.types[ty];
-    if let Some(n) = &t.name {
-        return n.clone();
+    match &t.name {
+        Some(n) => readable(n, None),
+        None => inner_to_string(module, &t.inner),
     }
-    match &t.inner {
-        naga::TypeInner::Scalar(s) => scalar_name(*s),
-        naga::TypeInner::Vector { size, scalar } => {
-            format!("vec{}<{}>", *size as u8, scalar_name(*scalar))
-        }
-        naga::TypeInner::Matrix { columns, rows, scalar } => {
+}
+
+fn inner_to_string(module: &naga::Module, inner: &naga::TypeInner) -> String {
+    use naga::TypeInner as T;
+    match inner {
+        T::Scalar(s) => scalar_name(*s),
+        T::Vector { size, scalar } => format!("vec{}<{}>", *size as u8, scalar_name(*scalar)),
+        T::Matrix { columns, rows, scalar } => {
             format!("mat{}x{}<{}>", *columns as u8, *rows as u8, scalar_name(*scalar))
         }
-        naga::TypeInner::Array { base, size, .. } => match size {
+        T::Atomic(s) => format!("atomic<{}>", scalar_name(*s)),
+        T::Pointer { base, space } => format!("ptr<{}, {}>", space_name(*space), ty_to_string(module, *base)),
+        T::ValuePointer {
+            size, scalar, space, ..
+        } => {
+            let s = scalar_name(*scalar);
+            let inner = size.map_or(s.clone(), |n| format!("vec{}<{s}>", n as u8));
+            format!("ptr<{}, {inner}>", space_name(*space))
+        }
+        T::Array { base, size, .. } => match size {
             naga::ArraySize::Constant(n) => format!("array<{}, {n}>", ty_to_string(module, *base)),
             _ => format!("array<{}>", ty_to_string(module, *base)),
         },
-        other => format!("{other:?}"),
+        other => readable(&format!("{other:?}"), Some(module))
+            .trim_matches('`')
+            .to_string(),
+    }
+}
+
+fn space_name(space: naga::AddressSpace) -> String {
+    match space {
+        naga::AddressSpace::Storage { .. } => "storage".into(),
+        other => format!("{other:?}").to_lowercase(),
     }
 }
 
@@ -190,9 +446,26 @@ fn scalar_name(s: naga::Scalar) -> String {
         naga::ScalarKind::Sint => "i",
         naga::ScalarKind::Uint => "u",
         naga::ScalarKind::Bool => return "bool".into(),
-        _ => return format!("{s:?}"),
+        naga::ScalarKind::AbstractFloat => return "abstract float".into(),
+        naga::ScalarKind::AbstractInt => return "abstract int".into(),
     };
     format!("{k}{}", s.width * 8)
+}
+
+/// The name in a function's span (`fn name(…`), for a caret under the name.
+fn name_range(c: &Composition, span: Option<Range<usize>>) -> Option<Range<usize>> {
+    let r = span?;
+    let text = c.source.get(r.clone())?;
+    let after_fn = text.strip_prefix("fn")?;
+    let skip = after_fn.len() - after_fn.trim_start().len();
+    let len = after_fn
+        .trim_start()
+        .chars()
+        .take_while(|c| c.is_alphanumeric() || *c == '_')
+        .map(char::len_utf8)
+        .sum::<usize>();
+    let start = r.start + 2 + skip;
+    Some(start..start + len)
 }
 
 /// Checks the user's entry contract up front, with plain messages.
@@ -203,11 +476,11 @@ pub(super) fn check_contract(c: &Composition, module: &naga::Module, user: &User
         let Some((h, f)) = function_named(module, name) else {
             return;
         };
-        let got_args: Vec<String> = f.arguments.iter().map(|a| type_name(module, a.ty)).collect();
+        let got_args: Vec<String> = f.arguments.iter().map(|a| ty_to_string(module, a.ty)).collect();
         let got_ret = f
             .result
             .as_ref()
-            .map(|r| type_name(module, r.ty))
+            .map(|r| ty_to_string(module, r.ty))
             .unwrap_or_else(|| "nothing".into());
         if got_args != args || got_ret != ret {
             let mut d = c.diagnostic(
@@ -221,80 +494,46 @@ pub(super) fn check_contract(c: &Composition, module: &naga::Module, user: &User
                         .join(", "),
                     got_args.join(", ")
                 ),
-                user_range(h),
+                name_range(c, user_range(h)),
             );
             d.label = "wrong signature".into();
             out.push(d);
         }
     };
     if function_named(module, "fragment").is_none() {
-        let mut d = Diagnostic::file_level(
-            Severity::Error,
-            "no `fragment` function: a shader file must define `fn fragment(in: Fragment) -> vec4<f32>`",
-            &user.name,
-        );
-        d.line_text.clear();
+        // a misspelt `fragment` is where the user looks; else the end of the file
+        let close = module
+            .functions
+            .iter()
+            .filter_map(|(h, f)| Some((h, readable(f.name.as_deref()?, None))))
+            .filter(|(h, _)| c.in_user_file(user_range(*h).map_or(usize::MAX, |r| r.start)))
+            .find(|(_, n)| did_you_mean("fragment", [n.as_str()]).is_some());
+        let message = "no `fragment` function: a shader file must define `fn fragment(in: Fragment) -> vec4<f32>`";
+        let mut d = match close {
+            Some((h, n)) => {
+                let mut d = c.diagnostic(Severity::Error, message, name_range(c, user_range(h)));
+                d.label = format!("did you mean `fragment`, not `{n}`?");
+                d
+            }
+            None => {
+                let end = lex::tokens(&user.text)
+                    .0
+                    .last()
+                    .map_or(user.text.len(), |t| t.range.end);
+                let end = if user.text[end..].contains('\n') {
+                    user.text.len()
+                } else {
+                    end
+                };
+                Diagnostic::at(Severity::Error, message, &user.name, &user.text, end..end)
+            }
+        };
+        d.notes
+            .push("see docs/shader-api.md, or start from playground/default.wgsl".into());
         out.push(d);
     }
     expect("fragment", &["Fragment"], "vec4<f32>", &mut out);
     expect("vertex", &["VertexInput"], "VertexOutput", &mut out);
     expect("background", &["vec2<f32>"], "vec4<f32>", &mut out);
-    out
-}
-
-/// Things a fragment shader may do but a compute shader may not, caught with a plain
-/// message at the call (naga would only say the entry point is invalid).
-pub(super) fn compute_only_checks(c: &Composition) -> Vec<Diagnostic> {
-    const IMPLICIT: [&str; 7] = [
-        "textureSample(",
-        "textureSampleBias(",
-        "textureSampleCompare(",
-        "dpdx",
-        "dpdy",
-        "fwidth",
-        "discard",
-    ];
-    let mut out = Vec::new();
-    for f in c
-        .files
-        .iter()
-        .filter(|f| f.name != PRELUDE_NAME && f.name != INTERNAL_NAME)
-    {
-        let mut offset = 0;
-        for line in f.text.split_inclusive('\n') {
-            let code = line.split("//").next().unwrap_or("");
-            for pat in IMPLICIT {
-                let Some(i) = code.find(pat) else { continue };
-                let before_ok = code[..i]
-                    .chars()
-                    .last()
-                    .is_none_or(|ch| !(ch.is_alphanumeric() || ch == '_'));
-                let after = code[i + pat.len()..].chars().next();
-                let after_ok = pat.ends_with('(') || after.is_none_or(|ch| !(ch.is_alphanumeric() || ch == '_'));
-                if !(before_ok && after_ok) {
-                    continue;
-                }
-                let name = pat.trim_end_matches('(');
-                let hint = if name == "discard" {
-                    "the resolve pass is a compute shader: return the background colour, or an alpha of 0, instead of `discard`"
-                } else {
-                    "the resolve pass is a compute shader, which has no implicit derivatives: use \
-                     sample_trilinear(t, uv, in.duv_dx, in.duv_dy), textureSampleGrad or textureSampleLevel, \
-                     and in.duv_dx / in.duv_dy for derivatives"
-                };
-                let mut d = Diagnostic::at(
-                    Severity::Error,
-                    format!("`{name}` is not available in rastertoy shaders"),
-                    &f.name,
-                    &f.text,
-                    offset + i..offset + i + name.len(),
-                );
-                d.label = "needs a fragment shader".into();
-                d.notes.push(hint.into());
-                out.push(d);
-            }
-            offset += line.len();
-        }
-    }
     out
 }
