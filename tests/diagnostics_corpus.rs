@@ -298,3 +298,44 @@ fn a_million_term_expression_is_refused_in_time() {
     // the rendered snippet stays short
     assert!(d[0].render().len() < 2000, "{} bytes", d[0].render().len());
 }
+
+/// Many statements that are each short enough add up: a function of 100 000 operators,
+/// or as many in module-scope consts, is refused quickly (naga's type inference takes
+/// time that grows with the square of a scope's expressions: over 10 s for these).
+#[test]
+fn large_scopes_are_refused_in_time() {
+    let lets: Vec<String> = (0..100)
+        .map(|i| format!("    let c{i} = {};", vec!["in.uv.x"; 1000].join("+")))
+        .collect();
+    let consts: Vec<String> = (0..100)
+        .map(|i| format!("const k{i} = {};", vec!["1.0"; 1000].join("+")))
+        .collect();
+    for (what, text, at) in [
+        (
+            "function",
+            format!(
+                "fn fragment(in: Fragment) -> vec4<f32> {{\n{}\n    return vec4<f32>(c0);\n}}\n",
+                lets.join("\n")
+            ),
+            (1, 40),
+        ),
+        (
+            "module scope",
+            format!(
+                "{}\nfn fragment(in: Fragment) -> vec4<f32> {{ return vec4<f32>(k0); }}\n",
+                consts.join("\n")
+            ),
+            (11, 1),
+        ),
+    ] {
+        let user = UserShader {
+            name: "big.wgsl".into(),
+            text,
+        };
+        let t0 = Instant::now();
+        let d = rastertoy::compose(&user, caps()).expect_err(what);
+        assert!(t0.elapsed() < Duration::from_secs(5), "{what}: {:?}", t0.elapsed());
+        assert_eq!((d[0].start.line, d[0].start.column), at, "{what}: {}", d[0].render());
+        assert!(d[0].message.contains("more than 10000 operators"), "{}", d[0].message);
+    }
+}

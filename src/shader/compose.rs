@@ -31,9 +31,17 @@ pub const PRELUDE_NAME: &str = "<prelude>";
 pub const INTERNAL_NAME: &str = "<rastertoy>";
 /// What a user's declaration of a predeclared name becomes in the composed module.
 pub const SHADOW_PREFIX: &str = "rt_shadow_";
-/// The most tokens one statement may have: naga parses expressions recursively, and a
-/// chain of hundreds of thousands of terms overflows any stack.
-pub const MAX_STATEMENT_TOKENS: usize = 20_000;
+/// The most binary operators one statement may have: naga parses and lowers an operator
+/// chain recursively (a chain of hundreds of thousands of terms overflows any stack) and
+/// in time that grows with its square (10 000 terms take half a second; a 4 MiB file of
+/// 1 000-term statements, about 5 s).
+pub const MAX_OPERATORS: usize = 1_000;
+/// The most binary operators one function body, or the module scope, may have in all:
+/// naga's type inference takes time that grows with the square of a function's (or the
+/// module scope's) expression count (100 000 terms in one function take over 10 s).
+pub const MAX_SCOPE_OPERATORS: usize = 10_000;
+/// The most tokens one statement may have (a lookup table of 100 000 entries is fine).
+pub const MAX_STATEMENT_TOKENS: usize = 400_000;
 /// The deepest nesting of brackets accepted, for the same reason.
 pub const MAX_NESTING: usize = 256;
 /// How long composing and validating may take before it is called off.
@@ -296,13 +304,27 @@ fn error_at(name: &str, text: &str, range: Range<usize>, message: String, label:
     d
 }
 
-/// Checks a file's statements: size and bracket nesting.
+/// Checks a file's statements: operator chains, size and bracket nesting.
 fn check_sizes(name: &str, text: &str, toks: &[Token], errors: &mut Vec<Diagnostic>) {
     let mut start = 0usize;
+    let mut operators = 0usize;
     let mut depth: Vec<usize> = Vec::new();
+    // operators in the function body (or the module scope) so far, and where it starts
+    let (mut braces, mut scope_ops, mut scope_start, mut module_ops) = (0usize, 0usize, 0usize, 0usize);
     for (k, t) in toks.iter().enumerate() {
         match t.kind {
-            Kind::Punct(';') | Kind::Punct('{') | Kind::Punct('}') => start = k + 1,
+            Kind::Punct(';') | Kind::Punct('{') | Kind::Punct('}') => {
+                start = k + 1;
+                operators = 0;
+                if t.punct('{') {
+                    if braces == 0 {
+                        (scope_ops, scope_start) = (0, k);
+                    }
+                    braces += 1;
+                } else if t.punct('}') {
+                    braces = braces.saturating_sub(1);
+                }
+            }
             Kind::Punct('(') | Kind::Punct('[') => {
                 depth.push(k);
                 if depth.len() > MAX_NESTING {
@@ -321,21 +343,70 @@ fn check_sizes(name: &str, text: &str, toks: &[Token], errors: &mut Vec<Diagnost
             Kind::Punct(')') | Kind::Punct(']') => {
                 depth.pop();
             }
+            // a binary operator: after an operand (a unary `-`, `*` or `&` follows `(`, `,` or `=`)
+            Kind::Punct('+' | '-' | '*' | '/' | '%' | '&' | '|' | '^')
+                if k > 0
+                    && matches!(
+                        toks[k - 1].kind,
+                        Kind::Ident | Kind::Number | Kind::Punct(')') | Kind::Punct(']')
+                    ) =>
+            {
+                operators += 1;
+                if braces == 0 {
+                    module_ops += 1;
+                } else {
+                    scope_ops += 1;
+                }
+                if scope_ops > MAX_SCOPE_OPERATORS || module_ops > MAX_SCOPE_OPERATORS {
+                    let (at, what) = if braces == 0 {
+                        (toks[start].range.clone(), "the module scope (consts and initialisers)")
+                    } else {
+                        (toks[scope_start].range.clone(), "this function")
+                    };
+                    let mut d = error_at(
+                        name,
+                        text,
+                        at,
+                        format!(
+                            "{what} has more than {MAX_SCOPE_OPERATORS} operators, more than rastertoy validates in time"
+                        ),
+                        "too large",
+                    );
+                    d.notes
+                        .push("split the work into several functions, or compute tables outside the shader".into());
+                    errors.push(d);
+                    return;
+                }
+            }
             _ => {}
         }
-        if k + 1 - start > MAX_STATEMENT_TOKENS {
-            let r = toks[start].range.start..toks[start].range.end;
-            let total = toks[start..]
+        if operators > MAX_OPERATORS || k + 1 - start > MAX_STATEMENT_TOKENS {
+            let end = toks[start..]
                 .iter()
                 .position(|t| t.punct(';') || t.punct('{') || t.punct('}'))
-                .unwrap_or(toks.len() - start);
+                .map_or(toks.len(), |n| start + n);
+            let count = |p: &dyn Fn(usize) -> bool| (start..end).filter(|&j| p(j)).count();
+            let ops = count(&|j| {
+                matches!(toks[j].kind, Kind::Punct('+' | '-' | '*' | '/' | '%' | '&' | '|' | '^'))
+                    && j > 0
+                    && matches!(
+                        toks[j - 1].kind,
+                        Kind::Ident | Kind::Number | Kind::Punct(')') | Kind::Punct(']')
+                    )
+            });
+            let message = if operators > MAX_OPERATORS {
+                format!(
+                    "this statement is too long: {} terms in a chain of {ops} operators, and rastertoy accepts at most {MAX_OPERATORS} operators in one",
+                    ops + 1
+                )
+            } else {
+                format!("this statement is too long: {} tokens, and rastertoy accepts at most {MAX_STATEMENT_TOKENS} in one", end - start)
+            };
             let mut d = error_at(
                 name,
                 text,
-                r,
-                format!(
-                    "this statement is too long: {total} tokens, and rastertoy accepts at most {MAX_STATEMENT_TOKENS} in one"
-                ),
+                toks[start].range.clone(),
+                message,
                 "the statement starts here",
             );
             d.notes
