@@ -650,6 +650,21 @@ mod tests {
         assert!(r.unwrap_err().contains("boom"));
     }
 
+    /// "please report" is kept for the one case it is true: rastertoy's own code is broken
+    /// (here, stage code with a type error), whatever the user's file holds.
+    #[test]
+    fn a_fault_in_our_own_code_is_named_as_ours() {
+        let user = UserShader::default_shader();
+        let broken = Stages {
+            directives: String::new(),
+            code: "fn rt_broken() -> f32 { return vec2<f32>(1.0); }\n".into(),
+        };
+        let d = compose(&user, naga::valid::Capabilities::default(), &broken).expect_err("broken stages");
+        assert_eq!(d[0].file, INTERNAL_NAME, "{}", d[0].render());
+        assert!(d[0].notes.iter().any(|n| n.contains("please report")), "{}", d[0].render());
+        assert!(compose(&user, naga::valid::Capabilities::default(), &Stages::default()).is_ok());
+    }
+
     /// The source map sends renamed and blanked text back to the user's bytes.
     #[test]
     fn edits_map_back_to_the_file() {
