@@ -2,113 +2,12 @@
 //! edit-save loop as a user sees it (screenshots of the X display).
 
 mod common;
+mod x11;
 
-use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
-use std::sync::{Arc, Mutex};
+use std::process::Command;
 use std::time::{Duration, Instant};
-
-fn ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| v == "true")
-}
-
-/// An X display the tests use: $DISPLAY, or a private Xvfb they start (see `display`).
-struct Display {
-    name: String,
-    xvfb: Option<Child>,
-}
-
-impl Drop for Display {
-    fn drop(&mut self) {
-        if let Some(x) = &mut self.xvfb {
-            // SIGTERM lets Xvfb remove its socket and lock file; SIGKILL would leave them
-            let _ = Command::new("kill").args(["-TERM", &x.id().to_string()]).status();
-            let deadline = Instant::now() + Duration::from_secs(5);
-            while x.try_wait().ok().flatten().is_none() && Instant::now() < deadline {
-                std::thread::sleep(Duration::from_millis(20));
-            }
-            let _ = x.kill();
-            let _ = x.wait();
-        }
-    }
-}
-
-/// $DISPLAY, or a private Xvfb on a free display number (Xvfb picks it with
-/// -displayfd and writes it once it accepts connections). Skips without one outside CI.
-fn display() -> Option<Display> {
-    if let Ok(d) = std::env::var("DISPLAY") {
-        if !d.is_empty() && std::env::var("RASTERTOY_TEST_OWN_XVFB").is_err() {
-            return Some(Display { name: d, xvfb: None });
-        }
-    }
-    let child = Command::new("Xvfb")
-        .args(["-displayfd", "1", "-screen", "0", "1024x768x24", "-nolisten", "tcp"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn();
-    let mut child = match child {
-        Ok(c) => c,
-        Err(e) => {
-            if ci() {
-                panic!("CI=true and Xvfb cannot start: {e} (apt-get install xvfb)");
-            }
-            eprintln!("skipping: no DISPLAY and no Xvfb ({e})");
-            return None;
-        }
-    };
-    let mut line = String::new();
-    let mut out = std::io::BufReader::new(child.stdout.take().expect("piped"));
-    let _ = std::io::BufRead::read_line(&mut out, &mut line);
-    let n: u32 = line
-        .trim()
-        .parse()
-        .unwrap_or_else(|_| panic!("Xvfb did not report a display ({line:?})"));
-    Some(Display {
-        name: format!(":{n}"),
-        xvfb: Some(child),
-    })
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("window");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
-fn bin() -> &'static str {
-    env!("CARGO_BIN_EXE_rastertoy")
-}
-
-/// The X display's root window as RGB rows, read with xwd.
-fn grab(display: &str) -> Option<image::RgbImage> {
-    let out = Command::new("xwd")
-        .args(["-root", "-silent", "-display", display])
-        .output();
-    let out = match out {
-        Ok(o) if o.status.success() => o.stdout,
-        Ok(o) => panic!("xwd failed: {}", String::from_utf8_lossy(&o.stderr)),
-        Err(e) => {
-            if ci() {
-                panic!("CI=true and xwd is missing: {e} (apt-get install x11-apps)");
-            }
-            eprintln!("skipping the X screenshot: no xwd ({e})");
-            return None;
-        }
-    };
-    let word = |i: usize| u32::from_be_bytes(out[4 * i..4 * i + 4].try_into().unwrap()) as usize;
-    let (header, width, height, bpp, bpl, ncolors) = (word(0), word(4), word(5), word(11), word(12), word(19));
-    assert_eq!(bpp, 32, "expected a 24-bit Xvfb screen with 32-bit pixels");
-    let base = header + ncolors * 12;
-    let mut img = image::RgbImage::new(width as u32, height as u32);
-    for y in 0..height {
-        for x in 0..width {
-            let p = base + y * bpl + 4 * x;
-            img.put_pixel(x as u32, y as u32, image::Rgb([out[p + 2], out[p + 1], out[p]]));
-        }
-    }
-    Some(img)
-}
+use x11::{bin, ci, display, grab, tmp, wait_pixel, App, Display};
 
 fn headless(args: &[&str], out: &Path) -> image::RgbaImage {
     let mut a = vec!["render"];
@@ -166,66 +65,6 @@ fn window_shows_the_headless_pixels() {
     );
 }
 
-struct App {
-    child: Child,
-    stderr: Arc<Mutex<String>>,
-}
-
-impl Drop for App {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
-impl App {
-    fn start(display: &str, args: &[&str]) -> App {
-        let mut child = Command::new(bin())
-            .args(args)
-            .env("DISPLAY", display)
-            .env_remove("WAYLAND_DISPLAY")
-            .stderr(Stdio::piped())
-            .stdout(Stdio::null())
-            .spawn()
-            .unwrap();
-        let stderr = Arc::new(Mutex::new(String::new()));
-        let sink = stderr.clone();
-        let mut pipe = child.stderr.take().unwrap();
-        std::thread::spawn(move || {
-            let mut buf = [0u8; 4096];
-            while let Ok(n) = pipe.read(&mut buf) {
-                if n == 0 {
-                    break;
-                }
-                sink.lock().unwrap().push_str(&String::from_utf8_lossy(&buf[..n]));
-            }
-        });
-        App { child, stderr }
-    }
-
-    fn log(&self) -> String {
-        self.stderr.lock().unwrap().clone()
-    }
-}
-
-/// Polls the X display until `pred` holds for the pixel at (x, y).
-fn wait_pixel(d: &str, x: u32, y: u32, what: &str, app: &App, pred: impl Fn([u8; 3]) -> bool) -> image::RgbImage {
-    let deadline = Instant::now() + Duration::from_secs(30);
-    loop {
-        let img = grab(d).expect("xwd");
-        let p = img.get_pixel(x, y).0;
-        if pred(p) {
-            return img;
-        }
-        assert!(
-            Instant::now() < deadline,
-            "{what}: pixel ({x},{y}) is {p:?}; app said: {}",
-            app.log()
-        );
-        std::thread::sleep(Duration::from_millis(100));
-    }
-}
-
 /// The acceptance walk-through: open the default shader, change a colour and save (the
 /// screen shows it), save a syntax error (the error names the line, the picture stays),
 /// fix it (the error clears).
@@ -264,22 +103,31 @@ fn edit_save_loop_on_a_real_display() {
         &tmp("ref.png"),
     );
     let centre = reference.get_pixel(160, 120).0;
-    let screen = wait_pixel(&d.name, 160, 120, "first frame", &app, |p| {
+    wait_pixel(&d.name, 160, 120, "first frame", &app, |p| {
         p == [centre[0], centre[1], centre[2]]
     });
-    let mut diff = 0;
-    for y in 0..240 {
-        for x in 0..320 {
-            let r = reference.get_pixel(x, y).0;
-            if screen.get_pixel(x, y).0 != [r[0], r[1], r[2]] {
-                diff += 1;
+    // a slow first frame (its pipelines compiling) shows its progress: wait for it whole
+    let deadline = Instant::now() + Duration::from_secs(10);
+    loop {
+        let screen = grab(&d.name).expect("xwd");
+        let mut diff = 0;
+        for y in 0..240 {
+            for x in 0..320 {
+                let r = reference.get_pixel(x, y).0;
+                if screen.get_pixel(x, y).0 != [r[0], r[1], r[2]] {
+                    diff += 1;
+                }
             }
         }
+        if diff == 0 {
+            break;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "{diff} pixels of the X screenshot differ from the headless render"
+        );
+        std::thread::sleep(Duration::from_millis(100));
     }
-    assert_eq!(
-        diff, 0,
-        "{diff} pixels of the X screenshot differ from the headless render"
-    );
     // change the colour and save
     let src = include_str!("../playground/default.wgsl");
     let red = src.replace("return vec4<f32>(color, 1.0);", "return vec4<f32>(1.0, 0.0, 0.0, 1.0);");
