@@ -1,5 +1,6 @@
 //! Instance, adapter and device selection, feature detection and error scopes.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
 /// What can go wrong while getting or using a GPU.
@@ -93,6 +94,9 @@ pub struct Gpu {
     /// The device can run the hardware reference path (PRIMITIVE_INDEX).
     pub has_hardware_path: bool,
     uncaptured: Arc<Mutex<Vec<String>>>,
+    /// readback buffers done with, for the next readback of the same size (a window
+    /// reads a frame back every frame: fresh buffers of 64 MiB cost page faults)
+    spare_staging: Arc<Mutex<Vec<wgpu::Buffer>>>,
 }
 
 fn backend_rank(b: wgpu::Backend) -> u32 {
@@ -223,6 +227,7 @@ impl Gpu {
             has_atomics64,
             has_hardware_path: required_features.contains(wgpu::Features::PRIMITIVE_INDEX),
             uncaptured,
+            spare_staging: Arc::new(Mutex::new(Vec::new())),
         })
     }
 
@@ -310,34 +315,80 @@ impl Gpu {
         self.read_buffer(&staging)
     }
 
-    /// Reads an RGBA8 texture (mip 0) as an image.
+    /// Reads an RGBA8 texture (mip 0) as an image. Waits for the GPU.
     pub fn read_texture_rgba8(&self, texture: &wgpu::Texture) -> Result<image::RgbaImage, GpuError> {
+        let pending = self.start_texture_read(texture)?;
+        self.wait()?;
+        pending
+            .try_take(self)
+            .unwrap_or_else(|| Err(GpuError::Readback("the map callback never ran".into())))
+    }
+
+    /// Starts reading an RGBA8 texture back: the copy is submitted and the buffer's map
+    /// requested, and nothing waits. [`PendingRead::try_take`] gives the image once the
+    /// GPU is done, so that a window can keep handling events meanwhile.
+    pub fn start_texture_read(&self, texture: &wgpu::Texture) -> Result<PendingRead, GpuError> {
+        self.scoped("reading the frame back", || {
+            let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("readback.texture"),
+            });
+            let read = self.record_texture_read(&mut enc, texture);
+            self.queue.submit([enc.finish()]);
+            read.map()
+        })
+    }
+
+    /// Records the copy of an RGBA8 texture into a buffer to read, in `enc`; once `enc`
+    /// is submitted, [`TextureRead::map`] asks for the buffer.
+    pub fn record_texture_read(&self, enc: &mut wgpu::CommandEncoder, texture: &wgpu::Texture) -> TextureRead {
         let (w, h) = (texture.width(), texture.height());
         // bytes_per_row must be a multiple of 256 (COPY_BYTES_PER_ROW_ALIGNMENT)
         let row = (w * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let data = self.read_copy("readback.texture", row as u64 * h as u64, |enc, staging| {
-            enc.copy_texture_to_buffer(
-                texture.as_image_copy(),
-                wgpu::TexelCopyBufferInfo {
-                    buffer: staging,
-                    layout: wgpu::TexelCopyBufferLayout {
-                        offset: 0,
-                        bytes_per_row: Some(row),
-                        rows_per_image: Some(h),
-                    },
+        let size = row as u64 * h as u64;
+        let spare = self
+            .spare_staging
+            .lock()
+            .ok()
+            .and_then(|mut v| v.iter().position(|b| b.size() == size).map(|i| v.swap_remove(i)));
+        let staging = spare.unwrap_or_else(|| {
+            self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("readback.texture"),
+                size,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        });
+        enc.copy_texture_to_buffer(
+            texture.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &staging,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(row),
+                    rows_per_image: Some(h),
                 },
-                wgpu::Extent3d {
-                    width: w,
-                    height: h,
-                    depth_or_array_layers: 1,
-                },
-            );
-        })?;
-        let mut pixels = Vec::with_capacity((w * h * 4) as usize);
-        for y in 0..h as usize {
-            pixels.extend_from_slice(&data[y * row as usize..y * row as usize + w as usize * 4]);
+            },
+            wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+        );
+        TextureRead {
+            staging,
+            size: (w, h),
+            row,
+            spare: self.spare_staging.clone(),
         }
-        image::RgbaImage::from_raw(w, h, pixels).ok_or_else(|| GpuError::Readback("image size mismatch".into()))
+    }
+
+    /// A fence after everything submitted so far (nothing waits for it).
+    pub fn fence(&self) -> Fence {
+        let done = Arc::new(AtomicBool::new(false));
+        let flag = done.clone();
+        self.queue
+            .on_submitted_work_done(move || flag.store(true, Ordering::SeqCst));
+        Fence(done)
     }
 
     /// Reads a whole buffer that has MAP_READ usage.
@@ -388,5 +439,82 @@ mod tests {
             "{m}"
         );
         assert!(missing_features(&info(), ATOMICS64, ATOMICS64, "x").is_none());
+    }
+}
+
+/// The work submitted before it, done or not (see [`Gpu::fence`]).
+pub struct Fence(Arc<AtomicBool>);
+
+impl Fence {
+    /// Whether the GPU is done (polls the device without blocking).
+    pub fn is_done(&self, gpu: &Gpu) -> bool {
+        let _ = gpu.device.poll(wgpu::PollType::Poll);
+        self.0.load(Ordering::SeqCst)
+    }
+}
+
+/// A texture copy recorded, not yet submitted (see [`Gpu::record_texture_read`]).
+pub struct TextureRead {
+    staging: wgpu::Buffer,
+    size: (u32, u32),
+    row: u32,
+    spare: Arc<Mutex<Vec<wgpu::Buffer>>>,
+}
+
+impl TextureRead {
+    /// Asks for the buffer; call after submitting the encoder the copy was recorded in.
+    pub fn map(self) -> PendingRead {
+        let state = Arc::new(Mutex::new(None));
+        let sink = state.clone();
+        self.staging.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+            if let Ok(mut s) = sink.lock() {
+                *s = Some(r.map_err(|e| e.to_string()));
+            }
+        });
+        PendingRead {
+            staging: self.staging,
+            state,
+            size: self.size,
+            row: self.row,
+            spare: self.spare,
+        }
+    }
+}
+
+/// A texture readback in flight (see [`Gpu::start_texture_read`]).
+pub struct PendingRead {
+    staging: wgpu::Buffer,
+    state: Arc<Mutex<Option<Result<(), String>>>>,
+    size: (u32, u32),
+    row: u32,
+    spare: Arc<Mutex<Vec<wgpu::Buffer>>>,
+}
+
+impl PendingRead {
+    /// The image, once the GPU has finished (polls the device without blocking).
+    pub fn try_take(&self, gpu: &Gpu) -> Option<Result<image::RgbaImage, GpuError>> {
+        let _ = gpu.device.poll(wgpu::PollType::Poll);
+        let done = self.state.lock().ok()?.take()?;
+        Some(done.map_err(GpuError::Readback).and_then(|()| {
+            let slice = self.staging.slice(..);
+            let data = slice
+                .get_mapped_range()
+                .map_err(|e| GpuError::Readback(e.to_string()))?;
+            let (w, h) = self.size;
+            let mut pixels = Vec::with_capacity((w * h * 4) as usize);
+            for y in 0..h as usize {
+                let at = y * self.row as usize;
+                pixels.extend_from_slice(&data[at..at + w as usize * 4]);
+            }
+            drop(data);
+            self.staging.unmap();
+            if let Ok(mut v) = self.spare.lock() {
+                // two: a window's frame and its progress
+                if v.len() < 2 {
+                    v.push(self.staging.clone());
+                }
+            }
+            image::RgbaImage::from_raw(w, h, pixels).ok_or_else(|| GpuError::Readback("image size mismatch".into()))
+        }))
     }
 }

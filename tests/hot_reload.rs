@@ -4,7 +4,7 @@
 mod common;
 
 use common::*;
-use rastertoy::live::watch::{HotReload, Inputs, Reload};
+use rastertoy::live::watch::{HotReload, Inputs, ReadHook, Reload};
 use rastertoy::{DrawOptions, Mesh, Renderer, UserShader};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -25,6 +25,11 @@ struct Rig {
 }
 
 fn rig(name: &str) -> Option<Rig> {
+    rig_with(name, None)
+}
+
+/// A rig whose worker runs `after_read` after each read of the shader.
+fn rig_with(name: &str, after_read: Option<ReadHook>) -> Option<Rig> {
     let gpu = gpu()?;
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("hot").join(name);
     let _ = std::fs::remove_dir_all(&dir);
@@ -36,6 +41,7 @@ fn rig(name: &str) -> Option<Rig> {
     let renderer = session(&gpu, gpu.has_atomics64, &mesh, &user, (16, 16), false).renderer;
     let inputs = Inputs {
         shader: Some(file.clone()),
+        after_read,
         ..Default::default()
     };
     let hot = HotReload::start(
@@ -57,7 +63,8 @@ fn rig(name: &str) -> Option<Rig> {
 }
 
 impl Rig {
-    /// Applies reload events as the window does, until the picture shows red `r` or time runs out.
+    /// Applies reload events as the window does, until the picture shows red `r` or time
+    /// runs out. Every shader installed on the way draws what its text says.
     fn wait_for(&mut self, r: u8, what: &str) {
         let deadline = Instant::now() + Duration::from_secs(10);
         let mut last_error = String::new();
@@ -67,15 +74,22 @@ impl Rig {
                     self.renderer.install_shader(pipelines);
                     let c = &module.composition;
                     let text = &c.files.iter().find(|f| f.name == c.root_user_file()).unwrap().text;
-                    if text.starts_with(&format!("// colour {r}\n")) {
-                        let frame = rastertoy::frame_for(
-                            &self.mesh,
-                            rastertoy::CameraSpec::default().resolve(&self.mesh, 1.0),
-                            0.0,
-                        );
-                        self.renderer.render(&frame, &DrawOptions::default()).unwrap();
-                        let px = self.renderer.read_rgba().unwrap().get_pixel(8, 8).0;
-                        assert_eq!(px[0], r, "{what}: the pipeline in use is not the last content");
+                    let Some(shown) = text
+                        .strip_prefix("// colour ")
+                        .and_then(|t| t.split_once('\n'))
+                        .and_then(|(n, _)| n.parse::<u8>().ok())
+                    else {
+                        continue;
+                    };
+                    let frame = rastertoy::frame_for(
+                        &self.mesh,
+                        rastertoy::CameraSpec::default().resolve(&self.mesh, 1.0),
+                        0.0,
+                    );
+                    self.renderer.render(&frame, &DrawOptions::default()).unwrap();
+                    let px = self.renderer.read_rgba().unwrap().get_pixel(8, 8).0;
+                    assert_eq!(px[0], shown, "{what}: the pipeline drawn is not the text validated");
+                    if shown == r {
                         return;
                     }
                 }
@@ -199,6 +213,31 @@ fn two_hundred_rapid_saves_end_on_the_last_content() {
     let last = (199 % 200) as u8 + 20;
     r.wait_for(last, "200 rapid saves");
     let _ = std::fs::remove_dir_all(&r.dir);
+}
+
+/// The worker records as seen exactly the bytes it validated: a save that lands while a
+/// reload is under way (here the test hook writes one right after the worker's read) is
+/// loaded next, not marked as seen and lost (once 1 in 9 trials, after a 50 MB append).
+#[test]
+fn a_save_during_a_reload_is_loaded_after_it() {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let fired = std::sync::Arc::new(AtomicBool::new(false));
+    let flag = fired.clone();
+    let hook = ReadHook(std::sync::Arc::new(move |path: &Path| {
+        if std::fs::read_to_string(path).is_ok_and(|t| t.starts_with("// colour 80\n"))
+            && !flag.swap(true, Ordering::SeqCst)
+        {
+            std::fs::write(path, shader_for(90)).unwrap();
+        }
+    }));
+    let Some(mut r) = rig_with("race", Some(hook)) else {
+        return;
+    };
+    std::fs::write(&r.file, shader_for(80)).unwrap();
+    // the write that raced the reload of 80 is not lost (80 itself may show first, or
+    // be superseded); every shader shown draws the text validated
+    r.wait_for(90, "the save that raced the reload");
+    assert!(fired.load(Ordering::SeqCst), "the hook never ran");
 }
 
 #[test]

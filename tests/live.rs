@@ -6,6 +6,7 @@ mod common;
 
 use common::*;
 use glam::Vec2;
+use rastertoy::live::frames::Shown;
 use rastertoy::live::playground::HardwareState;
 use rastertoy::live::{Action, Playground, RunOptions};
 use rastertoy::raster::Raster;
@@ -225,4 +226,178 @@ fn a_bad_save_keeps_the_last_good_picture() {
         p.apply_reloads();
     }
     assert!(p.errors.is_empty(), "the error stayed after the fix");
+}
+
+/// Ticks the playground as the window does until a whole frame is done; that frame.
+fn tick_frame(p: &mut Playground, size: (u32, u32)) -> image::RgbaImage {
+    let deadline = Instant::now() + Duration::from_secs(60);
+    loop {
+        if let Some(Shown::Frame) = p.tick(size) {
+            return p.last_image.clone().expect("a frame");
+        }
+        assert!(Instant::now() < deadline, "no frame within 60 s: {:?}", p.message);
+        std::thread::sleep(Duration::from_millis(1));
+    }
+}
+
+/// The window draws a frame in steps, each one submission (the visibility, the covered
+/// tiles in chunks that begin at 4 tiles and double, each panel's copy): the frames are
+/// `render`'s, byte for byte.
+#[test]
+fn frames_drawn_in_steps_are_the_frames_drawn_whole() {
+    let base = SessionSpec {
+        shader: Some(playground_file("blinn_phong.wgsl")),
+        size: (200, 150),
+        ..Default::default()
+    };
+    let cases = [
+        ("compute", SessionSpec { ..base.clone() }),
+        (
+            "side by side",
+            SessionSpec {
+                visibility: VisibilityChoice::Both,
+                ..base.clone()
+            },
+        ),
+        (
+            "a debug view",
+            SessionSpec {
+                view: rastertoy::View::Barycentric,
+                ..base.clone()
+            },
+        ),
+        (
+            "hardware",
+            SessionSpec {
+                raster: Raster::Hardware,
+                ..base.clone()
+            },
+        ),
+    ];
+    for (name, spec) in cases {
+        let Some(mut p) = playground(&spec) else { return };
+        if spec.raster == Raster::Hardware && !p.gpu().has_hardware_path {
+            continue;
+        }
+        p.handle(Action::TogglePause);
+        let want = render(&spec);
+        // the hardware path is built off the frame thread: frames until it is in use
+        let deadline = Instant::now() + Duration::from_secs(30);
+        let got = loop {
+            let img = tick_frame(&mut p, spec.size);
+            if spec.raster != Raster::Hardware || p.hardware == HardwareState::Ready || Instant::now() > deadline {
+                break tick_frame(&mut p, spec.size);
+            }
+            drop(img);
+        };
+        if got != want {
+            let path = save_failure(&format!("steps-{}", name.replace(' ', "-")), &got);
+            panic!("{name}: the frame drawn in steps differs from render's ({path})");
+        }
+    }
+}
+
+/// A lost device (a GPU reset; here wgpu's destroy) is replaced: a new device, the
+/// shader in use rebuilt, and the same picture.
+#[test]
+fn a_lost_device_is_replaced_and_the_last_good_shader_shows_again() {
+    if gpu().is_none() {
+        return;
+    }
+    let dir = tmp("lost");
+    let file = dir.join("live.wgsl");
+    std::fs::write(
+        &file,
+        "fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(0.2, 0.6, 1.0, 1.0); }\n",
+    )
+    .unwrap();
+    let spec = SessionSpec {
+        shader: Some(file.clone()),
+        size: (64, 48),
+        ..Default::default()
+    };
+    // a device of its own: the tests' shared one must survive
+    let own = std::sync::Arc::new(rastertoy::Gpu::new().unwrap());
+    let opts = RunOptions {
+        spec: spec.clone(),
+        ..Default::default()
+    };
+    let mut p = Playground::new(own, opts).unwrap();
+    p.handle(Action::TogglePause);
+    let before = tick_frame(&mut p, spec.size);
+    assert_eq!(before.get_pixel(32, 24).0, [51, 153, 255, 255]);
+    p.gpu().device.destroy();
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while !p.is_lost() {
+        assert!(Instant::now() < deadline, "destroy did not report a lost device");
+        let _ = p.tick(spec.size);
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let mut p = p.recover().unwrap();
+    assert!(
+        p.message.as_ref().is_some_and(|(m, _)| m.contains("lost")),
+        "{:?}",
+        p.message
+    );
+    assert_eq!(tick_frame(&mut p, spec.size), before);
+}
+
+/// A new shader whose frames take seconds is called slow, and the user can go back to
+/// the one before (and forward again), or keep it.
+#[test]
+fn a_slow_new_shader_can_be_undone_or_kept() {
+    let dir = tmp("slow");
+    let file = dir.join("live.wgsl");
+    std::fs::write(
+        &file,
+        "fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(1.0, 0.0, 0.0, 1.0); }\n",
+    )
+    .unwrap();
+    let spec = SessionSpec {
+        shader: Some(file.clone()),
+        size: (128, 96),
+        ..Default::default()
+    };
+    let Some(mut p) = playground(&spec) else { return };
+    p.handle(Action::TogglePause);
+    let red = tick_frame(&mut p, spec.size);
+    assert!(!p.can_revert());
+    std::thread::sleep(Duration::from_millis(150));
+    // seconds a frame on lavapipe, at this size. lavapipe stops any loop after 65535
+    // iterations, so the weight is in the body: 32 sines an iteration
+    let terms: Vec<String> = (0..32)
+        .map(|k| format!("sin(x * {:.2})", 1.0 + k as f32 * 0.01))
+        .collect();
+    std::fs::write(
+        &file,
+        format!(
+            "fn fragment(in: Fragment) -> vec4<f32> {{\n    var s = 0.0;\n    \
+             for (var i = 0u; i < 60000u; i++) {{ let x = f32(i) * in.uv.x; s += {}; }}\n    \
+             return vec4<f32>(fract(s), 0.0, 1.0, 1.0);\n}}\n",
+            terms.join(" + ")
+        ),
+    )
+    .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while p.slow_frames().is_none() {
+        assert!(Instant::now() < deadline, "the slow shader was never called slow");
+        let _ = p.tick(spec.size);
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert_eq!(p.generation(), 1);
+    assert!(p.can_revert());
+    // back: the frame in flight ends at its next chunk, and the red picture returns
+    let t0 = Instant::now();
+    p.handle(Action::RevertShader);
+    assert_eq!(tick_frame(&mut p, spec.size), red);
+    eprintln!(
+        "going back showed the last shader in {:.0} ms",
+        t0.elapsed().as_secs_f64() * 1e3
+    );
+    assert!(p.slow_frames().is_none());
+    // forward again, and keep it: no more warning
+    p.handle(Action::RevertShader);
+    assert_eq!(p.generation(), 3);
+    p.handle(Action::KeepShader);
+    assert!(p.slow_frames().is_none());
 }

@@ -1,6 +1,7 @@
 //! The live playground: its logic (playground.rs, window-free), the overlay (egui), the
 //! window shell (winit), hot reload and the orbit camera.
 
+pub mod frames;
 pub mod orbit;
 pub mod overlay;
 pub mod playground;

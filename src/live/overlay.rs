@@ -53,6 +53,7 @@ pub fn ui(ctx: &egui::Context, p: &mut Playground) {
         p.message = None;
     }
     errors(ctx, p);
+    status(ctx, p);
     if p.controls.overlay {
         controls(ctx, p);
     }
@@ -67,6 +68,72 @@ pub fn ui(ctx: &egui::Context, p: &mut Playground) {
     }
     if close {
         p.inspector = None;
+    }
+}
+
+/// What the GPU is doing when it is slow: a shader being built, a frame that takes
+/// seconds (with the way back), a frame rendered smaller than the window. Shown with
+/// the overlay hidden too.
+fn status(ctx: &egui::Context, p: &mut Playground) {
+    let mut lines = Vec::new();
+    if let Some(since) = p.building {
+        let t = since.elapsed();
+        if t > Duration::from_millis(500) {
+            lines.push(format!(
+                "building the new shader ({:.0} s)… the last good one stays on screen",
+                t.as_secs_f32()
+            ));
+        }
+    }
+    let slow = p.slow_frames();
+    if let (Some(progress), Some(t)) = (p.flight.progress(), p.flight.running()) {
+        if t > Duration::from_millis(500) {
+            lines.push(format!(
+                "frame {:.0}% done ({:.1} s)",
+                progress * 100.0,
+                t.as_secs_f32()
+            ));
+        }
+    }
+    if let Some(((rw, rh), _)) = p.scaled {
+        lines.push(format!(
+            "rendering at {rw}×{rh} (the largest this adapter's buffers hold), scaled to the window"
+        ));
+    }
+    if lines.is_empty() && slow.is_none() {
+        return;
+    }
+    let can_revert = p.can_revert();
+    let mut action = None;
+    egui::Window::new("status")
+        .title_bar(false)
+        .anchor(egui::Align2::RIGHT_BOTTOM, [-8.0, -8.0])
+        .resizable(false)
+        .show(ctx, |ui| {
+            for l in &lines {
+                ui.label(l);
+            }
+            if let Some(t) = slow {
+                ui.label(
+                    egui::RichText::new(format!("this shader takes {:.1} s a frame", t.as_secs_f32()))
+                        .strong()
+                        .color(egui::Color32::from_rgb(255, 180, 80)),
+                );
+                ui.horizontal(|ui| {
+                    if ui.button("keep it").clicked() {
+                        action = Some(Action::KeepShader);
+                    }
+                    if ui
+                        .add_enabled(can_revert, egui::Button::new("go back to the last one"))
+                        .clicked()
+                    {
+                        action = Some(Action::RevertShader);
+                    }
+                });
+            }
+        });
+    if let Some(a) = action {
+        p.handle(a);
     }
 }
 
@@ -101,7 +168,7 @@ fn controls(ctx: &egui::Context, p: &mut Playground) {
     let gpu = p.gpu().clone();
     let atomics64 = p.session.renderer.atomics64();
     let triangles = p.session.mesh.triangle_count();
-    let frame_ms = p.frame_ms;
+    let frame_ms = p.flight.last_frame.map_or(p.frame_ms, |d| d.as_secs_f32() * 1e3);
     let params = p.session.module.params.params.clone();
     let hardware = p.hardware.clone();
     let message = p.message.as_ref().map(|(m, _)| m.clone());

@@ -3,15 +3,17 @@
 //! winit/egui shell (shell.rs) feeds it [`Action`]s and presents its output; the tests
 //! drive it directly.
 
+use super::frames::{Flight, SLOW_FRAME};
 use super::orbit::Orbit;
 use super::watch::{HotReload, Inputs, Reload};
-use crate::raster::{Cull, DrawOptions, PixelInfo, Raster, View, Visibility};
+use crate::raster::{Cull, DrawOptions, PixelInfo, Raster, ShadingPipelines, View, Visibility};
 use crate::scene::{Filter, Lighting};
-use crate::session::{panels, Session, SessionError, SessionSpec, VisibilityChoice};
-use crate::shader::{Diagnostic, UserShader};
+use crate::session::{panels, Loaded, Session, SessionError, SessionSpec, VisibilityChoice};
+use crate::shader::{Diagnostic, ShadingModule, UserShader};
 use crate::{Frame, Gpu, GpuError};
 use glam::{Vec2, Vec4};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Instant, SystemTime};
 
@@ -119,6 +121,10 @@ pub enum Action {
     Button(bool),
     /// inspect the pixel under the cursor position
     Inspect(Vec2),
+    /// keep a slow new shader (the overlay's "keep")
+    KeepShader,
+    /// go back to the shader before the current one
+    RevertShader,
 }
 
 /// The playground, window-free.
@@ -146,12 +152,42 @@ pub struct Playground {
     latency: Option<(Option<SystemTime>, Instant)>,
     /// the panels of the last frame drawn
     last_panels: usize,
+    /// the window's frame in flight
+    pub flight: Flight,
+    /// the last complete frame, as shown (screenshots are written from it)
+    pub last_image: Option<image::RgbaImage>,
+    /// the shader before the current one, to go back to
+    previous: Option<(Box<ShadingModule>, ShadingPipelines)>,
+    /// a new shader is being built and warmed up, since then
+    pub building: Option<Instant>,
+    /// the shader generation the user chose to keep although slow
+    kept: Option<u64>,
+    /// how long the frames of the shader before the current one took
+    baseline: Option<std::time::Duration>,
+    /// a Ctrl+click to serve when no frame is in flight
+    pending_inspect: Option<Vec2>,
+    /// the device was lost (set by its callback)
+    lost: Arc<AtomicBool>,
+    /// the size frames are rendered at, when the window's is larger than a target can be
+    pub scaled: Option<((u32, u32), (u32, u32))>,
 }
 
 impl Playground {
     pub fn new(gpu: Arc<Gpu>, opts: RunOptions) -> Result<Playground, SessionError> {
+        let loaded = opts.spec.load()?;
+        Playground::open(gpu, opts, loaded)
+    }
+
+    /// A playground on `gpu` from inputs already read (a recovery passes the shader in use).
+    pub fn open(gpu: Arc<Gpu>, opts: RunOptions, loaded: Loaded) -> Result<Playground, SessionError> {
         let spec = &opts.spec;
-        let session = Session::open(gpu.clone(), spec)?;
+        let session = Session::from_loaded(gpu.clone(), spec, loaded)?;
+        let lost = Arc::new(AtomicBool::new(false));
+        let flag = lost.clone();
+        gpu.device.set_device_lost_callback(move |_, message| {
+            log::warn!("the GPU device was lost: {message}");
+            flag.store(true, Ordering::SeqCst);
+        });
         let (centre, radius) = session.mesh.bounding_sphere();
         let explicit = spec.camera.near.is_some() || spec.camera.far.is_some();
         let orbit = Orbit::from_camera(&session.camera, centre, radius, explicit);
@@ -165,6 +201,7 @@ impl Playground {
                     .filter(|t| !t.starts_with("builtin:"))
                     .map(PathBuf::from)
             }),
+            after_read: None,
         };
         let files = session.module.composition.user_files();
         let caps = crate::shader::capabilities(gpu.device.features());
@@ -213,7 +250,64 @@ impl Playground {
             generation: 0,
             latency: None,
             last_panels: 1,
+            flight: Flight::default(),
+            last_image: None,
+            previous: None,
+            building: None,
+            kept: None,
+            baseline: None,
+            pending_inspect: None,
+            lost,
+            scaled: None,
         })
+    }
+
+    /// Shaders installed so far.
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+
+    /// Whether the device was lost (a GPU reset, or a dispatch that ran too long).
+    pub fn is_lost(&self) -> bool {
+        self.lost.load(Ordering::SeqCst)
+    }
+
+    /// After a device loss: the same playground on a new device, with the shader, mesh,
+    /// controls and camera it had.
+    pub fn recover(self) -> Result<Playground, SessionError> {
+        let gpu = Arc::new(Gpu::new()?);
+        let user = self.root_shader().unwrap_or_else(|| self.session.user.clone());
+        let loaded = Loaded {
+            user,
+            mesh: self.session.mesh.clone(),
+            textures: self.session.spec.load().map(|l| l.textures).unwrap_or_default(),
+        };
+        let mut p = Playground::open(gpu, self.opts.clone(), loaded)?;
+        (p.controls, p.orbit, p.home, p.time, p.frame) = (self.controls, self.orbit, self.home, self.time, self.frame);
+        p.say("the GPU device was lost: rastertoy opened a new one and rebuilt the shader in use");
+        Ok(p)
+    }
+
+    /// Whether the current shader's frames are slow, and how slow (None once kept).
+    pub fn slow_frames(&self) -> Option<std::time::Duration> {
+        if self.kept == Some(self.generation) {
+            return None;
+        }
+        let t = self.flight.frame_time(self.generation)?;
+        // slow because of this shader, not because every frame is (a huge window)
+        let before = self.baseline.unwrap_or_default();
+        (t > SLOW_FRAME && t > before * 2).then_some(t)
+    }
+
+    /// Whether nothing is running on the GPU for the window: no frame in flight, no
+    /// shader being built.
+    pub fn is_quiet(&self) -> bool {
+        self.flight.is_idle() && self.building.is_none()
+    }
+
+    /// Whether there is a shader to go back to.
+    pub fn can_revert(&self) -> bool {
+        self.previous.is_some()
     }
 
     pub fn gpu(&self) -> &Arc<Gpu> {
@@ -228,12 +322,16 @@ impl Playground {
     }
 
     /// Applies what the reload worker finished.
-    pub fn apply_reloads(&mut self) {
-        let Some(hot) = &self.hot else { return };
+    /// Returns whether the scene changed (a shader, mesh or texture swapped in).
+    pub fn apply_reloads(&mut self) -> bool {
+        let Some(hot) = &self.hot else { return false };
         let events: Vec<Reload> = hot.events.try_iter().collect();
+        let mut changed = false;
         for e in events {
+            changed |= matches!(e, Reload::Shader { .. } | Reload::Mesh { .. } | Reload::Texture { .. });
             self.apply(e);
         }
+        changed
     }
 
     fn apply(&mut self, e: Reload) {
@@ -245,10 +343,14 @@ impl Playground {
                 written,
                 seen,
             } => {
-                s.renderer.install_shader(pipelines);
+                if let Some(old) = s.renderer.swap_shader(pipelines) {
+                    self.previous = Some((Box::new(s.module.clone()), old));
+                }
+                self.building = None;
                 // the hardware path's pipelines were the old shader's
                 s.renderer.install_hardware(None);
                 self.hardware = HardwareState::Unbuilt;
+                self.baseline = self.flight.frame_time(self.generation);
                 self.generation += 1;
                 // keep slider values of parameters that kept their name and type
                 let old = std::mem::replace(&mut s.module, *module);
@@ -265,6 +367,8 @@ impl Playground {
                 self.errors.clear();
                 self.latency = Some((written, seen));
             }
+            Reload::Building { since } => self.building = since,
+            Reload::Notice { message } => self.say(message),
             Reload::ShaderFailed { diagnostics } => {
                 eprint!("{}", crate::shader::diagnostics::render_all(&diagnostics));
                 eprintln!("(keeping the last good shader)");
@@ -314,7 +418,40 @@ impl Playground {
             Action::Zoom(steps) => self.orbit.zoom(steps),
             Action::Cursor(p) => self.mouse.moved(p),
             Action::Button(down) => self.mouse.button(down),
-            Action::Inspect(p) => self.inspect(p),
+            Action::Inspect(p) if self.flight.is_idle() => self.inspect(p),
+            Action::Inspect(p) => self.pending_inspect = Some(p),
+            Action::KeepShader => self.kept = Some(self.generation),
+            Action::RevertShader => self.revert(),
+        }
+    }
+
+    /// Back to the shader before the current one (it keeps its place: going back again
+    /// returns to the new one).
+    fn revert(&mut self) {
+        let Some((module, pipelines)) = self.previous.take() else {
+            self.say("there is no earlier shader to go back to");
+            return;
+        };
+        let s = &mut self.session;
+        if let Some(old) = s.renderer.swap_shader(pipelines) {
+            self.previous = Some((Box::new(std::mem::replace(&mut s.module, *module)), old));
+        }
+        s.renderer.install_hardware(None);
+        self.hardware = HardwareState::Unbuilt;
+        self.controls.params = s.module.params.defaults();
+        self.generation += 1;
+        self.kept = None;
+        self.baseline = None;
+        let name = s.module.composition.root_user_file().to_string();
+        self.say(format!(
+            "back to the earlier shader ({name}); saving the file again rebuilds it"
+        ));
+    }
+
+    /// A Ctrl+click that waited for the frame in flight.
+    pub(super) fn serve_inspect(&mut self) {
+        if let Some(p) = self.pending_inspect.take() {
+            self.inspect(p);
         }
     }
 
@@ -408,24 +545,63 @@ impl Playground {
         }
     }
 
-    /// Renders the next frame, `dt` seconds after the last, at `size` (the window's),
-    /// into the renderer's output ([`Playground::output`]).
-    pub fn draw(&mut self, size: (u32, u32), dt: f32) -> Result<(), GpuError> {
-        let size = (size.0.min(crate::raster::MAX_SIZE), size.1.min(crate::raster::MAX_SIZE));
+    /// The size frames are rendered at for a window of `size`: the window's, unless a
+    /// render target cannot be that large (its visibility buffer, 8 bytes a pixel, must fit
+    /// one storage binding): then the largest of the same aspect that fits, which the
+    /// window scales up.
+    pub fn render_size(&self, size: (u32, u32)) -> (u32, u32) {
+        let limits = self.gpu().device.limits();
+        let max_side = crate::raster::MAX_SIZE.min(limits.max_texture_dimension_2d) as f64;
+        let max_pixels = (limits.max_storage_buffer_binding_size as f64 / 8.0).floor();
+        let (w, h) = (size.0.max(1) as f64, size.1.max(1) as f64);
+        let scale = (max_pixels / (w * h))
+            .sqrt()
+            .min(max_side / w)
+            .min(max_side / h)
+            .min(1.0);
+        (((w * scale).floor() as u32).max(1), ((h * scale).floor() as u32).max(1))
+    }
+
+    /// The panels and the frame for the next frame at `size`, `dt` seconds after the last:
+    /// the renderer resized and its parameters set.
+    pub(super) fn prepare_frame(&mut self, size: (u32, u32), dt: f32) -> Result<(Vec<DrawOptions>, Frame), GpuError> {
+        let render = self.render_size(size);
+        let scaled = (render != size).then_some((render, size));
+        if scaled != self.scaled {
+            if let Some(((rw, rh), (ww, wh))) = scaled {
+                self.say(format!(
+                    "the window is {ww}×{wh}, more than one render target holds on this adapter: \
+                     rendering at {rw}×{rh} and scaling it to the window"
+                ));
+            }
+            self.scaled = scaled;
+        }
         let mut panels = self.panels();
-        if size.0 < panels.len() as u32 {
+        if render.0 < panels.len() as u32 {
             panels.truncate(1);
         }
         let r = &mut self.session.renderer;
-        r.resize(size.0, size.1)?;
+        r.resize(render.0, render.1)?;
         let bytes = self.session.module.params.bytes(&self.controls.params);
         r.set_param_bytes(&bytes)?;
         let frame = self.frame_inputs(dt);
         self.last_panels = panels.len();
-        self.session.renderer.render_panels(&frame, &panels)?;
         self.mouse.clicked_this_frame = false;
         self.frame += 1;
-        Ok(())
+        Ok((panels, frame))
+    }
+
+    /// Renders the next frame, `dt` seconds after the last, at `size` (the window's),
+    /// into the renderer's output ([`Playground::output`]), without waiting for it.
+    pub fn draw(&mut self, size: (u32, u32), dt: f32) -> Result<(), GpuError> {
+        let (panels, frame) = self.prepare_frame(size, dt)?;
+        self.session.renderer.render_panels(&frame, &panels)
+    }
+
+    /// A frame is complete and shown.
+    pub(super) fn frame_done(&mut self, image: image::RgbaImage) {
+        self.last_image = Some(image);
+        self.presented();
     }
 
     /// What the last frame drew (all panels).
@@ -454,7 +630,12 @@ impl Playground {
                 .unwrap_or(0);
             PathBuf::from(format!("rastertoy-{secs}.png"))
         });
-        match self.session.renderer.read_rgba() {
+        // the frame as shown; tests and scripts that draw without the window read it back
+        let image = match self.last_image.clone() {
+            Some(img) => Ok(img),
+            None => self.session.renderer.read_rgba(),
+        };
+        match image {
             Ok(img) => match img.save(&path) {
                 Ok(()) => self.say(format!("screenshot: {}", path.display())),
                 Err(e) => self.say(format!("cannot write {}: {e}", path.display())),
@@ -465,6 +646,10 @@ impl Playground {
 
     /// The inspector on the pixel under `cursor`.
     pub fn inspect(&mut self, cursor: Vec2) {
+        let cursor = match self.scaled {
+            Some(((rw, rh), (ww, wh))) => cursor * Vec2::new(rw as f32 / ww as f32, rh as f32 / wh as f32),
+            None => cursor,
+        };
         let (mut x, y) = (cursor.x.max(0.0) as u32, cursor.y.max(0.0) as u32);
         if self.last_panels > 1 {
             // the renderer holds the last panel drawn: the z-buffer, on the right

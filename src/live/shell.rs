@@ -1,14 +1,21 @@
 //! The window: winit events become the playground's [`Action`]s, and each frame the
 //! playground's output is copied texel for texel to the surface, with the egui overlay
 //! on top. Everything else lives in the window-free [`Playground`].
+//!
+//! Two devices: the playground renders on its own, and the window presents on
+//! another. A frame is read back without waiting (see frames.rs) and uploaded to the
+//! presenting device, so that a fragment() that takes seconds a frame, or a driver that
+//! compiles for minutes, never holds the event loop: keys, the overlay and new saves
+//! are handled whatever the rendering device is doing.
 
+use super::frames::Shown;
 use super::overlay;
 use super::playground::{Action, Playground, RunOptions};
 use crate::raster::bindings;
 use crate::Gpu;
 use glam::Vec2;
 use std::sync::Arc;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 use winit::application::ApplicationHandler;
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
@@ -43,18 +50,31 @@ struct Surface {
 }
 
 struct App {
-    playground: Playground,
+    /// None only while a lost device is replaced
+    playground: Option<Playground>,
+    /// the presenting device (the surface's)
     gpu: Arc<Gpu>,
     egui: egui::Context,
     surface: Option<Surface>,
+    /// the last frame, on the presenting device
+    frame: Option<wgpu::Texture>,
     dragging: Option<MouseButton>,
     last_cursor: Option<Vec2>,
     ctrl: bool,
-    last_frame: Instant,
+    last_present: Instant,
+    /// an input event since the last present (the overlay may have changed)
+    input: bool,
     presented: u64,
     exit: bool,
     fatal: Option<String>,
 }
+
+/// How often the window polls the rendering device while a frame is in flight.
+const POLL: Duration = Duration::from_millis(4);
+/// The overlay is redrawn at least this often (a build's seconds, a frame's progress),
+/// and a window of more than 4 million pixels four times less often (each redraw is a
+/// whole-window present, which a CPU driver pays for).
+const OVERLAY: Duration = Duration::from_millis(250);
 
 /// Opens the window and runs until it is closed.
 pub fn run(opts: RunOptions) -> Result<(), WindowError> {
@@ -63,25 +83,38 @@ pub fn run(opts: RunOptions) -> Result<(), WindowError> {
     let gpu = Arc::new(Gpu::for_display(Some(move || {
         Some(Box::new(display.clone()) as Box<dyn wgpu::wgt::WgpuHasDisplayHandle>)
     }))?);
-    let playground = Playground::new(gpu.clone(), opts)?;
+    // the rendering device, apart from the presenting one (the same one if a second
+    // cannot be had)
+    let render_gpu = match Gpu::new() {
+        Ok(g) => Arc::new(g),
+        Err(e) => {
+            log::warn!("no second device ({e}): rendering on the window's device");
+            gpu.clone()
+        }
+    };
+    let playground = Playground::new(render_gpu, opts)?;
     let mut app = App {
-        playground,
+        playground: Some(playground),
         gpu,
         egui: overlay::context(),
         surface: None,
+        frame: None,
         dragging: None,
         last_cursor: None,
         ctrl: false,
-        last_frame: Instant::now(),
+        last_present: Instant::now(),
+        input: true,
         presented: 0,
         exit: false,
         fatal: None,
     };
-    event_loop.set_control_flow(ControlFlow::Poll);
+    event_loop.set_control_flow(ControlFlow::WaitUntil(Instant::now() + POLL));
     let result = event_loop.run_app(&mut app);
-    // Tear down in order, with the queue idle: the surface before its window, the hot
-    // reload worker, then the GPU objects, before the display goes.
+    // Tear down in order: the surface before its window, then the presenting device's
+    // objects, before the display goes. The presenting device only ever presents, so
+    // waiting for it is quick.
     let _ = app.gpu.wait();
+    app.frame = None;
     if let Some(s) = app.surface.take() {
         let Surface {
             window,
@@ -94,6 +127,11 @@ pub fn run(opts: RunOptions) -> Result<(), WindowError> {
         drop(window);
     }
     let fatal = app.fatal.take();
+    // The rendering device may be busy for minutes (a dispatch, or a compile in a
+    // warm-up thread): leave without waiting for it, as a closed window should.
+    if app.playground.as_ref().is_some_and(|p| !p.is_quiet()) {
+        leave_now(fatal.is_some() || result.is_err());
+    }
     drop(app);
     result.map_err(|e| WindowError::Window(e.to_string()))?;
     match fatal {
@@ -102,38 +140,82 @@ pub fn run(opts: RunOptions) -> Result<(), WindowError> {
     }
 }
 
+/// Ends the process at once, without the GPU driver's teardown (which waits for work
+/// in flight, and whose exit handlers must not run while a compile does).
+fn leave_now(failed: bool) -> ! {
+    use std::io::Write;
+    let _ = std::io::stdout().flush();
+    let _ = std::io::stderr().flush();
+    // SAFETY: _exit ends the process; nothing after it runs
+    unsafe { libc::_exit(if failed { 1 } else { 0 }) }
+}
+
 impl App {
-    fn redraw(&mut self) {
-        let p = &mut self.playground;
-        p.apply_reloads();
+    /// Moves the frame in flight on, without waiting; presents when there is something
+    /// new to show.
+    fn tick(&mut self) {
+        self.recover_if_lost();
         let Some(s) = &self.surface else { return };
         let size = s.window.inner_size();
         if size.width == 0 || size.height == 0 {
             return; // minimised
         }
-        let now = Instant::now();
-        let dt = now.duration_since(self.last_frame).as_secs_f32();
-        self.last_frame = now;
-        if let Err(e) = p.draw((size.width, size.height), dt) {
-            p.say(format!("render failed: {e}"));
-            return;
-        }
-        for e in self.gpu.take_uncaptured() {
+        let Some(p) = self.playground.as_mut() else { return };
+        let done = p.flight.done;
+        let shown = p.tick((size.width, size.height));
+        let complete = p.flight.done > done;
+        for e in p.gpu().take_uncaptured() {
             p.say(format!("GPU error: {e}"));
         }
-        if let Err(e) = self.present((size.width, size.height)) {
-            self.fatal = Some(e);
+        let fresh = shown.is_some();
+        match shown {
+            Some(Shown::Progress(img)) => upload(&self.gpu, &mut self.frame, &img),
+            Some(Shown::Frame) => {
+                if let Some(img) = &p.last_image {
+                    upload(&self.gpu, &mut self.frame, img);
+                }
+            }
+            None => {}
+        }
+        let refresh = if size.width as u64 * size.height as u64 > 4 << 20 {
+            OVERLAY * 4
+        } else {
+            OVERLAY
+        };
+        if fresh || self.input || self.last_present.elapsed() >= refresh {
+            if let Err(e) = self.present((size.width, size.height)) {
+                self.fatal = Some(e);
+                return;
+            }
+            self.input = false;
+            self.last_present = Instant::now();
+        }
+        if !fresh {
             return;
         }
-        self.presented += 1;
-        let p = &mut self.playground;
-        p.presented();
-        let exit_now = p.opts.exit_after.is_some_and(|n| self.presented >= n);
-        if exit_now {
-            if let Some(path) = p.opts.screenshot.clone() {
-                p.screenshot(Some(&path));
+        let Some(p) = self.playground.as_mut() else { return };
+        if complete {
+            // a whole frame, not a chunk of one
+            self.presented += 1;
+            let exit_now = p.opts.exit_after.is_some_and(|n| self.presented >= n);
+            if exit_now {
+                if let Some(path) = p.opts.screenshot.clone() {
+                    p.screenshot(Some(&path));
+                }
+                self.exit = true;
             }
-            self.exit = true;
+        }
+    }
+
+    /// A lost rendering device (a GPU reset): a new one, with the shader in use.
+    fn recover_if_lost(&mut self) {
+        if !self.playground.as_ref().is_some_and(Playground::is_lost) {
+            return;
+        }
+        let Some(p) = self.playground.take() else { return };
+        match p.recover() {
+            Ok(p) => self.playground = Some(p),
+            Err(e) => self.fatal = Some(format!("the GPU device was lost, and a new one failed: {e}")),
         }
     }
 
@@ -142,7 +224,9 @@ impl App {
         let Some(s) = self.surface.as_mut() else { return Ok(()) };
         let raw = s.egui_state.take_egui_input(&s.window);
         let egui_ctx = self.egui.clone();
-        let playground = &mut self.playground;
+        let Some(playground) = self.playground.as_mut() else {
+            return Ok(());
+        };
         let output = egui_ctx.run_pass(raw, |ctx| overlay::ui(ctx, playground));
         s.egui_state.handle_platform_output(&s.window, output.platform_output);
         let jobs = egui_ctx.tessellate(output.shapes, output.pixels_per_point);
@@ -164,7 +248,7 @@ impl App {
                 s.egui_renderer.update_texture(device, queue, *id, delta);
             }
         }
-        let Some(source) = self.playground.output() else {
+        let Some(source) = &self.frame else {
             return Ok(());
         };
         let view = source.create_view(&Default::default());
@@ -201,6 +285,11 @@ impl App {
 
     /// The documented keys.
     fn key(&mut self, key: Key, event_loop: &ActiveEventLoop) {
+        // for measuring input latency against the time a key was sent
+        let unix = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0.0, |d| d.as_secs_f64());
+        log::debug!("key {key:?} handled at {unix:.4} (unix seconds)");
         let action = match key.as_ref() {
             Key::Named(NamedKey::F1) | Key::Named(NamedKey::Tab) => Action::ToggleOverlay,
             Key::Named(NamedKey::Space) => Action::TogglePause,
@@ -212,7 +301,9 @@ impl App {
             Key::Character(c) if c.eq_ignore_ascii_case("r") => Action::ResetCamera,
             _ => return,
         };
-        self.playground.handle(action);
+        if let Some(p) = self.playground.as_mut() {
+            p.handle(action);
+        }
     }
 }
 
@@ -231,6 +322,9 @@ impl ApplicationHandler for App {
     }
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        if !matches!(event, WindowEvent::RedrawRequested) {
+            self.input = true;
+        }
         let Some(s) = self.surface.as_mut() else { return };
         let egui_wants = s.egui_state.on_window_event(&s.window, &event).consumed;
         let height = s.config.height as f32;
@@ -243,43 +337,44 @@ impl ApplicationHandler for App {
                     s.surface.configure(&self.gpu.device, &s.config);
                 }
             }
-            WindowEvent::RedrawRequested => {
-                self.redraw();
-                if self.exit || self.fatal.is_some() {
-                    event_loop.exit();
-                }
-            }
+            WindowEvent::RedrawRequested => {}
             WindowEvent::ModifiersChanged(m) => self.ctrl = m.state().control_key(),
             WindowEvent::KeyboardInput { event, .. } if !egui_wants && event.state == ElementState::Pressed => {
                 self.key(event.logical_key, event_loop)
             }
             WindowEvent::CursorMoved { position, .. } => {
+                let Some(playground) = self.playground.as_mut() else {
+                    return;
+                };
                 let p = Vec2::new(position.x as f32, position.y as f32);
                 if let (Some(last), Some(button)) = (self.last_cursor, self.dragging) {
                     let d = p - last;
                     match button {
-                        MouseButton::Left if !self.ctrl => self.playground.handle(Action::Orbit(d, height)),
-                        MouseButton::Right | MouseButton::Middle => self.playground.handle(Action::Pan(d, height)),
+                        MouseButton::Left if !self.ctrl => playground.handle(Action::Orbit(d, height)),
+                        MouseButton::Right | MouseButton::Middle => playground.handle(Action::Pan(d, height)),
                         _ => {}
                     }
                 }
                 self.last_cursor = Some(p);
-                self.playground.handle(Action::Cursor(p));
+                playground.handle(Action::Cursor(p));
             }
             WindowEvent::MouseInput { state, button, .. } => {
+                let Some(playground) = self.playground.as_mut() else {
+                    return;
+                };
                 let pressed = state == ElementState::Pressed;
                 if pressed && egui_wants {
                     return;
                 }
                 if pressed && button == MouseButton::Left && self.ctrl {
                     if let Some(p) = self.last_cursor {
-                        self.playground.handle(Action::Inspect(p));
+                        playground.handle(Action::Inspect(p));
                     }
                     return;
                 }
                 self.dragging = if pressed { Some(button) } else { None };
                 if button == MouseButton::Left {
-                    self.playground.handle(Action::Button(pressed));
+                    playground.handle(Action::Button(pressed));
                 }
             }
             WindowEvent::MouseWheel { delta, .. } if !egui_wants => {
@@ -287,22 +382,27 @@ impl ApplicationHandler for App {
                     MouseScrollDelta::LineDelta(_, y) => y,
                     MouseScrollDelta::PixelDelta(p) => p.y as f32 / 40.0,
                 };
-                self.playground.handle(Action::Zoom(steps));
+                if let Some(p) = self.playground.as_mut() {
+                    p.handle(Action::Zoom(steps));
+                }
             }
             _ => {}
         }
     }
 
-    fn about_to_wait(&mut self, _event_loop: &ActiveEventLoop) {
-        if let Some(s) = &self.surface {
-            s.window.request_redraw();
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        self.tick();
+        if self.exit || self.fatal.is_some() {
+            event_loop.exit();
+            return;
         }
+        event_loop.set_control_flow(ControlFlow::WaitUntil(Instant::now() + POLL));
     }
 }
 
 impl App {
     fn open_window(&mut self, event_loop: &ActiveEventLoop) -> Result<Surface, String> {
-        let spec = &self.playground.opts.spec;
+        let spec = &self.playground.as_ref().ok_or("no playground")?.opts.spec;
         let title = match &spec.shader {
             Some(p) => format!("rastertoy — {}", p.display()),
             None => "rastertoy — playground/default.wgsl (embedded)".to_string(),
@@ -400,4 +500,41 @@ impl App {
             present_layout,
         })
     }
+}
+
+/// A frame onto the presenting device, into `frame` (made anew when the size changed).
+fn upload(gpu: &Gpu, frame: &mut Option<wgpu::Texture>, img: &image::RgbaImage) {
+    let (w, h) = img.dimensions();
+    let device = &gpu.device;
+    if frame.as_ref().is_none_or(|t| (t.width(), t.height()) != (w, h)) {
+        *frame = Some(device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("window.frame"),
+            size: wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8Unorm,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        }));
+    }
+    let Some(t) = frame else { return };
+    gpu.queue.write_texture(
+        t.as_image_copy(),
+        img.as_raw(),
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(w * 4),
+            rows_per_image: Some(h),
+        },
+        wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+    );
 }

@@ -1,26 +1,40 @@
 //! Hot reload: notify watches the parent folders of every input (editors save by
-//! writing a temporary file and renaming it), a worker thread debounces, skips
-//! saves whose content did not change, validates, and builds the new pipelines in
-//! its own error scope. The main loop only swaps in what succeeded. The same worker
-//! builds the hardware path's pipelines when the window asks for them, so that no
-//! build ever runs on the frame thread.
+//! writing a temporary file and renaming it), a worker thread debounces, skips saves
+//! whose content did not change, validates, warms the new pipelines up on a device of
+//! their own (see [`crate::raster::warm_up`]) and builds them on the window's. The main
+//! loop only swaps in what succeeded. The same worker builds the hardware path's
+//! pipelines when the window asks for them, so that no build ever runs on the frame
+//! thread.
+//!
+//! What a user's folder does to a watch: an editor's rename-over, a truncate and a
+//! write 30 ms apart, a folder deleted and made again by `git checkout`, a file
+//! replaced by a symlink. The worker looks at every watched folder's identity (device
+//! and inode) four times a second and watches it again when it changed; a symlinked
+//! input is followed to its target's folder.
 
 use crate::raster::{HardwareBuildError, HardwarePipelines, PipelineBuilder, Raster, ShadingPipelines};
 use crate::scene::texture::TextureData;
 use crate::scene::Normals;
-use crate::shader::{Diagnostic, ShadingModule, UserShader};
-use crate::Mesh;
+use crate::shader::{Diagnostic, Severity, ShadingModule, UserShader};
+use crate::{Gpu, GpuError, Mesh};
 use notify::Watcher as _;
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
+use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime};
 
 /// How long the worker waits after the last file event before it reloads.
 pub const DEBOUNCE: Duration = Duration::from_millis(30);
-/// An empty or missing file is waited for this long (a truncate-then-write or
-/// delete-then-recreate in progress) before it counts as an error.
+/// An empty or missing file is waited for this long after the last event on it (a
+/// truncate-then-write or delete-then-recreate in progress) before it counts as an
+/// error.
 pub const SETTLE: Duration = Duration::from_millis(300);
+/// How often the watched folders' identities are checked.
+const RECHECK: Duration = Duration::from_millis(250);
+/// Warm-ups running at once: one that never ends (a shader that takes minutes to
+/// compile) keeps its thread, and a newer save gets another.
+const MAX_WARMERS: usize = 3;
 
 /// What the worker reports to the main loop.
 pub enum Reload {
@@ -37,6 +51,11 @@ pub enum Reload {
     ShaderFailed {
         diagnostics: Vec<Diagnostic>,
     },
+    /// A valid save is being built since then (None: no build is in progress any more);
+    /// the last good shader stays on screen meanwhile.
+    Building {
+        since: Option<Instant>,
+    },
     /// The hardware path's pipelines asked for with [`HotReload::build_hardware`], for
     /// the shader of that `generation`.
     Hardware {
@@ -50,10 +69,25 @@ pub enum Reload {
         slot: usize,
         data: Box<TextureData>,
     },
-    /// A mesh or texture failed to load: keep the previous one.
+    /// A mesh or texture failed to load, or does not fit: keep the previous one.
     InputFailed {
         message: String,
     },
+    /// Something about the watch itself (a folder watched again, a symlink followed).
+    Notice {
+        message: String,
+    },
+}
+
+/// Called with the path just read, before it is validated: lets a test change the file
+/// between the read and anything after it.
+#[derive(Clone)]
+pub struct ReadHook(pub Arc<dyn Fn(&Path) + Send + Sync>);
+
+impl std::fmt::Debug for ReadHook {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("ReadHook")
+    }
 }
 
 /// What to watch.
@@ -66,6 +100,8 @@ pub struct Inputs {
     /// the vertex normals a reloaded mesh gets (as `--normals`)
     pub normals: Normals,
     pub textures: [Option<PathBuf>; 4],
+    /// for tests: runs after the shader file is read
+    pub after_read: Option<ReadHook>,
 }
 
 /// Why hot reload could not start.
@@ -77,16 +113,52 @@ pub enum WatchError {
     Thread(#[from] std::io::Error),
 }
 
-/// What the worker receives: file events, and build requests.
+/// A validated shader on its way to the screen.
+struct Candidate {
+    version: u64,
+    module: Box<ShadingModule>,
+    written: Option<SystemTime>,
+    seen: Instant,
+}
+
+/// How a warm-up ended.
+enum Warmed {
+    Done,
+    /// no device of its own could be had: build on the window's device directly
+    NoDevice(GpuError),
+    Failed(GpuError),
+}
+
+/// What the worker receives: file events, build requests, and finished warm-ups.
 enum Msg {
     File(notify::Result<notify::Event>),
-    Hardware { user: UserShader, generation: u64 },
+    Hardware {
+        user: UserShader,
+        generation: u64,
+    },
+    Warmed {
+        candidate: Candidate,
+        outcome: Warmed,
+        gpu: Option<Arc<Gpu>>,
+    },
 }
 
 fn hash(bytes: &[u8]) -> u64 {
     use std::hash::{Hash, Hasher};
     let mut h = std::collections::hash_map::DefaultHasher::new();
     bytes.hash(&mut h);
+    h.finish()
+}
+
+/// The state of a shader and its includes: (file key, bytes) in key order.
+fn state_hash(mut files: Vec<(PathBuf, &[u8])>) -> u64 {
+    use std::hash::{Hash, Hasher};
+    files.sort_by(|a, b| a.0.cmp(&b.0));
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    for (k, b) in files {
+        k.hash(&mut h);
+        b.hash(&mut h);
+    }
     h.finish()
 }
 
@@ -97,9 +169,17 @@ fn key(p: &Path) -> PathBuf {
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    std::fs::canonicalize(dir)
-        .unwrap_or_else(|_| dir.to_path_buf())
-        .join(name)
+    std::fs::canonicalize(dir).unwrap_or_else(|_| absolute(dir)).join(name)
+}
+
+fn absolute(p: &Path) -> PathBuf {
+    std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf())
+}
+
+/// A folder's identity: it changes when the folder is deleted and made again.
+fn identity(dir: &Path) -> Option<(u64, u64)> {
+    use std::os::unix::fs::MetadataExt;
+    std::fs::metadata(dir).ok().map(|m| (m.dev(), m.ino()))
 }
 
 /// The running watcher; dropping it stops the worker.
@@ -109,10 +189,21 @@ pub struct HotReload {
     _stop: Sender<()>,
 }
 
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
 enum Kind {
     Shader,
     Mesh,
     Texture(usize),
+}
+
+/// A reload waiting for its files to go quiet.
+struct Pending {
+    kind: Kind,
+    /// the first event
+    seen: Instant,
+    /// the latest event: an empty file is waited for SETTLE from here
+    last: Instant,
+    due: Instant,
 }
 
 struct Worker {
@@ -120,12 +211,28 @@ struct Worker {
     builder: PipelineBuilder,
     caps: naga::valid::Capabilities,
     out: Sender<Reload>,
+    msgs: Sender<Msg>,
     watcher: notify::RecommendedWatcher,
-    watched_dirs: HashSet<PathBuf>,
-    /// every file that matters, by canonical path
-    files: HashMap<PathBuf, ()>,
+    /// watched folders and their identity when watched (None: missing then)
+    dirs: HashMap<PathBuf, Option<(u64, u64)>>,
+    /// every input, by key, and what it is
+    files: HashMap<PathBuf, Kind>,
+    /// a symlinked input's target key → the input's key
+    aliases: HashMap<PathBuf, PathBuf>,
+    /// the shader's files (the root and the includes it used last)
     shader_files: HashSet<PathBuf>,
+    /// the content last loaded, per mesh or texture file
     hashes: HashMap<PathBuf, u64>,
+    /// the shader and includes as last validated successfully (None: revalidate)
+    shader_state: Option<u64>,
+    /// the latest valid shader save
+    version: u64,
+    warming: usize,
+    /// the newest candidate waiting for a warm-up slot
+    queued: Option<Candidate>,
+    /// devices of finished warm-ups, for the next
+    spare: Vec<Arc<Gpu>>,
+    pending: Vec<Pending>,
 }
 
 impl HotReload {
@@ -149,29 +256,43 @@ impl HotReload {
             builder,
             caps,
             out,
+            msgs: msg_tx.clone(),
             watcher,
-            watched_dirs: HashSet::new(),
+            dirs: HashMap::new(),
             files: HashMap::new(),
+            aliases: HashMap::new(),
             shader_files: HashSet::new(),
             hashes: HashMap::new(),
+            shader_state: None,
+            version: 0,
+            warming: 0,
+            queued: None,
+            spare: Vec::new(),
+            pending: Vec::new(),
         };
-        w.track_shader(&shader_files);
-        let others: Vec<PathBuf> = w
+        if let Some(root) = w.inputs.shader.clone() {
+            w.track(&root, Kind::Shader);
+            w.shader_files.insert(key(&root));
+        }
+        for f in &shader_files {
+            w.track(f, Kind::Shader);
+            w.shader_files.insert(key(f));
+        }
+        let others: Vec<(PathBuf, Kind)> = w
             .inputs
             .mesh
             .iter()
-            .chain(w.inputs.textures.iter().flatten())
-            .cloned()
+            .map(|m| (m.clone(), Kind::Mesh))
+            .chain((0..4).filter_map(|i| w.inputs.textures[i].clone().map(|t| (t, Kind::Texture(i)))))
             .collect();
-        for p in others {
-            w.track(&p);
+        for (p, kind) in others {
+            w.track(&p, kind);
             if let Ok(b) = std::fs::read(&p) {
                 w.hashes.insert(key(&p), hash(&b));
             }
         }
-        if let Some(s) = w.inputs.shader.clone() {
-            w.hashes
-                .insert(Self::shader_state_key(), w.shader_hash(&s).unwrap_or(0));
+        if let Some(root) = w.inputs.shader.clone() {
+            w.shader_state = std::fs::read(&root).ok().map(|b| w.current_state(&root, &b));
         }
         std::thread::Builder::new()
             .name("hot-reload".into())
@@ -188,75 +309,155 @@ impl HotReload {
     pub fn build_hardware(&self, user: UserShader, generation: u64) {
         let _ = self.requests.send(Msg::Hardware { user, generation });
     }
-
-    fn shader_state_key() -> PathBuf {
-        PathBuf::from("<shader and includes>")
-    }
 }
 
 impl Worker {
-    fn track(&mut self, file: &Path) {
-        let k = key(file);
-        if let Some(dir) = k.parent() {
-            if self.watched_dirs.insert(dir.to_path_buf()) {
-                if let Err(e) = self.watcher.watch(dir, notify::RecursiveMode::NonRecursive) {
-                    log::warn!("cannot watch {}: {e}", dir.display());
-                }
+    fn say(&self, message: String) {
+        let _ = self.out.send(Reload::Notice { message });
+    }
+
+    /// Watches `dir` (again, when it was made anew).
+    fn watch_dir(&mut self, dir: &Path) {
+        let id = identity(dir);
+        if id.is_some() {
+            let _ = self.watcher.unwatch(dir);
+            if let Err(e) = self.watcher.watch(dir, notify::RecursiveMode::NonRecursive) {
+                log::warn!("cannot watch {}: {e}", dir.display());
             }
         }
-        self.files.insert(k, ());
+        self.dirs.insert(dir.to_path_buf(), id);
     }
 
-    fn track_shader(&mut self, files: &[PathBuf]) {
-        for f in files {
-            self.track(f);
-            self.shader_files.insert(key(f));
+    fn track(&mut self, file: &Path, kind: Kind) {
+        let k = key(file);
+        if let Some(dir) = k.parent() {
+            if !self.dirs.contains_key(dir) {
+                self.watch_dir(&dir.to_path_buf());
+            }
+        }
+        self.files.insert(k.clone(), kind);
+        self.follow_link(&k);
+    }
+
+    /// When `k` is a symlink, watches its target's folder too. Returns whether the
+    /// target changed.
+    fn follow_link(&mut self, k: &Path) -> bool {
+        let target = std::fs::symlink_metadata(k)
+            .ok()
+            .filter(|m| m.file_type().is_symlink())
+            .and_then(|_| std::fs::canonicalize(k).ok());
+        let before = self
+            .aliases
+            .iter()
+            .find(|(_, v)| v.as_path() == k)
+            .map(|(t, _)| t.clone());
+        if before == target {
+            return false;
+        }
+        if let Some(b) = &before {
+            self.aliases.remove(b);
+        }
+        if let Some(t) = &target {
+            if let Some(dir) = t.parent() {
+                if !self.dirs.contains_key(dir) {
+                    self.watch_dir(&dir.to_path_buf());
+                }
+            }
+            self.aliases.insert(t.clone(), k.to_path_buf());
+            self.say(format!("{} is a symlink: watching {} too", k.display(), t.display()));
+        }
+        true
+    }
+
+    /// The shader's state now on disk, with `root_bytes` as the root's content.
+    fn current_state(&self, root: &Path, root_bytes: &[u8]) -> u64 {
+        let root_key = key(root);
+        let includes: Vec<(PathBuf, Vec<u8>)> = self
+            .shader_files
+            .iter()
+            .filter(|f| **f != root_key)
+            .map(|f| (f.clone(), std::fs::read(f).unwrap_or_default()))
+            .collect();
+        let mut files: Vec<(PathBuf, &[u8])> = vec![(root_key, root_bytes)];
+        files.extend(includes.iter().map(|(k, b)| (k.clone(), b.as_slice())));
+        state_hash(files)
+    }
+
+    /// Schedules a reload of `kind`: its files changed now.
+    fn touch(&mut self, kind: Kind) {
+        let now = Instant::now();
+        match self.pending.iter_mut().find(|p| p.kind == kind) {
+            Some(p) => {
+                p.last = now;
+                p.due = now + DEBOUNCE;
+            }
+            None => self.pending.push(Pending {
+                kind,
+                seen: now,
+                last: now,
+                due: now + DEBOUNCE,
+            }),
         }
     }
 
-    /// Hash of the shader and all its includes, so that an unchanged save is skipped.
-    fn shader_hash(&self, root: &Path) -> Option<u64> {
-        let mut all: Vec<&PathBuf> = self.shader_files.iter().collect();
-        all.sort();
-        let mut bytes = std::fs::read(root).ok()?;
-        for f in all {
-            bytes.extend(std::fs::read(f).unwrap_or_default());
+    /// Watched folders deleted and made again, and symlinks that changed target.
+    fn recheck(&mut self) {
+        let dirs: Vec<(PathBuf, Option<(u64, u64)>)> = self.dirs.iter().map(|(d, i)| (d.clone(), *i)).collect();
+        for (dir, was) in dirs {
+            let now = identity(&dir);
+            if now == was {
+                continue;
+            }
+            self.watch_dir(&dir);
+            if now.is_none() {
+                continue;
+            }
+            if was.is_some() {
+                self.say(format!(
+                    "{} was deleted and made again: watching it again",
+                    dir.display()
+                ));
+            } else {
+                self.say(format!("{} is back: watching it again", dir.display()));
+            }
+            let kinds: Vec<Kind> = self
+                .files
+                .iter()
+                .filter(|(f, _)| f.parent() == Some(dir.as_path()))
+                .map(|(_, k)| *k)
+                .chain(
+                    self.aliases
+                        .iter()
+                        .filter(|(t, _)| t.parent() == Some(dir.as_path()))
+                        .filter_map(|(_, f)| self.files.get(f).copied()),
+                )
+                .collect();
+            for k in kinds {
+                self.touch(k);
+            }
         }
-        Some(hash(&bytes))
-    }
-
-    fn kind_of(&self, k: &Path) -> Option<Kind> {
-        if self.shader_files.contains(k) || self.inputs.shader.as_deref().map(key).as_deref() == Some(k) {
-            return Some(Kind::Shader);
+        let files: Vec<(PathBuf, Kind)> = self.files.iter().map(|(f, k)| (f.clone(), *k)).collect();
+        for (f, kind) in files {
+            if self.follow_link(&f) {
+                self.touch(kind);
+            }
         }
-        if self.inputs.mesh.as_deref().map(key).as_deref() == Some(k) {
-            return Some(Kind::Mesh);
-        }
-        (0..4)
-            .find(|&i| self.inputs.textures[i].as_deref().map(key).as_deref() == Some(k))
-            .map(Kind::Texture)
     }
 
     fn run(mut self, msgs: Receiver<Msg>, stop: Receiver<()>) {
-        // pending reloads: kind → (first event, deadline)
-        let mut pending: Vec<(u8, Instant, Instant)> = Vec::new();
-        let code = |k: &Kind| match k {
-            Kind::Shader => 0u8,
-            Kind::Mesh => 1,
-            Kind::Texture(i) => 2 + *i as u8,
-        };
+        let mut next_check = Instant::now() + RECHECK;
         loop {
             if matches!(stop.try_recv(), Err(mpsc::TryRecvError::Disconnected)) {
                 return;
             }
-            let timeout = pending
+            let wake = self
+                .pending
                 .iter()
-                .map(|p| p.2)
+                .map(|p| p.due)
                 .min()
-                .map_or(Duration::from_millis(200), |d| {
-                    d.saturating_duration_since(Instant::now())
-                });
-            match msgs.recv_timeout(timeout) {
+                .unwrap_or(next_check)
+                .min(next_check);
+            match msgs.recv_timeout(wake.saturating_duration_since(Instant::now())) {
                 Ok(Msg::Hardware { user, generation }) => {
                     let t0 = Instant::now();
                     let result = self.builder.compose_hardware(&user);
@@ -264,78 +465,99 @@ impl Worker {
                     let _ = self.out.send(Reload::Hardware { generation, result });
                 }
                 Ok(Msg::File(Ok(event))) => {
-                    for p in &event.paths {
+                    // reading a file is an event too (an open, a close without a write)
+                    let paths = match event.kind {
+                        notify::EventKind::Access(_) => &[][..],
+                        _ => &event.paths[..],
+                    };
+                    for p in paths {
                         let k = key(p);
-                        if !self.files.contains_key(&k) {
-                            continue;
-                        }
-                        if let Some(kind) = self.kind_of(&k) {
-                            let c = code(&kind);
-                            let now = Instant::now();
-                            match pending.iter_mut().find(|p| p.0 == c) {
-                                Some(p) => p.2 = now + DEBOUNCE,
-                                None => pending.push((c, now, now + DEBOUNCE)),
-                            }
+                        let k = self.aliases.get(&k).cloned().unwrap_or(k);
+                        if let Some(kind) = self.files.get(&k).copied() {
+                            self.touch(kind);
                         }
                     }
                 }
                 Ok(Msg::File(Err(e))) => log::warn!("file watcher: {e}"),
+                Ok(Msg::Warmed {
+                    candidate,
+                    outcome,
+                    gpu,
+                }) => self.warmed(candidate, outcome, gpu),
                 Err(RecvTimeoutError::Disconnected) => return,
                 Err(RecvTimeoutError::Timeout) => {}
             }
+            if Instant::now() >= next_check {
+                self.recheck();
+                next_check = Instant::now() + RECHECK;
+            }
             let now = Instant::now();
-            let (due, later): (Vec<_>, Vec<_>) = pending.drain(..).partition(|p| p.2 <= now);
-            pending = later;
-            for (c, seen, _) in due {
-                let again = match c {
-                    0 => self.reload_shader(seen),
-                    1 => self.reload_mesh(seen),
-                    n => self.reload_texture((n - 2) as usize, seen),
+            let (due, later): (Vec<_>, Vec<_>) = self.pending.drain(..).partition(|p| p.due <= now);
+            self.pending = later;
+            for p in due {
+                let again = match p.kind {
+                    Kind::Shader => self.reload_shader(&p),
+                    Kind::Mesh => self.reload_mesh(&p),
+                    Kind::Texture(i) => self.reload_texture(i, &p),
                 };
-                if again {
-                    pending.push((c, seen, now + Duration::from_millis(50)));
+                if again && !self.pending.iter().any(|q| q.kind == p.kind) {
+                    self.pending.push(Pending {
+                        due: now + Duration::from_millis(50),
+                        ..p
+                    });
                 }
             }
         }
     }
 
     /// Reads a file, telling "not there yet" (empty or missing, within SETTLE of the
-    /// first event) from a real failure.
-    fn read_settled(path: &Path, seen: Instant) -> Result<Option<Vec<u8>>, String> {
+    /// last event on it) from a real failure.
+    fn read_settled(path: &Path, p: &Pending) -> Result<Option<Vec<u8>>, String> {
+        let settling = p.last.elapsed() < SETTLE;
         match std::fs::read(path) {
-            Ok(b) if b.is_empty() && seen.elapsed() < SETTLE => Ok(None),
+            Ok(b) if b.is_empty() && settling => Ok(None),
             Ok(b) if b.is_empty() => Err(format!("{} is empty", path.display())),
             Ok(b) => Ok(Some(b)),
-            Err(_) if seen.elapsed() < SETTLE => Ok(None),
+            Err(_) if settling => Ok(None),
             Err(e) => Err(format!("cannot read {}: {e}", path.display())),
         }
     }
 
+    fn failed(&self, diagnostics: Vec<Diagnostic>) {
+        let _ = self.out.send(Reload::ShaderFailed { diagnostics });
+    }
+
     /// Returns true to be called again shortly (the file is mid-save).
-    fn reload_shader(&mut self, seen: Instant) -> bool {
+    fn reload_shader(&mut self, p: &Pending) -> bool {
         let Some(root) = self.inputs.shader.clone() else {
             return false;
         };
-        let bytes = match Self::read_settled(&root, seen) {
+        let bytes = match Self::read_settled(&root, p) {
             Ok(None) => return true,
             Ok(Some(b)) => b,
             Err(m) => {
-                let d = Diagnostic::file_level(crate::shader::Severity::Error, m, &root.display().to_string());
-                let _ = self.out.send(Reload::ShaderFailed { diagnostics: vec![d] });
+                self.shader_state = None;
+                self.failed(vec![Diagnostic::file_level(
+                    Severity::Error,
+                    m,
+                    &root.display().to_string(),
+                )]);
                 return false;
             }
         };
-        let state = self.shader_hash(&root).unwrap_or_else(|| hash(&bytes));
-        if self.hashes.get(&HotReload::shader_state_key()) == Some(&state) {
+        if let Some(hook) = &self.inputs.after_read {
+            (hook.0)(&root);
+        }
+        if self.shader_state == Some(self.current_state(&root, &bytes)) {
             log::debug!("{}: saved without changes, not reloaded", root.display());
             return false;
         }
-        self.hashes.insert(HotReload::shader_state_key(), state);
         let written = std::fs::metadata(&root).and_then(|m| m.modified()).ok();
         let user = match UserShader::from_bytes(&root.display().to_string(), &bytes) {
             Ok(u) => u,
             Err(d) => {
-                let _ = self.out.send(Reload::ShaderFailed { diagnostics: vec![d] });
+                self.shader_state = None;
+                self.failed(vec![d]);
                 return false;
             }
         };
@@ -346,41 +568,135 @@ impl Worker {
             user.name,
             t0.elapsed().as_secs_f64() * 1e3
         );
-        match composed {
-            Ok(module) => {
-                // includes may have changed: watch what the shader uses now
-                self.track_shader(&module.composition.user_files());
-                // the state now covers the includes this shader really uses
-                if let Some(h) = self.shader_hash(&root) {
-                    self.hashes.insert(HotReload::shader_state_key(), h);
-                }
-                let t1 = Instant::now();
-                let built = self.builder.build(&module);
-                log::debug!(
-                    "{}: pipelines built in {:.1} ms",
-                    user.name,
-                    t1.elapsed().as_secs_f64() * 1e3
-                );
-                match built {
-                    Ok(pipelines) => {
-                        let _ = self.out.send(Reload::Shader {
-                            module: Box::new(module),
-                            pipelines,
-                            written,
-                            seen,
-                        });
-                    }
-                    Err(e) => {
-                        let d = Diagnostic::file_level(crate::shader::Severity::Error, e.to_string(), &user.name);
-                        let _ = self.out.send(Reload::ShaderFailed { diagnostics: vec![d] });
-                    }
-                }
-            }
+        let module = match composed {
+            Ok(m) => m,
             Err(diagnostics) => {
-                let _ = self.out.send(Reload::ShaderFailed { diagnostics });
+                // revalidated at the next event, whatever it holds
+                self.shader_state = None;
+                self.failed(diagnostics);
+                return false;
+            }
+        };
+        // the state is exactly the texts just validated; the includes this shader uses
+        // now are the ones watched
+        let files: Vec<(PathBuf, String)> = module
+            .composition
+            .files
+            .iter()
+            .filter(|f| module.composition.user_files().contains(&PathBuf::from(&f.name)))
+            .map(|f| (key(Path::new(&f.name)), f.text.clone()))
+            .collect();
+        self.shader_files = files.iter().map(|(k, _)| k.clone()).collect();
+        for f in module.composition.user_files() {
+            self.track(&f, Kind::Shader);
+        }
+        self.shader_state = Some(state_hash(
+            files.iter().map(|(k, t)| (k.clone(), t.as_bytes())).collect(),
+        ));
+        self.version += 1;
+        let candidate = Candidate {
+            version: self.version,
+            module: Box::new(module),
+            written,
+            seen: p.seen,
+        };
+        let _ = self.out.send(Reload::Building { since: Some(p.seen) });
+        self.warm(candidate);
+        false
+    }
+
+    /// Warms `c` up on a device of its own, or queues it behind the warm-ups running.
+    fn warm(&mut self, c: Candidate) {
+        if self.warming >= MAX_WARMERS {
+            log::debug!("{} warm-ups running: shader {} waits", self.warming, c.version);
+            self.queued = Some(c);
+            return;
+        }
+        self.warming += 1;
+        let spare = self.spare.pop();
+        let msgs = self.msgs.clone();
+        let started = std::thread::Builder::new().name("warm-up".into()).spawn(move || {
+            let gpu = match spare.map(Ok).unwrap_or_else(|| Gpu::new().map(Arc::new)) {
+                Ok(g) => g,
+                Err(e) => {
+                    let _ = msgs.send(Msg::Warmed {
+                        candidate: c,
+                        outcome: Warmed::NoDevice(e),
+                        gpu: None,
+                    });
+                    return;
+                }
+            };
+            let t0 = Instant::now();
+            let outcome = match crate::raster::warm_up(gpu.clone(), &c.module, crate::Atomics::Auto) {
+                Ok(()) => Warmed::Done,
+                Err(e) => Warmed::Failed(e),
+            };
+            log::debug!(
+                "shader {} warmed up in {:.1} ms",
+                c.version,
+                t0.elapsed().as_secs_f64() * 1e3
+            );
+            let _ = msgs.send(Msg::Warmed {
+                candidate: c,
+                outcome,
+                gpu: Some(gpu),
+            });
+        });
+        if let Err(e) = started {
+            self.warming -= 1;
+            log::warn!("cannot start a warm-up thread: {e}");
+        }
+    }
+
+    fn warmed(&mut self, c: Candidate, outcome: Warmed, gpu: Option<Arc<Gpu>>) {
+        self.warming -= 1;
+        if let (Warmed::Done, Some(g)) = (&outcome, gpu) {
+            if self.spare.is_empty() {
+                self.spare.push(g);
             }
         }
-        false
+        if let Some(q) = self.queued.take() {
+            self.warm(q);
+        }
+        if c.version != self.version {
+            log::debug!("shader {} superseded by {}: dropped", c.version, self.version);
+            return;
+        }
+        match outcome {
+            Warmed::Done => {}
+            Warmed::NoDevice(e) => log::debug!("no device to warm up on ({e}): building directly"),
+            Warmed::Failed(e) => {
+                let _ = self.out.send(Reload::Building { since: None });
+                self.failed(vec![Diagnostic::file_level(
+                    Severity::Error,
+                    e.to_string(),
+                    c.module.composition.root_user_file(),
+                )]);
+                return;
+            }
+        }
+        let t1 = Instant::now();
+        let built = self.builder.build(&c.module);
+        log::debug!("pipelines built in {:.1} ms", t1.elapsed().as_secs_f64() * 1e3);
+        match built {
+            Ok(pipelines) => {
+                let _ = self.out.send(Reload::Shader {
+                    module: c.module,
+                    pipelines,
+                    written: c.written,
+                    seen: c.seen,
+                });
+            }
+            Err(e) => {
+                let _ = self.out.send(Reload::Building { since: None });
+                self.failed(vec![Diagnostic::file_level(
+                    Severity::Error,
+                    e.to_string(),
+                    c.module.composition.root_user_file(),
+                )]);
+            }
+        }
     }
 
     fn changed(&mut self, path: &Path, bytes: &[u8]) -> bool {
@@ -388,16 +704,32 @@ impl Worker {
         self.hashes.insert(key(path), h) != Some(h)
     }
 
-    fn reload_mesh(&mut self, seen: Instant) -> bool {
+    fn reload_mesh(&mut self, p: &Pending) -> bool {
         let Some(path) = self.inputs.mesh.clone() else {
             return false;
         };
-        match Self::read_settled(&path, seen) {
+        match Self::read_settled(&path, p) {
             Ok(None) => true,
             Ok(Some(b)) => {
                 if self.changed(&path, &b) {
+                    let limits = self.builder.gpu().device.limits();
+                    // refused before it is built: a mesh past the limits would take the
+                    // memory of several copies of it to load
+                    let triangles = crate::scene::obj::count_triangles(&b);
+                    drop(b);
+                    if let Err(e) = crate::raster::mesh_fits(&limits, 0, triangles as usize) {
+                        let _ = self.out.send(Reload::InputFailed {
+                            message: format!("{}: {e}; keeping the previous mesh", path.display()),
+                        });
+                        return false;
+                    }
                     let msg = match Mesh::load_with_normals(&path.to_string_lossy(), self.inputs.normals) {
-                        Ok(mesh) => Reload::Mesh { mesh: Box::new(mesh) },
+                        Ok(mesh) => match crate::raster::mesh_fits(&limits, mesh.positions.len(), mesh.indices.len()) {
+                            Ok(()) => Reload::Mesh { mesh: Box::new(mesh) },
+                            Err(e) => Reload::InputFailed {
+                                message: format!("{}: {e}; keeping the previous mesh", path.display()),
+                            },
+                        },
                         Err(e) => Reload::InputFailed {
                             message: format!("{e}; keeping the previous mesh"),
                         },
@@ -415,15 +747,24 @@ impl Worker {
         }
     }
 
-    fn reload_texture(&mut self, slot: usize, seen: Instant) -> bool {
+    fn reload_texture(&mut self, slot: usize, p: &Pending) -> bool {
         let Some(path) = self.inputs.textures[slot].clone() else {
             return false;
         };
-        match Self::read_settled(&path, seen) {
+        match Self::read_settled(&path, p) {
             Ok(None) => true,
             Ok(Some(b)) => {
                 if self.changed(&path, &b) {
+                    let max = self.builder.gpu().device.limits().max_texture_dimension_2d;
                     let msg = match TextureData::load(&path.to_string_lossy()) {
+                        Ok(data) if data.width > max || data.height > max => Reload::InputFailed {
+                            message: format!(
+                                "{} is {}×{}, over this adapter's {max} a side; keeping the previous tex{slot}",
+                                path.display(),
+                                data.width,
+                                data.height
+                            ),
+                        },
                         Ok(data) => Reload::Texture {
                             slot,
                             data: Box::new(data),

@@ -37,13 +37,13 @@ fn rt_hw_fragment(v: RtHwVarying, tri: u32) -> Fragment {
 // The views that call fragment().
 @fragment
 fn rt_hw_fs(v: RtHwVarying, @builtin(primitive_index) tri: u32) -> @location(0) vec4<f32> {
-    return rt_view_color_shaded(rt_hw_fragment(v, tri));
+    return rt_written(rt_view_color_shaded(rt_hw_fragment(v, tri)));
 }
 
 // The debug views (a pipeline of their own, as in the resolve pass).
 @fragment
 fn rt_hw_fs_debug(v: RtHwVarying, @builtin(primitive_index) tri: u32) -> @location(0) vec4<f32> {
-    return rt_view_color_debug(rt_hw_fragment(v, tri));
+    return rt_written(rt_view_color_debug(rt_hw_fragment(v, tri)));
 }
 
 // One triangle over the whole target, at the far plane, for the background.
@@ -55,5 +55,5 @@ fn rt_hw_background_vs(@builtin(vertex_index) i: u32) -> @builtin(position) vec4
 
 @fragment
 fn rt_hw_background_fs(@builtin(position) p: vec4<f32>) -> @location(0) vec4<f32> {
-    return rt_background_color(p.xy);
+    return rt_written(rt_background_color(p.xy));
 }

@@ -24,6 +24,7 @@ pub mod types;
 mod util;
 mod vertex;
 pub mod visibility;
+mod warm;
 pub mod wgsl;
 
 pub use hardware::{check_options as check_hardware_options, HardwarePipelines};
@@ -31,9 +32,11 @@ pub use inspect::{PixelInfo, TriangleInfo};
 pub use options::{
     Counter, Cull, DrawOptions, Raster, Switch, Tuning, View, Visibility, ITEM_CAPACITY, MAX_SIZE, RECORD_CAPACITY,
 };
+pub use resources::{mesh_fits, target_fits};
 pub use shading::{compose, HardwareBuildError, PipelineBuilder, ShadingPipelines};
+pub use warm::warm_up;
 
-use crate::gpu::{Atomics, Gpu, GpuError};
+use crate::gpu::{Atomics, Gpu, GpuError, PendingRead};
 use crate::scene::texture::TextureData;
 use crate::scene::{Frame, Mesh};
 use crate::shader::ShadingModule;
@@ -143,6 +146,8 @@ pub struct Renderer {
     bound: Option<Bound>,
     profiler: Option<Profiler>,
     profile_labels: Vec<&'static str>,
+    /// the parameters of the frame begun with `render_deferred`
+    deferred: Option<RtParams>,
 }
 
 impl Renderer {
@@ -174,7 +179,7 @@ impl Renderer {
             GpuTexture::upload(&gpu, &defaults[2])?,
             GpuTexture::upload(&gpu, &defaults[3])?,
         ];
-        let mut r = Renderer {
+        let r = Renderer {
             gpu,
             atomics64,
             native64,
@@ -195,13 +200,10 @@ impl Renderer {
             bound: None,
             profiler: None,
             profile_labels: Vec::new(),
+            deferred: None,
         };
-        // the native-arithmetic modes of this path, up front (others when first used)
-        for mode in KeyMode::ALL {
-            if atomics64 || !mode.needs_int64() {
-                r.raster_pipelines(mode, native64)?;
-            }
-        }
+        // the raster pipelines are built when a frame first needs them: a renderer
+        // starts quickly (the reload worker's warm-up makes its own)
         Ok(r)
     }
 
@@ -235,6 +237,11 @@ impl Renderer {
     /// Swaps in pipelines built by a [`PipelineBuilder`].
     pub fn install_shader(&mut self, pipelines: ShadingPipelines) {
         self.shading = Some(pipelines);
+    }
+
+    /// Swaps in `pipelines`, giving back the ones they replace.
+    pub fn swap_shader(&mut self, pipelines: ShadingPipelines) -> Option<ShadingPipelines> {
+        self.shading.replace(pipelines)
     }
 
     /// Builds the hardware path's pipelines from a module composed for `Raster::Hardware`.
@@ -382,13 +389,13 @@ impl Renderer {
         self.panels = n;
         for (k, opts) in panels.iter().enumerate() {
             self.draw(frame, opts)?;
-            self.copy_panel(k as u32 * pane.0, k == 0)?;
+            self.copy_panel(k as u32 * pane.0, k == 0, false)?;
         }
         Ok(())
     }
 
     /// Copies the target into the composite at column `x` (the first copy clears it).
-    fn copy_panel(&self, x: u32, clear: bool) -> Result<(), GpuError> {
+    fn copy_panel(&self, x: u32, clear: bool, read_back: bool) -> Result<Option<PendingRead>, GpuError> {
         let (Some(target), Some(composite)) = (&self.target, &self.composite) else {
             return Err(GpuError::NotReady("no panel rendered"));
         };
@@ -419,12 +426,94 @@ impl Renderer {
                     depth_or_array_layers: 1,
                 },
             );
+            let read = read_back.then(|| self.gpu.record_texture_read(&mut enc, composite));
             self.gpu.queue.submit([enc.finish()]);
+            read.map(|r| r.map())
         })
     }
 
     /// One panel: the whole frame into the target.
     fn draw(&mut self, frame: &Frame, opts: &DrawOptions) -> Result<(), GpuError> {
+        self.draw_panel(frame, opts, false)
+    }
+
+    /// Begins a frame of `n` panels side by side drawn one step at a time, each step one
+    /// submission (see [`Renderer::draw_deferred`]): a window then submits a step only
+    /// when the last is done, and never waits on a busy queue.
+    pub fn begin_panels(&mut self, n: usize) -> Result<(), GpuError> {
+        let pane = self.panel_size(n);
+        if n == 0 || pane.0 == 0 {
+            return Err(GpuError::Unsupported(format!(
+                "{n} panels side by side need an image at least {n} pixels wide"
+            )));
+        }
+        self.ensure_target(pane)?;
+        if n > 1
+            && self
+                .composite
+                .as_ref()
+                .is_none_or(|t| (t.width(), t.height()) != self.size)
+        {
+            self.composite = Some(resources::composite(&self.gpu, self.size)?);
+        }
+        self.panels = n;
+        Ok(())
+    }
+
+    /// Draws one panel (after [`Renderer::begin_panels`]) as [`Renderer::render`] does,
+    /// except that on the compute path the shading of the covered tiles is left to
+    /// [`Renderer::resolve_chunk`] calls: a fragment() that takes seconds is then spread
+    /// over several submissions, between which a window can show progress, or drop the
+    /// frame for a newer shader. Returns how many 8×8 tiles there are to shade (an upper
+    /// bound of the listed ones; 0 on the hardware path, which draws the whole panel).
+    pub fn draw_deferred(&mut self, frame: &Frame, opts: &DrawOptions) -> Result<u32, GpuError> {
+        let compute = opts.raster == Raster::Compute;
+        self.draw_panel(frame, opts, compute)?;
+        let (w, h) = self.panel_size(self.panels);
+        Ok(if compute { w.div_ceil(8) * h.div_ceil(8) } else { 0 })
+    }
+
+    /// Shades `count` of the covered tiles, from the `base`-th, of the panel begun with
+    /// [`Renderer::draw_deferred`], in one submission (not waited for); with `read_back`,
+    /// the panel is read back in the same submission.
+    pub fn resolve_chunk(&mut self, base: u32, count: u32, read_back: bool) -> Result<Option<PendingRead>, GpuError> {
+        let (Some(bound), Some(shading), Some(mut params), Some(target)) =
+            (&self.bound, &self.shading, self.deferred, &self.target)
+        else {
+            return Err(GpuError::NotReady("no deferred frame"));
+        };
+        let Some(pipeline) = shading.resolve_for(View::from_code(params.view).is_none_or(View::shades)) else {
+            return Err(GpuError::Internal("the resolve pipeline was not prepared".into()));
+        };
+        params.resolve_base = base;
+        let gpu = &self.gpu;
+        gpu.queue
+            .write_buffer(&self.buffers.params, 0, bytemuck::bytes_of(&params));
+        gpu.scoped("shading a chunk of the frame", || {
+            let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("resolve.chunk"),
+            });
+            let mut passes = Passes::new(None);
+            resolve::record_chunk(
+                &mut passes.compute(&mut enc, "resolve"),
+                pipeline,
+                [&bound.globals, &bound.shading],
+                count,
+            );
+            let read = read_back.then(|| gpu.record_texture_read(&mut enc, &target.output));
+            gpu.queue.submit([enc.finish()]);
+            read.map(|r| r.map())
+        })
+    }
+
+    /// Copies the panel just drawn into the side-by-side picture as the `k`-th, in one
+    /// submission; with `read_back`, the picture is read back in the same submission.
+    pub fn finish_panel(&mut self, k: usize, read_back: bool) -> Result<Option<PendingRead>, GpuError> {
+        let x = k as u32 * self.panel_size(self.panels).0;
+        self.copy_panel(x, k == 0, read_back)
+    }
+
+    fn draw_panel(&mut self, frame: &Frame, opts: &DrawOptions, defer: bool) -> Result<(), GpuError> {
         let shades = opts.view.shades();
         let shading = self.shading.as_mut().ok_or(GpuError::NotReady("no shader set"))?;
         shading.prepare(&self.gpu, shades)?;
@@ -562,7 +651,7 @@ impl Renderer {
             resolve::record(
                 &mut passes.compute(&mut enc, "resolve"),
                 shading,
-                resolve_pipeline,
+                (!defer).then_some(resolve_pipeline),
                 &self.util,
                 groups,
                 &target.resolve_dispatch,
@@ -573,6 +662,7 @@ impl Renderer {
             labels
         })?;
         self.profile_labels = labels;
+        self.deferred = defer.then_some(params);
         Ok(())
     }
 

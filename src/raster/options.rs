@@ -42,6 +42,9 @@ pub enum View {
     /// the light alone: Blinn-Phong with a white diffuse albedo,
     /// ka·Ia + Σ (I/r²)(max(0, n·l) + ks·max(0, n·h)^p)
     Light,
+    /// where your fragment() returns NaN (magenta) or an infinity (cyan), over a dim grey
+    /// of the rest
+    Nan,
 }
 
 impl View {
@@ -60,10 +63,15 @@ impl View {
         self as u32
     }
 
+    /// The view of a code.
+    pub fn from_code(code: u32) -> Option<View> {
+        View::all().iter().copied().find(|v| v.code() == code)
+    }
+
     /// Whether the view calls the user's fragment() (and background() for empty pixels;
     /// the other views have a black background).
     pub fn shades(self) -> bool {
-        matches!(self, View::Shaded | View::Wireframe)
+        matches!(self, View::Shaded | View::Wireframe | View::Nan)
     }
 
     /// The overdraw view counts fragments instead of keeping the nearest.

@@ -32,7 +32,7 @@ fn rt_resolve_classify(@builtin(global_invocation_id) gid: vec3<u32>) {
         for (var i = 0u; i < size.x * size.y; i++) {
             let p = origin + vec2<u32>(i % size.x, i / size.x);
             let pixel = vec2<f32>(p) + vec2<f32>(0.5);
-            textureStore(rt_output, vec2<i32>(p), rt_background_color(pixel));
+            textureStore(rt_output, vec2<i32>(p), rt_written(rt_background_color(pixel)));
         }
     }
 }
@@ -47,7 +47,7 @@ struct RtResolvePixel {
 
 fn rt_resolve_pixel(wg: vec3<u32>, groups: vec3<u32>, lid: vec3<u32>) -> RtResolvePixel {
     var r: RtResolvePixel;
-    let index = wg.y * groups.x + wg.x;
+    let index = rt_params.resolve_base + wg.y * groups.x + wg.x;
     let tile = rt_tiles[min(index, arrayLength(&rt_tiles) - 1u)];
     r.gid = vec2<u32>(tile & 0xffffu, tile >> 16u) * 8u + lid.xy;
     r.ok = index < atomicLoad(&rt_tile_count[0]) && r.gid.x < rt_params.width && r.gid.y < rt_params.height;
@@ -72,7 +72,7 @@ fn rt_resolve_main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups
     } else {
         color = rt_view_color_shaded(rt_fragment(r.key.x, r.pixel));
     }
-    textureStore(rt_output, vec2<i32>(r.gid), color);
+    textureStore(rt_output, vec2<i32>(r.gid), rt_written(color));
 }
 
 // The debug views, which never call fragment() (a pipeline of their own: see
@@ -92,5 +92,5 @@ fn rt_resolve_debug(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroup
     } else {
         color = rt_view_color_debug(rt_fragment(r.key.x, r.pixel));
     }
-    textureStore(rt_output, vec2<i32>(r.gid), color);
+    textureStore(rt_output, vec2<i32>(r.gid), rt_written(color));
 }

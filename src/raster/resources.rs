@@ -72,6 +72,58 @@ impl FrameBuffers {
     }
 }
 
+/// Whether a mesh of `vertices` and `triangles` fits this device: each of its buffers
+/// must fit one storage binding. Checked before a reload replaces anything.
+pub fn mesh_fits(limits: &wgpu::Limits, vertices: usize, triangles: usize) -> Result<(), GpuError> {
+    let limit = limits.max_storage_buffer_binding_size as u64;
+    let sizes = [
+        (
+            "vertex records",
+            vertices.max(1) as u64 * std::mem::size_of::<RtVertexRecord>() as u64,
+        ),
+        (
+            "vertices",
+            vertices.max(1) as u64 * std::mem::size_of::<RtVertexIn>() as u64,
+        ),
+        ("triangle indices", triangles.max(1) as u64 * 12),
+    ];
+    for (what, size) in sizes {
+        if size > limit {
+            let mesh = if vertices == 0 {
+                format!("a mesh of {triangles} triangles")
+            } else {
+                format!("a mesh of {vertices} vertices and {triangles} triangles")
+            };
+            return Err(GpuError::Limit {
+                what: format!("{mesh} ({what})"),
+                needed: format!("{size} bytes in one storage binding"),
+                limit: format!("{limit} bytes on this adapter"),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Whether a `width`×`height` render target fits this device: its visibility buffer
+/// (8 bytes a pixel) must fit one storage binding, its textures the largest side.
+pub fn target_fits(limits: &wgpu::Limits, width: u32, height: u32) -> Result<(), GpuError> {
+    check_size(width, height)?;
+    let bytes = width as u64 * height as u64 * 8;
+    let binding = limits.max_storage_buffer_binding_size as u64;
+    let side = limits.max_texture_dimension_2d;
+    if bytes > binding || width > side || height > side {
+        return Err(GpuError::Limit {
+            what: format!("a {width}×{height} render target"),
+            needed: format!(
+                "{bytes} bytes of visibility buffer in one storage binding, sides of {}",
+                width.max(height)
+            ),
+            limit: format!("{binding} bytes and {side} a side on this adapter"),
+        });
+    }
+    Ok(())
+}
+
 /// A mesh on the GPU.
 pub(super) struct MeshBuffers {
     pub vertex_in: wgpu::Buffer,
@@ -87,23 +139,8 @@ pub(super) struct MeshBuffers {
 impl MeshBuffers {
     /// Uploads `mesh`, refusing what a storage binding cannot hold.
     pub fn upload(gpu: &Gpu, mesh: &Mesh) -> Result<MeshBuffers, GpuError> {
-        let limit = gpu.device.limits().max_storage_buffer_binding_size as u64;
-        let record = std::mem::size_of::<RtVertexRecord>() as u64;
-        let out_size = mesh.positions.len().max(1) as u64 * record;
-        let index_size = mesh.indices.len().max(1) as u64 * 12;
-        for (what, size) in [("vertex records", out_size), ("triangle indices", index_size)] {
-            if size > limit {
-                return Err(GpuError::Limit {
-                    what: format!(
-                        "a mesh of {} vertices and {} triangles ({what})",
-                        mesh.positions.len(),
-                        mesh.indices.len()
-                    ),
-                    needed: format!("{size} bytes in one storage binding"),
-                    limit: format!("{limit} bytes on this adapter"),
-                });
-            }
-        }
+        mesh_fits(&gpu.device.limits(), mesh.positions.len(), mesh.indices.len())?;
+        let out_size = mesh.positions.len().max(1) as u64 * std::mem::size_of::<RtVertexRecord>() as u64;
         let mut verts: Vec<RtVertexIn> = (0..mesh.positions.len())
             .map(|i| RtVertexIn {
                 position: mesh.positions[i].extend(1.0).into(),
@@ -194,7 +231,7 @@ pub(super) fn check_size(width: u32, height: u32) -> Result<(), GpuError> {
 
 impl Target {
     pub fn new(gpu: &Gpu, width: u32, height: u32) -> Result<Target, GpuError> {
-        check_size(width, height)?;
+        target_fits(&gpu.device.limits(), width, height)?;
         let device = &gpu.device;
         gpu.scoped("allocating the render target", || {
             let output = texture(

@@ -19,7 +19,7 @@ pub struct RtParams {
     pub visibility: u32,
     pub depth_bits: u32,
     pub tuning: u32,
-    pub _pad0: u32,
+    pub resolve_base: u32,
     pub _pad1: u32,
     pub _pad2: u32,
     pub _pad3: u32,
@@ -155,7 +155,7 @@ mod tests {
                 visibility,
                 depth_bits,
                 tuning,
-                _pad0,
+                resolve_base,
                 _pad1,
                 _pad2,
                 _pad3

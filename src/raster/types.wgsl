@@ -22,7 +22,8 @@ struct RtParams {
     depth_bits: u32,
     // the optimisations that are on: RT_TUNE_* bits (options.rs, Switch)
     tuning: u32,
-    _pad0: u32,
+    // the first listed 8×8 tile a resolve dispatch shades (a frame resolved in chunks)
+    resolve_base: u32,
     _pad1: u32,
     _pad2: u32,
     _pad3: u32,

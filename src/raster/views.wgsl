@@ -65,8 +65,57 @@ fn rt_heat(count: u32) -> vec4<f32> {
 
 // Background pixels: background() in the views that shade, black in the others.
 fn rt_background_color(pixel: vec2<f32>) -> vec4<f32> {
+    if rt_params.view == RT_VIEW_NAN {
+        return rt_mark_non_finite(background(pixel));
+    }
     if rt_view_shades() {
         return background(pixel);
     }
     return vec4<f32>(0.0, 0.0, 0.0, 1.0);
+}
+
+// A float's class from its bits: 0 finite, 1 NaN, 2 +inf, 3 -inf. Bits, because WGSL
+// lets an implementation assume floats are finite (x != x may be folded to false).
+fn rt_float_class(x: f32) -> u32 {
+    let b = bitcast<u32>(x);
+    if (b & 0x7f800000u) != 0x7f800000u {
+        return 0u;
+    }
+    if (b & 0x007fffffu) != 0u {
+        return 1u;
+    }
+    return select(2u, 3u, (b >> 31u) != 0u);
+}
+
+// What both paths write for a colour: each component clamped to 0..1, NaN written as
+// 0, +inf as 1 and -inf as 0 (docs/conventions.md, "Colour").
+fn rt_written_component(x: f32) -> f32 {
+    switch rt_float_class(x) {
+        case 0u: { return clamp(x, 0.0, 1.0); }
+        case 2u: { return 1.0; }
+        default: { return 0.0; }
+    }
+}
+
+fn rt_written(c: vec4<f32>) -> vec4<f32> {
+    return vec4<f32>(rt_written_component(c.x), rt_written_component(c.y),
+                     rt_written_component(c.z), rt_written_component(c.w));
+}
+
+// --view nan: a colour with a NaN in magenta, one with an infinity (and no NaN) in
+// cyan, and a finite one as a dim grey, so that the marks stand out.
+fn rt_mark_non_finite(c: vec4<f32>) -> vec4<f32> {
+    let k = vec4<u32>(rt_float_class(c.x), rt_float_class(c.y), rt_float_class(c.z), rt_float_class(c.w));
+    if any(k == vec4<u32>(1u)) {
+        return vec4<f32>(1.0, 0.0, 1.0, 1.0);
+    }
+    if any(k != vec4<u32>(0u)) {
+        return vec4<f32>(0.0, 1.0, 1.0, 1.0);
+    }
+    let grey = dot(clamp(c.rgb, vec3<f32>(0.0), vec3<f32>(1.0)), vec3<f32>(0.299, 0.587, 0.114));
+    return vec4<f32>(vec3<f32>(0.15 + 0.3 * grey), 1.0);
+}
+
+fn rt_view_nan(f: Fragment, shaded: vec4<f32>) -> vec4<f32> {
+    return rt_mark_non_finite(shaded);
 }

@@ -3,7 +3,7 @@
 mod builtin;
 pub mod camera;
 pub mod mesh;
-mod obj;
+pub mod obj;
 pub mod texture;
 
 pub use builtin::builtin;

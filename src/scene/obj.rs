@@ -101,3 +101,35 @@ pub(super) fn load_obj(path: &Path) -> Result<Mesh, MeshError> {
     }
     Ok(mesh)
 }
+
+/// The triangles the faces of an OBJ file make (a polygon of n corners is n − 2), counted
+/// without loading anything else: a reload too large for the device is refused before
+/// its mesh is built.
+pub fn count_triangles(bytes: &[u8]) -> u64 {
+    bytes
+        .split(|&b| b == b'\n')
+        .filter_map(|line| {
+            let line = line.trim_ascii_start();
+            let rest = line.strip_prefix(b"f")?;
+            rest.first().is_some_and(|b| b.is_ascii_whitespace()).then_some(rest)
+        })
+        .map(|rest| {
+            // a comment ends the line
+            let rest = rest.split(|&b| b == b'#').next().unwrap_or_default();
+            let corners = rest
+                .split(|b| b.is_ascii_whitespace())
+                .filter(|t| !t.is_empty())
+                .count() as u64;
+            corners.saturating_sub(2)
+        })
+        .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn triangles_are_counted_as_a_fan_would_make_them() {
+        let obj = b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\n  f 1/1 2/2 3/3 4/4\nfo 1 2 3\nf\t1 2 3 # c\n";
+        assert_eq!(super::count_triangles(obj), 1 + 2 + 1);
+    }
+}

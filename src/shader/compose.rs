@@ -661,7 +661,11 @@ mod tests {
         };
         let d = compose(&user, naga::valid::Capabilities::default(), &broken).expect_err("broken stages");
         assert_eq!(d[0].file, INTERNAL_NAME, "{}", d[0].render());
-        assert!(d[0].notes.iter().any(|n| n.contains("please report")), "{}", d[0].render());
+        assert!(
+            d[0].notes.iter().any(|n| n.contains("please report")),
+            "{}",
+            d[0].render()
+        );
         assert!(compose(&user, naga::valid::Capabilities::default(), &Stages::default()).is_ok());
     }
 
