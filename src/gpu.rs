@@ -319,9 +319,18 @@ impl Gpu {
     pub fn read_texture_rgba8(&self, texture: &wgpu::Texture) -> Result<image::RgbaImage, GpuError> {
         let pending = self.start_texture_read(texture)?;
         self.wait()?;
-        pending
-            .try_take(self)
-            .unwrap_or_else(|| Err(GpuError::Readback("the map callback never ran".into())))
+        // Another thread's poll on this device may be the one that runs the callback,
+        // just after our wait returns: give it a moment.
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
+        loop {
+            if let Some(done) = pending.try_take(self) {
+                return done;
+            }
+            if std::time::Instant::now() > deadline {
+                return Err(GpuError::Readback("the map callback never ran".into()));
+            }
+            std::thread::sleep(std::time::Duration::from_micros(200));
+        }
     }
 
     /// Starts reading an RGBA8 texture back: the copy is submitted and the buffer's map
