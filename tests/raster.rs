@@ -291,7 +291,7 @@ fn atomics_32_and_64_give_identical_images() {
         if std::env::var("CI").is_ok_and(|v| v == "true") {
             panic!("CI=true: the Vulkan adapter should have 64-bit atomics");
         }
-        eprintln!("skipping: no 64-bit atomics here");
+        skip("no 64-bit atomics here");
         return;
     }
     let module = default_shader();
@@ -527,7 +527,7 @@ fn hardware_path_agrees_with_compute() {
         if std::env::var("CI").is_ok_and(|v| v == "true") {
             panic!("CI=true: lavapipe should offer PRIMITIVE_INDEX for the hardware path");
         }
-        eprintln!("skipping: no PRIMITIVE_INDEX here");
+        skip("no PRIMITIVE_INDEX here");
         return;
     }
     let module = default_shader();
@@ -657,7 +657,7 @@ fn native_and_emulated_wide_arithmetic_agree() {
         if std::env::var("CI").is_ok_and(|v| v == "true") {
             panic!("CI=true: the Vulkan adapter should have SHADER_INT64");
         }
-        eprintln!("skipping: no SHADER_INT64 here");
+        skip("no SHADER_INT64 here");
         return;
     }
     let module = default_shader();

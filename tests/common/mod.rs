@@ -17,7 +17,7 @@ pub fn gpu() -> Option<Arc<Gpu>> {
             if std::env::var("CI").is_ok_and(|v| v == "true") {
                 panic!("CI=true and no GPU adapter: {e}");
             }
-            eprintln!("skipping: no GPU adapter ({e})");
+            skip(&format!("no GPU adapter ({e})"));
             None
         }
     }
@@ -36,7 +36,7 @@ pub fn gl_gpu() -> Option<Arc<Gpu>> {
             if std::env::var("CI").is_ok_and(|v| v == "true") {
                 panic!("CI=true and no GL adapter: {e}");
             }
-            eprintln!("skipping: no GL adapter ({e})");
+            skip(&format!("no GL adapter ({e})"));
             None
         }
     }
@@ -48,7 +48,7 @@ pub fn corpus() -> Option<Vec<std::path::PathBuf>> {
         if std::env::var("CI").is_ok_and(|v| v == "true") {
             panic!("CI=true but RASTERTOY_MESH_CORPUS is not set");
         }
-        eprintln!("skipping: RASTERTOY_MESH_CORPUS is not set");
+        skip("RASTERTOY_MESH_CORPUS is not set (the public meshes: docs/meshes.md)");
         return None;
     };
     let mut out = Vec::new();
@@ -229,4 +229,35 @@ pub fn differences<T: PartialEq + Copy + std::fmt::Debug>(a: &[T], b: &[T]) -> (
         .collect();
     let n = diff.len();
     (n, diff.into_iter().take(5).collect())
+}
+
+/// The tests of this binary that skipped, with why.
+static SKIPPED: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
+
+/// Says, past the test harness's capture (which hides a passing test's output), that the
+/// running test skips and why; the binary's skips are counted when it exits.
+pub fn skip(why: &str) {
+    use std::io::Write;
+    let test = std::thread::current().name().unwrap_or("?").to_string();
+    let line = format!("skipped: {test}: {why}");
+    let _ = writeln!(std::io::stderr(), "{line}");
+    let mut all = SKIPPED.lock().unwrap_or_else(|e| e.into_inner());
+    if all.is_empty() {
+        // SAFETY: registers a plain function that only writes to stderr
+        unsafe { libc::atexit(summary) };
+    }
+    all.push(line);
+}
+
+extern "C" fn summary() {
+    use std::io::Write;
+    let all = SKIPPED.lock().unwrap_or_else(|e| e.into_inner());
+    let _ = writeln!(
+        std::io::stderr(),
+        "{} skipped in this test binary (they passed without checking anything):",
+        rastertoy::plural(all.len() as u64, "test")
+    );
+    for l in all.iter() {
+        let _ = writeln!(std::io::stderr(), "  {l}");
+    }
 }

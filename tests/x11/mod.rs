@@ -59,7 +59,7 @@ pub fn private_display(w: u32, h: u32) -> Option<Display> {
             if ci() {
                 panic!("CI=true and Xvfb cannot start: {e} (apt-get install xvfb)");
             }
-            eprintln!("skipping: no Xvfb ({e})");
+            super::common::skip(&format!("no Xvfb ({e})"));
             return None;
         }
     };
@@ -92,7 +92,7 @@ pub fn xdotool(display: &str, args: &[&str]) -> bool {
         }
         Err(e) if ci() => panic!("CI=true and xdotool is missing: {e} (apt-get install xdotool)"),
         Err(e) => {
-            eprintln!("skipping: no xdotool ({e})");
+            super::common::skip(&format!("no xdotool ({e})"));
             false
         }
     }
@@ -101,6 +101,16 @@ pub fn xdotool(display: &str, args: &[&str]) -> bool {
 /// Presses `key` in the rastertoy window (focused first: Xvfb has no window manager).
 pub fn key(display: &str, key: &str) -> bool {
     xdotool(display, &["windowfocus", "--sync", "key", key])
+}
+
+/// A private XDG_RUNTIME_DIR (mode 0700) for the processes the tests start, so that
+/// the window system's libraries do not complain that none is set.
+pub fn runtime_dir() -> PathBuf {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("xdg-runtime");
+    std::fs::create_dir_all(&dir).unwrap();
+    let _ = std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700));
+    dir
 }
 
 pub fn tmp(name: &str) -> PathBuf {
@@ -125,7 +135,7 @@ pub fn grab(display: &str) -> Option<image::RgbImage> {
             if ci() {
                 panic!("CI=true and xwd is missing: {e} (apt-get install x11-apps)");
             }
-            eprintln!("skipping the X screenshot: no xwd ({e})");
+            super::common::skip(&format!("no xwd ({e})"));
             return None;
         }
     };
@@ -157,14 +167,21 @@ impl Drop for App {
 
 impl App {
     pub fn start(display: &str, args: &[&str]) -> App {
-        let mut child = Command::new(bin())
-            .args(args)
+        App::start_in(display, args, None, &[])
+    }
+
+    /// [`App::start`] in folder `cwd`, with more environment.
+    pub fn start_in(display: &str, args: &[&str], cwd: Option<&std::path::Path>, env: &[(&str, &str)]) -> App {
+        let mut cmd = Command::new(bin());
+        cmd.args(args)
             .env("DISPLAY", display)
             .env_remove("WAYLAND_DISPLAY")
-            .stderr(Stdio::piped())
-            .stdout(Stdio::null())
-            .spawn()
-            .unwrap();
+            .env("XDG_RUNTIME_DIR", runtime_dir())
+            .envs(env.iter().copied());
+        if let Some(d) = cwd {
+            cmd.current_dir(d);
+        }
+        let mut child = cmd.stderr(Stdio::piped()).stdout(Stdio::null()).spawn().unwrap();
         let stderr = Arc::new(Mutex::new(String::new()));
         let sink = stderr.clone();
         let mut pipe = child.stderr.take().unwrap();
