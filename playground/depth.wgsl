@@ -3,7 +3,7 @@
 // close to the near plane. Linearised, d = near·far / (far − z·(far − near)).
 //
 // Try:  --near 0.01 (precision moves even closer to the eye)
-//       --depth-bits 8 and a far plane far away: the quantised z-buffer z-fights
+//       zfighting.wgsl: what too few bits of this depth do to a z-buffer
 //       mode = 1 to see raw NDC depth instead
 //
 // rastertoy: --mesh builtin:sphere:32

@@ -5,11 +5,12 @@
 // barycentric gradients (compute shaders have no dpdx), with trilinear filtering between
 // levels. Left: bilinear at full resolution only. Right: trilinear mipmapping.
 //
-// Try:  split = 0 or 1; show_level = 1 colours the mip level λ
+// Try:  --panel trilinear (one alone); show_level = 1 colours the mip level λ
 //
 // rastertoy: --mesh builtin:plane:1 --tex0 builtin:checker:8 --eye 0,0.12,1.0 --target 0,0,-0.3 --fov 50
 
-// @param split: f32 = 0.5 range(0, 1)
+// @panels bilinear | trilinear
+
 // @param repeat: f32 = 24.0 range(1, 64)
 // @param show_level: u32 = 0 range(0, 1)
 
@@ -22,7 +23,7 @@ fn fragment(in: Fragment) -> vec4<f32> {
         return vec4<f32>(saturate(lambda / 4.0), saturate(lambda / 4.0 - 1.0), 0.2, 1.0);
     }
     var c: vec4<f32>;
-    if in.pixel.x / globals.resolution.x < params.split {
+    if globals.panel == 0u {
         c = sample_bilinear(tex0, uv);
     } else {
         c = sample_trilinear(tex0, uv, duv_dx, duv_dy);

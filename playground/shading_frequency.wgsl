@@ -3,12 +3,16 @@
 //   Gouraud  lit once per vertex in vertex(), colours interpolated across the face
 //   Phong    normals interpolated, lit per pixel
 //
-// Try:  mode = 0, 1, 2; mode = 3 shows flat | Gouraud | Phong side by side
+// Each panel is the whole sphere, lit the same way: look at the highlight. Flat shows
+// the facets; Gouraud can only blend the colours of the vertices, so a highlight that
+// falls inside a face is lost or smeared into a star; Phong keeps it round.
+//
+// Try:  --panel Gouraud (one alone, or the overlay's panel choice)
 //       --mesh builtin:sphere:32 (the difference fades with more triangles)
 //
 // rastertoy: --mesh builtin:sphere:10
 
-// @param mode: u32 = 3 range(0, 3)
+// @panels flat | Gouraud | Phong
 
 fn light(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     let v = normalize(globals.eye.xyz - p);
@@ -28,12 +32,8 @@ fn vertex(in: VertexInput) -> VertexOutput {
 }
 
 fn fragment(in: Fragment) -> vec4<f32> {
-    var mode = params.mode;
-    if mode == 3u {
-        mode = u32(clamp(in.pixel.x / globals.resolution.x * 3.0, 0.0, 2.0));
-    }
     var c: vec3<f32>;
-    switch mode {
+    switch globals.panel {
         case 0u: { c = light(in.world_position, select(-in.face_normal, in.face_normal, in.front_facing)); }
         case 1u: { c = in.color.rgb; }
         default: { c = light(in.world_position, facing_normal(in)); }

@@ -1,6 +1,6 @@
 // The z-buffer, and why the painter's algorithm fails.
 //
-// Three triangles overlap cyclically: red over green, green over blue, blue over red.
+// Three triangles overlap cyclically: green over red, red over blue, blue over green.
 // The painter sorts whole triangles back to front by their centroid's depth and paints
 // them without a depth test, so the last one painted wins everywhere it lies, and no
 // order of whole triangles can be right. The z-buffer keeps, per pixel, the fragment
@@ -9,7 +9,7 @@
 // Try:  --visibility painter   (the painter alone)
 //       --visibility both      (painter left, z-buffer right)
 //       --mesh builtin:interpenetrating   (two triangles through each other)
-//       --depth-bits 6         (a coarse z-buffer: where depths are close, z-fighting)
+//       zfighting.wgsl         (too few depth bits: z-fighting)
 //
 // rastertoy: --mesh builtin:cyclic --eye 0,0,4 --target 0,0,0 --visibility both
 

@@ -7,7 +7,9 @@ bin=target/release/rastertoy
 mkdir -p playground/thumbs
 for f in playground/*.wgsl; do
   n=$(basename "$f" .wgsl)
-  "$bin" render "$f" --size 240x180 -o "playground/thumbs/$n.png"
+  # the lessons in panels get a wider picture, each panel about 240×180
+  panels=$(grep -m1 '^// @panels' "$f" | tr -cd '|' | wc -c || true)
+  count=$((panels + 1))
+  if grep -q '^// rastertoy:.*--visibility both' "$f"; then count=$((count * 2)); fi
+  "$bin" render "$f" --size "$((240 * count))x180" -o "playground/thumbs/$n.png"
 done
-"$bin" render playground/zbuffer.wgsl --size 240x180 --visibility zbuffer --depth-bits 6 --mesh builtin:interpenetrating -o playground/thumbs/z-fighting.png
-"$bin" render playground/blinn_phong.wgsl --size 240x180 --set strip=1 --set term=3 -o playground/thumbs/specular-strip.png

@@ -27,3 +27,12 @@ pub use shader::{Diagnostic, Diagnostics, ShadingModule, UserShader};
 pub fn compose(user: &UserShader, caps: naga::valid::Capabilities) -> Result<ShadingModule, Vec<Diagnostic>> {
     raster::compose(user, caps, Raster::Compute)
 }
+
+/// "1 triangle", "2 triangles": a count and its noun, for messages.
+pub fn plural(n: u64, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
+    }
+}

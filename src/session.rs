@@ -50,6 +50,8 @@ pub struct SessionSpec {
     pub filter: Filter,
     /// shader time of the first frame
     pub time: f32,
+    /// `--panel`: one of the shader's `// @panels`, by name or number, alone
+    pub panel: Option<String>,
 }
 
 impl Default for SessionSpec {
@@ -70,6 +72,7 @@ impl Default for SessionSpec {
             depth_bits: 0,
             filter: Filter::Bilinear,
             time: 0.0,
+            panel: None,
         }
     }
 }
@@ -91,6 +94,9 @@ pub enum SessionError {
     /// Camera values that make no picture.
     #[error("{0}")]
     Camera(String),
+    /// Options that do not go together, or do not fit the shader.
+    #[error("{0}")]
+    Options(String),
 }
 
 impl From<HardwareBuildError> for SessionError {
@@ -118,9 +124,21 @@ impl SessionSpec {
         }
     }
 
-    /// The panels side by side (one unless `--visibility both`).
-    pub fn panels(&self) -> Vec<DrawOptions> {
-        panels(self.draw_options(), self.visibility == VisibilityChoice::Both)
+    /// The panels side by side: one per `// @panels` name of the shader (or the one
+    /// `--panel` picks), each twice with `--visibility both`.
+    pub fn panels(&self, shader_panels: &[String]) -> Result<Vec<DrawOptions>, SessionError> {
+        let only = self
+            .panel
+            .as_deref()
+            .map(|c| crate::shader::panels::find_panel(shader_panels, c))
+            .transpose()
+            .map_err(SessionError::Options)?;
+        Ok(panels(
+            self.draw_options(),
+            self.visibility == VisibilityChoice::Both,
+            shader_panels.len(),
+            only,
+        ))
     }
 
     /// The user's shader file, or the embedded default.
@@ -145,15 +163,30 @@ impl SessionSpec {
     }
 }
 
-/// The panels of a frame: the painter beside the z-buffer when `side_by_side`.
-pub fn panels(draw: DrawOptions, side_by_side: bool) -> Vec<DrawOptions> {
-    if side_by_side && draw.raster == Raster::Compute {
-        [Visibility::Painter, Visibility::ZBuffer]
-            .map(|visibility| DrawOptions { visibility, ..draw })
-            .to_vec()
+/// The panels of a frame, left to right: one per shader panel (of `shader_panels`,
+/// or `only` that one), each as the painter beside the z-buffer when `side_by_side`.
+pub fn panels(draw: DrawOptions, side_by_side: bool, shader_panels: usize, only: Option<u32>) -> Vec<DrawOptions> {
+    let count = shader_panels.max(1) as u32;
+    let chosen: Vec<u32> = match only {
+        Some(k) if k < count => vec![k],
+        _ => (0..count).collect(),
+    };
+    let visibilities: &[Visibility] = if side_by_side && draw.raster == Raster::Compute {
+        &[Visibility::Painter, Visibility::ZBuffer]
     } else {
-        vec![draw]
-    }
+        std::slice::from_ref(&draw.visibility)
+    };
+    chosen
+        .iter()
+        .flat_map(|&panel| {
+            visibilities.iter().map(move |&visibility| DrawOptions {
+                visibility,
+                panel,
+                panel_count: count,
+                ..draw
+            })
+        })
+        .collect()
 }
 
 /// A session's inputs, read from disk.
@@ -208,7 +241,7 @@ impl Session {
         renderer.set_param_bytes(&module.params.bytes(&params))?;
         renderer.set_mesh(&mesh)?;
         renderer.resize(spec.size.0, spec.size.1)?;
-        let panels = spec.panels();
+        let panels = spec.panels(&module.panels)?;
         let pane = renderer.panel_size(panels.len());
         if pane.0 == 0 {
             return Err(GpuError::Unsupported(format!(
@@ -242,7 +275,10 @@ impl Session {
 
     /// Renders `frame` (every panel) into the renderer's output.
     pub fn render(&mut self, frame: &Frame) -> Result<(), GpuError> {
-        let panels = self.spec.panels();
+        let panels = self
+            .spec
+            .panels(&self.module.panels)
+            .map_err(|e| GpuError::Unsupported(e.to_string()))?;
         self.renderer.render_panels(frame, &panels)
     }
 

@@ -333,3 +333,39 @@ fn diagnostics_are_plain_when_piped() {
     assert!(e.contains("return_vec3.wgsl:2:12"), "{e}");
     assert!(e.contains("but this `return` gives `vec3<f32>`"), "{e}");
 }
+
+/// Mesh errors a learner meets: a missing file says why, another format says which
+/// ones are read, and a path from the shader's `// rastertoy:` line says so. No GPU
+/// needed: inputs are read before a device opens.
+#[test]
+fn mesh_errors_say_why_and_where_the_path_came_from() {
+    let out = tmp("mesh-errors.png");
+    let o = rastertoy(&[
+        "render",
+        "--mesh",
+        "/no/such/folder/cow.obj",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("No such file or directory"), "{}", stderr(&o));
+    let ply = tmp("bunny.ply");
+    std::fs::write(&ply, "ply\nformat ascii 1.0\nend_header\n").unwrap();
+    let o = rastertoy(&["render", "--mesh", ply.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("Wavefront OBJ"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("no triangles"), "{}", stderr(&o));
+    let shader = tmp("from-line.wgsl");
+    std::fs::write(
+        &shader,
+        "// a shader\n// rastertoy: --mesh not-here.obj\nfn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(1.0); }\n",
+    )
+    .unwrap();
+    let o = rastertoy(&["render", shader.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.contains("`not-here.obj` comes from the `// rastertoy:` line") && e.contains("(line 2)"),
+        "{e}"
+    );
+}

@@ -73,27 +73,11 @@ macro_rules! playground_golden {
 
 playground_golden!(default_shader, "default");
 playground_golden!(zbuffer_vs_painter, "zbuffer");
-playground_golden!(
-    z_fighting,
-    "zbuffer",
-    "--depth-bits",
-    "6",
-    "--visibility",
-    "zbuffer",
-    "--mesh",
-    "builtin:interpenetrating"
-);
+playground_golden!(z_fighting, "zfighting");
 playground_golden!(depth, "depth");
 playground_golden!(blinn_phong, "blinn_phong");
-playground_golden!(
-    blinn_phong_specular_strip,
-    "blinn_phong",
-    "--set",
-    "strip=1",
-    "--set",
-    "term=3"
-);
-playground_golden!(blinn_vs_phong, "blinn_phong", "--set", "model=2");
+playground_golden!(specular_exponent, "specular");
+playground_golden!(blinn_vs_phong, "blinn_vs_phong");
 playground_golden!(shading_frequency, "shading_frequency");
 playground_golden!(vertex_normals, "normals");
 playground_golden!(barycentric, "barycentric");
@@ -141,4 +125,157 @@ fn texture_mapping_spot() {
             ],
         ),
     );
+}
+
+/// The pixels of `img` that are not `bg`-like: the brightest channel over 60 (the
+/// playground's background is a dark gradient).
+fn covered(p: &image::Rgba<u8>) -> bool {
+    p.0[..3].iter().any(|&c| c > 60)
+}
+
+/// zfighting.wgsl: with its 10 depth bits, at least 10% of the covered pixels differ
+/// from f32 precision (24 bits), and at f32 precision the nearer (red) layer wins every
+/// pixel where the two overlap.
+#[test]
+fn z_fighting_fights_and_full_precision_has_one_winner() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let size = ["--size", "320x240"];
+    let fighting = render("zf-10", "playground/zfighting.wgsl", &size);
+    let clean = render(
+        "zf-24",
+        "playground/zfighting.wgsl",
+        &[size[0], size[1], "--depth-bits", "24"],
+    );
+    let (mut cover, mut differ) = (0usize, 0usize);
+    for (a, b) in fighting.pixels().zip(clean.pixels()) {
+        if covered(b) {
+            cover += 1;
+            differ += usize::from(a != b);
+        }
+    }
+    // the overlap: columns in the middle of the squares' width, between the red square's
+    // top and bottom in each (below it the blue one is seen beside it, not through it)
+    let (w, h) = clean.dimensions();
+    let red = |x: u32, y: u32| {
+        let p = clean.get_pixel(x, y).0;
+        covered(clean.get_pixel(x, y)) && p[0] > p[2]
+    };
+    let mut blue_in_overlap = 0;
+    for x in w * 4 / 9..w * 5 / 9 {
+        let rows: Vec<u32> = (0..h).filter(|&y| red(x, y)).collect();
+        let (Some(&top), Some(&bottom)) = (rows.first(), rows.last()) else {
+            continue;
+        };
+        blue_in_overlap += (top..=bottom).filter(|&y| !red(x, y)).count();
+    }
+    let share = differ as f64 / cover as f64;
+    eprintln!(
+        "zfighting.wgsl: {:.1}% of {cover} covered pixels differ at 10 bits",
+        share * 100.0
+    );
+    assert!(cover > 5000, "the layers cover {cover} pixels");
+    assert!(share >= 0.10, "only {:.1}% differ", share * 100.0);
+    assert_eq!(blue_in_overlap, 0, "the far layer shows through at full precision");
+}
+
+/// magnification.wgsl: texels are square. A 16×16 texture with every texel its own
+/// colour, nearest filtering, no grid: the runs of one colour along a row and along a
+/// column are as long, to 5%.
+#[test]
+fn magnification_texels_are_square() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let tex = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("texels-16.png");
+    image::RgbaImage::from_fn(16, 16, |x, y| image::Rgba([(x * 16) as u8, (y * 16) as u8, 128, 255]))
+        .save(&tex)
+        .unwrap();
+    let img = render(
+        "mag-square",
+        "playground/magnification.wgsl",
+        &[
+            "--size",
+            "960x300",
+            "--panel",
+            "nearest",
+            "--set",
+            "grid=0",
+            "--tex0",
+            tex.to_str().unwrap(),
+        ],
+    );
+    // the mean length of the whole runs (not the first or last, cut by the border)
+    let runs = |values: Vec<[u8; 4]>| {
+        let mut cuts = vec![0usize];
+        for i in 1..values.len() {
+            if values[i] != values[i - 1] {
+                cuts.push(i);
+            }
+        }
+        let whole: Vec<usize> = cuts.windows(2).skip(1).map(|c| c[1] - c[0]).collect();
+        assert!(whole.len() >= 2, "too few texels seen: {cuts:?}");
+        whole.iter().sum::<usize>() as f64 / whole.len() as f64
+    };
+    let (w, h) = img.dimensions();
+    let across = runs((0..w).map(|x| img.get_pixel(x, h / 2).0).collect());
+    let down = runs((0..h).map(|y| img.get_pixel(w / 2, y).0).collect());
+    eprintln!("magnification: a texel is {across:.1} × {down:.1} pixels");
+    assert!(
+        (across / down - 1.0).abs() < 0.05,
+        "texels are {across:.1} × {down:.1} pixels"
+    );
+}
+
+/// `// @panels`: each panel draws the whole mesh, centred in its own view, and
+/// `globals.panel` says which panel it is.
+#[test]
+fn every_panel_shows_the_whole_mesh() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let shader = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("three-panels.wgsl");
+    std::fs::write(
+        &shader,
+        "// @panels a | b | c\n\
+         fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(1.0, f32(globals.panel) * 0.5, 0.0, 1.0); }\n\
+         fn background(pixel: vec2<f32>) -> vec4<f32> { return vec4<f32>(0.0, 0.0, 0.0, 1.0); }\n",
+    )
+    .unwrap();
+    let img = render(
+        "three-panels",
+        shader.to_str().unwrap(),
+        &["--size", "600x200", "--mesh", "builtin:sphere:24"],
+    );
+    let pane = 200;
+    let mut boxes = Vec::new();
+    for k in 0..3u32 {
+        let (mut lo, mut hi) = ((u32::MAX, u32::MAX), (0, 0));
+        for y in 0..200 {
+            for x in k * pane..(k + 1) * pane {
+                let p = img.get_pixel(x, y).0;
+                if p[0] == 255 {
+                    assert!(
+                        (p[1] as i32 - (k as i32 * 255 / 2)).abs() <= 1,
+                        "panel {k} reads globals.panel {}",
+                        p[1]
+                    );
+                    lo = (lo.0.min(x - k * pane), lo.1.min(y));
+                    hi = (hi.0.max(x - k * pane), hi.1.max(y));
+                }
+            }
+        }
+        assert!(
+            lo.0 > 0 && lo.1 > 0 && hi.0 < pane - 1 && hi.1 < 199,
+            "panel {k} cuts the sphere: {lo:?}..{hi:?}"
+        );
+        let centre = ((lo.0 + hi.0) as f32 / 2.0, (lo.1 + hi.1) as f32 / 2.0);
+        assert!(
+            (centre.0 - 100.0).abs() < 3.0 && (centre.1 - 100.0).abs() < 3.0,
+            "panel {k} is not centred: {centre:?}"
+        );
+        boxes.push((lo, hi));
+    }
+    assert!(boxes.windows(2).all(|b| b[0] == b[1]), "the panels differ: {boxes:?}");
 }

@@ -583,3 +583,87 @@ fn field_barycentric_derivatives() {
         2.0 * T,
     );
 }
+
+/// OBJ's `vt` has v = 0 at the bottom of the image, rastertoy's uv (0, 0) is the top
+/// (docs/conventions.md): a quad whose vt (0, 0) is its bottom-left corner, with a
+/// texture whose top half is red, shows red at its top, as any OBJ viewer would.
+#[test]
+fn obj_texture_coordinates_put_the_image_the_right_way_up() {
+    let Some(gpu) = gpu() else { return };
+    let dir = std::env::temp_dir().join(format!("rastertoy-vt-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let obj = dir.join("quad.obj");
+    std::fs::write(
+        &obj,
+        "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3\nf 1/1 3/3 4/4\n",
+    )
+    .unwrap();
+    let png = dir.join("top-red.png");
+    image::RgbaImage::from_fn(8, 8, |_, y| {
+        if y < 4 {
+            image::Rgba([255, 0, 0, 255])
+        } else {
+            image::Rgba([0, 0, 255, 255])
+        }
+    })
+    .save(&png)
+    .unwrap();
+    let shader_file = dir.join("tex.wgsl");
+    std::fs::write(
+        &shader_file,
+        "fn fragment(in: Fragment) -> vec4<f32> { return sample_nearest(tex0, in.uv); }\n",
+    )
+    .unwrap();
+    let spec = rastertoy::SessionSpec {
+        shader: Some(shader_file),
+        mesh: obj.to_string_lossy().into_owned(),
+        textures: [Some(png.to_string_lossy().into_owned()), None, None, None],
+        size: (32, 32),
+        camera: rastertoy::CameraSpec {
+            eye: Some(Vec3::new(0.0, 0.0, 3.0)),
+            target: Some(Vec3::ZERO),
+            up: Some(Vec3::Y),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let mut s = rastertoy::Session::open(gpu, &spec).unwrap();
+    let img = s.render_image(&s.frame(0, 30.0)).unwrap();
+    assert_eq!(
+        img.get_pixel(16, 10).0,
+        [255, 0, 0, 255],
+        "the top of the quad is not red"
+    );
+    assert_eq!(
+        img.get_pixel(16, 22).0,
+        [0, 0, 255, 255],
+        "the bottom of the quad is not blue"
+    );
+}
+
+/// `Material` has no padding to fill: `Material(ka, kd, ks, shininess)` builds one, and a
+/// copy of `globals.material` can change one field (docs/shader-api.md).
+#[test]
+fn a_material_is_built_from_its_four_fields() {
+    let Some(gpu) = gpu() else { return };
+    let user = shader(
+        "fn fragment(in: Fragment) -> vec4<f32> {
+            var m = globals.material;
+            m.shininess = 8.0;
+            let own = Material(vec4<f32>(0.1), vec4<f32>(0.8, 0.2, 0.2, 1.0), vec4<f32>(0.5), 32.0);
+            return vec4<f32>(own.kd.rgb * (m.shininess / 8.0), 1.0);
+        }",
+    );
+    let mesh = big_triangle();
+    let cam = camera(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 0.1, 10.0);
+    let out = render(
+        &gpu,
+        gpu.has_atomics64,
+        &mesh,
+        cam,
+        (16, 16),
+        DrawOptions::default(),
+        &user,
+    );
+    assert_eq!(out.image.get_pixel(8, 8).0, [204, 51, 51, 255]);
+}

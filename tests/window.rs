@@ -294,3 +294,87 @@ fn window_options_match_render() {
         assert_window_matches_render(&d, shader, extra, &format!("options-{k}"));
     }
 }
+
+/// The documented keys work after a widget of the overlay was clicked: egui would take
+/// Tab for its focus and Space for the focused widget. Tab and F1 toggle the overlay,
+/// Space pauses, S and F12 write screenshots (named after the shader, in the current
+/// folder, the whole path said).
+#[test]
+fn the_documented_keys_work_after_a_widget_was_clicked() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let Some(d) = x11::private_display(800, 600) else {
+        return;
+    };
+    if grab(&d.name).is_none() {
+        return;
+    }
+    let dir = tmp("keys");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("green.wgsl");
+    std::fs::write(
+        &file,
+        "fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(0.0, 1.0, 0.0, 1.0); }\n\
+         fn background(pixel: vec2<f32>) -> vec4<f32> { return vec4<f32>(0.0, 1.0, 0.0, 1.0); }\n",
+    )
+    .unwrap();
+    let args = ["run", file.to_str().unwrap(), "--size", "640x480"];
+    let app = App::start_in(&d.name, &args, Some(&dir), &[("RUST_LOG", "rastertoy=debug")]);
+    let green = |p: [u8; 3]| p == [0, 255, 0];
+    // the overlay covers (150, 56) at the start
+    wait_pixel(&d.name, 400, 300, "the first frame", &app, green);
+    wait_pixel(&d.name, 150, 56, "the overlay", &app, |p| !green(p));
+    let click_view_choice = || {
+        assert!(x11::xdotool(
+            &d.name,
+            &[
+                "windowfocus",
+                "--sync",
+                "mousemove",
+                "--window",
+                "%1",
+                "60",
+                "78",
+                "click",
+                "1"
+            ]
+        ));
+        std::thread::sleep(Duration::from_millis(400));
+    };
+    click_view_choice();
+    x11::key(&d.name, "Tab");
+    wait_pixel(&d.name, 150, 56, "the overlay hidden by Tab", &app, green);
+    x11::key(&d.name, "F1");
+    wait_pixel(&d.name, 150, 56, "the overlay back by F1", &app, |p| !green(p));
+    click_view_choice();
+    for k in ["space", "s"] {
+        x11::key(&d.name, k);
+    }
+    std::thread::sleep(Duration::from_millis(1100));
+    x11::key(&d.name, "F12");
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while app.log().matches("screenshot written to").count() < 2 {
+        assert!(
+            Instant::now() < deadline,
+            "two screenshots were not written: {}",
+            app.log()
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let log = app.log();
+    assert!(log.contains("key Named(Space) handled"), "{log}");
+    let shots: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("green-") && n.ends_with(".png"))
+        .collect();
+    assert_eq!(shots.len(), 2, "{shots:?}");
+    let full = std::fs::canonicalize(dir.join(&shots[0])).unwrap();
+    assert!(
+        log.contains(&full.display().to_string()) || log.contains(&dir.join(&shots[0]).display().to_string()),
+        "{log}"
+    );
+}

@@ -68,10 +68,8 @@ pub struct SessionArgs {
 
 #[derive(clap::Args)]
 pub struct SceneArgs {
-    /// Mesh: an OBJ file, or a built-in: builtin:cube, builtin:sphere[:N] (about N² triangles),
-    /// builtin:icosphere[:N] (20·4^N), builtin:torus[:N] (N²), builtin:plane[:N] (2N²),
-    /// builtin:triangle, builtin:cyclic, builtin:interpenetrating
-    #[arg(long, default_value = "builtin:sphere")]
+    /// Mesh: an OBJ file, or builtin:NAME (--help lists them)
+    #[arg(long, default_value = "builtin:sphere", long_help = mesh_help())]
     pub mesh: String,
     /// Image size in pixels, WxH (at most 16384 each way)
     #[arg(long, default_value = "800x600", value_parser = parse_size)]
@@ -140,6 +138,22 @@ pub struct InputArgs {
     /// The filter that sample_filtered() uses (globals.texture_filter)
     #[arg(long, value_enum, default_value = "bilinear")]
     pub filter: Filter,
+    /// Draw only this one of the shader's `// @panels`, by name or number from 1, e.g.
+    /// --panel Gouraud [default: all of them, side by side]
+    #[arg(long, value_name = "NAME")]
+    pub panel: Option<String>,
+}
+
+/// `--mesh`'s long help: the formats, and every built-in with what it is.
+fn mesh_help() -> String {
+    let mut s = String::from(
+        "Mesh: a Wavefront OBJ file (v, vt, vn, f; polygons are split into fans; \
+         `v x y z r g b` vertex colours), or one of the built-ins:\n",
+    );
+    for (name, what) in rastertoy::scene::BUILTINS {
+        s.push_str(&format!("  builtin:{name:<22} {what}\n"));
+    }
+    s
 }
 
 impl SessionArgs {
@@ -169,6 +183,7 @@ impl SessionArgs {
             depth_bits: s.depth_bits.unwrap_or(0),
             filter: i.filter,
             time: self.time,
+            panel: i.panel.clone(),
         }
     }
 }
@@ -200,6 +215,22 @@ pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
     Ok(Vec3::from_array(v))
 }
 
+/// The shader file's `// rastertoy:` lines (line number, words), for errors about them.
+static FILE_DEFAULTS: std::sync::OnceLock<(String, Vec<(usize, Vec<String>)>)> = std::sync::OnceLock::new();
+
+/// "`x.obj` comes from line 9 of s.wgsl" when an error names a path that the shader
+/// file's `// rastertoy:` line gave.
+fn default_origin(message: &str) -> Option<String> {
+    let (file, lines) = FILE_DEFAULTS.get()?;
+    lines.iter().find_map(|(n, words)| {
+        words
+            .iter()
+            .filter(|w| !w.starts_with("--") && w.len() > 2)
+            .find(|w| message.contains(&format!("{w}:")) || message.contains(&format!("{w} ")))
+            .map(|w| format!("`{w}` comes from the `// rastertoy:` line of {file} (line {n}); paths there are relative to the current folder"))
+    })
+}
+
 /// `// rastertoy: --mesh builtin:plane --tex0 builtin:checker` lines in a shader file
 /// are default arguments for `run` and `render`: they go before the command line's own,
 /// which override them. This is how each playground shader opens with one command.
@@ -220,11 +251,20 @@ pub fn with_file_defaults(mut args: Vec<std::ffi::OsString>) -> Vec<std::ffi::Os
         return args;
     };
     let mut defaults: Vec<std::ffi::OsString> = Vec::new();
-    for line in text.lines() {
+    let mut lines = Vec::new();
+    for (n, line) in text.lines().enumerate() {
         if let Some(rest) = line.trim_start().strip_prefix("// rastertoy:") {
             defaults.extend(rest.split_whitespace().map(Into::into));
+            lines.push((n + 1, rest.split_whitespace().map(str::to_string).collect::<Vec<_>>()));
         }
     }
+    let name = args[insert_at.min(args.len())..]
+        .iter()
+        .filter_map(|a| a.to_str())
+        .find(|a| a.ends_with(".wgsl") && !a.starts_with('-'))
+        .unwrap_or_default()
+        .to_string();
+    let _ = FILE_DEFAULTS.set((name, lines));
     let tail = args.split_off(insert_at.min(args.len()));
     args.extend(defaults);
     args.extend(tail);
@@ -261,7 +301,13 @@ pub fn quiet_mesa() {
 pub fn report(e: &rastertoy::SessionError) {
     match e {
         rastertoy::SessionError::Shader(d) => rastertoy::shader::diagnostics::eprint_all(&d.0),
-        other => eprintln!("error: {other}"),
+        other => {
+            let message = other.to_string();
+            eprintln!("error: {message}");
+            if let Some(note) = default_origin(&message) {
+                eprintln!("  = note: {note}");
+            }
+        }
     }
 }
 

@@ -69,9 +69,9 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
             .with_context(|| format!("cannot write {}", path.display()))?;
         if args.frames == 1 {
             eprintln!(
-                "wrote {} ({w}x{h}, {} triangles, {})",
+                "wrote {} ({w}x{h}, {}, {})",
                 path.display(),
-                session.mesh.triangle_count(),
+                rastertoy::plural(session.mesh.triangle_count() as u64, "triangle"),
                 if session.renderer.atomics64() {
                     "64-bit atomics"
                 } else {

@@ -9,7 +9,8 @@ use std::process::ExitCode;
 pub struct RunArgs {
     #[command(flatten)]
     pub session: SessionArgs,
-    /// Write a screenshot of the rendered pixels here when the window closes (with --exit-after)
+    /// Write a screenshot of the last frame's rendered pixels here when the window closes
+    /// (by Esc, or after --exit-after frames)
     #[arg(long)]
     pub screenshot: Option<PathBuf>,
     /// Close the window after this many presented frames (for scripts and tests)

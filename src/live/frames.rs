@@ -137,7 +137,7 @@ impl Playground {
     pub fn tick(&mut self, size: (u32, u32)) -> Option<Shown> {
         let Some(mut f) = self.flight.frame.take() else {
             self.apply_reloads();
-            self.serve_inspect();
+            self.serve_inspect(false);
             if let Err(e) = self.start_frame(size) {
                 self.say(format!("render failed: {e}"));
             }
@@ -167,7 +167,7 @@ impl Playground {
         if self.apply_reloads() || self.generation() != f.generation {
             return None;
         }
-        self.serve_inspect();
+        self.serve_inspect(true);
         match self.next_step(&mut f, took) {
             Ok(true) => self.flight.frame = Some(f),
             Ok(false) => {

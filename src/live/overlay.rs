@@ -52,6 +52,7 @@ pub fn ui(ctx: &egui::Context, p: &mut Playground) {
     {
         p.message = None;
     }
+    labels(ctx, p);
     errors(ctx, p);
     status(ctx, p);
     if p.controls.overlay {
@@ -59,15 +60,82 @@ pub fn ui(ctx: &egui::Context, p: &mut Playground) {
     }
     let mut close = false;
     if let Some(info) = &p.inspector {
+        // the right-hand top corner, away from the errors (lower left) and the controls
+        // (upper left), and movable by its title; one value a line, never wrapped
+        let (panel, at) = p.inspected.clone().unwrap_or_default();
+        let screen = ctx.content_rect();
         egui::Window::new("pixel inspector")
-            .anchor(egui::Align2::RIGHT_TOP, [-8.0, 8.0])
+            .pivot(egui::Align2::RIGHT_TOP)
+            .default_pos([screen.right() - 8.0, screen.top() + 8.0])
+            .resizable(false)
             .show(ctx, |ui| {
-                ui.label(egui::RichText::new(inspector_text(info)).monospace());
+                if !panel.is_empty() {
+                    ui.label(egui::RichText::new(format!("panel: {panel}")).strong());
+                }
+                ui.add(
+                    egui::Label::new(egui::RichText::new(inspector_text(info)).monospace())
+                        .wrap_mode(egui::TextWrapMode::Extend),
+                );
                 close = ui.button("close").clicked();
             });
+        // a cross on the pixel
+        let painter = ctx.layer_painter(egui::LayerId::new(
+            egui::Order::Foreground,
+            egui::Id::unique("inspected"),
+        ));
+        let ppp = ctx.pixels_per_point();
+        let c = egui::pos2(at.x / ppp, at.y / ppp);
+        for (stroke, r) in [
+            (egui::Stroke::new(3.0, egui::Color32::BLACK), 7.0),
+            (egui::Stroke::new(1.0, egui::Color32::WHITE), 6.0),
+        ] {
+            painter.line_segment([c - egui::vec2(r, 0.0), c - egui::vec2(2.0, 0.0)], stroke);
+            painter.line_segment([c + egui::vec2(2.0, 0.0), c + egui::vec2(r, 0.0)], stroke);
+            painter.line_segment([c - egui::vec2(0.0, r), c - egui::vec2(0.0, 2.0)], stroke);
+            painter.line_segment([c + egui::vec2(0.0, 2.0), c + egui::vec2(0.0, r)], stroke);
+        }
     }
     if close {
         p.inspector = None;
+        p.inspected = None;
+    }
+}
+
+/// The panels' names on the picture, at the top of each, and the overdraw view's key.
+fn labels(ctx: &egui::Context, p: &Playground) {
+    let names = p.panel_names();
+    let screen = ctx.content_rect();
+    let painter = ctx.layer_painter(egui::LayerId::background());
+    let font = egui::FontId::proportional(14.0);
+    if !names.is_empty() {
+        let w = screen.width() / names.len() as f32;
+        for (k, n) in names.iter().enumerate() {
+            // at the bottom, where the controls (top left) do not cover them
+            let pos = egui::pos2(screen.left() + w * (k as f32 + 0.5), screen.bottom() - 8.0);
+            let galley = painter.layout_no_wrap(n.clone(), font.clone(), egui::Color32::WHITE);
+            let rect = egui::Align2::CENTER_BOTTOM.anchor_size(pos, galley.size()).expand(3.0);
+            painter.rect_filled(rect, 3.0, egui::Color32::from_black_alpha(160));
+            painter.galley(rect.min + egui::vec2(3.0, 3.0), galley, egui::Color32::WHITE);
+        }
+    }
+    if p.controls.view == View::Overdraw {
+        // the heat map of views.wgsl: log2(count)/3 from blue through green to red
+        let mut x = screen.left() + 8.0;
+        let y = screen.bottom() - if names.is_empty() { 26.0 } else { 50.0 };
+        for n in [1u32, 2, 3, 4, 8] {
+            let [r, g, b] = heat(n);
+            let label = if n == 8 {
+                "8+ layers".to_string()
+            } else {
+                format!("{n}")
+            };
+            let galley = painter.layout_no_wrap(label, font.clone(), egui::Color32::WHITE);
+            let swatch = egui::Rect::from_min_size(egui::pos2(x, y), egui::vec2(16.0, 16.0));
+            painter.rect_filled(swatch, 2.0, egui::Color32::from_rgb(r, g, b));
+            let width = galley.size().x;
+            painter.galley(egui::pos2(x + 20.0, y), galley, egui::Color32::WHITE);
+            x += 30.0 + width;
+        }
     }
 }
 
@@ -100,14 +168,19 @@ fn status(ctx: &egui::Context, p: &mut Playground) {
             "rendering at {rw}×{rh} (the largest this adapter's buffers hold), scaled to the window"
         ));
     }
+    if let Some((m, _)) = &p.message {
+        lines.push(m.clone());
+    }
     if lines.is_empty() && slow.is_none() {
         return;
     }
     let can_revert = p.can_revert();
     let mut action = None;
+    let screen = ctx.content_rect();
     egui::Window::new("status")
         .title_bar(false)
         .anchor(egui::Align2::RIGHT_BOTTOM, [-8.0, -8.0])
+        .max_width(screen.width() * 0.36)
         .resizable(false)
         .show(ctx, |ui| {
             for l in &lines {
@@ -145,7 +218,7 @@ fn errors(ctx: &egui::Context, p: &Playground) {
     let screen = ctx.content_rect();
     egui::Window::new("shader error")
         .anchor(egui::Align2::LEFT_BOTTOM, [8.0, -8.0])
-        .max_width(screen.width() - 16.0)
+        .max_width(screen.width() * 0.6)
         .max_height(screen.height() * 0.35)
         .resizable(false)
         .show(ctx, |ui| {
@@ -171,113 +244,155 @@ fn controls(ctx: &egui::Context, p: &mut Playground) {
     let frame_ms = p.flight.last_frame.map_or(p.frame_ms, |d| d.as_secs_f32() * 1e3);
     let params = p.session.module.params.params.clone();
     let hardware = p.hardware.clone();
-    let message = p.message.as_ref().map(|(m, _)| m.clone());
+    let panel_names = p.session.module.panels.clone();
     let mut actions = Vec::new();
     let c = &mut p.controls;
-    egui::Window::new("rastertoy").default_pos([8.0, 8.0]).show(ctx, |ui| {
-        ui.label(format!("{frame_ms:.1} ms  ({:.0} FPS)", 1000.0 / frame_ms.max(1e-3)));
-        ui.label(gpu.info.name.to_string());
-        ui.label(format!(
-            "{:?}, {}",
-            gpu.info.backend,
-            if atomics64 {
-                "64-bit atomics"
-            } else {
-                "32-bit atomics (depth pass + id pass)"
-            }
-        ));
-        ui.label(format!("{triangles} triangles"));
-        if let Some(m) = &message {
-            ui.label(egui::RichText::new(m).color(egui::Color32::YELLOW));
-        }
-        ui.separator();
-        choice(ui, "view", &mut c.view, View::all());
-        ui.add_enabled_ui(gpu.has_hardware_path, |ui| {
-            choice(ui, "rasterizer", &mut c.raster, &[Raster::Compute, Raster::Hardware]);
-        });
-        if c.raster == Raster::Hardware && hardware == HardwareState::Building {
-            ui.label("building the hardware path…");
-        }
-        choice(
-            ui,
-            "visibility",
-            &mut c.visibility,
-            &[Visibility::ZBuffer, Visibility::Painter],
-        );
-        ui.checkbox(&mut c.side_by_side, "painter | zbuffer side by side");
-        ui.add(egui::Slider::new(&mut c.depth_bits, 0..=24).text("depth bits (0 = f32)"));
-        choice(ui, "cull", &mut c.cull, &[Cull::None, Cull::Back, Cull::Front]);
-        choice(
-            ui,
-            "texture filter",
-            &mut c.filter,
-            &[Filter::Nearest, Filter::Bilinear, Filter::Bicubic, Filter::Trilinear],
-        );
-        ui.horizontal(|ui| {
-            if ui.button("reset camera (R)").clicked() {
-                actions.push(Action::ResetCamera);
-            }
-            if ui.button("screenshot (S)").clicked() {
-                actions.push(Action::Screenshot);
-            }
-            ui.checkbox(&mut c.paused, "pause (space)");
-        });
-        if !params.is_empty() {
-            ui.separator();
-            ui.label("parameters");
-            for (param, v) in params.iter().zip(c.params.iter_mut()) {
-                let (lo, hi) = param.range.unwrap_or((0.0, (param.default[0].abs() * 4.0).max(1.0)));
-                for (k, slot) in v.iter_mut().enumerate().take(param.ty.components()) {
-                    let label = if param.ty.components() == 1 {
-                        param.name.clone()
-                    } else {
-                        format!("{}.{}", param.name, ["x", "y", "z", "w"][k])
-                    };
-                    let integer = matches!(param.ty, ParamType::I32 | ParamType::U32);
-                    ui.add(
-                        egui::Slider::new(slot, lo..=hi)
-                            .text(label)
-                            .step_by(if integer { 1.0 } else { 0.0 }),
-                    );
+    // compact: one line of figures, the rest in sections that start closed (parameters
+    // open), kept above the lower part of the window where errors show
+    let screen = ctx.content_rect();
+    egui::Window::new("rastertoy")
+        .anchor(egui::Align2::LEFT_TOP, [8.0, 8.0])
+        .max_height(screen.height() * 0.55)
+        .max_width(280.0)
+        .resizable(false)
+        .show(ctx, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                ui.label(format!(
+                    "{frame_ms:.1} ms ({:.0} FPS) · {}",
+                    1000.0 / frame_ms.max(1e-3),
+                    crate::plural(triangles as u64, "triangle")
+                ));
+                if !panel_names.is_empty() {
+                    egui::ComboBox::from_label("panel")
+                        .selected_text(
+                            c.panel
+                                .and_then(|k| panel_names.get(k as usize))
+                                .map_or("all", |n| n.as_str()),
+                        )
+                        .show_ui(ui, |ui| {
+                            ui.selectable_value(&mut c.panel, None, "all");
+                            for (k, n) in panel_names.iter().enumerate() {
+                                ui.selectable_value(&mut c.panel, Some(k as u32), n);
+                            }
+                        });
                 }
-            }
-        }
-        ui.separator();
-        ui.collapsing("light and material", |ui| {
-            ui.add(egui::Slider::new(&mut c.light_strength, 0.0..=4.0).text("light strength I"));
-            let m = &mut c.lighting.material;
-            ui.add(egui::Slider::new(&mut m.ka[0], 0.0..=1.0).text("ka"));
-            m.ka[1] = m.ka[0];
-            m.ka[2] = m.ka[0];
-            ui.horizontal(|ui| {
-                ui.label("kd");
-                let mut rgb = [m.kd[0], m.kd[1], m.kd[2]];
-                ui.color_edit_button_rgb(&mut rgb);
-                m.kd[..3].copy_from_slice(&rgb);
+                choice(ui, "view", &mut c.view, View::all());
+                if !params.is_empty() {
+                    egui::CollapsingHeader::new("parameters")
+                        .default_open(true)
+                        .show(ui, |ui| param_sliders(ui, &params, &mut c.params));
+                }
+                egui::CollapsingHeader::new("rasterizer").show(ui, |ui| {
+                    ui.add_enabled_ui(gpu.has_hardware_path, |ui| {
+                        choice(ui, "rasterizer", &mut c.raster, &[Raster::Compute, Raster::Hardware]);
+                    });
+                    if c.raster == Raster::Hardware && hardware == HardwareState::Building {
+                        ui.label("building the hardware path…");
+                    }
+                    choice(
+                        ui,
+                        "visibility",
+                        &mut c.visibility,
+                        &[Visibility::ZBuffer, Visibility::Painter],
+                    );
+                    ui.checkbox(&mut c.side_by_side, "painter | zbuffer side by side");
+                    ui.add(egui::Slider::new(&mut c.depth_bits, 0..=24).text("depth bits (0 = f32)"));
+                    choice(ui, "cull", &mut c.cull, &[Cull::None, Cull::Back, Cull::Front]);
+                    choice(
+                        ui,
+                        "texture filter",
+                        &mut c.filter,
+                        &[Filter::Nearest, Filter::Bilinear, Filter::Bicubic, Filter::Trilinear],
+                    );
+                });
+                ui.collapsing("light and material", |ui| {
+                    ui.add(egui::Slider::new(&mut c.light_strength, 0.0..=4.0).text("light strength I"));
+                    let m = &mut c.lighting.material;
+                    ui.add(egui::Slider::new(&mut m.ka[0], 0.0..=1.0).text("ka"));
+                    m.ka[1] = m.ka[0];
+                    m.ka[2] = m.ka[0];
+                    ui.horizontal(|ui| {
+                        ui.label("kd");
+                        let mut rgb = [m.kd[0], m.kd[1], m.kd[2]];
+                        ui.color_edit_button_rgb(&mut rgb);
+                        m.kd[..3].copy_from_slice(&rgb);
+                    });
+                    ui.add(egui::Slider::new(&mut m.ks[0], 0.0..=1.0).text("ks"));
+                    m.ks[1] = m.ks[0];
+                    m.ks[2] = m.ks[0];
+                    ui.add(
+                        egui::Slider::new(&mut m.shininess, 1.0..=1000.0)
+                            .logarithmic(true)
+                            .text("shininess p"),
+                    );
+                    let a = &mut c.lighting.ambient;
+                    ui.add(egui::Slider::new(&mut a.x, 0.0..=2.0).text("ambient Ia"));
+                    a.y = a.x;
+                    a.z = a.x;
+                });
+                ui.collapsing("adapter", |ui| {
+                    ui.label(gpu.info.name.to_string());
+                    ui.label(format!(
+                        "{:?}, {}",
+                        gpu.info.backend,
+                        if atomics64 {
+                            "64-bit atomics"
+                        } else {
+                            "32-bit atomics (depth pass + id pass)"
+                        }
+                    ));
+                });
+                ui.collapsing("keys", |ui| {
+                    ui.label(
+                        egui::RichText::new(
+                            "drag: orbit · right/middle drag: pan · wheel: zoom\n\
+                     R: reset camera · Space: pause · ←/→: step\n\
+                     S or F12: screenshot · Ctrl+click: inspect a pixel\n\
+                     F1 or Tab: this overlay · Esc: quit",
+                        )
+                        .small(),
+                    );
+                    ui.horizontal(|ui| {
+                        if ui.button("reset camera").clicked() {
+                            actions.push(Action::ResetCamera);
+                        }
+                        if ui.button("screenshot").clicked() {
+                            actions.push(Action::Screenshot);
+                        }
+                        ui.checkbox(&mut c.paused, "pause");
+                    });
+                });
             });
-            ui.add(egui::Slider::new(&mut m.ks[0], 0.0..=1.0).text("ks"));
-            m.ks[1] = m.ks[0];
-            m.ks[2] = m.ks[0];
-            ui.add(
-                egui::Slider::new(&mut m.shininess, 1.0..=1000.0)
-                    .logarithmic(true)
-                    .text("shininess p"),
-            );
-            let a = &mut c.lighting.ambient;
-            ui.add(egui::Slider::new(&mut a.x, 0.0..=2.0).text("ambient Ia"));
-            a.y = a.x;
-            a.z = a.x;
         });
-        ui.separator();
-        ui.label(
-            egui::RichText::new(
-                "drag: orbit · right/middle drag: pan · wheel: zoom · R: reset\n\
-                 space: pause · ←/→: step · S/F12: screenshot · Ctrl+click: inspect · F1/Tab: overlay",
-            )
-            .small(),
-        );
-    });
     for a in actions {
         p.handle(a);
     }
+}
+
+/// A slider per `// @param` component.
+fn param_sliders(ui: &mut egui::Ui, params: &[crate::shader::params::Param], values: &mut [[f32; 4]]) {
+    for (param, v) in params.iter().zip(values.iter_mut()) {
+        let (lo, hi) = param.range.unwrap_or((0.0, (param.default[0].abs() * 4.0).max(1.0)));
+        for (k, slot) in v.iter_mut().enumerate().take(param.ty.components()) {
+            let label = if param.ty.components() == 1 {
+                param.name.clone()
+            } else {
+                format!("{}.{}", param.name, ["x", "y", "z", "w"][k])
+            };
+            let integer = matches!(param.ty, ParamType::I32 | ParamType::U32);
+            ui.add(
+                egui::Slider::new(slot, lo..=hi)
+                    .text(label)
+                    .step_by(if integer { 1.0 } else { 0.0 }),
+            );
+        }
+    }
+}
+
+/// `rt_heat` of views.wgsl: the overdraw view's colour for `count` fragments.
+fn heat(count: u32) -> [u8; 3] {
+    let t = ((count as f32).log2() / 3.0).clamp(0.0, 1.0);
+    let mix = |a: [f32; 3], b: [f32; 3], s: f32| [0, 1, 2].map(|i| a[i] + (b[i] - a[i]) * s);
+    let cold = mix([0.1, 0.2, 1.0], [0.1, 0.9, 0.2], (t * 2.0).clamp(0.0, 1.0));
+    mix(cold, [1.0, 0.15, 0.1], (t * 2.0 - 1.0).clamp(0.0, 1.0)).map(|c| (c * 255.0).round() as u8)
 }

@@ -90,6 +90,8 @@ pub struct Controls {
     pub light_strength: f32,
     /// the `// @param` values
     pub params: Vec<[f32; 4]>,
+    /// one of the shader's `// @panels` alone (None: all of them)
+    pub panel: Option<u32>,
 }
 
 /// The hardware path's pipelines for the shader in use: built on the reload worker when
@@ -145,6 +147,10 @@ pub struct Playground {
     /// a running mean of the frame time
     pub frame_ms: f32,
     pub inspector: Option<PixelInfo>,
+    /// the inspected pixel's panel name ("" with one panel) and its window position
+    pub inspected: Option<(String, Vec2)>,
+    /// the last frame's panels and inputs (the inspector redraws a panel to read it)
+    last_drawn: Option<(Vec<DrawOptions>, Frame)>,
     pub hardware: HardwareState,
     /// shaders installed so far (the hardware path is built for one of them)
     generation: u64,
@@ -231,6 +237,10 @@ impl Playground {
             lighting: Lighting::default_for(&session.camera, centre, radius),
             light_strength: 1.0,
             params: session.params.clone(),
+            panel: spec
+                .panel
+                .as_deref()
+                .and_then(|c| crate::shader::panels::find_panel(&session.module.panels, c).ok()),
         };
         Ok(Playground {
             time: spec.time,
@@ -246,6 +256,8 @@ impl Playground {
             frame: 0,
             frame_ms: 0.0,
             inspector: None,
+            inspected: None,
+            last_drawn: None,
             hardware,
             generation: 0,
             latency: None,
@@ -392,7 +404,7 @@ impl Playground {
                 Ok(()) => {
                     let n = mesh.triangle_count();
                     s.mesh = *mesh;
-                    self.say(format!("mesh reloaded: {n} triangles"));
+                    self.say(format!("mesh reloaded: {}", crate::plural(n as u64, "triangle")));
                 }
                 Err(e) => self.say(format!("{e}; keeping the previous mesh")),
             },
@@ -449,7 +461,12 @@ impl Playground {
     }
 
     /// A Ctrl+click that waited for the frame in flight.
-    pub(super) fn serve_inspect(&mut self) {
+    /// Mid-frame (`mid_frame`), only with one panel: another panel would be drawn again
+    /// over the frame in flight.
+    pub(super) fn serve_inspect(&mut self, mid_frame: bool) {
+        if mid_frame && self.last_panels > 1 {
+            return;
+        }
         if let Some(p) = self.pending_inspect.take() {
             self.inspect(p);
         }
@@ -488,6 +505,7 @@ impl Playground {
 
     /// The panels this frame draws.
     pub fn panels(&mut self) -> Vec<DrawOptions> {
+        let shader_panels = self.session.module.panels.len();
         if self.hardware_ready() {
             // the GPU's rasterizer has only the z-buffer at full precision, and no overdraw count
             let view = if self.controls.view == View::Overdraw {
@@ -495,12 +513,13 @@ impl Playground {
             } else {
                 self.controls.view
             };
-            return vec![DrawOptions {
+            let draw = DrawOptions {
                 cull: self.controls.cull,
                 view,
                 raster: Raster::Hardware,
                 ..Default::default()
-            }];
+            };
+            return panels(draw, false, shader_panels, self.controls.panel);
         }
         let c = &self.controls;
         let draw = DrawOptions {
@@ -510,7 +529,30 @@ impl Playground {
             depth_bits: c.depth_bits,
             ..Default::default()
         };
-        panels(draw, c.side_by_side)
+        panels(draw, c.side_by_side, shader_panels, c.panel)
+    }
+
+    /// The names of the panels this frame draws, left to right (empty for one unnamed).
+    pub fn panel_names(&self) -> Vec<String> {
+        let names = &self.session.module.panels;
+        let chosen: Vec<&String> = match self.controls.panel {
+            Some(k) if (k as usize) < names.len() => vec![&names[k as usize]],
+            _ => names.iter().collect(),
+        };
+        let both = self.controls.side_by_side && self.controls.raster == Raster::Compute;
+        let mut out = Vec::new();
+        for n in chosen {
+            if both {
+                out.push(format!("{n}, painter"));
+                out.push(format!("{n}, zbuffer"));
+            } else {
+                out.push(n.clone());
+            }
+        }
+        if out.is_empty() && both {
+            out = vec!["painter".into(), "zbuffer".into()];
+        }
+        out
     }
 
     /// The frame's inputs after `dt` seconds, for panels `pane` wide.
@@ -586,6 +628,7 @@ impl Playground {
         r.set_param_bytes(&bytes)?;
         let frame = self.frame_inputs(dt);
         self.last_panels = panels.len();
+        self.last_drawn = Some((panels.clone(), frame.clone()));
         self.mouse.clicked_this_frame = false;
         self.frame += 1;
         Ok((panels, frame))
@@ -621,15 +664,37 @@ impl Playground {
         }
     }
 
-    /// Writes the last frame's pixels to `path` (or `rastertoy-<unix seconds>.png`).
+    /// The name S gives a screenshot: the shader's name and the time (UTC),
+    /// `zbuffer-2026-12-14-211504.png`, in the current folder.
+    pub fn screenshot_name(&self) -> PathBuf {
+        let secs = SystemTime::now()
+            .duration_since(SystemTime::UNIX_EPOCH)
+            .map(|d| d.as_secs())
+            .unwrap_or(0);
+        let d = civil_date(secs);
+        let t = d.w as u64;
+        let stem = self
+            .opts
+            .spec
+            .shader
+            .as_deref()
+            .and_then(Path::file_stem)
+            .map_or("default".into(), |s| s.to_string_lossy().into_owned());
+        PathBuf::from(format!(
+            "{stem}-{:04}-{:02}-{:02}-{:02}{:02}{:02}.png",
+            d.x as u32,
+            d.y as u32,
+            d.z as u32,
+            t / 3600,
+            t / 60 % 60,
+            t % 60
+        ))
+    }
+
+    /// Writes the last frame's pixels to `path` (or [`Playground::screenshot_name`]),
+    /// and says where, with the whole path.
     pub fn screenshot(&mut self, path: Option<&Path>) {
-        let path = path.map(Path::to_path_buf).unwrap_or_else(|| {
-            let secs = SystemTime::now()
-                .duration_since(SystemTime::UNIX_EPOCH)
-                .map(|d| d.as_secs())
-                .unwrap_or(0);
-            PathBuf::from(format!("rastertoy-{secs}.png"))
-        });
+        let path = path.map(Path::to_path_buf).unwrap_or_else(|| self.screenshot_name());
         // the frame as shown; tests and scripts that draw without the window read it back
         let image = match self.last_image.clone() {
             Some(img) => Ok(img),
@@ -637,7 +702,10 @@ impl Playground {
         };
         match image {
             Ok(img) => match img.save(&path) {
-                Ok(()) => self.say(format!("screenshot: {}", path.display())),
+                Ok(()) => {
+                    let full = std::path::absolute(&path).unwrap_or(path);
+                    self.say(format!("screenshot written to {}", full.display()))
+                }
                 Err(e) => self.say(format!("cannot write {}: {e}", path.display())),
             },
             Err(e) => self.say(format!("screenshot failed: {e}")),
@@ -645,25 +713,43 @@ impl Playground {
     }
 
     /// The inspector on the pixel under `cursor`.
-    pub fn inspect(&mut self, cursor: Vec2) {
+    pub fn inspect(&mut self, window: Vec2) {
         let cursor = match self.scaled {
-            Some(((rw, rh), (ww, wh))) => cursor * Vec2::new(rw as f32 / ww as f32, rh as f32 / wh as f32),
-            None => cursor,
+            Some(((rw, rh), (ww, wh))) => window * Vec2::new(rw as f32 / ww as f32, rh as f32 / wh as f32),
+            None => window,
         };
         let (mut x, y) = (cursor.x.max(0.0) as u32, cursor.y.max(0.0) as u32);
-        if self.last_panels > 1 {
-            // the renderer holds the last panel drawn: the z-buffer, on the right
-            let pane = self.session.renderer.panel_size(self.last_panels).0.max(1);
-            if x < pane * (self.last_panels as u32 - 1) {
-                self.say("the inspector reads the z-buffer half (right)");
-                return;
+        let n = self.last_panels.max(1);
+        let names = self.panel_names();
+        let mut panel = String::new();
+        if n > 1 {
+            let pane = self.session.renderer.panel_size(n).0.max(1);
+            let k = ((x / pane) as usize).min(n - 1);
+            x -= pane * k as u32;
+            panel = names.get(k).cloned().unwrap_or_default();
+            // the renderer holds the last panel drawn: another one is drawn again
+            if k != n - 1 {
+                let Some((panels, frame)) = self.last_drawn.clone() else {
+                    return;
+                };
+                let Some(opts) = panels.get(k) else { return };
+                if let Err(e) = self.session.renderer.draw(&frame, opts) {
+                    self.say(format!("inspector: {e}"));
+                    return;
+                }
+                // the next frame draws every panel again, the last one last
             }
-            x -= pane * (self.last_panels as u32 - 1);
         }
         match self.session.renderer.inspect(x, y) {
             Ok(info) => {
-                eprintln!("{}", inspector_text(&info));
+                let named = if panel.is_empty() {
+                    String::new()
+                } else {
+                    format!("panel {panel}: ")
+                };
+                eprintln!("{named}{}", inspector_text(&info).replace('\n', "\n  "));
                 self.inspector = Some(info);
+                self.inspected = Some((panel, window));
             }
             Err(e) => self.say(format!("inspector: {e}")),
         }

@@ -26,9 +26,10 @@ use winit::window::{Window, WindowId};
 #[derive(Debug, thiserror::Error)]
 pub enum WindowError {
     #[error(
-        "no display reachable ({0}).\n\
+        "no display reachable: {}\n\
          The playground needs a window (X11 or Wayland: is DISPLAY or WAYLAND_DISPLAY set?).\n\
-         Without one, `rastertoy render` writes the same picture to a PNG."
+         Without one, `rastertoy render` writes the same picture to a PNG.",
+        without_source_location(&.0.to_string())
     )]
     NoDisplay(winit::error::EventLoopError),
     #[error(transparent)]
@@ -110,6 +111,12 @@ pub fn run(opts: RunOptions) -> Result<(), WindowError> {
     };
     event_loop.set_control_flow(ControlFlow::WaitUntil(Instant::now() + POLL));
     let result = event_loop.run_app(&mut app);
+    // --screenshot without --exit-after: the last frame, when the window closes
+    if let Some(p) = app.playground.as_mut() {
+        if let (None, Some(path)) = (p.opts.exit_after, p.opts.screenshot.clone()) {
+            p.screenshot(Some(&path));
+        }
+    }
     // Tear down in order: the surface before its window, then the presenting device's
     // objects, before the display goes. The presenting device only ever presents, so
     // waiting for it is quick.
@@ -284,22 +291,17 @@ impl App {
     }
 
     /// The documented keys.
-    fn key(&mut self, key: Key, event_loop: &ActiveEventLoop) {
+    fn key(&mut self, key: &Key, event_loop: &ActiveEventLoop) {
         // for measuring input latency against the time a key was sent
         let unix = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
             .map_or(0.0, |d| d.as_secs_f64());
         log::debug!("key {key:?} handled at {unix:.4} (unix seconds)");
-        let action = match key.as_ref() {
-            Key::Named(NamedKey::F1) | Key::Named(NamedKey::Tab) => Action::ToggleOverlay,
-            Key::Named(NamedKey::Space) => Action::TogglePause,
-            Key::Named(NamedKey::ArrowRight) => Action::Step(1.0 / 60.0),
-            Key::Named(NamedKey::ArrowLeft) => Action::Step(-1.0 / 60.0),
-            Key::Named(NamedKey::F12) => Action::Screenshot,
-            Key::Named(NamedKey::Escape) => return event_loop.exit(),
-            Key::Character(c) if c.eq_ignore_ascii_case("s") => Action::Screenshot,
-            Key::Character(c) if c.eq_ignore_ascii_case("r") => Action::ResetCamera,
-            _ => return,
+        let Some(action) = key_action(key) else {
+            if *key == Key::Named(NamedKey::Escape) {
+                event_loop.exit();
+            }
+            return;
         };
         if let Some(p) = self.playground.as_mut() {
             p.handle(action);
@@ -326,6 +328,18 @@ impl ApplicationHandler for App {
             self.input = true;
         }
         let Some(s) = self.surface.as_mut() else { return };
+        // The documented keys come before egui, which would take Tab for widget focus
+        // and Space for the focused widget; only a text field being typed in keeps them.
+        if let WindowEvent::KeyboardInput { event: k, .. } = &event {
+            let ours = key_action(&k.logical_key).is_some() || k.logical_key == Key::Named(NamedKey::Escape);
+            if ours && !typing(&self.egui) {
+                if k.state == ElementState::Pressed {
+                    let key = k.logical_key.clone();
+                    self.key(&key, event_loop);
+                }
+                return;
+            }
+        }
         let egui_wants = s.egui_state.on_window_event(&s.window, &event).consumed;
         let height = s.config.height as f32;
         match event {
@@ -340,7 +354,7 @@ impl ApplicationHandler for App {
             WindowEvent::RedrawRequested => {}
             WindowEvent::ModifiersChanged(m) => self.ctrl = m.state().control_key(),
             WindowEvent::KeyboardInput { event, .. } if !egui_wants && event.state == ElementState::Pressed => {
-                self.key(event.logical_key, event_loop)
+                self.key(&event.logical_key, event_loop)
             }
             WindowEvent::CursorMoved { position, .. } => {
                 let Some(playground) = self.playground.as_mut() else {
@@ -537,4 +551,51 @@ fn upload(gpu: &Gpu, frame: &mut Option<wgpu::Texture>, img: &image::RgbaImage) 
             depth_or_array_layers: 1,
         },
     );
+}
+
+/// What a documented key does (Esc, which closes the window, aside).
+fn key_action(key: &Key) -> Option<Action> {
+    Some(match key.as_ref() {
+        Key::Named(NamedKey::F1) | Key::Named(NamedKey::Tab) => Action::ToggleOverlay,
+        Key::Named(NamedKey::Space) => Action::TogglePause,
+        Key::Named(NamedKey::ArrowRight) => Action::Step(1.0 / 60.0),
+        Key::Named(NamedKey::ArrowLeft) => Action::Step(-1.0 / 60.0),
+        Key::Named(NamedKey::F12) => Action::Screenshot,
+        Key::Character(c) if c.eq_ignore_ascii_case("s") => Action::Screenshot,
+        Key::Character(c) if c.eq_ignore_ascii_case("r") => Action::ResetCamera,
+        _ => return None,
+    })
+}
+
+/// Whether a text field (a slider's number being typed, say) has the keyboard focus.
+fn typing(ctx: &egui::Context) -> bool {
+    ctx.memory(|m| m.focused())
+        .is_some_and(|id| egui::text_edit::TextEditState::load(ctx, id).is_some())
+}
+
+/// winit's "os error at /path/to/winit/src/…/mod.rs:765: the reason" without the build
+/// path, which says nothing to a user.
+fn without_source_location(message: &str) -> String {
+    match message.split_once("os error at ") {
+        Some((head, rest)) => {
+            // the location ends at the first ": " after "file.rs:line"
+            let reason = rest.split_once(": ").map_or(rest, |(_, r)| r);
+            format!("{head}{reason}")
+        }
+        None => message.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn winit_errors_lose_their_build_path() {
+        let m = "os error at /root/.cargo/registry/src/x/winit-0.30.13/src/platform_impl/linux/mod.rs:765: \
+                 neither WAYLAND_DISPLAY nor WAYLAND_SOCKET nor DISPLAY is set.";
+        assert_eq!(
+            super::without_source_location(m),
+            "neither WAYLAND_DISPLAY nor WAYLAND_SOCKET nor DISPLAY is set."
+        );
+        assert_eq!(super::without_source_location("plain"), "plain");
+    }
 }

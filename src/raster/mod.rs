@@ -433,7 +433,7 @@ impl Renderer {
     }
 
     /// One panel: the whole frame into the target.
-    fn draw(&mut self, frame: &Frame, opts: &DrawOptions) -> Result<(), GpuError> {
+    pub fn draw(&mut self, frame: &Frame, opts: &DrawOptions) -> Result<(), GpuError> {
         self.draw_panel(frame, opts, false)
     }
 
@@ -544,6 +544,7 @@ impl Renderer {
             .ok_or(GpuError::Internal("the resolve pipeline was not prepared".into()))?;
         let (w, h) = (target.width, target.height);
         let tuning = opts.effective_tuning();
+        let (depth_near, depth_far) = depth_range(&frame.camera, mesh.sphere);
         let params = RtParams {
             width: w,
             height: h,
@@ -562,9 +563,12 @@ impl Renderer {
             },
             depth_bits: opts.depth_bits.min(24),
             tuning: tuning.bits(),
+            depth_near,
+            depth_far,
             ..Default::default()
         };
         let mut globals = frame.globals(w, h);
+        (globals.panel, globals.panel_count) = (opts.panel, opts.panel_count.max(1));
         for (slot, t) in globals.texture_size.iter_mut().zip(&self.textures) {
             let (tw, th) = (t.size.0 as f32, t.size.1 as f32);
             *slot = [tw, th, 1.0 / tw, 1.0 / th];
@@ -723,5 +727,19 @@ mod tests {
         assert_eq!(linear_groups(1), (1, 1));
         assert_eq!(linear_groups(65536), (1024, 1));
         assert_eq!(linear_groups(65537), (1024, 2));
+    }
+}
+
+/// The distances along the view that the mesh spans: its bounding sphere, within the
+/// near and far planes (the depth view's black and white).
+fn depth_range(camera: &crate::Camera, (centre, radius): (glam::Vec3, f32)) -> (f32, f32) {
+    let forward = (camera.target - camera.eye).normalize_or_zero();
+    let d = (centre - camera.eye).dot(forward);
+    let near = (d - radius).clamp(camera.near, camera.far);
+    let far = (d + radius).clamp(camera.near, camera.far);
+    if far > near {
+        (near, far)
+    } else {
+        (camera.near, camera.far)
     }
 }

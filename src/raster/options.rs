@@ -25,7 +25,7 @@ pub enum View {
     /// your fragment()
     #[default]
     Shaded,
-    /// NDC depth, normalised to the visible range (near black, far white)
+    /// linear depth over the distances the mesh spans (near black, far white)
     Depth,
     /// normalised interpolated normal n as n·0.5+0.5
     Normal,
@@ -35,7 +35,7 @@ pub enum View {
     Barycentric,
     /// RGB = (id+1) as a 24-bit big-endian number, black background
     TriangleId,
-    /// fragments per pixel (no depth test) as a heatmap
+    /// fragments per pixel (no depth test) as a heatmap: 1 blue, 3 green, 8 or more red
     Overdraw,
     /// your fragment() with the triangle edges drawn over it
     Wireframe,
@@ -213,6 +213,9 @@ pub struct DrawOptions {
     /// Triangles whose clamped bounding box has at most this many pixels are
     /// walked by one thread; larger ones are binned to 16×16 tiles.
     pub small_area: u32,
+    /// which of the shader's `// @panels` this is (`globals.panel`), of `panel_count`
+    pub panel: u32,
+    pub panel_count: u32,
 }
 
 impl Default for DrawOptions {
@@ -225,6 +228,8 @@ impl Default for DrawOptions {
             raster: Raster::Compute,
             tuning: Tuning::default(),
             small_area: 256,
+            panel: 0,
+            panel_count: 1,
         }
     }
 }

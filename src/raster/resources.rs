@@ -134,6 +134,8 @@ pub(super) struct MeshBuffers {
     pub deferred: wgpu::Buffer,
     pub vertex_count: u32,
     pub triangle_count: u32,
+    /// the bounding sphere (centre, radius), for the depth view's range
+    pub sphere: (glam::Vec3, f32),
 }
 
 impl MeshBuffers {
@@ -173,6 +175,7 @@ impl MeshBuffers {
             deferred: buffer(device, "mesh.deferred", (indices.len() / 3 * 4) as u64, STORAGE),
             vertex_count: mesh.positions.len() as u32,
             triangle_count: mesh.indices.len() as u32,
+            sphere: mesh.bounding_sphere(),
         })
     }
 }

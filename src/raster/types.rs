@@ -20,8 +20,8 @@ pub struct RtParams {
     pub depth_bits: u32,
     pub tuning: u32,
     pub resolve_base: u32,
-    pub _pad1: u32,
-    pub _pad2: u32,
+    pub depth_near: f32,
+    pub depth_far: f32,
     pub _pad3: u32,
 }
 
@@ -91,9 +91,9 @@ pub struct Globals {
     pub material: Material,
     pub texture_size: [[f32; 4]; 4],
     pub texture_filter: u32,
+    pub panel: u32,
+    pub panel_count: u32,
     pub _pad0: u32,
-    pub _pad1: u32,
-    pub _pad2: u32,
 }
 
 #[cfg(test)]
@@ -156,8 +156,8 @@ mod tests {
                 depth_bits,
                 tuning,
                 resolve_base,
-                _pad1,
-                _pad2,
+                depth_near,
+                depth_far,
                 _pad3
             ]
         );
@@ -199,9 +199,8 @@ mod tests {
                 material,
                 texture_size,
                 texture_filter,
-                _pad0,
-                _pad1,
-                _pad2
+                panel,
+                panel_count
             ]
         );
     }

@@ -24,8 +24,10 @@ struct RtParams {
     tuning: u32,
     // the first listed 8×8 tile a resolve dispatch shades (a frame resolved in chunks)
     resolve_base: u32,
-    _pad1: u32,
-    _pad2: u32,
+    // the mesh's range of distance along the view (its bounding sphere, within near and
+    // far), for the depth view
+    depth_near: f32,
+    depth_far: f32,
     _pad3: u32,
 }
 

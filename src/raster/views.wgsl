@@ -7,8 +7,11 @@ fn rt_view_shaded(f: Fragment, shaded: vec4<f32>) -> vec4<f32> {
     return shaded;
 }
 
+// linear depth over the distances the mesh spans (near black, far white): NDC depth
+// itself crowds close to 1 and looks flat grey
 fn rt_view_depth(f: Fragment, shaded: vec4<f32>) -> vec4<f32> {
-    return vec4<f32>(vec3<f32>(f.depth), 1.0);
+    let span = max(rt_params.depth_far - rt_params.depth_near, 1e-6);
+    return vec4<f32>(vec3<f32>(clamp((f.linear_depth - rt_params.depth_near) / span, 0.0, 1.0)), 1.0);
 }
 
 fn rt_view_normal(f: Fragment, shaded: vec4<f32>) -> vec4<f32> {

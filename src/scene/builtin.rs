@@ -40,6 +40,10 @@ pub const BUILTINS: &[(&str, &str)] = &[
         "three triangles that overlap in a cycle (no painter's order exists)",
     ),
     ("interpenetrating", "two triangles that pass through each other"),
+    (
+        "layers",
+        "two overlapping squares 0.01 apart, blue under red: nearly coplanar, for z-fighting",
+    ),
 ];
 
 /// `builtin:cube, builtin:sphere[:N], …`
@@ -67,6 +71,7 @@ pub fn builtin(spec: &str) -> Result<Mesh, MeshError> {
         "triangle" if arg.is_none() => Ok(rgb_triangle()),
         "cyclic" if arg.is_none() => Ok(cyclic()),
         "interpenetrating" if arg.is_none() => Ok(interpenetrating()),
+        "layers" if arg.is_none() => Ok(layers()),
         _ => Err(MeshError::UnknownBuiltin(spec.to_string())),
     }
 }
@@ -249,6 +254,31 @@ pub fn interpenetrating() -> Mesh {
         m.indices.push([base, base + 1, base + 2]);
     }
     flat(m)
+}
+
+/// Two 2×2 squares in the xz plane that overlap over half their area: a blue one at
+/// y = 0 (triangles 0 and 1) and a red one 0.01 above it, shifted by 1 in x. Nearly
+/// coplanar surfaces: z-fighting, when depth has too few bits for the gap.
+pub fn layers() -> Mesh {
+    let mut m = Mesh::default();
+    for (x0, y, colour) in [
+        (-1.5, 0.0, Vec4::new(0.2, 0.35, 0.9, 1.0)),
+        (-0.5, 0.01, Vec4::new(0.9, 0.25, 0.2, 1.0)),
+    ] {
+        let base = m.positions.len() as u32;
+        for (x, z) in [(0.0, 1.0), (2.0, 1.0), (2.0, -1.0), (0.0, -1.0)] {
+            m.positions.push(Vec3::new(x0 + x, y, z));
+            m.colors.push(colour);
+            m.uvs.push(Vec2::new(x / 2.0, (1.0 - z) / 2.0));
+            m.normals.push(Vec3::Y);
+        }
+        // counter-clockwise seen from above
+        m.indices.push([base, base + 1, base + 2]);
+        m.indices.push([base, base + 2, base + 3]);
+    }
+    m.has_uv = true;
+    m.normals_from_file = true;
+    m
 }
 
 /// A unit icosphere: an icosahedron whose faces are split in four `levels` times, the

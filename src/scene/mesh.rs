@@ -42,6 +42,9 @@ pub enum Normals {
     Area,
     /// averaged face normals weighted by the face's angle at the vertex
     Angle,
+    /// each triangle its own face normal (its vertices split), for flat shading of a
+    /// mesh that has smooth normals or none
+    Flat,
 }
 
 impl Normals {
@@ -52,6 +55,7 @@ impl Normals {
             Normals::Unweighted => Some(NormalWeighting::Unweighted),
             Normals::Area => Some(NormalWeighting::Area),
             Normals::Angle => Some(NormalWeighting::Angle),
+            Normals::Flat => None,
         }
     }
 }
@@ -104,6 +108,9 @@ impl Mesh {
         if let Some(w) = normals.weighting() {
             mesh.recompute_normals(w);
         }
+        if normals == Normals::Flat {
+            mesh.split_flat();
+        }
         Ok(mesh)
     }
 
@@ -131,6 +138,30 @@ impl Mesh {
         let c = (lo + hi) * 0.5;
         let r = finite().map(|p| p.distance(c)).fold(0.0f32, f32::max);
         (c, if r > 0.0 && r.is_finite() { r } else { 1.0 })
+    }
+
+    /// Gives every triangle three vertices of its own, with the face normal
+    /// n = (b − a) × (c − a) / ‖…‖: flat shading from any mesh.
+    pub fn split_flat(&mut self) {
+        let mut m = Mesh {
+            normals_from_file: true,
+            has_uv: self.has_uv,
+            ..Default::default()
+        };
+        for t in &self.indices {
+            let p = t.map(|i| self.positions[i as usize]);
+            let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
+            let base = m.positions.len() as u32;
+            for &i in t {
+                let i = i as usize;
+                m.positions.push(self.positions[i]);
+                m.normals.push(n);
+                m.uvs.push(self.uvs.get(i).copied().unwrap_or_default());
+                m.colors.push(self.colors.get(i).copied().unwrap_or(glam::Vec4::ONE));
+            }
+            m.indices.push([base, base + 1, base + 2]);
+        }
+        *self = m;
     }
 
     /// Fills `normals` with averaged face normals, N_v = ΣN_i / ‖ΣN_i‖, summed
@@ -183,6 +214,22 @@ impl Mesh {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn flat_normals_give_each_triangle_its_face_normal() {
+        let mut m = super::super::builtin::builtin("sphere:8").unwrap();
+        let triangles = m.triangle_count();
+        m.split_flat();
+        assert_eq!(m.triangle_count(), triangles);
+        assert_eq!(m.positions.len(), 3 * triangles);
+        for t in &m.indices {
+            let p = t.map(|i| m.positions[i as usize]);
+            let n = t.map(|i| m.normals[i as usize]);
+            assert!(n[0] == n[1] && n[1] == n[2]);
+            assert!((n[0].length() - 1.0).abs() < 1e-5 || n[0] == Vec3::ZERO);
+            assert!(n[0].dot(p[1] - p[0]).abs() < 1e-5 && n[0].dot(p[2] - p[0]).abs() < 1e-5);
+        }
+    }
+
     use super::*;
 
     /// Non-finite vertices draw nothing, so they must not move the framing camera (a

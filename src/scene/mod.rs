@@ -6,7 +6,7 @@ pub mod mesh;
 pub mod obj;
 pub mod texture;
 
-pub use builtin::builtin;
+pub use builtin::{builtin, BUILTINS};
 pub use camera::{Camera, CameraSpec};
 pub use mesh::{Mesh, MeshError, Normals};
 
@@ -114,9 +114,9 @@ impl Frame {
             material: self.lighting.material,
             texture_size: [[0.0; 4]; 4],
             texture_filter: self.filter as u32,
+            panel: 0,
+            panel_count: 1,
             _pad0: 0,
-            _pad1: 0,
-            _pad2: 0,
         }
     }
 }

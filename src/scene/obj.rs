@@ -5,8 +5,31 @@ use super::mesh::{Mesh, MeshError};
 use glam::{Vec2, Vec3, Vec4};
 use std::path::Path;
 
+/// Formats that are not OBJ, with what rastertoy says of them.
+const OTHER_FORMATS: &[&str] = &["ply", "gltf", "glb", "stl", "fbx", "dae", "3ds", "usd", "usdz", "blend"];
+
 pub(super) fn load_obj(path: &Path) -> Result<Mesh, MeshError> {
     let name = path.display().to_string();
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    if OTHER_FORMATS.contains(&ext.as_str()) {
+        return Err(MeshError::Load {
+            path: name,
+            message: format!(
+                "rastertoy reads Wavefront OBJ files (.obj) and its built-in meshes, not .{ext}: \
+                 export or convert it to OBJ (Blender and MeshLab both can)"
+            ),
+        });
+    }
+    // the operating system's reason (tobj's error says only "open file failed")
+    if let Err(e) = std::fs::File::open(path) {
+        return Err(MeshError::Load {
+            path: name,
+            message: e.to_string(),
+        });
+    }
     let opts = tobj::LoadOptions {
         triangulate: true,
         single_index: false,
@@ -66,7 +89,9 @@ pub(super) fn load_obj(path: &Path) -> Result<Mesh, MeshError> {
                     ));
                     let uv = t
                         .and_then(|t| tm.texcoords.get(2 * t as usize..2 * t as usize + 2))
-                        .map_or(Vec2::ZERO, |s| Vec2::new(s[0], s[1]));
+                        // OBJ's v runs up from the bottom of the image; rastertoy's
+                        // uv (0, 0) is the image's first row, its top
+                        .map_or(Vec2::ZERO, |s| Vec2::new(s[0], 1.0 - s[1]));
                     mesh.uvs.push(uv);
                     let nn = n
                         .and_then(|n| tm.normals.get(3 * n as usize..3 * n as usize + 3))

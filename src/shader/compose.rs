@@ -200,6 +200,8 @@ pub struct ShadingModule {
     pub module: naga::Module,
     /// The `// @param` declarations and their uniform layout.
     pub params: ParamLayout,
+    /// The `// @panels` names (empty: one panel).
+    pub panels: Vec<String>,
     pub warnings: Vec<Diagnostic>,
 }
 
@@ -445,6 +447,9 @@ fn scan(g: &Gathered) -> Scan {
             ));
         }
         check_sizes(name, text, t, &mut s.errors);
+        if !decls[f].iter().any(|d| d.name == "Material" || d.name == "Light") {
+            check_prelude_constructors(name, text, t, &mut s.errors);
+        }
         for r in lex::leading_directives(text, t) {
             edits.push((r.clone(), " ".repeat(r.len())));
             s.directives.push((f, r));
@@ -583,6 +588,7 @@ fn compose_inner(
         composition: full,
         module,
         params,
+        panels: g.panels.clone(),
         warnings: Vec::new(),
     })
 }
@@ -682,5 +688,67 @@ mod tests {
         assert_eq!(at(10), Some(6), "inside the renamed token: its end");
         assert_eq!(at(16), Some(6), "after the renamed token: the next byte");
         assert_eq!(at(18), Some(8));
+    }
+}
+
+/// The prelude's structs a shader builds itself, with their fields: a call with another
+/// number of values gets this plain message (naga's is about abstract numbers).
+const PRELUDE_CONSTRUCTORS: &[(&str, &str, usize)] = &[
+    ("Material", "ka, kd, ks (vec4<f32>) and shininess (f32)", 4),
+    ("Light", "position and intensity (vec4<f32>)", 2),
+];
+
+fn check_prelude_constructors(name: &str, text: &str, t: &[Token], errors: &mut Vec<Diagnostic>) {
+    for (i, tok) in t.iter().enumerate() {
+        let Some(&(ty, fields, want)) = PRELUDE_CONSTRUCTORS.iter().find(|c| c.0 == tok.text(text)) else {
+            continue;
+        };
+        if t.get(i + 1).map(|n| &n.kind) != Some(&lex::Kind::Punct('(')) {
+            continue;
+        }
+        // the values: top-level commas up to the matching `)` (a trailing comma allowed)
+        let (mut depth, mut commas, mut trailing, mut any, mut closed) = (0usize, 0usize, false, false, false);
+        for n in &t[i + 1..] {
+            match n.kind {
+                lex::Kind::Punct('(') | lex::Kind::Punct('[') => {
+                    depth += 1;
+                    if depth == 1 {
+                        continue;
+                    }
+                }
+                lex::Kind::Punct(')') | lex::Kind::Punct(']') => {
+                    depth -= 1;
+                    if depth == 0 {
+                        closed = true;
+                        break;
+                    }
+                }
+                lex::Kind::Punct(',') if depth == 1 => {
+                    commas += 1;
+                    trailing = true;
+                    continue;
+                }
+                _ => {}
+            }
+            any = true;
+            trailing = false;
+        }
+        if !closed {
+            continue;
+        }
+        let given = match (any, trailing) {
+            (false, _) => 0,
+            (true, true) => commas,
+            (true, false) => commas + 1,
+        };
+        if given != want && given != 0 {
+            errors.push(error_at(
+                name,
+                text,
+                tok.range.clone(),
+                format!("`{ty}(…)` takes {want} values, {fields}, not {given}"),
+                "this constructor",
+            ));
+        }
     }
 }

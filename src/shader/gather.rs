@@ -2,6 +2,7 @@
 //! and missing files reported at the `#include` line), and the `// @param` lines.
 
 use super::diagnostics::{Diagnostic, Severity};
+use super::panels::parse_panels;
 use super::params::{parse_annotations, Param};
 use super::source::UserShader;
 use std::ops::Range;
@@ -19,6 +20,8 @@ pub struct Gathered {
     /// their `#include` lines
     pub chunks: Vec<(usize, Range<usize>)>,
     pub params: Vec<Param>,
+    /// the `// @panels` names (empty: one panel)
+    pub panels: Vec<String>,
     pub errors: Vec<Diagnostic>,
 }
 
@@ -61,6 +64,7 @@ impl Gather {
         let idx = self.out.files.len();
         self.out.files.push((name.to_string(), text.to_string()));
         parse_annotations(name, text, &mut self.out.params, &mut self.out.errors);
+        parse_panels(name, text, &mut self.out.panels, &mut self.out.errors);
         self.stack.push(canonical(name));
         let mut offset = 0;
         let mut chunk_start = 0;

@@ -159,23 +159,25 @@ fn is_identifier(s: &str) -> bool {
     c.next().is_some_and(|f| f.is_ascii_alphabetic() || f == '_') && c.all(|x| x.is_ascii_alphanumeric() || x == '_')
 }
 
-/// Finds the `// @param` lines of one file.
-pub fn parse_annotations(file: &str, text: &str, out: &mut Vec<Param>, errors: &mut Vec<Diagnostic>) {
+/// The lines `// @TAG …` of `text`: (the line's range without its indent and line
+/// break, what follows the tag).
+pub fn tagged_lines<'a>(text: &'a str, tag: &'a str) -> impl Iterator<Item = (std::ops::Range<usize>, &'a str)> + 'a {
     let mut offset = 0;
-    for line in text.split_inclusive('\n') {
+    text.split_inclusive('\n').filter_map(move |line| {
         let start = offset;
         offset += line.len();
         let trimmed = line.trim_start();
-        let Some(rest) = trimmed
-            .strip_prefix("//")
-            .map(str::trim_start)
-            .and_then(|r| r.strip_prefix("@param"))
-        else {
-            continue;
-        };
+        let rest = trimmed.strip_prefix("//")?.trim_start().strip_prefix(tag)?;
         let at = start + (line.len() - trimmed.len());
+        Some((at..at + trimmed.trim_end().len(), rest))
+    })
+}
+
+/// Finds the `// @param` lines of one file.
+pub fn parse_annotations(file: &str, text: &str, out: &mut Vec<Param>, errors: &mut Vec<Diagnostic>) {
+    for (line, rest) in tagged_lines(text, "@param") {
         let err = |m: String, errors: &mut Vec<Diagnostic>| {
-            let mut d = Diagnostic::at(Severity::Error, m, file, text, at..at + trimmed.trim_end().len());
+            let mut d = Diagnostic::at(Severity::Error, m, file, text, line.clone());
             d.label = "in this @param".into();
             d.notes
                 .push("the form is `// @param name: f32 = 1.0 range(0, 2)`".into());
@@ -256,7 +258,7 @@ pub fn parse_annotations(file: &str, text: &str, out: &mut Vec<Param>, errors: &
             err(format!("parameter `{name}` is declared twice"), errors);
             continue;
         }
-        let line_no = super::diagnostics::position(text, at).line;
+        let line_no = super::diagnostics::position(text, line.start).line;
         out.push(Param {
             name: name.into(),
             ty,

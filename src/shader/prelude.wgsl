@@ -13,9 +13,6 @@ struct Material {
     kd: vec4<f32>,
     ks: vec4<f32>,
     shininess: f32,
-    _pad0: f32,
-    _pad1: f32,
-    _pad2: f32,
 }
 
 struct Globals {
@@ -52,9 +49,10 @@ struct Globals {
     // the texture filter chosen in the window or with --filter, for sample_filtered:
     // 0 nearest, 1 bilinear, 2 bicubic, 3 trilinear (mipmapped)
     texture_filter: u32,
-    _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
+    // the panel being drawn (0 = the left one) of panel_count side by side: a
+    // `// @panels A | B | C` line in the shader gives each its own whole view
+    panel: u32,
+    panel_count: u32,
 }
 
 @group(0) @binding(0) var<uniform> globals: Globals;

@@ -1,0 +1,91 @@
+//! `// @panels A | B | C`: the shader is drawn once per panel, side by side, each panel
+//! with its own whole view of the mesh; `globals.panel` says which one is being drawn.
+
+use super::diagnostics::{Diagnostic, Severity};
+
+/// At most this many panels (each needs its own pass over the mesh).
+pub const MAX_PANELS: usize = 8;
+
+/// Finds the `// @panels` line of one file (the first of all the files counts; a second
+/// is an error).
+pub fn parse_panels(file: &str, text: &str, out: &mut Vec<String>, errors: &mut Vec<Diagnostic>) {
+    for (line, rest) in super::params::tagged_lines(text, "@panels") {
+        let mut err = |m: String| {
+            let mut d = Diagnostic::at(Severity::Error, m, file, text, line.clone());
+            d.label = "in this @panels".into();
+            d.notes
+                .push("the form is `// @panels flat | Gouraud | Phong`: 2 to 8 names".into());
+            errors.push(d);
+        };
+        if !out.is_empty() {
+            err("a shader has one @panels line; this is a second".into());
+            continue;
+        }
+        let names: Vec<String> = rest.split('|').map(|n| n.trim().to_string()).collect();
+        if names.iter().any(String::is_empty) {
+            err("a panel name is empty".into());
+        } else if names.len() < 2 || names.len() > MAX_PANELS {
+            err(format!("{} panels: a shader can have 2 to {MAX_PANELS}", names.len()));
+        } else {
+            *out = names;
+        }
+    }
+}
+
+/// The panel `choice` names: one of `names` (any case) or its number from 1.
+pub fn find_panel(names: &[String], choice: &str) -> Result<u32, String> {
+    let c = choice.trim();
+    if let Some(k) = names.iter().position(|n| n.eq_ignore_ascii_case(c)) {
+        return Ok(k as u32);
+    }
+    if let Ok(k) = c.parse::<usize>() {
+        if (1..=names.len()).contains(&k) {
+            return Ok(k as u32 - 1);
+        }
+    }
+    if names.is_empty() {
+        return Err(format!("--panel {c:?}: this shader has no // @panels line"));
+    }
+    Err(format!(
+        "--panel {c:?}: the shader's panels are {} (or 1 to {})",
+        names.iter().map(|n| format!("{n:?}")).collect::<Vec<_>>().join(", "),
+        names.len()
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(src: &str) -> (Vec<String>, Vec<Diagnostic>) {
+        let (mut p, mut e) = (Vec::new(), Vec::new());
+        parse_panels("s.wgsl", src, &mut p, &mut e);
+        (p, e)
+    }
+
+    #[test]
+    fn panels_are_named_and_found() {
+        let (p, e) = parse("// x\n  // @panels flat | Gouraud |Phong\n");
+        assert!(e.is_empty());
+        assert_eq!(p, ["flat", "Gouraud", "Phong"]);
+        assert_eq!(find_panel(&p, "gouraud"), Ok(1));
+        assert_eq!(find_panel(&p, "3"), Ok(2));
+        assert!(find_panel(&p, "4")
+            .unwrap_err()
+            .contains("\"flat\", \"Gouraud\", \"Phong\""));
+    }
+
+    #[test]
+    fn bad_panel_lines_are_errors_at_their_line() {
+        for src in [
+            "// @panels one\n",
+            "// @panels a | | b\n",
+            "// @panels a|b\n// @panels c|d\n",
+        ] {
+            let (_, e) = parse(src);
+            assert_eq!(e.len(), 1, "{src:?}");
+        }
+        let (_, e) = parse("// @panels a | b | c | d | e | f | g | h | i\n");
+        assert!(e[0].message.contains("9 panels"));
+    }
+}
