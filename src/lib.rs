@@ -7,10 +7,12 @@
 //! - [`shader`]: the user's WGSL: prelude, includes, parameters, diagnostics;
 //! - [`scene`]: meshes, camera, lights, textures;
 //! - [`live`]: the playground window (its logic window-free) and hot reload;
-//! - [`bench`]: the compute rasterizer against the GPU's own.
+//! - [`bench`]: the compute rasterizer against the GPU's own;
+//! - [`input`]: every user file read through one guarded reader.
 
 pub mod bench;
 pub mod gpu;
+pub mod input;
 pub mod live;
 pub mod raster;
 pub mod scene;

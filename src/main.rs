@@ -9,7 +9,14 @@ use std::process::ExitCode;
 fn main() -> ExitCode {
     cli::quiet_mesa();
     cli::init_logging();
-    let cli = match Cli::try_parse_from(cli::with_file_defaults(std::env::args_os().collect())) {
+    let args = match cli::with_file_defaults(std::env::args_os().collect()) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let cli = match Cli::try_parse_from(args) {
         Ok(c) => c,
         Err(e) => e.exit(),
     };

@@ -251,8 +251,15 @@ impl Session {
             ))
             .into());
         }
+        raster::target_fits(&renderer.gpu().device.limits(), pane.0, pane.1)?;
         let camera = spec.camera.resolve(&mesh, pane.0 as f32 / pane.1 as f32);
         check_camera(&camera)?;
+        if !spec.time.is_finite() {
+            return Err(SessionError::Options(format!(
+                "--time must be a finite number of seconds, not {}",
+                spec.time
+            )));
+        }
         Ok(Session {
             spec: spec.clone(),
             renderer,
@@ -291,11 +298,33 @@ impl Session {
 
 /// Near and far planes that make a picture.
 pub fn check_camera(camera: &Camera) -> Result<(), SessionError> {
-    if !(camera.near > 0.0 && camera.far > camera.near) {
-        return Err(SessionError::Camera(format!(
-            "need 0 < near < far, got near {} and far {}",
+    let bad = |m: String| Err(SessionError::Camera(m));
+    if !(camera.near > 0.0 && camera.far > camera.near && camera.far.is_finite()) {
+        return bad(format!(
+            "--near and --far need 0 < near < far, both finite: got near {} and far {}",
             camera.near, camera.far
-        )));
+        ));
+    }
+    if !(camera.fov_y_deg > 0.0 && camera.fov_y_deg < 180.0) {
+        return bad(format!(
+            "--fov is the vertical field of view in degrees, between 0 and 180 (both excluded): got {}",
+            camera.fov_y_deg
+        ));
+    }
+    let view = camera.target - camera.eye;
+    if !(view.length() > 1e-6 * camera.eye.length().max(1.0)) {
+        return bad(format!(
+            "--eye and --target are the same point ({}): the camera has no direction to look in",
+            camera.eye
+        ));
+    }
+    let up = camera.up.normalize_or_zero();
+    if up == glam::Vec3::ZERO || up.cross(view.normalize()).length() < 1e-4 {
+        return bad(format!(
+            "--up {} is parallel to the view direction {} (from --eye to --target): pick an up that is not",
+            camera.up,
+            view.normalize()
+        ));
     }
     Ok(())
 }

@@ -369,3 +369,282 @@ fn mesh_errors_say_why_and_where_the_path_came_from() {
         "{e}"
     );
 }
+
+/// Scene values that make no picture are refused with the valid range, by every
+/// command (they share one check): a field of view of 0 or 180°, the eye on the target,
+/// an up along the view, a far plane at infinity, a NaN time, a size past the adapter.
+#[test]
+fn scene_values_that_make_no_picture_are_refused() {
+    if gpu().is_none() {
+        return;
+    }
+    let out = tmp("refused.png");
+    let _ = std::fs::remove_file(&out);
+    for (args, says) in [
+        (&["--fov", "0"][..], "between 0 and 180"),
+        (&["--fov", "180"], "between 0 and 180"),
+        (&["--fov", "NaN"], "between 0 and 180"),
+        (&["--eye", "1,2,3", "--target", "1,2,3"], "the same point"),
+        (
+            &["--eye", "0,0,5", "--target", "0,0,0", "--up", "0,0,1"],
+            "parallel to the view direction",
+        ),
+        (&["--far", "inf"], "both finite"),
+        (&["--near", "10", "--far", "1"], "0 < near < far"),
+        (&["--time", "nan"], "finite number of seconds"),
+        (&["--size", "4097x4096"], "on this adapter"),
+    ] {
+        let mut a = vec!["render", "-o", out.to_str().unwrap()];
+        a.extend_from_slice(args);
+        let o = rastertoy(&a);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("Validation Error"), "{args:?}: {}", stderr(&o));
+        assert!(!out.exists(), "{args:?} wrote an image");
+    }
+}
+
+/// Inputs that are not regular files, or too large, are refused by name, at once and
+/// without reading them whole: a device as a shader, an include, a mesh; a FIFO with no
+/// writer; random bytes as a JPEG; an image wider than the largest texture.
+#[test]
+fn inputs_that_are_not_files_or_too_large_are_refused_quickly() {
+    let out = tmp("inputs.png");
+    let out = out.to_str().unwrap();
+    let include = tmp("include-zero.wgsl");
+    std::fs::write(
+        &include,
+        "fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(1.0); }\n#include \"/dev/zero\"\n",
+    )
+    .unwrap();
+    let fifo = tmp("no-writer.wgsl");
+    let _ = std::fs::remove_file(&fifo);
+    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    let noise = tmp("noise.jpg");
+    std::fs::write(
+        &noise,
+        (0..200_000u32)
+            .map(|i| (i.wrapping_mul(2654435761) >> 24) as u8)
+            .collect::<Vec<_>>(),
+    )
+    .unwrap();
+    let wide = tmp("wide.png");
+    image::GrayImage::new(16385, 1).save(&wide).unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["check", "/dev/zero"], "not a regular file (a device)"),
+        (vec!["check", include.to_str().unwrap()], "cannot include /dev/zero"),
+        (vec!["check", fifo.to_str().unwrap()], "not a regular file (a FIFO)"),
+        (
+            vec!["render", "--mesh", "/dev/zero", "-o", out],
+            "not a regular file (a device)",
+        ),
+        (
+            vec!["render", "--tex0", noise.to_str().unwrap(), "-o", out],
+            "cannot load texture",
+        ),
+        (
+            vec!["render", "--tex0", wide.to_str().unwrap(), "-o", out],
+            "up to 16384×16384",
+        ),
+    ];
+    for (args, says) in cases {
+        let t0 = std::time::Instant::now();
+        let o = rastertoy(&args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("panicked"), "{args:?}: {}", stderr(&o));
+        assert!(
+            t0.elapsed() < std::time::Duration::from_secs(20),
+            "{args:?} took {:?}",
+            t0.elapsed()
+        );
+    }
+}
+
+/// A `// rastertoy:` line may set the scene only: a shared shader file cannot choose
+/// where `render` writes, or make it write many files (docs/shader-api.md).
+#[test]
+fn a_shader_files_default_arguments_cannot_write_anywhere() {
+    let victim = tmp("precious.txt");
+    std::fs::write(&victim, "precious").unwrap();
+    for line in [
+        format!("-o {}", victim.display()),
+        format!("--output={}", victim.display()),
+        "--frames 1000".to_string(),
+        format!("--screenshot {}", victim.display()),
+        format!("{}", victim.display()),
+    ] {
+        let shader = tmp("hostile.wgsl");
+        std::fs::write(
+            &shader,
+            format!("// rastertoy: --mesh builtin:cube {line}\nfn fragment(in: Fragment) -> vec4<f32> {{ return vec4<f32>(1.0); }}\n"),
+        )
+        .unwrap();
+        let o = rastertoy(&[
+            "render",
+            shader.to_str().unwrap(),
+            "-o",
+            tmp("hostile.png").to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{line}: {}", stderr(&o));
+        assert!(stderr(&o).contains("may set the scene only"), "{line}: {}", stderr(&o));
+        assert_eq!(std::fs::read_to_string(&victim).unwrap(), "precious", "{line}");
+    }
+}
+
+/// Output files: a format rastertoy cannot write is refused before the existing file is
+/// touched; a .jpg is written as JPEG; a missing folder is named; a failed write leaves
+/// neither a partial file nor a temporary one.
+#[test]
+fn outputs_never_clobber_or_leave_partial_files() {
+    let dir = tmp("outputs");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let keep = dir.join("keep.bmp");
+    std::fs::write(&keep, "precious").unwrap();
+    let o = rastertoy(&["render", "-o", keep.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("writes .png (or .jpg) images, not .bmp"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(std::fs::read_to_string(&keep).unwrap(), "precious");
+    let o = rastertoy(&["render", "-o", dir.join("no/such/folder/x.png").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("does not exist"), "{}", stderr(&o));
+    if gpu().is_none() {
+        return;
+    }
+    let jpg = dir.join("shot.jpg");
+    std::fs::write(&jpg, "precious").unwrap();
+    let o = rastertoy(&["render", "--size", "64x48", "-o", jpg.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(&jpg).expect("a JPEG");
+    assert_eq!((img.width(), img.height()), (64, 48));
+    // the name is a folder: the write fails, the folder stays, no temporary file is left
+    let taken = dir.join("taken.png");
+    std::fs::create_dir_all(taken.join("inside")).unwrap();
+    let o = rastertoy(&["render", "--size", "64x48", "-o", taken.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(taken.join("inside").is_dir());
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "temporary files left: {left:?}");
+}
+
+/// `check` refuses what `render` would: a bad value or a writing option in a
+/// `// rastertoy:` line, and `// @param`s past the 64 KiB of a uniform binding (at the
+/// declaration that overflows). No GPU needed.
+#[test]
+fn check_refuses_what_render_would() {
+    let body = "fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(1.0); }\n";
+    let many: String = (0..4100).map(|i| format!("// @param p{i}: vec4f = 1\n")).collect();
+    for (name, text, says) in [
+        (
+            "bad-value.wgsl",
+            format!("// rastertoy: --fov abc\n{body}"),
+            "bad-value.wgsl:1: the `// rastertoy:` line: invalid value 'abc'",
+        ),
+        (
+            "writes.wgsl",
+            format!("// x\n// rastertoy: --output x.png\n{body}"),
+            "writes.wgsl:2: a `// rastertoy:` line may set the scene only",
+        ),
+        ("many-params.wgsl", format!("{many}{body}"), "`p4096` does not fit"),
+    ] {
+        let f = tmp(name);
+        std::fs::write(&f, text).unwrap();
+        let o = rastertoy(&["check", f.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(1), "{name}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{name}: {}", stderr(&o));
+    }
+    let o = rastertoy(&["check", tmp("many-params.wgsl").to_str().unwrap()]);
+    assert!(stderr(&o).contains("many-params.wgsl:4097:1"), "{}", stderr(&o));
+}
+
+/// A shader that takes minutes (lavapipe compiles this private array for over 5
+/// minutes) says it is still at it, and `--timeout` ends `render` with the stage named
+/// and status 124.
+#[test]
+fn render_says_what_takes_long_and_times_out() {
+    if gpu().is_none() {
+        return;
+    }
+    let slow = tmp("slow-compile.wgsl");
+    std::fs::write(
+        &slow,
+        "var<private> big: array<vec4<f32>, 1024>;\n\
+         fn fragment(in: Fragment) -> vec4<f32> { big[u32(in.pixel.x)] = vec4<f32>(1.0); return big[u32(in.pixel.y)]; }\n",
+    )
+    .unwrap();
+    let t0 = std::time::Instant::now();
+    let o = rastertoy(&[
+        "render",
+        slow.to_str().unwrap(),
+        "--size",
+        "8x8",
+        "--timeout",
+        "6",
+        "-o",
+        tmp("slow.png").to_str().unwrap(),
+    ]);
+    let took = t0.elapsed();
+    assert_eq!(o.status.code(), Some(124), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("still rendering frame 0"), "{e}");
+    assert!(e.contains("--timeout 6 s ran out while rendering frame 0"), "{e}");
+    assert!(took < std::time::Duration::from_secs(15), "took {took:?}");
+}
+
+/// lavapipe ends every loop after 65535 iterations (Mesa's gallivm loop limiter): a
+/// loop with a literal bound past it gets a warning from `check`, and from `render` on
+/// that driver, where the sum of a million ones is exactly 65535.
+#[test]
+fn loops_past_the_software_drivers_limit_are_warned_of() {
+    let f = tmp("long-loop.wgsl");
+    std::fs::write(
+        &f,
+        "fn fragment(in: Fragment) -> vec4<f32> {\n    var s = 0.0;\n    \
+         for (var i = 0u; i < 1000000u; i++) { s += 1.0; }\n    return vec4<f32>(s / 1000000.0, 0.0, 0.0, 1.0);\n}\n",
+    )
+    .unwrap();
+    let o = rastertoy(&["check", f.to_str().unwrap()]);
+    assert!(o.status.success());
+    assert!(
+        stderr(&o).contains("long-loop.wgsl:3:26") && stderr(&o).contains("after 65535 iterations"),
+        "{}",
+        stderr(&o)
+    );
+    let Some(g) = gpu() else { return };
+    if !g.info.name.contains("llvmpipe") {
+        return;
+    }
+    let out = tmp("long-loop.png");
+    let o = rastertoy(&[
+        "render",
+        f.to_str().unwrap(),
+        "--size",
+        "8x8",
+        "--mesh",
+        "builtin:plane",
+        "--eye",
+        "0,2,0.01",
+        "--target",
+        "0,0,0",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("after 65535 iterations"), "{}", stderr(&o));
+    let px = image::open(&out).unwrap().to_rgba8().get_pixel(4, 4).0;
+    assert_eq!(
+        px[0],
+        (65535.0f64 / 1e6 * 255.0).round() as u8,
+        "the loop ran other than 65535 times: {px:?}"
+    );
+}

@@ -44,6 +44,13 @@ fn open(d: &Display, shader: &Path, extra: &[&str]) -> App {
     App::start(&d.name, &args)
 }
 
+/// One fault test at a time: each measures times and memory of a window under load,
+/// which two of them side by side on a 2-core machine would distort.
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    static ONE: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    ONE.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 fn setup(name: &str) -> Option<(Display, PathBuf)> {
     common::gpu()?;
     let d = private_display(640, 480)?;
@@ -70,6 +77,7 @@ fn esc_quits(d: &Display, app: &mut App, when: &str) {
 
 #[test]
 fn a_shader_that_takes_minutes_to_compile_never_holds_the_window() {
+    let _one = serial();
     let Some((d, dir)) = setup("slow-compile") else { return };
     let file = dir.join("live.wgsl");
     std::fs::write(&file, RED).unwrap();
@@ -109,6 +117,7 @@ fn a_shader_that_takes_minutes_to_compile_never_holds_the_window() {
 
 #[test]
 fn a_shader_that_takes_seconds_a_frame_never_holds_the_window() {
+    let _one = serial();
     let Some((d, dir)) = setup("heavy") else { return };
     let file = dir.join("live.wgsl");
     std::fs::write(&file, RED).unwrap();
@@ -140,6 +149,7 @@ fn a_shader_that_takes_seconds_a_frame_never_holds_the_window() {
 
 #[test]
 fn the_watch_survives_its_folder_being_deleted_and_made_again() {
+    let _one = serial();
     let Some((d, dir)) = setup("folder") else { return };
     let shaders = dir.join("shaders");
     std::fs::create_dir_all(&shaders).unwrap();
@@ -201,6 +211,7 @@ fn the_watch_survives_its_folder_being_deleted_and_made_again() {
 
 #[test]
 fn a_mesh_past_the_limits_keeps_the_old_one_and_says_why() {
+    let _one = serial();
     let Some((d, dir)) = setup("mesh") else { return };
     let file = dir.join("live.wgsl");
     std::fs::write(&file, GREEN).unwrap();
@@ -237,6 +248,7 @@ fn a_mesh_past_the_limits_keeps_the_old_one_and_says_why() {
 
 #[test]
 fn a_window_larger_than_a_render_target_renders_scaled_and_stays_flat() {
+    let _one = serial();
     common::gpu();
     let Some(d) = private_display(5120, 5120) else { return };
     let dir = dir("huge");
@@ -259,10 +271,11 @@ fn a_window_larger_than_a_render_target_renders_scaled_and_stays_flat() {
     }
     // frames keep coming at the new size (the sphere's middle is at the window's)
     wait_pixel(&d.name, 2500, 2500, "a frame at 5000×5000", &app, |p| p[1] == 255);
-    std::thread::sleep(Duration::from_secs(3));
-    // a frame's buffers come and go (64 MiB each at 4096×4096), and the pool of
-    // read-back buffers fills in the first seconds: compare the floor of seconds 5 to 15
-    // and of the last ten, not two samples
+    // the read-back buffers (64 MiB each) become resident as the frames and their
+    // progress first use them: a step, not growth
+    std::thread::sleep(Duration::from_secs(10));
+    // a frame's buffers come and go (64 MiB each at 4096×4096): compare the floor of
+    // seconds 0 to 10 and of the last ten, not two samples
     let mut reds = std::collections::HashSet::new();
     let mut rss = Vec::new();
     let t0 = Instant::now();
@@ -278,7 +291,7 @@ fn a_window_larger_than_a_render_target_renders_scaled_and_stays_flat() {
             .map(|(_, m)| *m)
             .fold(f64::MAX, f64::min)
     };
-    let (start, end) = (floor(5, 15), floor(20, 31));
+    let (start, end) = (floor(0, 10), floor(20, 31));
     eprintln!(
         "5000×5000: {} distinct frames seen in 30 s; resident memory floor {start:.0} → {end:.0} MiB",
         reds.len()
@@ -297,6 +310,7 @@ fn a_window_larger_than_a_render_target_renders_scaled_and_stays_flat() {
 
 #[test]
 fn a_thousand_mixed_saves_end_on_the_last_content_without_an_empty_file_error() {
+    let _one = serial();
     let Some((d, dir)) = setup("storm") else { return };
     let file = dir.join("live.wgsl");
     std::fs::write(&file, RED).unwrap();

@@ -378,3 +378,24 @@ fn the_documented_keys_work_after_a_widget_was_clicked() {
         "{log}"
     );
 }
+
+/// The window refuses what `render` refuses, with the same message (one check).
+#[test]
+fn the_window_refuses_the_scene_values_render_refuses() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let Some(d) = display() else { return };
+    for (args, says) in [
+        (&["--fov", "0"][..], "between 0 and 180"),
+        (&["--near", "10", "--far", "1"], "0 < near < far"),
+        (&["--eye", "0,0,0", "--target", "0,0,0"], "the same point"),
+    ] {
+        let mut a = vec!["run", "--exit-after", "1"];
+        a.extend_from_slice(args);
+        let mut app = App::start(&d.name, &a);
+        let took = app.wait_exit(Duration::from_secs(30));
+        assert!(took.is_some(), "{args:?}: the window did not end");
+        assert!(app.log().contains(says), "{args:?}: {}", app.log());
+    }
+}

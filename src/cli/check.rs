@@ -32,6 +32,15 @@ pub fn check(args: CheckArgs) -> ExitCode {
         let result = UserShader::load(f)
             .map_err(|d| vec![d])
             .and_then(|u| rastertoy::compose(&u, caps));
+        // what render would refuse too: the file's `// rastertoy:` lines
+        let result = result.and_then(|m| match super::check_default_lines(f) {
+            Ok(()) => Ok(m),
+            Err(e) => Err(vec![rastertoy::Diagnostic::file_level(
+                rastertoy::shader::diagnostics::Severity::Error,
+                e,
+                &f.display().to_string(),
+            )]),
+        });
         let diagnostics = match result {
             Ok(m) => {
                 if args.format == Format::Text {

@@ -231,15 +231,95 @@ fn default_origin(message: &str) -> Option<String> {
     })
 }
 
+/// What a `// rastertoy:` line may set: the scene (mesh, textures, camera, parameters,
+/// views, size), never where anything is written or what else runs. A shader file is
+/// shared; opening one must not overwrite the opener's files.
+pub const FILE_OPTIONS: &[&str] = &[
+    "--mesh",
+    "--normals",
+    "--tex0",
+    "--tex1",
+    "--tex2",
+    "--tex3",
+    "--filter",
+    "--set",
+    "--panel",
+    "--eye",
+    "--target",
+    "--up",
+    "--fov",
+    "--near",
+    "--far",
+    "--cull",
+    "--view",
+    "--visibility",
+    "--depth-bits",
+    "--atomics",
+    "--raster",
+    "--size",
+    "--time",
+];
+
+/// Checks the words of a `// rastertoy:` line (line `n` of `file`): only
+/// [`FILE_OPTIONS`], each with its value.
+fn check_file_options(file: &str, n: usize, words: &[String]) -> Result<(), String> {
+    let mut i = 0;
+    while i < words.len() {
+        let w = &words[i];
+        let (opt, inline) = match w.split_once('=') {
+            Some((o, _)) => (o, true),
+            None => (w.as_str(), false),
+        };
+        if !FILE_OPTIONS.contains(&opt) {
+            return Err(format!(
+                "{file}:{n}: a `// rastertoy:` line may set the scene only ({}), and `{w}` is not one of \
+                 those: output paths and anything else that writes come from your command line, never \
+                 from a shader file",
+                FILE_OPTIONS.join(" ")
+            ));
+        }
+        if !inline && words.get(i + 1).is_none() {
+            return Err(format!("{file}:{n}: `{w}` in the `// rastertoy:` line needs a value"));
+        }
+        i += if inline { 1 } else { 2 };
+    }
+    Ok(())
+}
+
+/// What `check` says of a shader file's `// rastertoy:` lines: each may set only
+/// [`FILE_OPTIONS`], and `render` must accept their values.
+pub fn check_default_lines(file: &std::path::Path) -> Result<(), String> {
+    let Ok(text) = rastertoy::shader::source::read_text_file(file) else {
+        return Ok(()); // the shader's own check says why
+    };
+    let name = file.display().to_string();
+    for (n, line) in text.lines().enumerate() {
+        let Some(rest) = line.trim_start().strip_prefix("// rastertoy:") else {
+            continue;
+        };
+        let words: Vec<String> = rest.split_whitespace().map(str::to_string).collect();
+        check_file_options(&name, n + 1, &words)?;
+        let mut argv = vec!["rastertoy".to_string(), "render".to_string(), name.clone()];
+        argv.extend(words);
+        if let Err(e) = Cli::try_parse_from(&argv) {
+            let why = e.to_string();
+            let first = why.lines().next().unwrap_or_default().trim_start_matches("error: ");
+            return Err(format!("{name}:{}: the `// rastertoy:` line: {first}", n + 1));
+        }
+    }
+    Ok(())
+}
+
 /// `// rastertoy: --mesh builtin:plane --tex0 builtin:checker` lines in a shader file
 /// are default arguments for `run` and `render`: they go before the command line's own,
 /// which override them. This is how each playground shader opens with one command.
-pub fn with_file_defaults(mut args: Vec<std::ffi::OsString>) -> Vec<std::ffi::OsString> {
+/// They may set [`FILE_OPTIONS`] only.
+pub fn with_file_defaults(mut args: Vec<std::ffi::OsString>) -> Result<Vec<std::ffi::OsString>, String> {
     let commands = ["render", "run", "check", "info", "bench", "help"];
     let first = args.get(1).and_then(|a| a.to_str()).map(str::to_string);
     let insert_at = match first.as_deref() {
         Some("render") | Some("run") => 2,
-        Some(c) if commands.contains(&c) => return args,
+        Some(c) if commands.contains(&c) => return Ok(args),
         _ => 1,
     };
     let shader = args[insert_at.min(args.len())..]
@@ -247,8 +327,8 @@ pub fn with_file_defaults(mut args: Vec<std::ffi::OsString>) -> Vec<std::ffi::Os
         .filter_map(|a| a.to_str())
         .find(|a| a.ends_with(".wgsl") && !a.starts_with('-'))
         .map(PathBuf::from);
-    let Some(text) = shader.and_then(|p| std::fs::read_to_string(p).ok()) else {
-        return args;
+    let Some(text) = shader.and_then(|p| rastertoy::shader::source::read_text_file(&p).ok()) else {
+        return Ok(args);
     };
     let mut defaults: Vec<std::ffi::OsString> = Vec::new();
     let mut lines = Vec::new();
@@ -264,11 +344,14 @@ pub fn with_file_defaults(mut args: Vec<std::ffi::OsString>) -> Vec<std::ffi::Os
         .find(|a| a.ends_with(".wgsl") && !a.starts_with('-'))
         .unwrap_or_default()
         .to_string();
+    for (n, words) in &lines {
+        check_file_options(&name, *n, words)?;
+    }
     let _ = FILE_DEFAULTS.set((name, lines));
     let tail = args.split_off(insert_at.min(args.len()));
     args.extend(defaults);
     args.extend(tail);
-    args
+    Ok(args)
 }
 
 /// Mesa's Vulkan and EGL drivers print "XDG_RUNTIME_DIR is invalid" on every start

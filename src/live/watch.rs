@@ -204,7 +204,13 @@ struct Pending {
     /// the latest event: an empty file is waited for SETTLE from here
     last: Instant,
     due: Instant,
+    /// the files' sizes and times when last looked at: a file still being written
+    /// (a large one, in one long write) is waited for until they hold still
+    stamp: Vec<Stamp>,
 }
+
+/// A file's size and modification time.
+type Stamp = Option<(u64, std::time::SystemTime)>;
 
 struct Worker {
     inputs: Inputs,
@@ -287,12 +293,12 @@ impl HotReload {
             .collect();
         for (p, kind) in others {
             w.track(&p, kind);
-            if let Ok(b) = std::fs::read(&p) {
+            if let Ok(b) = read_input(&p) {
                 w.hashes.insert(key(&p), hash(&b));
             }
         }
         if let Some(root) = w.inputs.shader.clone() {
-            w.shader_state = std::fs::read(&root).ok().map(|b| w.current_state(&root, &b));
+            w.shader_state = read_input(&root).ok().map(|b| w.current_state(&root, &b));
         }
         std::thread::Builder::new()
             .name("hot-reload".into())
@@ -376,7 +382,7 @@ impl Worker {
             .shader_files
             .iter()
             .filter(|f| **f != root_key)
-            .map(|f| (f.clone(), std::fs::read(f).unwrap_or_default()))
+            .map(|f| (f.clone(), read_input(f).unwrap_or_default()))
             .collect();
         let mut files: Vec<(PathBuf, &[u8])> = vec![(root_key, root_bytes)];
         files.extend(includes.iter().map(|(k, b)| (k.clone(), b.as_slice())));
@@ -386,18 +392,42 @@ impl Worker {
     /// Schedules a reload of `kind`: its files changed now.
     fn touch(&mut self, kind: Kind) {
         let now = Instant::now();
+        let stamp = self.stamp(kind);
         match self.pending.iter_mut().find(|p| p.kind == kind) {
             Some(p) => {
                 p.last = now;
                 p.due = now + DEBOUNCE;
+                p.stamp = stamp;
             }
             None => self.pending.push(Pending {
                 kind,
                 seen: now,
                 last: now,
                 due: now + DEBOUNCE,
+                stamp,
             }),
         }
+    }
+
+    /// The size and time of `kind`'s files (a shader's with its includes).
+    fn stamp(&self, kind: Kind) -> Vec<Stamp> {
+        let paths: Vec<PathBuf> = match kind {
+            Kind::Shader => {
+                let mut v: Vec<PathBuf> = self.shader_files.iter().cloned().collect();
+                v.sort();
+                v
+            }
+            Kind::Mesh => self.inputs.mesh.iter().cloned().collect(),
+            Kind::Texture(i) => self.inputs.textures[i].iter().cloned().collect(),
+        };
+        paths
+            .iter()
+            .map(|p| {
+                std::fs::metadata(p)
+                    .ok()
+                    .and_then(|m| Some((m.len(), m.modified().ok()?)))
+            })
+            .collect()
     }
 
     /// Watched folders deleted and made again, and symlinks that changed target.
@@ -494,7 +524,15 @@ impl Worker {
             let now = Instant::now();
             let (due, later): (Vec<_>, Vec<_>) = self.pending.drain(..).partition(|p| p.due <= now);
             self.pending = later;
-            for p in due {
+            for mut p in due {
+                // still being written: wait until the files hold still for a DEBOUNCE
+                let stamp = self.stamp(p.kind);
+                if stamp != p.stamp {
+                    p.stamp = stamp;
+                    p.due = now + DEBOUNCE;
+                    self.pending.push(p);
+                    continue;
+                }
                 let again = match p.kind {
                     Kind::Shader => self.reload_shader(&p),
                     Kind::Mesh => self.reload_mesh(&p),
@@ -514,12 +552,12 @@ impl Worker {
     /// last event on it) from a real failure.
     fn read_settled(path: &Path, p: &Pending) -> Result<Option<Vec<u8>>, String> {
         let settling = p.last.elapsed() < SETTLE;
-        match std::fs::read(path) {
+        match read_input(path) {
             Ok(b) if b.is_empty() && settling => Ok(None),
             Ok(b) if b.is_empty() => Err(format!("{} is empty", path.display())),
             Ok(b) => Ok(Some(b)),
             Err(_) if settling => Ok(None),
-            Err(e) => Err(format!("cannot read {}: {e}", path.display())),
+            Err(e) => Err(e),
         }
     }
 
@@ -785,4 +823,10 @@ impl Worker {
             }
         }
     }
+}
+
+/// A watched file's bytes, through the guarded reader (a regular file, capped at the
+/// largest input kind: each kind's own cap is checked when it is loaded).
+fn read_input(path: &Path) -> Result<Vec<u8>, String> {
+    crate::input::read_capped(path, "watched file", crate::input::MAX_MESH_BYTES)
 }

@@ -112,13 +112,14 @@ pub fn target_fits(limits: &wgpu::Limits, width: u32, height: u32) -> Result<(),
     let binding = limits.max_storage_buffer_binding_size as u64;
     let side = limits.max_texture_dimension_2d;
     if bytes > binding || width > side || height > side {
+        let pixels = binding / 8;
+        let square = (pixels as f64).sqrt().floor() as u64;
         return Err(GpuError::Limit {
-            what: format!("a {width}×{height} render target"),
-            needed: format!(
-                "{bytes} bytes of visibility buffer in one storage binding, sides of {}",
-                width.max(height)
+            what: format!("a {width}×{height} image"),
+            needed: format!("a visibility buffer of 8 bytes a pixel, {bytes} bytes in one storage binding"),
+            limit: format!(
+                "{binding} bytes ({pixels} pixels, e.g. {square}×{square}) and {side} pixels a side on this adapter"
             ),
-            limit: format!("{binding} bytes and {side} a side on this adapter"),
         });
     }
     Ok(())

@@ -23,23 +23,25 @@ pub(super) fn load_obj(path: &Path) -> Result<Mesh, MeshError> {
             ),
         });
     }
-    // the operating system's reason (tobj's error says only "open file failed")
-    if let Err(e) = std::fs::File::open(path) {
-        return Err(MeshError::Load {
-            path: name,
-            message: e.to_string(),
-        });
-    }
+    // through the guarded reader: a regular file, capped; the operating system's
+    // reason when it cannot be read (tobj's error says only "open file failed")
+    let bytes =
+        crate::input::read_capped(path, "mesh", crate::input::MAX_MESH_BYTES).map_err(|message| MeshError::Load {
+            path: name.clone(),
+            message,
+        })?;
     let opts = tobj::LoadOptions {
         triangulate: true,
         single_index: false,
         ignore_points: true,
         ignore_lines: true,
     };
-    let (models, _) = tobj::load_obj(path, &opts).map_err(|e| MeshError::Load {
-        path: name.clone(),
-        message: e.to_string(),
-    })?;
+    // materials are not used: none is read
+    let (models, _) = tobj::load_obj_buf(&mut bytes.as_slice(), &opts, |_| Err(tobj::LoadError::OpenFileFailed))
+        .map_err(|e| MeshError::Load {
+            path: name.clone(),
+            message: e.to_string(),
+        })?;
     // Unify (position, uv, normal) triples into GPU vertices, in file order.
     let mut mesh = Mesh::default();
     let mut position_of: Vec<u32> = Vec::new();

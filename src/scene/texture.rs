@@ -19,6 +19,10 @@ pub enum TextureError {
     UnknownBuiltin(String),
 }
 
+/// The largest texture side read (the common GPU limit; the adapter's own limit is
+/// checked when the texture is uploaded).
+pub const MAX_TEXTURE_SIDE: u32 = 16384;
+
 impl TextureData {
     /// `builtin:uv-grid`, `builtin:checker[:N]`, `builtin:white`, or an image file.
     pub fn load(spec: &str) -> Result<TextureData, TextureError> {
@@ -42,9 +46,27 @@ impl TextureData {
                 _ => Err(TextureError::UnknownBuiltin(spec.to_string())),
             };
         }
-        let img = image::open(spec).map_err(|e| TextureError::Load {
+        let fail = |message: String| TextureError::Load {
             path: spec.to_string(),
-            message: e.to_string(),
+            message,
+        };
+        let bytes = crate::input::read_capped(std::path::Path::new(spec), "texture", crate::input::MAX_IMAGE_BYTES)
+            .map_err(fail)?;
+        let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+            .with_guessed_format()
+            .map_err(|e| fail(e.to_string()))?;
+        // the decoder may take what the largest texture needs, and no more
+        let mut limits = image::Limits::default();
+        limits.max_image_width = Some(MAX_TEXTURE_SIDE);
+        limits.max_image_height = Some(MAX_TEXTURE_SIDE);
+        limits.max_alloc = Some(MAX_TEXTURE_SIDE as u64 * MAX_TEXTURE_SIDE as u64 * 8);
+        reader.limits(limits);
+        let img = reader.decode().map_err(|e| match e {
+            image::ImageError::Limits(_) => fail(format!(
+                "images are read up to {MAX_TEXTURE_SIDE}×{MAX_TEXTURE_SIDE} pixels (the largest texture a GPU \
+                 takes), and this one is larger or would need more memory to decode"
+            )),
+            other => fail(other.to_string()),
         })?;
         let rgba = img.to_rgba8();
         Ok(TextureData {

@@ -549,6 +549,9 @@ fn compose_inner(
         return Err(errors);
     }
     let params = ParamLayout::new(g.params.clone());
+    if let Some(d) = params_overflow(&g, &params) {
+        return Err(vec![d]);
+    }
     let mut internal = params.wgsl();
     if !scan.functions.contains("vertex") {
         internal.push_str("fn vertex(in: VertexInput) -> VertexOutput { return default_vertex(in); }\n");
@@ -589,7 +592,12 @@ fn compose_inner(
         module,
         params,
         panels: g.panels.clone(),
-        warnings: Vec::new(),
+        warnings: g
+            .files
+            .iter()
+            .filter(|(n, _)| is_user_file(n))
+            .flat_map(|(n, t)| long_loops(n, t))
+            .collect(),
     })
 }
 
@@ -751,4 +759,75 @@ fn check_prelude_constructors(name: &str, text: &str, t: &[Token], errors: &mut 
             ));
         }
     }
+}
+
+/// The most bytes of `// @param` values: a uniform binding holds 64 KiB on every
+/// adapter WebGPU allows (its default limit).
+pub const MAX_PARAMS_BYTES: u32 = 64 << 10;
+
+/// The first `// @param` past [`MAX_PARAMS_BYTES`], as an error at its line.
+fn params_overflow(g: &Gathered, params: &ParamLayout) -> Option<Diagnostic> {
+    let p = params
+        .params
+        .iter()
+        .find(|p| p.offset + p.ty.layout().1 > MAX_PARAMS_BYTES)?;
+    let message = format!(
+        "`{}` does not fit: the // @param values are limited to {MAX_PARAMS_BYTES} bytes (a uniform binding), \
+         and this one would end at byte {}",
+        p.name,
+        p.offset + p.ty.layout().1
+    );
+    let (file, line) = p.declared_at.rsplit_once(':')?;
+    let line: usize = line.parse().ok()?;
+    let (name, text) = g.files.iter().find(|(n, _)| n == file)?;
+    let start: usize = text.split_inclusive('\n').take(line - 1).map(str::len).sum();
+    let len = text[start..].find('\n').unwrap_or(text.len() - start);
+    let mut d = Diagnostic::at(Severity::Error, message, name, text, start..start + len);
+    d.label = "past the limit".into();
+    Some(d)
+}
+
+/// Mesa's software driver (lavapipe, llvmpipe) ends every loop after this many
+/// iterations, silently (gallivm's loop limiter, `LP_MAX_TGSI_LOOP_ITERATIONS`).
+pub const SOFTWARE_LOOP_LIMIT: u64 = 65535;
+
+/// Warnings for `for` loops whose literal bound (`i < 100000u`) is past
+/// [`SOFTWARE_LOOP_LIMIT`].
+fn long_loops(name: &str, text: &str) -> Vec<Diagnostic> {
+    let (t, _) = lex::tokens(text);
+    let mut out = Vec::new();
+    for (i, tok) in t.iter().enumerate() {
+        if tok.kind != lex::Kind::Ident || tok.text(text) != "for" {
+            continue;
+        }
+        // the header's tokens, up to the `{`
+        let header: Vec<&Token> = t[i + 1..]
+            .iter()
+            .take_while(|n| n.kind != lex::Kind::Punct('{'))
+            .take(64)
+            .collect();
+        for w in header.windows(2) {
+            let is_less = matches!(w[0].kind, lex::Kind::Punct('<'));
+            if !is_less || w[1].kind != lex::Kind::Number {
+                continue;
+            }
+            let digits: String = w[1].text(text).chars().take_while(|c| c.is_ascii_digit()).collect();
+            let Ok(bound) = digits.parse::<u64>() else { continue };
+            if bound > SOFTWARE_LOOP_LIMIT {
+                let mut d = Diagnostic::at(
+                    Severity::Warning,
+                    format!(
+                        "this loop may run {bound} times: Mesa's software driver (lavapipe, llvmpipe) ends every \
+                         loop after {SOFTWARE_LOOP_LIMIT} iterations without a word, so the rest would not run there"
+                    ),
+                    name,
+                    text,
+                    w[1].range.clone(),
+                );
+                d.label = "past 65535".into();
+                out.push(d);
+            }
+        }
+    }
+    out
 }

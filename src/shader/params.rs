@@ -52,7 +52,7 @@ impl ParamType {
     }
 
     /// (alignment, size) in a uniform buffer (WGSL's layout rules).
-    fn layout(self) -> (u32, u32) {
+    pub fn layout(self) -> (u32, u32) {
         match self {
             ParamType::F32 | ParamType::I32 | ParamType::U32 => (4, 4),
             ParamType::Vec2 => (8, 8),

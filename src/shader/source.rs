@@ -3,7 +3,14 @@
 use super::diagnostics::{Diagnostic, Severity};
 
 /// The largest user source accepted, in bytes.
-pub const MAX_SOURCE_BYTES: usize = 4 << 20;
+pub const MAX_SOURCE_BYTES: usize = crate::input::MAX_SHADER_BYTES as usize;
+
+/// A shader file's text, read through the guarded reader (for the `// rastertoy:` lines,
+/// before any diagnostics).
+pub fn read_text_file(path: &std::path::Path) -> Result<String, String> {
+    let bytes = crate::input::read_capped(path, "shader", crate::input::MAX_SHADER_BYTES)?;
+    String::from_utf8(bytes).map_err(|_| format!("{} is not valid UTF-8", path.display()))
+}
 
 /// A user's shader file as read from disk.
 #[derive(Clone, Debug)]
@@ -25,19 +32,12 @@ impl UserShader {
         }
     }
 
-    /// Reads a file; refuses what is too large, not UTF-8, or holds NUL bytes.
+    /// Reads a file; refuses what is not a regular file, too large, not UTF-8, or holds
+    /// NUL bytes.
     pub fn load(path: &std::path::Path) -> Result<UserShader, Diagnostic> {
         let name = path.display().to_string();
         let err = |m: String| Diagnostic::file_level(Severity::Error, m, &name);
-        let meta = std::fs::metadata(path).map_err(|e| err(format!("cannot read {name}: {e}")))?;
-        if meta.len() > MAX_SOURCE_BYTES as u64 {
-            return Err(err(format!(
-                "{name} is {} bytes; shader files are limited to {} bytes",
-                meta.len(),
-                MAX_SOURCE_BYTES
-            )));
-        }
-        let bytes = std::fs::read(path).map_err(|e| err(format!("cannot read {name}: {e}")))?;
+        let bytes = crate::input::read_capped(path, "shader", crate::input::MAX_SHADER_BYTES).map_err(err)?;
         UserShader::from_bytes(&name, &bytes)
     }
 

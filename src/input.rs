@@ -1,0 +1,165 @@
+//! Every file rastertoy reads for the user (shaders, includes, meshes, textures) comes
+//! through [`read_capped`]: a regular file only (a FIFO would block, a device never
+//! ends), and never more than its kind's cap plus one byte, so that a wrong path costs
+//! an error, not the machine's memory.
+
+use std::io::Read;
+use std::path::Path;
+
+/// Shader files and includes.
+pub const MAX_SHADER_BYTES: u64 = 4 << 20;
+/// OBJ files: 2 GiB holds a scan of some 20 million triangles.
+pub const MAX_MESH_BYTES: u64 = 2 << 30;
+/// Image files (PNG, JPEG).
+pub const MAX_IMAGE_BYTES: u64 = 512 << 20;
+
+/// Reads `path`, a `what` ("shader", "mesh", "texture") of at most `cap` bytes.
+/// The message names the file and what is wrong.
+pub fn read_capped(path: &Path, what: &str, cap: u64) -> Result<Vec<u8>, String> {
+    let name = path.display();
+    let meta = std::fs::metadata(path).map_err(|e| format!("cannot read {name}: {e}"))?;
+    if !meta.is_file() {
+        return Err(format!(
+            "{name} is not a regular file ({}): a {what} must be a file",
+            kind(&meta)
+        ));
+    }
+    let file = std::fs::File::open(path).map_err(|e| format!("cannot read {name}: {e}"))?;
+    let mut bytes = Vec::with_capacity(meta.len().min(cap) as usize);
+    file.take(cap + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("cannot read {name}: {e}"))?;
+    if bytes.len() as u64 > cap {
+        return Err(format!(
+            "{name} is more than {cap} bytes ({}): {what} files are limited to that",
+            human(cap)
+        ));
+    }
+    Ok(bytes)
+}
+
+fn kind(meta: &std::fs::Metadata) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let t = meta.file_type();
+        if t.is_fifo() {
+            return "a FIFO";
+        }
+        if t.is_char_device() || t.is_block_device() {
+            return "a device";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    if meta.is_dir() {
+        "a folder"
+    } else {
+        "not a plain file"
+    }
+}
+
+/// 4194304 → "4 MiB".
+pub fn human(bytes: u64) -> String {
+    match bytes {
+        b if b >= 1 << 30 && b % (1 << 30) == 0 => format!("{} GiB", b >> 30),
+        b if b >= 1 << 20 => format!("{} MiB", b >> 20),
+        b => format!("{b} bytes"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn devices_fifos_folders_and_big_files_are_refused() {
+        let e = read_capped(Path::new("/dev/zero"), "shader", 16).unwrap_err();
+        assert!(e.contains("not a regular file (a device)"), "{e}");
+        let e = read_capped(Path::new("/tmp"), "mesh", 16).unwrap_err();
+        assert!(e.contains("a folder"), "{e}");
+        let dir = std::env::temp_dir().join(format!("rastertoy-input-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let fifo = dir.join("fifo");
+        let _ = std::fs::remove_file(&fifo);
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        if made.is_ok_and(|s| s.success()) {
+            let e = read_capped(&fifo, "shader", 16).unwrap_err();
+            assert!(e.contains("a FIFO"), "{e}");
+        }
+        let big = dir.join("big");
+        std::fs::write(&big, [b'x'; 17]).unwrap();
+        let e = read_capped(&big, "shader", 16).unwrap_err();
+        assert!(e.contains("more than 16 bytes"), "{e}");
+        std::fs::write(&big, [b'x'; 16]).unwrap();
+        assert_eq!(read_capped(&big, "shader", 16).unwrap().len(), 16);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+/// The format `path` asks for (PNG or JPEG, by its extension) and its folder, which
+/// must exist: checked before any work, so that a typo costs nothing.
+pub fn check_image_path(path: &Path) -> Result<(image::ImageFormat, std::path::PathBuf), String> {
+    let name = path.display();
+    let format = match path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .as_deref()
+    {
+        Some("png") => image::ImageFormat::Png,
+        Some("jpg") | Some("jpeg") => image::ImageFormat::Jpeg,
+        other => {
+            return Err(format!(
+                "cannot write {name}: rastertoy writes .png (or .jpg) images, not {}",
+                other.map_or("a file without an extension".to_string(), |e| format!(".{e}"))
+            ))
+        }
+    };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    if !dir.is_dir() {
+        return Err(format!(
+            "cannot write {name}: the folder {} does not exist",
+            dir.display()
+        ));
+    }
+    Ok((format, dir))
+}
+
+/// Writes `img` to `path` as PNG or JPEG (by its extension), without ever leaving a
+/// partial file under that name or touching an existing file before the new one is
+/// complete: the format is checked first, the image is encoded into a temporary file
+/// in the same folder, and the temporary file is renamed over `path`.
+pub fn write_image(path: &Path, img: &image::RgbaImage) -> Result<(), String> {
+    let name = path.display();
+    let (format, dir) = check_image_path(path)?;
+    let file_name = path
+        .file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = dir.join(format!(".{file_name}.{}.tmp", std::process::id()));
+    let written = (|| {
+        let file = std::fs::File::create(&tmp).map_err(|e| format!("cannot write into {}: {e}", dir.display()))?;
+        let mut out = std::io::BufWriter::new(file);
+        let encoded = match format {
+            // JPEG has no alpha
+            image::ImageFormat::Jpeg => image::DynamicImage::ImageRgba8(img.clone())
+                .to_rgb8()
+                .write_to(&mut out, format),
+            _ => img.write_to(&mut out, format),
+        };
+        encoded.map_err(|e| format!("cannot write {name}: {e}"))?;
+        let file = out
+            .into_inner()
+            .map_err(|e| format!("cannot write {name}: {}", e.error()))?;
+        file.sync_all().map_err(|e| format!("cannot write {name}: {e}"))?;
+        std::fs::rename(&tmp, path).map_err(|e| format!("cannot write {name}: {e}"))
+    })();
+    if written.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    written
+}
