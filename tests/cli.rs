@@ -648,3 +648,108 @@ fn loops_past_the_software_drivers_limit_are_warned_of() {
         "the loop ran other than 65535 times: {px:?}"
     );
 }
+
+/// A chain of nested calls: drivers copy every call into its caller, so 3000 of them
+/// grew lavapipe past 7 GB. rastertoy refuses it at the source, which a run under a
+/// 4 GB address-space limit proves (setrlimit through the shell's ulimit, in a child);
+/// a chain of 200 still renders under the same limit.
+#[test]
+fn a_chain_of_nested_calls_is_refused_before_it_eats_the_memory() {
+    let chain = |n: usize| {
+        let mut s: String = (0..n)
+            .map(|i| format!("fn g{i}(x: f32) -> f32 {{ return g{}(x * 1.0001) + 1.0; }}\n", i + 1))
+            .collect();
+        s.push_str(&format!("fn g{n}(x: f32) -> f32 {{ return x; }}\n"));
+        s.push_str(&format!(
+            "fn fragment(in: Fragment) -> vec4<f32> {{ return vec4<f32>(g0(in.uv.x) / {n}.0); }}\n"
+        ));
+        let f = tmp(&format!("chain-{n}.wgsl"));
+        std::fs::write(&f, s).unwrap();
+        f
+    };
+    let limited = |args: &str| {
+        Command::new("sh")
+            .arg("-c")
+            .arg(format!(
+                "ulimit -v 4000000 && exec {} {args}",
+                env!("CARGO_BIN_EXE_rastertoy")
+            ))
+            .output()
+            .unwrap()
+    };
+    let long = chain(3000);
+    let o = limited(&format!("check {}", long.display()));
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("too large for a GPU driver to compile"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(stderr(&o).contains("chain of 3001 nested calls"), "{}", stderr(&o));
+    if gpu().is_none() {
+        return;
+    }
+    let out = tmp("chain.png");
+    let t0 = std::time::Instant::now();
+    let o = limited(&format!("render {} --size 8x8 -o {}", long.display(), out.display()));
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("too large for a GPU driver to compile"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(t0.elapsed() < std::time::Duration::from_secs(20));
+    let short = chain(200);
+    let o = limited(&format!("render {} --size 8x8 -o {}", short.display(), out.display()));
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// The built-ins' ranges are what the adapter holds: past its bindings, the error names
+/// the largest N that fits, and that N renders.
+#[test]
+fn a_builtin_too_large_for_the_adapter_names_the_largest_that_fits() {
+    if gpu().is_none() {
+        return;
+    }
+    let out = tmp("largest.png");
+    let o = rastertoy(&[
+        "render",
+        "--mesh",
+        "builtin:plane:2048",
+        "--size",
+        "32x32",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    if o.status.success() {
+        return; // an adapter with larger bindings: the promise of 2048 holds
+    }
+    let e = stderr(&o);
+    let n = e
+        .split("the largest builtin:plane that fits is builtin:plane:")
+        .nth(1)
+        .and_then(|r| r.trim().parse::<u32>().ok())
+        .unwrap_or_else(|| panic!("no largest size named: {e}"));
+    assert!((1..2048).contains(&n));
+    let fits = format!("builtin:plane:{n}");
+    let o = rastertoy(&[
+        "render",
+        "--mesh",
+        &fits,
+        "--size",
+        "32x32",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{fits}: {}", stderr(&o));
+    let o = rastertoy(&[
+        "render",
+        "--mesh",
+        &format!("builtin:plane:{}", n + 1),
+        "--size",
+        "32x32",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+}

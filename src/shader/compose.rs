@@ -587,6 +587,9 @@ fn compose_inner(
     validator
         .validate(&module)
         .map_err(|e| validation_errors(&full, &module, &e))?;
+    if let Some(d) = check_inlined_size(&full, &module) {
+        return Err(vec![d]);
+    }
     Ok(ShadingModule {
         composition: full,
         module,
@@ -830,4 +833,73 @@ fn long_loops(name: &str, text: &str) -> Vec<Diagnostic> {
         }
     }
     out
+}
+
+/// The most expressions a module may come to with every call inlined into every
+/// function, as GPU drivers compile it (Mesa inlines all calls): a chain of 3000
+/// calls, each function inlining the rest, grew lavapipe past 7 GB; 1000 took 1.1 GB.
+pub const MAX_INLINED_EXPRESSIONS: u64 = 1_000_000;
+
+/// The functions a block calls, with their repeats.
+fn calls_in(block: &naga::Block, out: &mut Vec<naga::Handle<naga::Function>>) {
+    use naga::Statement as S;
+    for s in block.iter() {
+        match s {
+            S::Call { function, .. } => out.push(*function),
+            S::Block(b) => calls_in(b, out),
+            S::If { accept, reject, .. } => {
+                calls_in(accept, out);
+                calls_in(reject, out);
+            }
+            S::Switch { cases, .. } => cases.iter().for_each(|c| calls_in(&c.body, out)),
+            S::Loop { body, continuing, .. } => {
+                calls_in(body, out);
+                calls_in(continuing, out);
+            }
+            _ => {}
+        }
+    }
+}
+
+/// Refuses a module whose functions, each with its calls inlined, come to more than
+/// [`MAX_INLINED_EXPRESSIONS`], at the function that grows the most.
+fn check_inlined_size(full: &Composition, module: &naga::Module) -> Option<Diagnostic> {
+    // WGSL has no recursion: callees come before their callers in the arena
+    let mut size: Vec<u64> = Vec::with_capacity(module.functions.len());
+    let mut depth: Vec<u32> = Vec::with_capacity(module.functions.len());
+    for (_, f) in module.functions.iter() {
+        let mut callees = Vec::new();
+        calls_in(&f.body, &mut callees);
+        let mut s = f.expressions.len() as u64;
+        let mut d = 0;
+        for c in callees {
+            s = s.saturating_add(size.get(c.index()).copied().unwrap_or(0));
+            d = d.max(depth.get(c.index()).copied().unwrap_or(0) + 1);
+        }
+        size.push(s);
+        depth.push(d);
+    }
+    let total: u64 = size.iter().fold(0u64, |a, &b| a.saturating_add(b));
+    log::debug!("the module inlined comes to {total} expressions");
+    if total <= MAX_INLINED_EXPRESSIONS {
+        return None;
+    }
+    // the user's function with the deepest chain of calls below it
+    let (handle, f) = module
+        .functions
+        .iter()
+        .filter(|(h, _)| full.in_user_file(module.functions.get_span(*h).to_range().map_or(0, |r| r.start)))
+        .max_by_key(|(h, _)| (depth[h.index()], size[h.index()]))?;
+    let name = f.name.clone().unwrap_or_default();
+    let message = format!(
+        "this shader is too large for a GPU driver to compile: with every call copied into its caller, as \
+         drivers compile shaders, its functions come to {total} expressions, over the limit of \
+         {MAX_INLINED_EXPRESSIONS}; `{name}` starts a chain of {} nested calls. Fewer, flatter functions (a loop \
+         instead of a chain of calls) keep it small",
+        depth[handle.index()]
+    );
+    let span = module.functions.get_span(handle).to_range();
+    let mut d = full.diagnostic(Severity::Error, &message, span);
+    d.label = "the deepest chain starts here".into();
+    Some(d)
 }
