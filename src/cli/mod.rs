@@ -443,3 +443,74 @@ pub fn init_logging() {
         log::set_max_level(max);
     }
 }
+
+#[cfg(test)]
+mod fuzz {
+    //! The command line's value parsers and the `// rastertoy:` line check on generated
+    //! words: they never panic, and what they accept is what they say.
+    use super::*;
+
+    fn words(seed: u64) -> Vec<String> {
+        let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        let mut next = move || {
+            x ^= x >> 12;
+            x ^= x << 25;
+            x ^= x >> 27;
+            x.wrapping_mul(0x2545_F491_4F6C_DD1D)
+        };
+        let pieces = [
+            "--mesh",
+            "--size",
+            "-o",
+            "--output=x.png",
+            "--set",
+            "k=1",
+            "1,2,3",
+            "nan",
+            "inf",
+            "-1e39",
+            "16384x1",
+            "0x0",
+            "x",
+            "",
+            "=",
+            "--fov",
+            "--eye",
+            "1,,2",
+            "1,2,3,4",
+            "99999999999x2",
+            "--frames",
+            "builtin:cube",
+            "é",
+            "--set=k=2",
+            "--near",
+            "--time",
+        ];
+        (0..next() % 8)
+            .map(|_| pieces[(next() % pieces.len() as u64) as usize].to_string())
+            .collect()
+    }
+
+    #[test]
+    fn value_parsers_and_the_file_line_check_never_panic() {
+        for seed in 0..20_000u64 {
+            let w = words(seed);
+            let joined = w.concat();
+            if let Ok((a, b)) = parse_size(&joined) {
+                assert!((1..=MAX_SIZE).contains(&a) && (1..=MAX_SIZE).contains(&b), "{joined:?}");
+            }
+            if let Ok(v) = parse_vec3(&joined) {
+                assert!(v.is_finite(), "{joined:?}");
+            }
+            if check_file_options("f.wgsl", 1, &w).is_ok() {
+                // accepted words are scene options, each with a value
+                let mut i = 0;
+                while i < w.len() {
+                    let opt = w[i].split('=').next().unwrap_or_default();
+                    assert!(FILE_OPTIONS.contains(&opt), "{w:?}");
+                    i += if w[i].contains('=') { 1 } else { 2 };
+                }
+            }
+        }
+    }
+}

@@ -30,6 +30,12 @@ pub(super) fn load_obj(path: &Path) -> Result<Mesh, MeshError> {
             path: name.clone(),
             message,
         })?;
+    load_obj_bytes(&name, &bytes)
+}
+
+/// An OBJ file's mesh from its bytes (`name` for messages).
+pub fn load_obj_bytes(name: &str, bytes: &[u8]) -> Result<Mesh, MeshError> {
+    let name = name.to_string();
     let opts = tobj::LoadOptions {
         triangulate: true,
         single_index: false,
@@ -37,10 +43,12 @@ pub(super) fn load_obj(path: &Path) -> Result<Mesh, MeshError> {
         ignore_lines: true,
     };
     // materials are not used: none is read
-    let (models, _) = tobj::load_obj_buf(&mut bytes.as_slice(), &opts, |_| Err(tobj::LoadError::OpenFileFailed))
-        .map_err(|e| MeshError::Load {
-            path: name.clone(),
-            message: e.to_string(),
+    let (models, _) =
+        tobj::load_obj_buf(&mut &bytes[..], &opts, |_| Err(tobj::LoadError::OpenFileFailed)).map_err(|e| {
+            MeshError::Load {
+                path: name.clone(),
+                message: e.to_string(),
+            }
         })?;
     // Unify (position, uv, normal) triples into GPU vertices, in file order.
     let mut mesh = Mesh::default();
