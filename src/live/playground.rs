@@ -2,6 +2,10 @@
 //! the hardware path's pipeline state, the frame, screenshots and the inspector. The
 //! winit/egui shell (shell.rs) feeds it [`Action`]s and presents its output; the tests
 //! drive it directly.
+//!
+//! About 700 lines: the playground's state and the actions on it stay one type, so that
+//! the window and the tests drive the same thing; screenshots and the inspector are in
+//! playground/pixels.rs, frames in steps in frames.rs.
 
 use super::frames::{Flight, SLOW_FRAME};
 use super::orbit::Orbit;
@@ -12,10 +16,13 @@ use crate::session::{panels, Loaded, Session, SessionError, SessionSpec, Visibil
 use crate::shader::{Diagnostic, ShadingModule, UserShader};
 use crate::{Frame, Gpu, GpuError};
 use glam::{Vec2, Vec4};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Instant, SystemTime};
+
+mod pixels;
+pub use pixels::{civil_date, inspector_text};
 
 /// What `rastertoy run` was asked to show.
 #[derive(Clone, Debug, Default)]
@@ -657,170 +664,11 @@ impl Playground {
             );
         }
     }
-
-    /// The name S gives a screenshot: the shader's name and the time (UTC),
-    /// `zbuffer-2026-12-14-211504.png`, in the current folder.
-    pub fn screenshot_name(&self) -> PathBuf {
-        let secs = SystemTime::now()
-            .duration_since(SystemTime::UNIX_EPOCH)
-            .map(|d| d.as_secs())
-            .unwrap_or(0);
-        let d = civil_date(secs);
-        let t = d.w as u64;
-        let stem = self
-            .opts
-            .spec
-            .shader
-            .as_deref()
-            .and_then(Path::file_stem)
-            .map_or("default".into(), |s| s.to_string_lossy().into_owned());
-        PathBuf::from(format!(
-            "{stem}-{:04}-{:02}-{:02}-{:02}{:02}{:02}.png",
-            d.x as u32,
-            d.y as u32,
-            d.z as u32,
-            t / 3600,
-            t / 60 % 60,
-            t % 60
-        ))
-    }
-
-    /// Writes the last frame's pixels to `path` (or [`Playground::screenshot_name`]),
-    /// and says where, with the whole path.
-    pub fn screenshot(&mut self, path: Option<&Path>) {
-        let path = path.map(Path::to_path_buf).unwrap_or_else(|| self.screenshot_name());
-        // the frame as shown; tests and scripts that draw without the window read it back
-        let image = match self.last_image.clone() {
-            Some(img) => Ok(img),
-            None => self.session.renderer.read_rgba(),
-        };
-        match image {
-            Ok(img) => match crate::input::write_image(&path, &img) {
-                Ok(()) => {
-                    let full = std::path::absolute(&path).unwrap_or(path);
-                    self.say(format!("screenshot written to {}", full.display()))
-                }
-                Err(e) => self.say(e),
-            },
-            Err(e) => self.say(format!("screenshot failed: {e}")),
-        }
-    }
-
-    /// The inspector on the pixel under `cursor`.
-    pub fn inspect(&mut self, window: Vec2) {
-        let cursor = match self.scaled {
-            Some(((rw, rh), (ww, wh))) => window * Vec2::new(rw as f32 / ww as f32, rh as f32 / wh as f32),
-            None => window,
-        };
-        let (mut x, y) = (cursor.x.max(0.0) as u32, cursor.y.max(0.0) as u32);
-        let n = self.last_panels.max(1);
-        let names = self.panel_names();
-        let mut panel = String::new();
-        if n > 1 {
-            let pane = self.session.renderer.panel_size(n).0.max(1);
-            let k = ((x / pane) as usize).min(n - 1);
-            x -= pane * k as u32;
-            panel = names.get(k).cloned().unwrap_or_default();
-            // the renderer holds the last panel drawn: another one is drawn again
-            if k != n - 1 {
-                let Some((panels, frame)) = self.last_drawn.clone() else {
-                    return;
-                };
-                let Some(opts) = panels.get(k) else { return };
-                if let Err(e) = self.session.renderer.draw(&frame, opts) {
-                    self.say(format!("inspector: {e}"));
-                    return;
-                }
-                // the next frame draws every panel again, the last one last
-            }
-        }
-        match self.session.renderer.inspect(x, y) {
-            Ok(info) => {
-                let named = if panel.is_empty() {
-                    String::new()
-                } else {
-                    format!("panel {panel}: ")
-                };
-                eprintln!("{named}{}", inspector_text(&info).replace('\n', "\n  "));
-                self.inspector = Some(info);
-                self.inspected = Some((panel, window));
-            }
-            Err(e) => self.say(format!("inspector: {e}")),
-        }
-    }
-}
-
-/// The inspector panel's text.
-pub fn inspector_text(info: &PixelInfo) -> String {
-    let mut s = format!(
-        "pixel ({}, {})\nfragment() returned rgba {:?}\n",
-        info.x, info.y, info.output
-    );
-    match &info.triangle {
-        None => s.push_str("no triangle (background)"),
-        Some(t) => {
-            s.push_str(&format!(
-                "triangle {}  vertices {} {} {}\n\
-                 barycentric  (perspective) {:.4} {:.4} {:.4}\n\
-                 barycentric  (screen)      {:.4} {:.4} {:.4}\n\
-                 depth  NDC {:.6}   linear {:.4}\n\
-                 normal {:.3} {:.3} {:.3}\n\
-                 uv     {:.4} {:.4}\n\
-                 colour {:.3} {:.3} {:.3} {:.3}",
-                t.id,
-                t.vertices[0],
-                t.vertices[1],
-                t.vertices[2],
-                t.barycentric.x,
-                t.barycentric.y,
-                t.barycentric.z,
-                t.barycentric_screen.x,
-                t.barycentric_screen.y,
-                t.barycentric_screen.z,
-                t.depth,
-                t.linear_depth,
-                t.normal.x,
-                t.normal.y,
-                t.normal.z,
-                t.uv.x,
-                t.uv.y,
-                t.color.x,
-                t.color.y,
-                t.color.z,
-                t.color.w
-            ));
-        }
-    }
-    s
-}
-
-/// Year, month, day and seconds since midnight (UTC) of a Unix time.
-pub fn civil_date(secs: u64) -> Vec4 {
-    let days = (secs / 86400) as i64;
-    let rem = (secs % 86400) as f32;
-    // Howard Hinnant's days-to-civil
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z - era * 146_097;
-    let yoe = (doe - doe / 1460 + doe / 36524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = doy - (153 * mp + 2) / 5 + 1;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 };
-    let y = yoe + era * 400 + i64::from(m <= 2);
-    Vec4::new(y as f32, m as f32, d as f32, rem)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn civil_dates() {
-        assert_eq!(civil_date(0), Vec4::new(1970.0, 1.0, 1.0, 0.0));
-        // 2026-12-13 12:00:00 UTC
-        assert_eq!(civil_date(1_797_163_200), Vec4::new(2026.0, 12.0, 13.0, 43200.0));
-    }
 
     #[test]
     fn mouse_follows_shadertoy() {

@@ -11,6 +11,9 @@
 //! replaced by a symlink. The worker looks at every watched folder's identity (device
 //! and inode) four times a second and watches it again when it changed; a symlinked
 //! input is followed to its target's folder.
+//!
+//! Over 600 lines: the worker's state and its event loop stay together; the mesh and
+//! texture reloads are in watch/inputs.rs, the warm-up in watch/warmup.rs.
 
 use crate::raster::{HardwareBuildError, HardwarePipelines, PipelineBuilder, Raster, ShadingPipelines};
 use crate::scene::texture::TextureData;
@@ -240,6 +243,10 @@ struct Worker {
     spare: Vec<Arc<Gpu>>,
     pending: Vec<Pending>,
 }
+
+mod inputs;
+use inputs::read_input;
+mod warmup;
 
 impl HotReload {
     /// Starts watching. `shader_files` are the files of the shader in use (the root
@@ -548,19 +555,6 @@ impl Worker {
         }
     }
 
-    /// Reads a file, telling "not there yet" (empty or missing, within SETTLE of the
-    /// last event on it) from a real failure.
-    fn read_settled(path: &Path, p: &Pending) -> Result<Option<Vec<u8>>, String> {
-        let settling = p.last.elapsed() < SETTLE;
-        match read_input(path) {
-            Ok(b) if b.is_empty() && settling => Ok(None),
-            Ok(b) if b.is_empty() => Err(format!("{} is empty", path.display())),
-            Ok(b) => Ok(Some(b)),
-            Err(_) if settling => Ok(None),
-            Err(e) => Err(e),
-        }
-    }
-
     fn failed(&self, diagnostics: Vec<Diagnostic>) {
         let _ = self.out.send(Reload::ShaderFailed { diagnostics });
     }
@@ -642,191 +636,4 @@ impl Worker {
         self.warm(candidate);
         false
     }
-
-    /// Warms `c` up on a device of its own, or queues it behind the warm-ups running.
-    fn warm(&mut self, c: Candidate) {
-        if self.warming >= MAX_WARMERS {
-            log::debug!("{} warm-ups running: shader {} waits", self.warming, c.version);
-            self.queued = Some(c);
-            return;
-        }
-        self.warming += 1;
-        let spare = self.spare.pop();
-        let msgs = self.msgs.clone();
-        let started = std::thread::Builder::new().name("warm-up".into()).spawn(move || {
-            let gpu = match spare.map(Ok).unwrap_or_else(|| Gpu::new().map(Arc::new)) {
-                Ok(g) => g,
-                Err(e) => {
-                    let _ = msgs.send(Msg::Warmed {
-                        candidate: c,
-                        outcome: Warmed::NoDevice(e),
-                        gpu: None,
-                    });
-                    return;
-                }
-            };
-            let t0 = Instant::now();
-            let outcome = match crate::raster::warm_up(gpu.clone(), &c.module, crate::Atomics::Auto) {
-                Ok(()) => Warmed::Done,
-                Err(e) => Warmed::Failed(e),
-            };
-            log::debug!(
-                "shader {} warmed up in {:.1} ms",
-                c.version,
-                t0.elapsed().as_secs_f64() * 1e3
-            );
-            let _ = msgs.send(Msg::Warmed {
-                candidate: c,
-                outcome,
-                gpu: Some(gpu),
-            });
-        });
-        if let Err(e) = started {
-            self.warming -= 1;
-            log::warn!("cannot start a warm-up thread: {e}");
-        }
-    }
-
-    fn warmed(&mut self, c: Candidate, outcome: Warmed, gpu: Option<Arc<Gpu>>) {
-        self.warming -= 1;
-        if let (Warmed::Done, Some(g)) = (&outcome, gpu) {
-            if self.spare.is_empty() {
-                self.spare.push(g);
-            }
-        }
-        if let Some(q) = self.queued.take() {
-            self.warm(q);
-        }
-        if c.version != self.version {
-            log::debug!("shader {} superseded by {}: dropped", c.version, self.version);
-            return;
-        }
-        match outcome {
-            Warmed::Done => {}
-            Warmed::NoDevice(e) => log::debug!("no device to warm up on ({e}): building directly"),
-            Warmed::Failed(e) => {
-                let _ = self.out.send(Reload::Building { since: None });
-                self.failed(vec![Diagnostic::file_level(
-                    Severity::Error,
-                    e.to_string(),
-                    c.module.composition.root_user_file(),
-                )]);
-                return;
-            }
-        }
-        let t1 = Instant::now();
-        let built = self.builder.build(&c.module);
-        log::debug!("pipelines built in {:.1} ms", t1.elapsed().as_secs_f64() * 1e3);
-        match built {
-            Ok(pipelines) => {
-                let _ = self.out.send(Reload::Shader {
-                    module: c.module,
-                    pipelines,
-                    written: c.written,
-                    seen: c.seen,
-                });
-            }
-            Err(e) => {
-                let _ = self.out.send(Reload::Building { since: None });
-                self.failed(vec![Diagnostic::file_level(
-                    Severity::Error,
-                    e.to_string(),
-                    c.module.composition.root_user_file(),
-                )]);
-            }
-        }
-    }
-
-    fn changed(&mut self, path: &Path, bytes: &[u8]) -> bool {
-        let h = hash(bytes);
-        self.hashes.insert(key(path), h) != Some(h)
-    }
-
-    fn reload_mesh(&mut self, p: &Pending) -> bool {
-        let Some(path) = self.inputs.mesh.clone() else {
-            return false;
-        };
-        match Self::read_settled(&path, p) {
-            Ok(None) => true,
-            Ok(Some(b)) => {
-                if self.changed(&path, &b) {
-                    let limits = self.builder.gpu().device.limits();
-                    // refused before it is built: a mesh past the limits would take the
-                    // memory of several copies of it to load
-                    let triangles = crate::scene::obj::count_triangles(&b);
-                    drop(b);
-                    if let Err(e) = crate::raster::mesh_fits(&limits, 0, triangles as usize) {
-                        let _ = self.out.send(Reload::InputFailed {
-                            message: format!("{}: {e}; keeping the previous mesh", path.display()),
-                        });
-                        return false;
-                    }
-                    let msg = match Mesh::load_with_normals(&path.to_string_lossy(), self.inputs.normals) {
-                        Ok(mesh) => match crate::raster::mesh_fits(&limits, mesh.positions.len(), mesh.indices.len()) {
-                            Ok(()) => Reload::Mesh { mesh: Box::new(mesh) },
-                            Err(e) => Reload::InputFailed {
-                                message: format!("{}: {e}; keeping the previous mesh", path.display()),
-                            },
-                        },
-                        Err(e) => Reload::InputFailed {
-                            message: format!("{e}; keeping the previous mesh"),
-                        },
-                    };
-                    let _ = self.out.send(msg);
-                }
-                false
-            }
-            Err(m) => {
-                let _ = self.out.send(Reload::InputFailed {
-                    message: format!("{m}; keeping the previous mesh"),
-                });
-                false
-            }
-        }
-    }
-
-    fn reload_texture(&mut self, slot: usize, p: &Pending) -> bool {
-        let Some(path) = self.inputs.textures[slot].clone() else {
-            return false;
-        };
-        match Self::read_settled(&path, p) {
-            Ok(None) => true,
-            Ok(Some(b)) => {
-                if self.changed(&path, &b) {
-                    let max = self.builder.gpu().device.limits().max_texture_dimension_2d;
-                    let msg = match TextureData::load(&path.to_string_lossy()) {
-                        Ok(data) if data.width > max || data.height > max => Reload::InputFailed {
-                            message: format!(
-                                "{} is {}×{}, over this adapter's {max} a side; keeping the previous tex{slot}",
-                                path.display(),
-                                data.width,
-                                data.height
-                            ),
-                        },
-                        Ok(data) => Reload::Texture {
-                            slot,
-                            data: Box::new(data),
-                        },
-                        Err(e) => Reload::InputFailed {
-                            message: format!("{e}; keeping the previous tex{slot}"),
-                        },
-                    };
-                    let _ = self.out.send(msg);
-                }
-                false
-            }
-            Err(m) => {
-                let _ = self.out.send(Reload::InputFailed {
-                    message: format!("{m}; keeping the previous tex{slot}"),
-                });
-                false
-            }
-        }
-    }
-}
-
-/// A watched file's bytes, through the guarded reader (a regular file, capped at the
-/// largest input kind: each kind's own cap is checked when it is loaded).
-fn read_input(path: &Path) -> Result<Vec<u8>, String> {
-    crate::input::read_capped(path, "watched file", crate::input::MAX_MESH_BYTES)
 }

@@ -14,6 +14,7 @@ mod hardware;
 mod hiz;
 mod inspect;
 pub mod options;
+mod panels;
 mod profiler;
 mod resolve;
 mod resources;
@@ -363,154 +364,9 @@ impl Renderer {
         self.render_panels(frame, std::slice::from_ref(opts))
     }
 
-    /// Renders `panels` side by side, left to right, each in its share of the output's
-    /// width (columns left over at the right are black). The frame's camera should have
-    /// the aspect of one panel ([`Renderer::panel_size`]).
-    pub fn render_panels(&mut self, frame: &Frame, panels: &[DrawOptions]) -> Result<(), GpuError> {
-        let n = panels.len();
-        let pane = self.panel_size(n);
-        if n == 0 || pane.0 == 0 {
-            return Err(GpuError::Unsupported(format!(
-                "{n} panels side by side need an image at least {n} pixels wide"
-            )));
-        }
-        self.ensure_target(pane)?;
-        if n == 1 {
-            self.panels = 1;
-            return self.draw(frame, &panels[0]);
-        }
-        if self
-            .composite
-            .as_ref()
-            .is_none_or(|t| (t.width(), t.height()) != self.size)
-        {
-            self.composite = Some(resources::composite(&self.gpu, self.size)?);
-        }
-        self.panels = n;
-        for (k, opts) in panels.iter().enumerate() {
-            self.draw(frame, opts)?;
-            self.copy_panel(k as u32 * pane.0, k == 0, false)?;
-        }
-        Ok(())
-    }
-
-    /// Copies the target into the composite at column `x` (the first copy clears it).
-    fn copy_panel(&self, x: u32, clear: bool, read_back: bool) -> Result<Option<PendingRead>, GpuError> {
-        let (Some(target), Some(composite)) = (&self.target, &self.composite) else {
-            return Err(GpuError::NotReady("no panel rendered"));
-        };
-        self.gpu.scoped("copying a panel", || {
-            let mut enc = self
-                .gpu
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("panels") });
-            if clear {
-                let view = composite.create_view(&Default::default());
-                enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("panels.clear"),
-                    color_attachments: &[black_attachment(&view)],
-                    ..Default::default()
-                });
-            }
-            enc.copy_texture_to_texture(
-                target.output.as_image_copy(),
-                wgpu::TexelCopyTextureInfo {
-                    texture: composite,
-                    mip_level: 0,
-                    origin: wgpu::Origin3d { x, y: 0, z: 0 },
-                    aspect: wgpu::TextureAspect::All,
-                },
-                wgpu::Extent3d {
-                    width: target.width,
-                    height: target.height,
-                    depth_or_array_layers: 1,
-                },
-            );
-            let read = read_back.then(|| self.gpu.record_texture_read(&mut enc, composite));
-            self.gpu.queue.submit([enc.finish()]);
-            read.map(|r| r.map())
-        })
-    }
-
     /// One panel: the whole frame into the target.
     pub fn draw(&mut self, frame: &Frame, opts: &DrawOptions) -> Result<(), GpuError> {
         self.draw_panel(frame, opts, false)
-    }
-
-    /// Begins a frame of `n` panels side by side drawn one step at a time, each step one
-    /// submission (see [`Renderer::draw_deferred`]): a window then submits a step only
-    /// when the last is done, and never waits on a busy queue.
-    pub fn begin_panels(&mut self, n: usize) -> Result<(), GpuError> {
-        let pane = self.panel_size(n);
-        if n == 0 || pane.0 == 0 {
-            return Err(GpuError::Unsupported(format!(
-                "{n} panels side by side need an image at least {n} pixels wide"
-            )));
-        }
-        self.ensure_target(pane)?;
-        if n > 1
-            && self
-                .composite
-                .as_ref()
-                .is_none_or(|t| (t.width(), t.height()) != self.size)
-        {
-            self.composite = Some(resources::composite(&self.gpu, self.size)?);
-        }
-        self.panels = n;
-        Ok(())
-    }
-
-    /// Draws one panel (after [`Renderer::begin_panels`]) as [`Renderer::render`] does,
-    /// except that on the compute path the shading of the covered tiles is left to
-    /// [`Renderer::resolve_chunk`] calls: a fragment() that takes seconds is then spread
-    /// over several submissions, between which a window can show progress, or drop the
-    /// frame for a newer shader. Returns how many 8×8 tiles there are to shade (an upper
-    /// bound of the listed ones; 0 on the hardware path, which draws the whole panel).
-    pub fn draw_deferred(&mut self, frame: &Frame, opts: &DrawOptions) -> Result<u32, GpuError> {
-        let compute = opts.raster == Raster::Compute;
-        self.draw_panel(frame, opts, compute)?;
-        let (w, h) = self.panel_size(self.panels);
-        Ok(if compute { w.div_ceil(8) * h.div_ceil(8) } else { 0 })
-    }
-
-    /// Shades `count` of the covered tiles, from the `base`-th, of the panel begun with
-    /// [`Renderer::draw_deferred`], in one submission (not waited for); with `read_back`,
-    /// the panel is read back in the same submission.
-    pub fn resolve_chunk(&mut self, base: u32, count: u32, read_back: bool) -> Result<Option<PendingRead>, GpuError> {
-        let (Some(bound), Some(shading), Some(mut params), Some(target)) =
-            (&self.bound, &self.shading, self.deferred, &self.target)
-        else {
-            return Err(GpuError::NotReady("no deferred frame"));
-        };
-        let Some(pipeline) = shading.resolve_for(View::from_code(params.view).is_none_or(View::shades)) else {
-            return Err(GpuError::Internal("the resolve pipeline was not prepared".into()));
-        };
-        params.resolve_base = base;
-        let gpu = &self.gpu;
-        gpu.queue
-            .write_buffer(&self.buffers.params, 0, bytemuck::bytes_of(&params));
-        gpu.scoped("shading a chunk of the frame", || {
-            let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("resolve.chunk"),
-            });
-            let mut passes = Passes::new(None);
-            resolve::record_chunk(
-                &mut passes.compute(&mut enc, "resolve"),
-                pipeline,
-                [&bound.globals, &bound.shading],
-                count,
-            );
-            let read = read_back.then(|| gpu.record_texture_read(&mut enc, &target.output));
-            gpu.queue.submit([enc.finish()]);
-            read.map(|r| r.map())
-        })
-    }
-
-    /// Copies the panel just drawn into the side-by-side picture as the `k`-th, in one
-    /// submission; with `read_back`, the picture is read back in the same submission.
-    pub fn finish_panel(&mut self, k: usize, read_back: bool) -> Result<Option<PendingRead>, GpuError> {
-        let x = k as u32 * self.panel_size(self.panels).0;
-        self.copy_panel(x, k == 0, read_back)
     }
 
     fn draw_panel(&mut self, frame: &Frame, opts: &DrawOptions, defer: bool) -> Result<(), GpuError> {

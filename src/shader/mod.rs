@@ -4,6 +4,7 @@ pub mod compose;
 pub mod diagnostics;
 mod gather;
 pub mod lex;
+pub mod limits;
 pub mod panels;
 pub mod params;
 pub mod predeclared;
