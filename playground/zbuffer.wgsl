@@ -11,12 +11,13 @@
 //       --mesh builtin:interpenetrating   (two triangles through each other)
 //       zfighting.wgsl         (too few depth bits: z-fighting)
 //
-// rastertoy: --mesh builtin:cyclic --eye 0,0,4 --target 0,0,0 --visibility both
+// rastertoy: --mesh builtin:cyclic --eye 0,0,5.5 --target 0,0,0 --visibility both
 
 // @param shade_depth: f32 = 1.0 range(0, 1)
 
 fn fragment(in: Fragment) -> vec4<f32> {
-    // darker further away, so the depth order is visible
-    let fade = mix(1.0, 1.3 - 0.5 * in.linear_depth / 4.0, params.shade_depth);
+    // darker further away, so the depth order is visible (depth relative to the
+    // camera's distance from the origin, where the triangles are)
+    let fade = mix(1.0, 1.45 - 0.5 * in.linear_depth / length(globals.eye.xyz), params.shade_depth);
     return vec4<f32>(in.color.rgb * fade, 1.0);
 }

@@ -323,10 +323,10 @@ fn the_documented_keys_work_after_a_widget_was_clicked() {
     let args = ["run", file.to_str().unwrap(), "--size", "640x480"];
     let app = App::start_in(&d.name, &args, Some(&dir), &[("RUST_LOG", "rastertoy=debug")]);
     let green = |p: [u8; 3]| p == [0, 255, 0];
-    // the overlay covers (150, 56) at the start
+    // the overlay starts as a closed title bar at the top left, over (100, 25)
     wait_pixel(&d.name, 400, 300, "the first frame", &app, green);
-    wait_pixel(&d.name, 150, 56, "the overlay", &app, |p| !green(p));
-    let click_view_choice = || {
+    wait_pixel(&d.name, 100, 25, "the overlay's title bar", &app, |p| !green(p));
+    let click = |x: &str, y: &str| {
         assert!(x11::xdotool(
             &d.name,
             &[
@@ -335,20 +335,23 @@ fn the_documented_keys_work_after_a_widget_was_clicked() {
                 "mousemove",
                 "--window",
                 "%1",
-                "60",
-                "78",
+                x,
+                y,
                 "click",
                 "1"
             ]
         ));
         std::thread::sleep(Duration::from_millis(400));
     };
-    click_view_choice();
+    // open it (its arrow), then open the view choice: a widget has the focus
+    click("25", "25");
+    wait_pixel(&d.name, 150, 56, "the opened overlay", &app, |p| !green(p));
+    click("60", "78");
     x11::key(&d.name, "Tab");
-    wait_pixel(&d.name, 150, 56, "the overlay hidden by Tab", &app, green);
+    wait_pixel(&d.name, 100, 25, "the overlay hidden by Tab", &app, green);
     x11::key(&d.name, "F1");
-    wait_pixel(&d.name, 150, 56, "the overlay back by F1", &app, |p| !green(p));
-    click_view_choice();
+    wait_pixel(&d.name, 100, 25, "the overlay back by F1", &app, |p| !green(p));
+    click("60", "78");
     for k in ["space", "s"] {
         x11::key(&d.name, k);
     }

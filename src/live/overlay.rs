@@ -248,9 +248,13 @@ fn controls(ctx: &egui::Context, p: &mut Playground) {
     let mut actions = Vec::new();
     let c = &mut p.controls;
     // compact: one line of figures, the rest in sections that start closed (parameters
-    // open), kept above the lower part of the window where errors show
+    // open), kept above the lower part of the window where errors show; the window
+    // itself starts closed
     let screen = ctx.content_rect();
-    egui::Window::new("rastertoy")
+    // closed at the start, a title bar with the frame time: the picture first
+    egui::Window::new(format!("rastertoy · {frame_ms:.0} ms"))
+        .id(egui::Id::unique("rastertoy controls"))
+        .default_open(false)
         .anchor(egui::Align2::LEFT_TOP, [8.0, 8.0])
         .max_height(screen.height() * 0.55)
         .max_width(280.0)
