@@ -510,6 +510,11 @@ fn outputs_never_clobber_or_leave_partial_files() {
         stderr(&o)
     );
     assert_eq!(std::fs::read_to_string(&keep).unwrap(), "precious");
+    // the window's --screenshot too, before any window opens
+    let o = rastertoy(&["run", "--screenshot", keep.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("not .bmp"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&keep).unwrap(), "precious");
     let o = rastertoy(&["render", "-o", dir.join("no/such/folder/x.png").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("does not exist"), "{}", stderr(&o));

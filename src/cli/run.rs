@@ -22,6 +22,13 @@ pub struct RunArgs {
 }
 
 pub fn run(args: RunArgs) -> ExitCode {
+    // where the screenshot goes, before a window opens
+    if let Some(path) = &args.screenshot {
+        if let Err(e) = rastertoy::input::check_image_path(path) {
+            eprintln!("error: {e}");
+            return ExitCode::from(1);
+        }
+    }
     let opts = RunOptions {
         spec: args.session.spec(),
         screenshot: args.screenshot,
