@@ -222,6 +222,26 @@ impl Session {
         let Loaded { user, mesh, textures } = loaded;
         let caps = crate::shader::capabilities(gpu.device.features());
         let module = raster::compose(&user, caps, Raster::Compute).map_err(|d| SessionError::Shader(d.into()))?;
+        // the scene, before any GPU work: one panel's size, the camera, the time
+        let panels = spec.panels(&module.panels)?;
+        let pane = (spec.size.0 / panels.len().max(1) as u32, spec.size.1);
+        if pane.0 == 0 {
+            return Err(GpuError::Unsupported(format!(
+                "{} panels side by side need an image at least {} pixels wide",
+                panels.len(),
+                panels.len()
+            ))
+            .into());
+        }
+        raster::target_fits(&gpu.device.limits(), pane.0, pane.1)?;
+        let camera = spec.camera.resolve(&mesh, pane.0 as f32 / pane.1 as f32);
+        check_camera(&camera)?;
+        if !spec.time.is_finite() {
+            return Err(SessionError::Options(format!(
+                "--time must be a finite number of seconds, not {}",
+                spec.time
+            )));
+        }
         let mut renderer = Renderer::new(gpu, spec.atomics)?;
         renderer.set_shader(&module)?;
         if spec.raster == Raster::Hardware {
@@ -257,25 +277,6 @@ impl Session {
                 _ => SessionError::Gpu(e),
             })?;
         renderer.resize(spec.size.0, spec.size.1)?;
-        let panels = spec.panels(&module.panels)?;
-        let pane = renderer.panel_size(panels.len());
-        if pane.0 == 0 {
-            return Err(GpuError::Unsupported(format!(
-                "{} panels side by side need an image at least {} pixels wide",
-                panels.len(),
-                panels.len()
-            ))
-            .into());
-        }
-        raster::target_fits(&renderer.gpu().device.limits(), pane.0, pane.1)?;
-        let camera = spec.camera.resolve(&mesh, pane.0 as f32 / pane.1 as f32);
-        check_camera(&camera)?;
-        if !spec.time.is_finite() {
-            return Err(SessionError::Options(format!(
-                "--time must be a finite number of seconds, not {}",
-                spec.time
-            )));
-        }
         Ok(Session {
             spec: spec.clone(),
             renderer,

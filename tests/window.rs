@@ -367,7 +367,13 @@ fn the_documented_keys_work_after_a_widget_was_clicked() {
         std::thread::sleep(Duration::from_millis(100));
     }
     let log = app.log();
-    for k in ["Named(Space)", "Character(\"s\")", "Named(F12)", "Named(Tab)", "Named(F1)"] {
+    for k in [
+        "Named(Space)",
+        "Character(\"s\")",
+        "Named(F12)",
+        "Named(Tab)",
+        "Named(F1)",
+    ] {
         assert!(log.contains(&format!("key {k} handled")), "{k}: {log}");
     }
     let shots: Vec<_> = std::fs::read_dir(&dir)
