@@ -259,23 +259,7 @@ impl Session {
             module.params.set(&mut params, s)?;
         }
         renderer.set_param_bytes(&module.params.bytes(&params))?;
-        renderer
-            .set_mesh(&mesh)
-            .map_err(|e| match (&e, spec.mesh.strip_prefix("builtin:")) {
-                // say which size of this built-in does fit
-                (GpuError::Limit { .. }, Some(b)) => {
-                    let name = b.split(':').next().unwrap_or_default();
-                    let limits = renderer.gpu().device.limits();
-                    let fits = |v: u64, t: u64| raster::mesh_fits(&limits, v as usize, t as usize).is_ok();
-                    match crate::scene::builtin_counts::largest(name, fits) {
-                        Some(n) => SessionError::Options(format!(
-                            "{e}: the largest builtin:{name} that fits is builtin:{name}:{n}"
-                        )),
-                        None => SessionError::Gpu(e),
-                    }
-                }
-                _ => SessionError::Gpu(e),
-            })?;
+        renderer.set_mesh(&mesh)?;
         renderer.resize(spec.size.0, spec.size.1)?;
         Ok(Session {
             spec: spec.clone(),

@@ -709,52 +709,47 @@ fn a_chain_of_nested_calls_is_refused_before_it_eats_the_memory() {
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
-/// The built-ins' ranges are what the adapter holds: past its bindings, the error names
-/// the largest N that fits, and that N renders.
+/// A mesh past the GPU memory rastertoy may use (`RASTERTOY_GPU_MEMORY_MB`, or half the
+/// machine's free memory on a CPU adapter) is refused before anything is built, with the
+/// memory it needs; a mesh past one storage binding is not refused (it is drawn in parts).
 #[test]
-fn a_builtin_too_large_for_the_adapter_names_the_largest_that_fits() {
+fn a_mesh_past_the_memory_budget_is_refused_with_what_it_needs() {
     if gpu().is_none() {
         return;
     }
-    let out = tmp("largest.png");
-    let o = rastertoy(&[
-        "render",
-        "--mesh",
-        "builtin:plane:2048",
-        "--size",
-        "32x32",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    if o.status.success() {
-        return; // an adapter with larger bindings: the promise of 2048 holds
-    }
-    let e = stderr(&o);
-    let n = e
-        .split("the largest builtin:plane that fits is builtin:plane:")
-        .nth(1)
-        .and_then(|r| r.trim().parse::<u32>().ok())
-        .unwrap_or_else(|| panic!("no largest size named: {e}"));
-    assert!((1..2048).contains(&n));
-    let fits = format!("builtin:plane:{n}");
-    let o = rastertoy(&[
-        "render",
-        "--mesh",
-        &fits,
-        "--size",
-        "32x32",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{fits}: {}", stderr(&o));
-    let o = rastertoy(&[
-        "render",
-        "--mesh",
-        &format!("builtin:plane:{}", n + 1),
-        "--size",
-        "32x32",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let out = tmp("budget.png");
+    let o = Command::new(env!("CARGO_BIN_EXE_rastertoy"))
+        .args([
+            "render",
+            "--mesh",
+            "builtin:sphere:400",
+            "--size",
+            "32x32",
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .env("RASTERTOY_GPU_MEMORY_MB", "10")
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("MiB of GPU memory") && e.contains("10 MiB (RASTERTOY_GPU_MEMORY_MB)"),
+        "{e}"
+    );
+    // the same mesh within the budget renders
+    let o = Command::new(env!("CARGO_BIN_EXE_rastertoy"))
+        .args([
+            "render",
+            "--mesh",
+            "builtin:sphere:400",
+            "--size",
+            "32x32",
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .env("RASTERTOY_GPU_MEMORY_MB", "100")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
 }

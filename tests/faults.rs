@@ -217,11 +217,21 @@ fn a_mesh_past_the_limits_keeps_the_old_one_and_says_why() {
     std::fs::write(&file, GREEN).unwrap();
     let obj = dir.join("quad.obj");
     std::fs::write(&obj, "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nf 1 2 3\nf 1 3 4\n").unwrap();
-    let app = open(&d, &file, &["--mesh", obj.to_str().unwrap()]);
+    // a budget of 100 MiB of GPU memory for meshes, which 12 million triangles pass
+    let args = [
+        "run",
+        file.to_str().unwrap(),
+        "--size",
+        "320x240",
+        "--hide-overlay",
+        "--mesh",
+        obj.to_str().unwrap(),
+    ];
+    let app = x11::App::start_in(&d.name, &args, None, &[("RASTERTOY_GPU_MEMORY_MB", "100")]);
     wait_pixel(&d.name, 160, 120, "the quad", &app, |p| p == [0, 255, 0]);
     std::thread::sleep(Duration::from_millis(500));
     let before = app.rss_mib();
-    // 12 million triangles: 144 MB of indices, over lavapipe's 128 MiB binding
+    // 12 million triangles: 192 MB of GPU memory, past the budget
     let mut big = String::from("v 0 0 0\nv 1 0 0\nv 0 1 0\n");
     big.push_str(&"f 1 2 3\n".repeat(12_000_000));
     std::fs::write(&obj, &big).unwrap();

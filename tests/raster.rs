@@ -788,3 +788,138 @@ fn optimisation_switches_change_no_key() {
         }
     }
 }
+
+/// A mesh past one storage binding is drawn in parts. Parts of a few hundred vertices
+/// change no key and no pixel against one part: on the z-buffer (64- and 32-bit), the
+/// painter, the overdraw view, the triangle-id view and the shaded one.
+#[test]
+fn a_mesh_drawn_in_parts_is_the_mesh_drawn_whole() {
+    let Some(gpu) = gpu() else { return };
+    let mut meshes = vec![
+        ("sphere", Mesh::load("builtin:sphere:40").unwrap()),
+        ("cyclic", Mesh::load("builtin:cyclic").unwrap()),
+    ];
+    if std::env::var_os("RASTERTOY_MESH_CORPUS").is_some() {
+        if let Some(bunny) = corpus()
+            .unwrap_or_default()
+            .iter()
+            .find(|f| f.to_string_lossy().contains("bunny"))
+        {
+            meshes.push(("bunny", Mesh::load(bunny.to_str().unwrap()).unwrap()));
+        }
+    }
+    let size = (160u32, 120u32);
+    let module = default_shader();
+    for (name, mesh) in &meshes {
+        let cam = rastertoy::CameraSpec::default().resolve(mesh, size.0 as f32 / size.1 as f32);
+        let frame = rastertoy::frame_for(mesh, cam, 0.0);
+        for atomics64 in [true, false] {
+            if atomics64 && !gpu.has_atomics64 {
+                continue;
+            }
+            let mut s = session(&gpu, atomics64, mesh, &module, size, false);
+            for opts in [
+                DrawOptions::default(),
+                DrawOptions {
+                    view: View::TriangleId,
+                    ..Default::default()
+                },
+                DrawOptions {
+                    view: View::Overdraw,
+                    ..Default::default()
+                },
+                DrawOptions {
+                    visibility: rastertoy::Visibility::Painter,
+                    ..Default::default()
+                },
+            ] {
+                let mut out = Vec::new();
+                // one triangle a part only for the small mesh: each part is its own dispatches
+                let mut configs = vec![None, Some((300usize, 250usize))];
+                if mesh.indices.len() < 50 {
+                    configs.push(Some((3, 1)));
+                }
+                for parts in configs {
+                    match parts {
+                        None => s.renderer.set_mesh(mesh).unwrap(),
+                        Some((v, t)) => s.renderer.set_mesh_in_parts(mesh, v, t).unwrap(),
+                    }
+                    let n = s.renderer.mesh_parts();
+                    s.renderer.render(&frame, &opts).unwrap();
+                    out.push((
+                        n,
+                        s.renderer.read_visibility().unwrap(),
+                        s.renderer.read_rgba().unwrap(),
+                    ));
+                }
+                assert!(gpu.take_uncaptured().is_empty());
+                assert_eq!(out[0].0, 1);
+                assert!(out[1].0 > 1 || mesh.indices.len() <= 250, "{name}: not split");
+                for k in 1..out.len() {
+                    let (n, first) = differences(&out[0].1, &out[k].1);
+                    assert_eq!(
+                        n, 0,
+                        "{name} {opts:?} in {} parts: keys differ, first {first:?}",
+                        out[k].0
+                    );
+                    let (n, first) = differences(out[0].2.as_raw(), out[k].2.as_raw());
+                    assert_eq!(
+                        n, 0,
+                        "{name} {opts:?} in {} parts: pixels differ, first {first:?}",
+                        out[k].0
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// A mesh of 16 million triangles (builtin:sphere:4000: 8 million vertices, past
+/// lavapipe's 128 MiB binding, so drawn in parts) renders, and its triangle ids agree with
+/// the CPU reference on a crop of its surface.
+#[test]
+fn sixteen_million_triangles_render_and_agree_with_the_reference() {
+    let Some(gpu) = gpu() else { return };
+    let mesh = Mesh::load("builtin:sphere:4000").unwrap();
+    assert!(mesh.triangle_count() > 15_900_000);
+    // a crop: a few degrees of the surface, where triangles are a few pixels wide
+    let cam = rastertoy::Camera {
+        eye: Vec3::new(0.3, 0.2, 1.5),
+        target: Vec3::new(0.0, 0.05, 0.95),
+        up: Vec3::Y,
+        fov_y_deg: 2.0,
+        near: 0.05,
+        far: 4.0,
+    };
+    let mut s = session(
+        &gpu,
+        gpu.has_atomics64,
+        &Mesh::load("builtin:triangle").unwrap(),
+        &default_shader(),
+        (96, 72),
+        false,
+    );
+    s.renderer.set_mesh(&mesh).unwrap();
+    eprintln!("16M triangles in {} parts", s.renderer.mesh_parts());
+    let frame = rastertoy::frame_for(&mesh, cam, 0.0);
+    let opts = DrawOptions {
+        view: View::TriangleId,
+        ..Default::default()
+    };
+    s.renderer.render(&frame, &opts).unwrap();
+    let gpu_ids = ids_from_image(&s.renderer.read_rgba().unwrap());
+    assert!(gpu.take_uncaptured().is_empty());
+    let cpu = cpu_reference(&mesh, cam, (96, 72), Cull::None, Accumulate::MinKey).ids();
+    let a = agreement(&gpu_ids, &cpu);
+    let distinct: std::collections::HashSet<_> = cpu.iter().flatten().collect();
+    eprintln!(
+        "16M-triangle crop: agreement {a:.5}, {} pixels covered, {} triangles seen",
+        covered(&cpu),
+        distinct.len()
+    );
+    assert!(
+        covered(&cpu) > 96 * 72 / 2 && distinct.len() > 200,
+        "the crop shows too little of the mesh"
+    );
+    assert!(a >= 0.9998, "GPU and CPU agree on {a:.5} of the crop");
+}

@@ -208,13 +208,20 @@ impl Group {
     }
 }
 
-/// The bind groups of the current mesh, target and textures.
-pub(super) struct Bound {
+/// The bind groups of one part of the mesh (its buffers and its `RtParams`).
+pub(super) struct PartBound {
     pub raster: wgpu::BindGroup,
     pub util: wgpu::BindGroup,
-    pub globals: wgpu::BindGroup,
     pub shading: wgpu::BindGroup,
-    pub hardware: wgpu::BindGroup,
+}
+
+/// The bind groups of the current mesh, target and textures.
+pub(super) struct Bound {
+    pub globals: wgpu::BindGroup,
+    /// one a part of the mesh, in order
+    pub parts: Vec<PartBound>,
+    /// the hardware path's (a mesh of one part only)
+    pub hardware: Option<wgpu::BindGroup>,
 }
 
 impl Renderer {
@@ -233,36 +240,67 @@ impl Renderer {
             wgpu::BindingResource::TextureView(&t.view)
         }
         let output = wgpu::BindingResource::TextureView(&target.output_view);
+        let mut parts = Vec::with_capacity(mesh.parts.len());
+        for part in &mesh.parts {
+            parts.push(PartBound {
+                raster: RASTER.bind(
+                    device,
+                    &l.raster,
+                    &[
+                        ("params", buf(&part.params)),
+                        ("vertices", buf(&part.vertex_out)),
+                        ("indices", buf(&part.indices)),
+                        ("visibility", buf(&target.visibility)),
+                        ("records", buf(&b.records)),
+                        ("items", buf(&b.items)),
+                        ("counts", buf(&b.counts)),
+                        ("hiz", buf(&target.hiz)),
+                        ("live_items", buf(&b.live_items)),
+                        ("deferred", buf(&part.deferred)),
+                    ],
+                )?,
+                util: UTIL.bind(
+                    device,
+                    &l.util,
+                    &[
+                        ("params", buf(&part.params)),
+                        ("counts", buf(&b.counts)),
+                        ("tile_dispatch", buf(&b.tile_dispatch)),
+                        ("visibility", buf(&target.visibility)),
+                        ("output", output.clone()),
+                        ("resolve_count", buf(&target.resolve_count)),
+                        ("resolve_dispatch", buf(&target.resolve_dispatch)),
+                    ],
+                )?,
+                shading: SHADING.bind(
+                    device,
+                    &l.shading,
+                    &[
+                        ("rt_params", buf(&part.params)),
+                        ("rt_vertex_in", buf(&part.vertex_in)),
+                        ("rt_vertex_out", buf(&part.vertex_out)),
+                        ("rt_indices", buf(&part.indices)),
+                        ("rt_visibility", buf(&target.visibility)),
+                        ("rt_output", output.clone()),
+                        ("rt_tiles", buf(&target.resolve_tiles)),
+                        ("rt_tile_count", buf(&target.resolve_count)),
+                    ],
+                )?,
+            });
+        }
+        let hardware = match mesh.parts.as_slice() {
+            [one] => Some(HARDWARE.bind(
+                device,
+                &l.hardware,
+                &[
+                    ("rt_params", buf(&one.params)),
+                    ("rt_vertex_out", buf(&one.vertex_out)),
+                    ("rt_indices", buf(&one.indices)),
+                ],
+            )?),
+            _ => None,
+        };
         self.bound = Some(Bound {
-            raster: RASTER.bind(
-                device,
-                &l.raster,
-                &[
-                    ("params", buf(&b.params)),
-                    ("vertices", buf(&mesh.vertex_out)),
-                    ("indices", buf(&mesh.indices)),
-                    ("visibility", buf(&target.visibility)),
-                    ("records", buf(&b.records)),
-                    ("items", buf(&b.items)),
-                    ("counts", buf(&b.counts)),
-                    ("hiz", buf(&target.hiz)),
-                    ("live_items", buf(&b.live_items)),
-                    ("deferred", buf(&mesh.deferred)),
-                ],
-            )?,
-            util: UTIL.bind(
-                device,
-                &l.util,
-                &[
-                    ("params", buf(&b.params)),
-                    ("counts", buf(&b.counts)),
-                    ("tile_dispatch", buf(&b.tile_dispatch)),
-                    ("visibility", buf(&target.visibility)),
-                    ("output", output.clone()),
-                    ("resolve_count", buf(&target.resolve_count)),
-                    ("resolve_dispatch", buf(&target.resolve_dispatch)),
-                ],
-            )?,
             globals: GLOBALS.bind(
                 device,
                 &l.globals,
@@ -276,29 +314,8 @@ impl Renderer {
                     ("trilinear_sampler", wgpu::BindingResource::Sampler(&self.sampler)),
                 ],
             )?,
-            shading: SHADING.bind(
-                device,
-                &l.shading,
-                &[
-                    ("rt_params", buf(&b.params)),
-                    ("rt_vertex_in", buf(&mesh.vertex_in)),
-                    ("rt_vertex_out", buf(&mesh.vertex_out)),
-                    ("rt_indices", buf(&mesh.indices)),
-                    ("rt_visibility", buf(&target.visibility)),
-                    ("rt_output", output),
-                    ("rt_tiles", buf(&target.resolve_tiles)),
-                    ("rt_tile_count", buf(&target.resolve_count)),
-                ],
-            )?,
-            hardware: HARDWARE.bind(
-                device,
-                &l.hardware,
-                &[
-                    ("rt_params", buf(&b.params)),
-                    ("rt_vertex_out", buf(&mesh.vertex_out)),
-                    ("rt_indices", buf(&mesh.indices)),
-                ],
-            )?,
+            parts,
+            hardware,
         });
         Ok(())
     }

@@ -56,7 +56,7 @@ fn emit(t: Tri, pixel: vec2<u32>, e1: f32, e2: f32) {
     }
     // z ≥ 0 here, so clearing the sign bit only folds −0 into +0
     let depth_bits = bitcast<u32>(z) & 0x7fffffffu;
-    vis_write(pixel.y * params.width + pixel.x, select(depth_bits, t.order, params.visibility == RT_VISIBILITY_PAINTER), t.id);
+    vis_write(pixel.y * params.width + pixel.x, select(depth_bits, t.order, params.visibility == RT_VISIBILITY_PAINTER), t.id + params.tri_base);
 }
 
 fn raster_pixel_wide(t: Tri, x: u32, y: u32) {

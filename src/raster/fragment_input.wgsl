@@ -30,7 +30,8 @@ fn rt_fragment(tri: u32, pixel: vec2<f32>) -> Fragment {
 
     var f: Fragment;
     f.pixel = pixel;
-    f.triangle_id = tri;
+    // the mesh's id (a part's local id plus its base)
+    f.triangle_id = tri + rt_params.tri_base;
     f.barycentric = bary;
     let wsum = dot(bary, ws);
     f.depth = dot(bary, zs) / wsum;

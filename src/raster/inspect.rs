@@ -69,23 +69,23 @@ impl Renderer {
         let id = u32::from_le_bytes([key[0], key[1], key[2], key[3]]);
         let depth_bits = u32::from_le_bytes([key[4], key[5], key[6], key[7]]);
         let output = [color[0], color[1], color[2], color[3]];
-        if id == u32::MAX || id >= mesh.triangle_count {
+        let Some((part, local)) = mesh.part_of(id).filter(|_| id != u32::MAX) else {
             return Ok(PixelInfo {
                 x,
                 y,
                 output,
                 triangle: None,
             });
-        }
+        };
         let idx = self.gpu.read_copy("inspect.indices", 12, |enc, staging| {
-            enc.copy_buffer_to_buffer(&mesh.indices, id as u64 * 12, staging, 0, 12);
+            enc.copy_buffer_to_buffer(&part.indices, local as u64 * 12, staging, 0, 12);
         })?;
         let vertices: [u32; 3] = bytemuck::pod_read_unaligned(&idx);
         let rec_size = std::mem::size_of::<RtVertexRecord>() as u64;
         let mut records = [RtVertexRecord::default(); 3];
         for (k, v) in vertices.iter().enumerate() {
             let bytes = self.gpu.read_copy("inspect.vertex", rec_size, |enc, staging| {
-                enc.copy_buffer_to_buffer(&mesh.vertex_out, *v as u64 * rec_size, staging, 0, rec_size);
+                enc.copy_buffer_to_buffer(&part.vertex_out, *v as u64 * rec_size, staging, 0, rec_size);
             })?;
             records[k] = bytemuck::pod_read_unaligned(&bytes);
         }

@@ -309,6 +309,30 @@ impl Renderer {
         Ok(())
     }
 
+    /// [`Renderer::set_mesh`] in parts of at most `max_vertices` vertices and
+    /// `max_triangles` triangles, as a mesh past one storage binding is drawn (tests use
+    /// small parts to check that the parts change no pixel).
+    pub fn set_mesh_in_parts(
+        &mut self,
+        mesh: &Mesh,
+        max_vertices: usize,
+        max_triangles: usize,
+    ) -> Result<(), GpuError> {
+        self.mesh = Some(MeshBuffers::upload_in_parts(
+            &self.gpu,
+            mesh,
+            max_vertices,
+            max_triangles,
+        )?);
+        self.bound = None;
+        Ok(())
+    }
+
+    /// How many parts the current mesh is drawn in.
+    pub fn mesh_parts(&self) -> usize {
+        self.mesh.as_ref().map_or(0, |m| m.parts.len())
+    }
+
     /// Sets the output size (of all panels together).
     pub fn resize(&mut self, width: u32, height: u32) -> Result<(), GpuError> {
         resources::check_size(width, height)?;
@@ -399,6 +423,14 @@ impl Renderer {
             .resolve_for(shades)
             .ok_or(GpuError::Internal("the resolve pipeline was not prepared".into()))?;
         let (w, h) = (target.width, target.height);
+        if opts.raster == Raster::Hardware && mesh.parts.len() > 1 {
+            return Err(GpuError::Unsupported(format!(
+                "the hardware path draws a mesh that fits one storage binding, and this one takes {} \
+                 ({} triangles): draw it with --raster compute",
+                mesh.parts.len(),
+                mesh.triangle_count
+            )));
+        }
         let tuning = opts.effective_tuning();
         let (depth_near, depth_far) = depth_range(&frame.camera, mesh.sphere);
         let params = RtParams {
@@ -430,7 +462,7 @@ impl Renderer {
             *slot = [tw, th, 1.0 / tw, 1.0 / th];
         }
         let (gpu, b) = (&self.gpu, &self.buffers);
-        gpu.queue.write_buffer(&b.params, 0, bytemuck::bytes_of(&params));
+        write_part_params(gpu, mesh, &params);
         gpu.queue.write_buffer(&b.globals, 0, bytemuck::bytes_of(&globals));
         gpu.queue.write_buffer(&b.user_params, 0, &self.param_bytes);
         let labels = gpu.scoped("rendering a frame", || {
@@ -438,14 +470,16 @@ impl Renderer {
                 .device
                 .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
             let mut passes = Passes::new(self.profiler.as_ref());
-            let (vx, vy) = linear_groups(mesh.vertex_count);
+            let parts = mesh.parts.iter().zip(&bound.parts);
             if opts.raster == Raster::Hardware {
+                let (part, pb) = (&mesh.parts[0], &bound.parts[0]);
+                let (vx, vy) = linear_groups(part.vertex_count);
                 if vx > 0 {
                     let mut p = passes.compute(&mut enc, "vertex");
-                    vertex::record(&mut p, shading, [&bound.globals, &bound.shading], (vx, vy));
+                    vertex::record(&mut p, shading, [&bound.globals, &pb.shading], (vx, vy));
                 }
-                if let Some(hw) = &self.hardware {
-                    let groups = [&bound.globals, &bound.hardware];
+                if let (Some(hw), Some(group)) = (&self.hardware, &bound.hardware) {
+                    let groups = [&bound.globals, group];
                     hardware::record(
                         &mut enc,
                         &mut passes,
@@ -461,59 +495,70 @@ impl Renderer {
                 gpu.queue.submit([enc.finish()]);
                 return labels;
             }
+            let first = &bound.parts[0];
             if phases[0].clears_to_zero() {
                 enc.clear_buffer(&target.visibility, 0, None);
             } else {
                 let mut p = passes.compute(&mut enc, "clear");
-                util::record_clear(&mut p, &self.util, &bound.util, (w, h));
+                util::record_clear(&mut p, &self.util, &first.util, (w, h));
             }
-            if vx > 0 {
-                let mut p = passes.compute(&mut enc, "vertex");
-                vertex::record(&mut p, shading, [&bound.globals, &bound.shading], (vx, vy));
+            for (part, pb) in parts.clone() {
+                let (vx, vy) = linear_groups(part.vertex_count);
+                if vx > 0 {
+                    let mut p = passes.compute(&mut enc, "vertex");
+                    vertex::record(&mut p, shading, [&bound.globals, &pb.shading], (vx, vy));
+                }
             }
-            let work = setup::SetupWork {
-                groups: linear_groups(mesh.triangle_count),
-                split: tuning.is_on(Switch::SplitSetup),
-                hiz: tuning.is_on(Switch::Hiz),
-            };
-            let groups = [&bound.raster, &bound.util];
-            for &i in rasters.iter().filter(|_| work.groups.0 > 0) {
+            for &i in &rasters {
                 let raster = &self.raster[i].2;
-                // the counters and bounds start afresh for each raster phase
-                enc.clear_buffer(&b.counts, 0, None);
+                // the bounds start afresh for each raster phase, the counters for each part
                 enc.clear_buffer(&target.hiz, 0, None);
-                setup::record(
-                    &mut passes.compute(&mut enc, "setup/bin"),
-                    raster,
-                    &self.util,
-                    groups,
-                    &b.tile_dispatch,
-                    &work,
-                );
-                if work.hiz {
-                    hiz::record(
-                        &mut passes.compute(&mut enc, "hi-z"),
-                        &raster.hiz,
+                for (part, pb) in parts.clone() {
+                    let work = setup::SetupWork {
+                        groups: linear_groups(part.triangle_count),
+                        split: tuning.is_on(Switch::SplitSetup),
+                        hiz: tuning.is_on(Switch::Hiz),
+                    };
+                    if work.groups.0 == 0 {
+                        continue;
+                    }
+                    enc.clear_buffer(&b.counts, 0, None);
+                    let groups = [&pb.raster, &pb.util];
+                    setup::record(
+                        &mut passes.compute(&mut enc, "setup/bin"),
+                        raster,
                         &self.util,
                         groups,
                         &b.tile_dispatch,
+                        &work,
+                    );
+                    if work.hiz {
+                        hiz::record(
+                            &mut passes.compute(&mut enc, "hi-z"),
+                            &raster.hiz,
+                            &self.util,
+                            groups,
+                            &b.tile_dispatch,
+                        );
+                    }
+                    tiles::record(
+                        &mut passes.compute(&mut enc, "raster"),
+                        &raster.tiles,
+                        &pb.raster,
+                        &b.tile_dispatch,
                     );
                 }
-                tiles::record(
-                    &mut passes.compute(&mut enc, "raster"),
-                    &raster.tiles,
-                    &bound.raster,
-                    &b.tile_dispatch,
-                );
             }
             enc.clear_buffer(&target.resolve_count, 0, None);
-            let groups = [&bound.globals, &bound.shading, &bound.util];
+            let shadings: Vec<&wgpu::BindGroup> = bound.parts.iter().map(|p| &p.shading).collect();
             resolve::record(
                 &mut passes.compute(&mut enc, "resolve"),
                 shading,
                 (!defer).then_some(resolve_pipeline),
                 &self.util,
-                groups,
+                &bound.globals,
+                &shadings,
+                &first.util,
                 &target.resolve_dispatch,
                 (w, h),
             );
@@ -597,5 +642,18 @@ fn depth_range(camera: &crate::Camera, (centre, radius): (glam::Vec3, f32)) -> (
         (near, far)
     } else {
         (camera.near, camera.far)
+    }
+}
+
+/// Writes each part's `RtParams`: `params` with the part's counts and id base.
+fn write_part_params(gpu: &Gpu, mesh: &resources::MeshBuffers, params: &RtParams) {
+    for part in &mesh.parts {
+        let p = RtParams {
+            triangle_count: part.triangle_count,
+            vertex_count: part.vertex_count,
+            tri_base: part.tri_base,
+            ..*params
+        };
+        gpu.queue.write_buffer(&part.params, 0, bytemuck::bytes_of(&p));
     }
 }

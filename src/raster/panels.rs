@@ -114,8 +114,8 @@ impl Renderer {
     /// [`Renderer::draw_deferred`], in one submission (not waited for); with `read_back`,
     /// the panel is read back in the same submission.
     pub fn resolve_chunk(&mut self, base: u32, count: u32, read_back: bool) -> Result<Option<PendingRead>, GpuError> {
-        let (Some(bound), Some(shading), Some(mut params), Some(target)) =
-            (&self.bound, &self.shading, self.deferred, &self.target)
+        let (Some(bound), Some(shading), Some(mut params), Some(target), Some(mesh)) =
+            (&self.bound, &self.shading, self.deferred, &self.target, &self.mesh)
         else {
             return Err(GpuError::NotReady("no deferred frame"));
         };
@@ -124,19 +124,20 @@ impl Renderer {
         };
         params.resolve_base = base;
         let gpu = &self.gpu;
-        gpu.queue
-            .write_buffer(&self.buffers.params, 0, bytemuck::bytes_of(&params));
+        write_part_params(gpu, mesh, &params);
         gpu.scoped("shading a chunk of the frame", || {
             let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("resolve.chunk"),
             });
             let mut passes = Passes::new(None);
-            resolve::record_chunk(
-                &mut passes.compute(&mut enc, "resolve"),
-                pipeline,
-                [&bound.globals, &bound.shading],
-                count,
-            );
+            for part in &bound.parts {
+                resolve::record_chunk(
+                    &mut passes.compute(&mut enc, "resolve"),
+                    pipeline,
+                    [&bound.globals, &part.shading],
+                    count,
+                );
+            }
             let read = read_back.then(|| gpu.record_texture_read(&mut enc, &target.output));
             gpu.queue.submit([enc.finish()]);
             read.map(|r| r.map())

@@ -141,11 +141,16 @@ impl Renderer {
                 .device
                 .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("floor") });
             let mut passes = Passes::new(self.profiler.as_ref());
-            util::record_clear(&mut passes.compute(&mut enc, "clear"), &self.util, &bound.util, size);
+            util::record_clear(
+                &mut passes.compute(&mut enc, "clear"),
+                &self.util,
+                &bound.parts[0].util,
+                size,
+            );
             let (x, y) = util::pixel_groups(size);
             let mut p = passes.compute(&mut enc, "floor");
             p.set_pipeline(&self.util.floor);
-            p.set_bind_group(0, &bound.util, &[]);
+            p.set_bind_group(0, &bound.parts[0].util, &[]);
             p.dispatch_workgroups(x, y, 1);
             drop(p);
             let labels = passes.finish(&mut enc);

@@ -7,26 +7,33 @@ use super::util::{args, UtilPipelines};
 
 /// `resolve`: the shading or the debug views' pipeline (`ShadingPipelines::resolve_for`).
 /// `resolve` None: classify only, the shading left to [`record_chunk`] calls.
+/// The classify pass, then (when `resolve` is given) one resolve dispatch for each part
+/// of the mesh (`shadings`, its shading groups): each shades its own triangles' pixels.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn record(
     pass: &mut wgpu::ComputePass,
     p: &ShadingPipelines,
     resolve: Option<&wgpu::ComputePipeline>,
     util: &UtilPipelines,
-    groups: [&wgpu::BindGroup; 3],
+    globals: &wgpu::BindGroup,
+    shadings: &[&wgpu::BindGroup],
+    util_group: &wgpu::BindGroup,
     dispatch: &wgpu::Buffer,
     size: (u32, u32),
 ) {
-    let [globals, shading, util_group] = groups;
     pass.set_bind_group(0, globals, &[]);
-    pass.set_bind_group(1, shading, &[]);
+    pass.set_bind_group(1, shadings[0], &[]);
     pass.set_pipeline(&p.classify);
     // one thread per 8×8 tile, in workgroups of 8×8 threads
     pass.dispatch_workgroups(size.0.div_ceil(64), size.1.div_ceil(64), 1);
     let Some(resolve) = resolve else { return };
     args(pass, &util.resolve_args, util_group);
-    pass.set_bind_group(0, globals, &[]);
-    pass.set_pipeline(resolve);
-    pass.dispatch_workgroups_indirect(dispatch, 0);
+    for shading in shadings {
+        pass.set_bind_group(0, globals, &[]);
+        pass.set_bind_group(1, *shading, &[]);
+        pass.set_pipeline(resolve);
+        pass.dispatch_workgroups_indirect(dispatch, 0);
+    }
 }
 
 /// `count` listed tiles from the one `RtParams.resolve_base` names: one workgroup each,

@@ -37,6 +37,16 @@ fn rt_resolve_classify(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
 }
 
+// Whether this dispatch resolves the pixel with `key`: a mesh in several parts is
+// resolved once per part, each for its own triangles (and the first for the background
+// of covered tiles). The triangle's id within the part is `local`.
+fn rt_in_part(key: vec2<u32>) -> bool {
+    if rt_is_empty(key) {
+        return rt_params.tri_base == 0u;
+    }
+    return key.x >= rt_params.tri_base && key.x - rt_params.tri_base < rt_params.triangle_count;
+}
+
 // The pixel of a listed tile that this invocation resolves (`ok` false: none).
 struct RtResolvePixel {
     ok: bool,
@@ -63,14 +73,14 @@ fn rt_resolve_pixel(wg: vec3<u32>, groups: vec3<u32>, lid: vec3<u32>) -> RtResol
 fn rt_resolve_main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>,
                    @builtin(local_invocation_id) lid: vec3<u32>) {
     let r = rt_resolve_pixel(wg, groups, lid);
-    if !r.ok {
+    if !r.ok || !rt_in_part(r.key) {
         return;
     }
     var color: vec4<f32>;
     if rt_is_empty(r.key) {
         color = rt_background_color(r.pixel);
     } else {
-        color = rt_view_color_shaded(rt_fragment(r.key.x, r.pixel));
+        color = rt_view_color_shaded(rt_fragment(r.key.x - rt_params.tri_base, r.pixel));
     }
     textureStore(rt_output, vec2<i32>(r.gid), rt_written(color));
 }
@@ -84,13 +94,18 @@ fn rt_resolve_debug(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroup
     if !r.ok {
         return;
     }
+    // the overdraw view's id word is a count: the first part writes it
+    let overdraw = rt_params.view == RT_VIEW_OVERDRAW;
+    if (overdraw && rt_params.tri_base != 0u) || (!overdraw && !rt_in_part(r.key)) {
+        return;
+    }
     var color: vec4<f32>;
-    if rt_params.view == RT_VIEW_OVERDRAW {
+    if overdraw {
         color = rt_heat(r.key.x);
     } else if rt_is_empty(r.key) {
         color = rt_background_color(r.pixel);
     } else {
-        color = rt_view_color_debug(rt_fragment(r.key.x, r.pixel));
+        color = rt_view_color_debug(rt_fragment(r.key.x - rt_params.tri_base, r.pixel));
     }
     textureStore(rt_output, vec2<i32>(r.gid), rt_written(color));
 }

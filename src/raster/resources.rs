@@ -24,8 +24,6 @@ fn buffer(device: &wgpu::Device, label: &str, size: u64, usage: wgpu::BufferUsag
 
 /// Buffers every frame uses, whatever the mesh and size.
 pub(super) struct FrameBuffers {
-    /// the rasterizer's own uniform (RtParams)
-    pub params: wgpu::Buffer,
     /// the user's `globals`
     pub globals: wgpu::Buffer,
     /// the user's `params` (from `// @param`), resized to the shader's layout
@@ -45,7 +43,6 @@ impl FrameBuffers {
     pub fn new(device: &wgpu::Device) -> FrameBuffers {
         let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
         FrameBuffers {
-            params: buffer(device, "raster.params", std::mem::size_of::<RtParams>() as u64, uniform),
             globals: buffer(
                 device,
                 "shading.globals",
@@ -72,32 +69,64 @@ impl FrameBuffers {
     }
 }
 
-/// Whether a mesh of `vertices` and `triangles` fits this device: each of its buffers
-/// must fit one storage binding. Checked before a reload replaces anything.
-pub fn mesh_fits(limits: &wgpu::Limits, vertices: usize, triangles: usize) -> Result<(), GpuError> {
-    let limit = limits.max_storage_buffer_binding_size as u64;
-    let sizes = [
-        (
-            "vertex records",
-            vertices.max(1) as u64 * std::mem::size_of::<RtVertexRecord>() as u64,
-        ),
-        (
-            "vertices",
-            vertices.max(1) as u64 * std::mem::size_of::<RtVertexIn>() as u64,
-        ),
-        ("triangle indices", triangles.max(1) as u64 * 12),
-    ];
-    for (what, size) in sizes {
-        if size > limit {
-            let mesh = if vertices == 0 {
-                format!("a mesh of {triangles} triangles")
-            } else {
-                format!("a mesh of {vertices} vertices and {triangles} triangles")
-            };
+/// The GPU memory a mesh of `vertices` and `triangles` takes: its vertices as uploaded
+/// and as the vertex pass writes them (64 bytes each), its indices and the setup's
+/// deferred list (16 bytes a triangle). Parts copy the vertices they share: a little more.
+pub fn mesh_memory(vertices: usize, triangles: usize) -> u64 {
+    let record = (std::mem::size_of::<RtVertexIn>() + std::mem::size_of::<RtVertexRecord>()) as u64;
+    vertices as u64 * record + triangles as u64 * 16
+}
+
+/// The GPU memory a mesh may take, when it can be known: `RASTERTOY_GPU_MEMORY_MB`, or on
+/// a CPU adapter (lavapipe, whose memory is the machine's) half the memory available.
+pub fn mesh_memory_budget(gpu: &Gpu) -> Option<(u64, &'static str)> {
+    if let Some(mb) = std::env::var("RASTERTOY_GPU_MEMORY_MB")
+        .ok()
+        .and_then(|v| v.trim().parse::<u64>().ok())
+    {
+        return Some((mb << 20, "RASTERTOY_GPU_MEMORY_MB"));
+    }
+    if gpu.info.device_type != wgpu::DeviceType::Cpu {
+        return None;
+    }
+    let meminfo = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let kb: u64 = meminfo
+        .lines()
+        .find_map(|l| l.strip_prefix("MemAvailable:"))?
+        .trim()
+        .trim_end_matches("kB")
+        .trim()
+        .parse()
+        .ok()?;
+    Some((
+        kb * 1024 / 2,
+        "half the memory this machine has available (a CPU adapter's is the machine's)",
+    ))
+}
+
+/// Whether a mesh of `vertices` and `triangles` fits this device: 32-bit triangle ids,
+/// and the memory budget where there is one ([`mesh_memory_budget`]). A mesh past one
+/// storage binding is drawn in parts. Checked before a reload replaces anything.
+pub fn mesh_fits(gpu: &Gpu, vertices: usize, triangles: usize) -> Result<(), GpuError> {
+    let mesh = if vertices == 0 {
+        format!("a mesh of {triangles} triangles")
+    } else {
+        format!("a mesh of {vertices} vertices and {triangles} triangles")
+    };
+    if triangles as u64 >= (u32::MAX / 3) as u64 {
+        return Err(GpuError::Limit {
+            what: mesh,
+            needed: "triangle ids past 32 bits".into(),
+            limit: format!("{} triangles", u32::MAX / 3),
+        });
+    }
+    let needed = mesh_memory(vertices, triangles);
+    if let Some((budget, why)) = mesh_memory_budget(gpu) {
+        if needed > budget {
             return Err(GpuError::Limit {
-                what: format!("{mesh} ({what})"),
-                needed: format!("{size} bytes in one storage binding"),
-                limit: format!("{limit} bytes on this adapter"),
+                what: mesh,
+                needed: format!("{} MiB of GPU memory", needed.div_ceil(1 << 20)),
+                limit: format!("{} MiB ({why})", budget >> 20),
             });
         }
     }
@@ -125,8 +154,10 @@ pub fn target_fits(limits: &wgpu::Limits, width: u32, height: u32) -> Result<(),
     Ok(())
 }
 
-/// A mesh on the GPU.
-pub(super) struct MeshBuffers {
+/// One part of a mesh on the GPU: vertices and triangles that fit one storage binding
+/// each. A mesh larger than a binding is split into parts (shared vertices copied into
+/// each part that uses them); triangle ids stay the mesh's own (`tri_base` + local).
+pub(super) struct MeshPart {
     pub vertex_in: wgpu::Buffer,
     /// what the vertex pass writes: clip position and attributes per vertex
     pub vertex_out: wgpu::Buffer,
@@ -135,49 +166,151 @@ pub(super) struct MeshBuffers {
     pub deferred: wgpu::Buffer,
     pub vertex_count: u32,
     pub triangle_count: u32,
+    /// the mesh's id of the part's first triangle
+    pub tri_base: u32,
+    /// this part's `RtParams` (its counts and id base)
+    pub params: wgpu::Buffer,
+}
+
+/// A mesh on the GPU, in one part or more.
+pub(super) struct MeshBuffers {
+    pub parts: Vec<MeshPart>,
+    pub vertex_count: u32,
+    pub triangle_count: u32,
     /// the bounding sphere (centre, radius), for the depth view's range
     pub sphere: (glam::Vec3, f32),
 }
 
+/// The most vertices and triangles one part holds on an adapter with `limits`.
+pub(super) fn part_capacity(limits: &wgpu::Limits) -> (usize, usize) {
+    let binding = limits.max_storage_buffer_binding_size as usize;
+    let record = std::mem::size_of::<RtVertexRecord>().max(std::mem::size_of::<RtVertexIn>());
+    (binding / record, binding / 12)
+}
+
+/// The triangles of `mesh` split into parts of at most `max_vertices` vertices and
+/// `max_triangles` triangles, in order: (the part's vertices as indices into the mesh,
+/// its triangles in local indices).
+pub fn split_mesh(mesh: &Mesh, max_vertices: usize, max_triangles: usize) -> Vec<(Vec<u32>, Vec<[u32; 3]>)> {
+    if mesh.positions.len() <= max_vertices && mesh.indices.len() <= max_triangles {
+        let all = (0..mesh.positions.len() as u32).collect();
+        return vec![(all, mesh.indices.clone())];
+    }
+    let mut parts = Vec::new();
+    let mut local_of = vec![u32::MAX; mesh.positions.len()];
+    let (mut verts, mut tris): (Vec<u32>, Vec<[u32; 3]>) = (Vec::new(), Vec::new());
+    for t in &mesh.indices {
+        let new = t
+            .iter()
+            .enumerate()
+            .filter(|(k, &v)| local_of[v as usize] == u32::MAX && !t[..*k].contains(&v))
+            .count();
+        if verts.len() + new > max_vertices || tris.len() + 1 > max_triangles {
+            for &v in &verts {
+                local_of[v as usize] = u32::MAX;
+            }
+            parts.push((std::mem::take(&mut verts), std::mem::take(&mut tris)));
+        }
+        let local = t.map(|v| {
+            if local_of[v as usize] == u32::MAX {
+                local_of[v as usize] = verts.len() as u32;
+                verts.push(v);
+            }
+            local_of[v as usize]
+        });
+        tris.push(local);
+    }
+    if !tris.is_empty() || parts.is_empty() {
+        parts.push((verts, tris));
+    }
+    parts
+}
+
 impl MeshBuffers {
-    /// Uploads `mesh`, refusing what a storage binding cannot hold.
+    /// Uploads `mesh`, in as many parts as the adapter's storage bindings need.
     pub fn upload(gpu: &Gpu, mesh: &Mesh) -> Result<MeshBuffers, GpuError> {
-        mesh_fits(&gpu.device.limits(), mesh.positions.len(), mesh.indices.len())?;
-        let out_size = mesh.positions.len().max(1) as u64 * std::mem::size_of::<RtVertexRecord>() as u64;
-        let mut verts: Vec<RtVertexIn> = (0..mesh.positions.len())
-            .map(|i| RtVertexIn {
-                position: mesh.positions[i].extend(1.0).into(),
-                normal: mesh.normals.get(i).copied().unwrap_or(glam::Vec3::Y).extend(0.0).into(),
-                uv: mesh.uvs.get(i).map_or([0.0; 4], |u| [u.x, u.y, 0.0, 0.0]),
-                color: mesh.colors.get(i).copied().unwrap_or(glam::Vec4::ONE).into(),
-            })
-            .collect();
-        let mut indices: Vec<u32> = mesh.indices.iter().flatten().copied().collect();
-        // a binding cannot be empty
-        if verts.is_empty() {
-            verts.push(RtVertexIn::default());
-        }
-        if indices.is_empty() {
-            indices = vec![0; 3];
-        }
+        let limits = gpu.device.limits();
+        let (max_vertices, max_triangles) = part_capacity(&limits);
+        MeshBuffers::upload_in_parts(gpu, mesh, max_vertices, max_triangles)
+    }
+
+    /// [`MeshBuffers::upload`] with parts of at most these sizes (tests use small ones).
+    pub fn upload_in_parts(
+        gpu: &Gpu,
+        mesh: &Mesh,
+        max_vertices: usize,
+        max_triangles: usize,
+    ) -> Result<MeshBuffers, GpuError> {
+        mesh_fits(gpu, mesh.positions.len(), mesh.indices.len())?;
         let device = &gpu.device;
-        gpu.scoped("uploading the mesh", || MeshBuffers {
-            vertex_in: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("mesh.vertices"),
-                contents: bytemuck::cast_slice(&verts),
-                usage: STORAGE,
-            }),
-            vertex_out: buffer(device, "mesh.vertex_records", out_size, STORAGE),
-            indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("mesh.indices"),
-                contents: bytemuck::cast_slice(&indices),
-                usage: STORAGE,
-            }),
-            deferred: buffer(device, "mesh.deferred", (indices.len() / 3 * 4) as u64, STORAGE),
+        let mut parts = Vec::new();
+        let mut tri_base = 0u32;
+        for (vertices, triangles) in split_mesh(mesh, max_vertices.max(3), max_triangles.max(1)) {
+            let mut verts: Vec<RtVertexIn> = vertices
+                .iter()
+                .map(|&v| {
+                    let i = v as usize;
+                    RtVertexIn {
+                        position: mesh.positions[i].extend(1.0).into(),
+                        normal: mesh.normals.get(i).copied().unwrap_or(glam::Vec3::Y).extend(0.0).into(),
+                        uv: mesh.uvs.get(i).map_or([0.0; 4], |u| [u.x, u.y, 0.0, 0.0]),
+                        color: mesh.colors.get(i).copied().unwrap_or(glam::Vec4::ONE).into(),
+                    }
+                })
+                .collect();
+            let mut indices: Vec<u32> = triangles.iter().flatten().copied().collect();
+            // a binding cannot be empty
+            if verts.is_empty() {
+                verts.push(RtVertexIn::default());
+            }
+            if indices.is_empty() {
+                indices = vec![0; 3];
+            }
+            let out_size = verts.len() as u64 * std::mem::size_of::<RtVertexRecord>() as u64;
+            let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
+            let part = gpu.scoped("uploading the mesh", || MeshPart {
+                vertex_in: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("mesh.vertices"),
+                    contents: bytemuck::cast_slice(&verts),
+                    usage: STORAGE,
+                }),
+                vertex_out: buffer(device, "mesh.vertex_records", out_size, STORAGE),
+                indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("mesh.indices"),
+                    contents: bytemuck::cast_slice(&indices),
+                    usage: STORAGE,
+                }),
+                deferred: buffer(device, "mesh.deferred", (indices.len() / 3 * 4) as u64, STORAGE),
+                vertex_count: vertices.len() as u32,
+                triangle_count: triangles.len() as u32,
+                tri_base,
+                params: buffer(
+                    device,
+                    "raster.part_params",
+                    std::mem::size_of::<RtParams>() as u64,
+                    uniform,
+                ),
+            })?;
+            tri_base += triangles.len() as u32;
+            parts.push(part);
+        }
+        if parts.len() > 1 {
+            log::debug!("the mesh is drawn in {} parts", parts.len());
+        }
+        Ok(MeshBuffers {
+            parts,
             vertex_count: mesh.positions.len() as u32,
             triangle_count: mesh.indices.len() as u32,
             sphere: mesh.bounding_sphere(),
         })
+    }
+
+    /// The part that holds triangle `id`, and the id within it.
+    pub fn part_of(&self, id: u32) -> Option<(&MeshPart, u32)> {
+        self.parts
+            .iter()
+            .find(|p| id >= p.tri_base && id - p.tri_base < p.triangle_count)
+            .map(|p| (p, id - p.tri_base))
     }
 }
 

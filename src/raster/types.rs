@@ -22,7 +22,7 @@ pub struct RtParams {
     pub resolve_base: u32,
     pub depth_near: f32,
     pub depth_far: f32,
-    pub _pad3: u32,
+    pub tri_base: u32,
 }
 
 /// `RtVertexIn`: one mesh vertex as uploaded.
@@ -158,7 +158,7 @@ mod tests {
                 resolve_base,
                 depth_near,
                 depth_far,
-                _pad3
+                tri_base
             ]
         );
         check!(types, RtVertexIn, "RtVertexIn", [position, normal, uv, color]);

@@ -28,7 +28,9 @@ struct RtParams {
     // far), for the depth view
     depth_near: f32,
     depth_far: f32,
-    _pad3: u32,
+    // the mesh's id of this part's first triangle (a mesh past one storage binding is
+    // drawn in parts); triangle_count and vertex_count are the part's
+    tri_base: u32,
 }
 
 struct RtVertexIn {

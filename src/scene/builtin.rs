@@ -23,11 +23,11 @@ pub const BUILTINS: &[(&str, &str)] = &[
     ("cube", "a cube, −1..1, a normal and uvs per face"),
     (
         "sphere[:N]",
-        "a UV sphere of N segments and N/2 rings (about N² triangles; N = 48, at most 4096 and what the adapter holds: 2047 on lavapipe)",
+        "a UV sphere of N segments and N/2 rings (about N² triangles; N = 48, at most 4096)",
     ),
     (
         "icosphere[:N]",
-        "an icosahedron subdivided N times (20·4^N triangles; N = 3, at most 8 and what the adapter holds: 7 on lavapipe)",
+        "an icosahedron subdivided N times (20·4^N triangles; N = 3, at most 8)",
     ),
     (
         "torus[:N]",
@@ -35,7 +35,7 @@ pub const BUILTINS: &[(&str, &str)] = &[
     ),
     (
         "plane[:N]",
-        "N×N quads in the xz plane, −1..1 (2N² triangles; N = 1, at most 2048 and what the adapter holds: 1447 on lavapipe)",
+        "N×N quads in the xz plane, −1..1 (2N² triangles; N = 1, at most 2048)",
     ),
     ("triangle", "one triangle with a red, a green and a blue corner"),
     (
@@ -48,54 +48,6 @@ pub const BUILTINS: &[(&str, &str)] = &[
         "two overlapping squares 0.01 apart, blue under red: nearly coplanar, for z-fighting",
     ),
 ];
-
-/// The vertex and triangle counts of `builtin:NAME:N` (None for the fixed ones), without
-/// building it.
-pub fn counts(name: &str, n: u32) -> Option<(u64, u64)> {
-    let n = n as u64;
-    Some(match name {
-        "sphere" => {
-            let n = n.max(3);
-            let rings = (n / 2).max(2);
-            ((rings + 1) * (n + 1), n * (2 * rings - 2))
-        }
-        "plane" => ((n + 1) * (n + 1), 2 * n * n),
-        "torus" => {
-            let n = n.max(3);
-            let around = (n / 2).max(3);
-            ((around + 1) * (n + 1), 2 * around * n)
-        }
-        "icosphere" => {
-            let t = 20 * 4u64.pow(n.min(16) as u32);
-            (3 * t, t)
-        }
-        _ => return None,
-    })
-}
-
-/// The largest N of `builtin:NAME:N` (up to its own cap) whose counts `fits` accepts.
-pub fn largest(name: &str, fits: impl Fn(u64, u64) -> bool) -> Option<u32> {
-    let cap = match name {
-        "sphere" => 4096,
-        "plane" | "torus" => 2048,
-        "icosphere" => 8,
-        _ => return None,
-    };
-    let ok = |n: u32| counts(name, n).is_some_and(|(v, t)| fits(v, t));
-    if !ok(1) {
-        return None;
-    }
-    let (mut lo, mut hi) = (1u32, cap);
-    while lo < hi {
-        let mid = (lo + hi).div_ceil(2);
-        if ok(mid) {
-            lo = mid;
-        } else {
-            hi = mid - 1;
-        }
-    }
-    Some(lo)
-}
 
 /// `builtin:cube, builtin:sphere[:N], …`
 pub fn names() -> String {
@@ -454,32 +406,6 @@ pub fn torus(n: u32) -> Mesh {
         }
     }
     finish(m)
-}
-
-#[cfg(test)]
-mod count_tests {
-    #[test]
-    fn counts_are_those_of_the_built_meshes() {
-        for (name, n) in [
-            ("sphere", 3),
-            ("sphere", 10),
-            ("sphere", 47),
-            ("plane", 1),
-            ("plane", 9),
-            ("torus", 3),
-            ("torus", 20),
-            ("icosphere", 0),
-            ("icosphere", 2),
-        ] {
-            let m = super::builtin(&format!("{name}:{n}")).unwrap();
-            assert_eq!(
-                super::counts(name, n),
-                Some((m.positions.len() as u64, m.triangle_count() as u64)),
-                "{name}:{n}"
-            );
-        }
-        assert_eq!(super::largest("plane", |v, _| v <= 100), Some(9));
-    }
 }
 
 #[cfg(test)]

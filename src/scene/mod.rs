@@ -7,9 +7,6 @@ pub mod obj;
 pub mod texture;
 
 pub use builtin::{builtin, BUILTINS};
-pub mod builtin_counts {
-    pub use super::builtin::{counts, largest};
-}
 pub use camera::{Camera, CameraSpec};
 pub use mesh::{Mesh, MeshError, Normals};
 

@@ -30,19 +30,19 @@ impl Worker {
             Ok(None) => true,
             Ok(Some(b)) => {
                 if self.changed(&path, &b) {
-                    let limits = self.builder.gpu().device.limits();
+                    let gpu = self.builder.gpu().clone();
                     // refused before it is built: a mesh past the limits would take the
                     // memory of several copies of it to load
                     let triangles = crate::scene::obj::count_triangles(&b);
                     drop(b);
-                    if let Err(e) = crate::raster::mesh_fits(&limits, 0, triangles as usize) {
+                    if let Err(e) = crate::raster::mesh_fits(&gpu, 0, triangles as usize) {
                         let _ = self.out.send(Reload::InputFailed {
                             message: format!("{}: {e}; keeping the previous mesh", path.display()),
                         });
                         return false;
                     }
                     let msg = match Mesh::load_with_normals(&path.to_string_lossy(), self.inputs.normals) {
-                        Ok(mesh) => match crate::raster::mesh_fits(&limits, mesh.positions.len(), mesh.indices.len()) {
+                        Ok(mesh) => match crate::raster::mesh_fits(&gpu, mesh.positions.len(), mesh.indices.len()) {
                             Ok(()) => Reload::Mesh { mesh: Box::new(mesh) },
                             Err(e) => Reload::InputFailed {
                                 message: format!("{}: {e}; keeping the previous mesh", path.display()),
