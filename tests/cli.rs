@@ -718,19 +718,22 @@ fn a_mesh_past_the_memory_budget_is_refused_with_what_it_needs() {
         return;
     }
     let out = tmp("budget.png");
-    let o = Command::new(env!("CARGO_BIN_EXE_rastertoy"))
-        .args([
-            "render",
-            "--mesh",
-            "builtin:sphere:400",
-            "--size",
-            "32x32",
-            "-o",
-            out.to_str().unwrap(),
-        ])
-        .env("RASTERTOY_GPU_MEMORY_MB", "10")
-        .output()
-        .unwrap();
+    let with_budget = |mb: &str| {
+        Command::new(env!("CARGO_BIN_EXE_rastertoy"))
+            .args([
+                "render",
+                "--mesh",
+                "builtin:sphere:400",
+                "--size",
+                "32x32",
+                "-o",
+                out.to_str().unwrap(),
+            ])
+            .env("RASTERTOY_GPU_MEMORY_MB", mb)
+            .output()
+            .unwrap()
+    };
+    let o = with_budget("10");
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(
@@ -738,18 +741,6 @@ fn a_mesh_past_the_memory_budget_is_refused_with_what_it_needs() {
         "{e}"
     );
     // the same mesh within the budget renders
-    let o = Command::new(env!("CARGO_BIN_EXE_rastertoy"))
-        .args([
-            "render",
-            "--mesh",
-            "builtin:sphere:400",
-            "--size",
-            "32x32",
-            "-o",
-            out.to_str().unwrap(),
-        ])
-        .env("RASTERTOY_GPU_MEMORY_MB", "100")
-        .output()
-        .unwrap();
+    let o = with_budget("100");
     assert!(o.status.success(), "{}", stderr(&o));
 }
