@@ -744,3 +744,38 @@ fn a_mesh_past_the_memory_budget_is_refused_with_what_it_needs() {
     let o = with_budget("100");
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+/// The built-ins' caps in --help are what renders: each largest N renders (meshes past
+/// a binding in parts) and N + 1 is refused with the range.
+#[test]
+fn every_builtins_largest_size_renders_and_one_more_is_refused() {
+    if gpu().is_none() {
+        return;
+    }
+    let out = tmp("largest.png");
+    for (name, max) in [("sphere", 4096), ("plane", 2048), ("torus", 2048), ("icosphere", 8)] {
+        let mesh = format!("builtin:{name}:{max}");
+        let o = rastertoy(&[
+            "render",
+            "--mesh",
+            &mesh,
+            "--size",
+            "32x24",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{mesh}: {}", stderr(&o));
+        let past = format!("builtin:{name}:{}", max + 1);
+        let o = rastertoy(&[
+            "render",
+            "--mesh",
+            &past,
+            "--size",
+            "32x24",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(1), "{past}: {}", stderr(&o));
+        assert!(stderr(&o).contains(&format!("1..={max}")), "{past}: {}", stderr(&o));
+    }
+}
