@@ -266,7 +266,7 @@ fn rng_pick_string<'a>(rng: &mut Rng, items: &'a [String]) -> &'a str {
 
 #[test]
 fn shader_surface() {
-    shader_cases(1500);
+    shader_cases(3000);
 }
 
 #[test]
