@@ -23,7 +23,8 @@ use std::path::PathBuf;
                   written with 64-bit atomicMin of (depth | triangle id), then your WGSL \
                   fragment() once per covered pixel.\n\n\
                   Environment: WGPU_BACKEND (vulkan, gl) and WGPU_ADAPTER_NAME pick the adapter; \
-                  RUST_LOG=debug shows more."
+                  RASTERTOY_GPU_MEMORY_MB is the GPU memory meshes may take (on a CPU adapter, \
+                  half the machine's free memory); RUST_LOG=debug shows more."
 )]
 #[command(
     args_conflicts_with_subcommands = true,
