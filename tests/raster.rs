@@ -923,3 +923,31 @@ fn sixteen_million_triangles_render_and_agree_with_the_reference() {
     );
     assert!(a >= 0.9998, "GPU and CPU agree on {a:.5} of the crop");
 }
+
+/// `VertexInput.index` is the mesh's vertex index in a mesh drawn in parts too (each part
+/// numbers its own vertices, and copies the ones it shares).
+#[test]
+fn vertex_index_is_the_meshs_in_parts() {
+    let Some(gpu) = gpu() else { return };
+    let user = shader(
+        "fn vertex(in: VertexInput) -> VertexOutput {
+            var o = default_vertex(in);
+            o.color = vec4<f32>(f32(in.index % 7u) / 6.0, f32(in.index % 5u) / 4.0, 0.0, 1.0);
+            return o;
+        }
+        fn fragment(in: Fragment) -> vec4<f32> { return in.color; }",
+    );
+    let mesh = Mesh::load("builtin:sphere:24").unwrap();
+    let size = (96u32, 72u32);
+    let cam = rastertoy::CameraSpec::default().resolve(&mesh, size.0 as f32 / size.1 as f32);
+    let frame = rastertoy::frame_for(&mesh, cam, 0.0);
+    let mut s = session(&gpu, gpu.has_atomics64, &mesh, &user, size, false);
+    s.renderer.render(&frame, &DrawOptions::default()).unwrap();
+    let whole = s.renderer.read_rgba().unwrap();
+    s.renderer.set_mesh_in_parts(&mesh, 100, 90).unwrap();
+    assert!(s.renderer.mesh_parts() > 3);
+    s.renderer.render(&frame, &DrawOptions::default()).unwrap();
+    let parts = s.renderer.read_rgba().unwrap();
+    let (n, first) = differences(whole.as_raw(), parts.as_raw());
+    assert_eq!(n, 0, "in parts, vertex() saw other indices: first {first:?}");
+}

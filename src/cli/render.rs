@@ -20,8 +20,8 @@ pub struct RenderArgs {
     /// Output image: .png, or .jpg
     #[arg(short, long, default_value = "rastertoy.png")]
     pub output: PathBuf,
-    /// Give up after this many seconds, naming the stage that ran out (building the
-    /// shader's pipelines, or frame N), with exit status 124; 0 for no limit
+    /// Give up when one stage takes this many seconds (building the shader's pipelines,
+    /// or one frame), naming it, with exit status 124; 0 for no limit
     #[arg(long, default_value_t = 300.0, value_name = "SECONDS")]
     pub timeout: f64,
 }
@@ -32,10 +32,10 @@ struct Stage {
     since: std::time::Instant,
 }
 
-/// Watches `stage`: says "still …" every 5 s after the first 3 s of a stage, and ends the process when `timeout` (seconds, 0: never) has passed since the
-/// start. The GPU may be stuck in the driver: the process leaves without waiting for it.
+/// Watches `stage`: says "still …" every 5 s after the first 3 s of a stage, and ends
+/// the process when one stage (the pipelines' build, a frame) has taken `timeout`
+/// seconds (0: never). The GPU may be stuck in the driver: the process leaves without waiting for it.
 fn watchdog(stage: Arc<std::sync::Mutex<Stage>>, timeout: f64) {
-    let start = std::time::Instant::now();
     std::thread::spawn(move || {
         let mut said = std::time::Instant::now();
         loop {
@@ -48,7 +48,7 @@ fn watchdog(stage: Arc<std::sync::Mutex<Stage>>, timeout: f64) {
                 eprintln!("still {what} ({:.0} s)…", t.as_secs_f64());
                 said = std::time::Instant::now();
             }
-            if timeout > 0.0 && start.elapsed().as_secs_f64() > timeout {
+            if timeout > 0.0 && t.as_secs_f64() > timeout {
                 eprintln!(
                     "error: --timeout {timeout} s ran out while {what} ({:.0} s in it); a shader's pipelines can take \
                      minutes to build on a software driver (large private arrays, long unrolled loops), and a \

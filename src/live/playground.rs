@@ -474,7 +474,9 @@ impl Playground {
     /// Mid-frame (`mid_frame`), only with one panel: another panel would be drawn again
     /// over the frame in flight.
     pub(super) fn serve_inspect(&mut self, mid_frame: bool) {
-        if mid_frame && self.last_panels > 1 {
+        // mid-frame, the output still holds the last frame's colours where tiles are
+        // not shaded yet: the inspector waits for the frame's end
+        if mid_frame {
             return;
         }
         if let Some(p) = self.pending_inspect.take() {
@@ -487,6 +489,11 @@ impl Playground {
     /// until it is done.
     fn hardware_ready(&mut self) -> bool {
         if self.controls.raster != Raster::Hardware {
+            return false;
+        }
+        if self.session.renderer.mesh_parts() > 1 {
+            self.controls.raster = Raster::Compute;
+            self.say("the hardware path draws meshes that fit one storage binding; this one is drawn in parts: back to the compute path");
             return false;
         }
         if self.hardware == HardwareState::Unbuilt {

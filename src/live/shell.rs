@@ -114,7 +114,15 @@ pub fn run(opts: RunOptions) -> Result<(), WindowError> {
     // --screenshot without --exit-after: the last frame, when the window closes
     if let Some(p) = app.playground.as_mut() {
         if let (None, Some(path)) = (p.opts.exit_after, p.opts.screenshot.clone()) {
-            p.screenshot(Some(&path));
+            if p.last_image.is_some() {
+                p.screenshot(Some(&path));
+            } else {
+                // reading the frame back now would wait on the rendering device
+                eprintln!(
+                    "no frame was complete when the window closed: {} not written",
+                    path.display()
+                );
+            }
         }
     }
     // Tear down in order: the surface before its window, then the presenting device's

@@ -300,12 +300,12 @@ impl HotReload {
             .collect();
         for (p, kind) in others {
             w.track(&p, kind);
-            if let Ok(b) = read_input(&p) {
+            if let Ok(b) = read_input(&p, kind) {
                 w.hashes.insert(key(&p), hash(&b));
             }
         }
         if let Some(root) = w.inputs.shader.clone() {
-            w.shader_state = read_input(&root).ok().map(|b| w.current_state(&root, &b));
+            w.shader_state = read_input(&root, Kind::Shader).ok().map(|b| w.current_state(&root, &b));
         }
         std::thread::Builder::new()
             .name("hot-reload".into())
@@ -389,7 +389,7 @@ impl Worker {
             .shader_files
             .iter()
             .filter(|f| **f != root_key)
-            .map(|f| (f.clone(), read_input(f).unwrap_or_default()))
+            .map(|f| (f.clone(), read_input(f, Kind::Shader).unwrap_or_default()))
             .collect();
         let mut files: Vec<(PathBuf, &[u8])> = vec![(root_key, root_bytes)];
         files.extend(includes.iter().map(|(k, b)| (k.clone(), b.as_slice())));

@@ -1,7 +1,7 @@
 //! The pixel inspector: what one pixel holds, read back from the GPU alone (a few
 //! bytes, not the frame), with its fragment recomputed as the resolve pass does.
 
-use super::types::RtVertexRecord;
+use super::types::{RtVertexIn, RtVertexRecord};
 use super::{cpu, Renderer};
 use crate::gpu::GpuError;
 
@@ -89,6 +89,16 @@ impl Renderer {
             })?;
             records[k] = bytemuck::pod_read_unaligned(&bytes);
         }
+        // the mesh's vertex numbers (a part numbers its own; the mesh's is in uv.z)
+        let in_size = std::mem::size_of::<RtVertexIn>() as u64;
+        let mut global = vertices;
+        for (k, v) in vertices.iter().enumerate() {
+            let bytes = self.gpu.read_copy("inspect.vertex_in", in_size, |enc, staging| {
+                enc.copy_buffer_to_buffer(&part.vertex_in, *v as u64 * in_size, staging, 0, in_size);
+            })?;
+            let vin: RtVertexIn = bytemuck::pod_read_unaligned(&bytes);
+            global[k] = vin.uv[2].to_bits();
+        }
         let (w, h) = (target.width as f32, target.height as f32);
         let ndc = glam::Vec2::new((x as f32 + 0.5) / w * 2.0 - 1.0, 1.0 - (y as f32 + 0.5) / h * 2.0);
         let clip = records.map(|r| glam::Vec4::from_array(r.clip));
@@ -110,7 +120,7 @@ impl Renderer {
             output,
             triangle: Some(TriangleInfo {
                 id,
-                vertices,
+                vertices: global,
                 barycentric: b,
                 barycentric_screen: b * ws / wsum,
                 depth: f32::from_bits(depth_bits),

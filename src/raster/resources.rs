@@ -253,7 +253,10 @@ impl MeshBuffers {
                     RtVertexIn {
                         position: mesh.positions[i].extend(1.0).into(),
                         normal: mesh.normals.get(i).copied().unwrap_or(glam::Vec3::Y).extend(0.0).into(),
-                        uv: mesh.uvs.get(i).map_or([0.0; 4], |u| [u.x, u.y, 0.0, 0.0]),
+                        // z: the mesh's index of the vertex (a part numbers its own)
+                        uv: mesh.uvs.get(i).map_or([0.0, 0.0, f32::from_bits(v), 0.0], |u| {
+                            [u.x, u.y, f32::from_bits(v), 0.0]
+                        }),
                         color: mesh.colors.get(i).copied().unwrap_or(glam::Vec4::ONE).into(),
                     }
                 })

@@ -11,7 +11,8 @@ fn rt_vertex_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     vin.normal = v.normal.xyz;
     vin.uv = v.uv.xy;
     vin.color = v.color;
-    vin.index = i;
+    // the mesh's index, which a mesh drawn in parts keeps in uv.z (i is the part's)
+    vin.index = bitcast<u32>(v.uv.z);
     let o = vertex(vin);
     rt_vertex_out[i] = RtVertexRecord(o.clip_position, vec4<f32>(o.world_position, o.uv.x),
         vec4<f32>(o.normal, o.uv.y), o.color);

@@ -259,7 +259,7 @@ pub(super) fn long_loops(name: &str, text: &str) -> Vec<Diagnostic> {
 /// The most expressions a module may come to with every call inlined into every
 /// function, as GPU drivers compile it (Mesa inlines all calls): a chain of 3000
 /// calls, each function inlining the rest, grew lavapipe past 7 GB; 1000 took 1.1 GB.
-pub const MAX_INLINED_EXPRESSIONS: u64 = 1_000_000;
+pub const MAX_INLINED_EXPRESSIONS: u64 = 2_500_000;
 
 /// The functions a block calls, with their repeats.
 fn calls_in(block: &naga::Block, out: &mut Vec<naga::Handle<naga::Function>>) {

@@ -8,7 +8,7 @@ impl Worker {
     /// last event on it) from a real failure.
     pub(super) fn read_settled(path: &Path, p: &Pending) -> Result<Option<Vec<u8>>, String> {
         let settling = p.last.elapsed() < SETTLE;
-        match read_input(path) {
+        match read_input(path, p.kind) {
             Ok(b) if b.is_empty() && settling => Ok(None),
             Ok(b) if b.is_empty() => Err(format!("{} is empty", path.display())),
             Ok(b) => Ok(Some(b)),
@@ -105,8 +105,13 @@ impl Worker {
     }
 }
 
-/// A watched file's bytes, through the guarded reader (a regular file, capped at the
-/// largest input kind: each kind's own cap is checked when it is loaded).
-pub(super) fn read_input(path: &Path) -> Result<Vec<u8>, String> {
-    crate::input::read_capped(path, "watched file", crate::input::MAX_MESH_BYTES)
+/// A watched file's bytes, through the guarded reader with its kind's cap (a mesh's
+/// own is checked again when it is loaded).
+pub(super) fn read_input(path: &Path, kind: Kind) -> Result<Vec<u8>, String> {
+    let (what, cap) = match kind {
+        Kind::Shader => ("shader", crate::input::MAX_SHADER_BYTES),
+        Kind::Mesh => ("mesh", crate::input::MAX_MESH_BYTES),
+        Kind::Texture(_) => ("texture", crate::input::MAX_IMAGE_BYTES),
+    };
+    crate::input::read_capped(path, what, cap)
 }
