@@ -667,3 +667,38 @@ fn a_material_is_built_from_its_four_fields() {
     );
     assert_eq!(out.image.get_pixel(8, 8).0, [204, 51, 51, 255]);
 }
+
+/// The inspector tells a background pixel from a triangle with the painter too (whose
+/// empty key is zero, and whose id word is 0 there) and in the overdraw view (whose id
+/// word is a count).
+#[test]
+fn inspector_knows_the_background_in_every_visibility() {
+    let Some(gpu) = gpu() else { return };
+    let mesh = Mesh::load("builtin:triangle").unwrap();
+    let cam = camera(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 0.1, 10.0);
+    let mut s = session(&gpu, gpu.has_atomics64, &mesh, &default_shader(), (32, 32), false);
+    let frame = rastertoy::frame_for(&mesh, cam, 0.0);
+    for opts in [
+        DrawOptions::default(),
+        DrawOptions {
+            visibility: rastertoy::Visibility::Painter,
+            ..Default::default()
+        },
+        DrawOptions {
+            view: rastertoy::View::Overdraw,
+            ..Default::default()
+        },
+    ] {
+        s.renderer.render(&frame, &opts).unwrap();
+        let corner = s.renderer.inspect(0, 0).unwrap();
+        assert!(
+            corner.triangle.is_none(),
+            "{opts:?}: the corner is background, got {:?}",
+            corner.triangle
+        );
+        let centre = s.renderer.inspect(16, 16).unwrap();
+        if opts.view != rastertoy::View::Overdraw {
+            assert_eq!(centre.triangle.map(|t| t.id), Some(0), "{opts:?}");
+        }
+    }
+}

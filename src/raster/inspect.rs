@@ -69,7 +69,14 @@ impl Renderer {
         let id = u32::from_le_bytes([key[0], key[1], key[2], key[3]]);
         let depth_bits = u32::from_le_bytes([key[4], key[5], key[6], key[7]]);
         let output = [color[0], color[1], color[2], color[3]];
-        let Some((part, local)) = mesh.part_of(id).filter(|_| id != u32::MAX) else {
+        // what an empty pixel holds: u32::MAX ids on the z-buffer, a zero order word with
+        // the painter; in the overdraw view the id word is a count, not a triangle
+        let empty = match self.last_params {
+            Some(p) if p.view == super::View::Overdraw.code() => true,
+            Some(p) if p.visibility == super::Visibility::Painter.code() => depth_bits == 0,
+            _ => id == u32::MAX,
+        };
+        let Some((part, local)) = mesh.part_of(id).filter(|_| !empty) else {
             return Ok(PixelInfo {
                 x,
                 y,

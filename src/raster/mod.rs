@@ -149,6 +149,8 @@ pub struct Renderer {
     profile_labels: Vec<&'static str>,
     /// the parameters of the frame begun with `render_deferred`
     deferred: Option<RtParams>,
+    /// the last panel's parameters (the inspector reads its visibility and view)
+    last_params: Option<RtParams>,
 }
 
 impl Renderer {
@@ -202,6 +204,7 @@ impl Renderer {
             profiler: None,
             profile_labels: Vec::new(),
             deferred: None,
+            last_params: None,
         };
         // the raster pipelines are built when a frame first needs them: a renderer
         // starts quickly (the reload worker's warm-up makes its own)
@@ -568,6 +571,7 @@ impl Renderer {
         })?;
         self.profile_labels = labels;
         self.deferred = defer.then_some(params);
+        self.last_params = Some(params);
         Ok(())
     }
 
