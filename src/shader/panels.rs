@@ -9,6 +9,7 @@ pub const MAX_PANELS: usize = 8;
 /// Finds the `// @panels` line of one file (the first of all the files counts; a second
 /// is an error).
 pub fn parse_panels(file: &str, text: &str, out: &mut Vec<String>, errors: &mut Vec<Diagnostic>) {
+    let mut seen = !out.is_empty();
     for (line, rest) in super::params::tagged_lines(text, "@panels") {
         let mut err = |m: String| {
             let mut d = Diagnostic::at(Severity::Error, m, file, text, line.clone());
@@ -17,10 +18,11 @@ pub fn parse_panels(file: &str, text: &str, out: &mut Vec<String>, errors: &mut 
                 .push("the form is `// @panels flat | Gouraud | Phong`: 2 to 8 names".into());
             errors.push(d);
         };
-        if !out.is_empty() {
+        if seen {
             err("a shader has one @panels line; this is a second".into());
             continue;
         }
+        seen = true;
         let names: Vec<String> = rest.split('|').map(|n| n.trim().to_string()).collect();
         if names.iter().any(String::is_empty) {
             err("a panel name is empty".into());
@@ -85,6 +87,10 @@ mod tests {
             let (_, e) = parse(src);
             assert_eq!(e.len(), 1, "{src:?}");
         }
+        // a second line after a bad first one is still a second
+        let (_, e) = parse("// @panels one\n// @panels a | b\n");
+        assert_eq!(e.len(), 2);
+        assert!(parse("// @panelsX | Y\n").0.is_empty());
         let (_, e) = parse("// @panels a | b | c | d | e | f | g | h | i\n");
         assert!(e[0].message.contains("9 panels"));
     }

@@ -168,6 +168,10 @@ pub fn tagged_lines<'a>(text: &'a str, tag: &'a str) -> impl Iterator<Item = (st
         offset += line.len();
         let trimmed = line.trim_start();
         let rest = trimmed.strip_prefix("//")?.trim_start().strip_prefix(tag)?;
+        // the tag is a word: `// @parameters` is a comment, not a `// @param`
+        if rest.chars().next().is_some_and(|c| !c.is_whitespace()) {
+            return None;
+        }
         let at = start + (line.len() - trimmed.len());
         Some((at..at + trimmed.trim_end().len(), rest))
     })
@@ -356,6 +360,13 @@ impl ParamLayout {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_word_that_starts_with_the_tag_is_a_comment() {
+        let (p, e) = parse("// @parameters of this shader: none\n// @param k: f32 = 1\n");
+        assert!(e.is_empty(), "{e:?}");
+        assert_eq!(p.len(), 1);
+    }
 
     fn parse(src: &str) -> (Vec<Param>, Vec<Diagnostic>) {
         let (mut p, mut e) = (Vec::new(), Vec::new());
