@@ -305,3 +305,51 @@ fn a_reloaded_mesh_keeps_the_normals_option() {
         }
     }
 }
+
+/// A texture saved over the watched one is reloaded with the pixels of the save, and a
+/// broken save keeps the previous texture with a message.
+#[test]
+fn a_saved_texture_is_reloaded_and_a_broken_one_is_refused() {
+    let Some(gpu) = gpu() else { return };
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("hot").join("texture");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let png = dir.join("t.png");
+    let solid = |c: [u8; 4]| image::RgbaImage::from_pixel(4, 2, image::Rgba(c));
+    solid([255, 0, 0, 255]).save(&png).unwrap();
+    let mesh = Mesh::load("builtin:plane").unwrap();
+    let renderer = session(&gpu, gpu.has_atomics64, &mesh, &default_shader(), (16, 16), false).renderer;
+    let mut textures: [Option<PathBuf>; 4] = Default::default();
+    textures[0] = Some(png.clone());
+    let inputs = Inputs {
+        textures,
+        ..Default::default()
+    };
+    let hot = HotReload::start(
+        inputs,
+        vec![],
+        renderer.pipeline_builder(),
+        naga::valid::Capabilities::default(),
+    )
+    .unwrap();
+    std::thread::sleep(Duration::from_millis(100));
+    solid([0, 0, 255, 255]).save(&png).unwrap();
+    let deadline = Instant::now() + Duration::from_secs(10);
+    loop {
+        assert!(Instant::now() < deadline, "no texture reload");
+        if let Ok(Reload::Texture { slot, data }) = hot.events.recv_timeout(Duration::from_millis(50)) {
+            assert_eq!((slot, data.width, data.height), (0, 4, 2));
+            assert_eq!(&data.rgba[..4], &[0, 0, 255, 255]);
+            break;
+        }
+    }
+    std::fs::write(&png, b"not a png at all").unwrap();
+    let deadline = Instant::now() + Duration::from_secs(10);
+    loop {
+        assert!(Instant::now() < deadline, "no refusal");
+        if let Ok(Reload::InputFailed { message }) = hot.events.recv_timeout(Duration::from_millis(50)) {
+            assert!(message.contains("keeping the previous tex0"), "{message}");
+            break;
+        }
+    }
+}

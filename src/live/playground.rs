@@ -196,7 +196,7 @@ impl Playground {
         let spec = &opts.spec;
         // a window larger than a render target renders smaller and scales (prepare_frame)
         let mut fitting = spec.clone();
-        fitting.size = largest_fitting(&gpu.device.limits(), spec.size);
+        fitting.size = crate::raster::largest_fitting(&gpu.device.limits(), spec.size);
         let session = Session::from_loaded(gpu.clone(), &fitting, loaded)?;
         let lost = Arc::new(AtomicBool::new(false));
         let flag = lost.clone();
@@ -609,7 +609,7 @@ impl Playground {
     /// one storage binding): then the largest of the same aspect that fits, which the
     /// window scales up.
     pub fn render_size(&self, size: (u32, u32)) -> (u32, u32) {
-        largest_fitting(&self.gpu().device.limits(), size)
+        crate::raster::largest_fitting(&self.gpu().device.limits(), size)
     }
 
     /// The panels and the frame for the next frame at `size`, `dt` seconds after the last:
@@ -690,18 +690,4 @@ mod tests {
         m.button(false);
         assert_eq!(m.uniform(), Vec4::new(15.0, 25.0, -10.0, -20.0));
     }
-}
-
-/// The largest size of `size`'s shape that one render target holds on an adapter with
-/// `limits` (`size` itself when it fits).
-pub fn largest_fitting(limits: &wgpu::Limits, size: (u32, u32)) -> (u32, u32) {
-    let max_side = crate::raster::MAX_SIZE.min(limits.max_texture_dimension_2d) as f64;
-    let max_pixels = (limits.max_storage_buffer_binding_size as f64 / 8.0).floor();
-    let (w, h) = (size.0.max(1) as f64, size.1.max(1) as f64);
-    let scale = (max_pixels / (w * h))
-        .sqrt()
-        .min(max_side / w)
-        .min(max_side / h)
-        .min(1.0);
-    (((w * scale).floor() as u32).max(1), ((h * scale).floor() as u32).max(1))
 }

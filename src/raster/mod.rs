@@ -33,7 +33,7 @@ pub use inspect::{PixelInfo, TriangleInfo};
 pub use options::{
     Counter, Cull, DrawOptions, Raster, Switch, Tuning, View, Visibility, ITEM_CAPACITY, MAX_SIZE, RECORD_CAPACITY,
 };
-pub use resources::{mesh_fits, target_fits};
+pub use resources::{largest_fitting, mesh_fits, target_fits};
 pub use shading::{compose, HardwareBuildError, PipelineBuilder, ShadingPipelines};
 pub use warm::warm_up;
 

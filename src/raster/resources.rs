@@ -133,6 +133,20 @@ pub fn mesh_fits(gpu: &Gpu, vertices: usize, triangles: usize) -> Result<(), Gpu
     Ok(())
 }
 
+/// The largest size of `size`'s shape that one render target holds on an adapter with
+/// `limits` (`size` itself when it fits).
+pub fn largest_fitting(limits: &wgpu::Limits, size: (u32, u32)) -> (u32, u32) {
+    let max_side = MAX_SIZE.min(limits.max_texture_dimension_2d) as f64;
+    let max_pixels = (limits.max_storage_buffer_binding_size as f64 / 8.0).floor();
+    let (w, h) = (size.0.max(1) as f64, size.1.max(1) as f64);
+    let scale = (max_pixels / (w * h))
+        .sqrt()
+        .min(max_side / w)
+        .min(max_side / h)
+        .min(1.0);
+    (((w * scale).floor() as u32).max(1), ((h * scale).floor() as u32).max(1))
+}
+
 /// Whether a `width`×`height` render target fits this device: its visibility buffer
 /// (8 bytes a pixel) must fit one storage binding, its textures the largest side.
 pub fn target_fits(limits: &wgpu::Limits, width: u32, height: u32) -> Result<(), GpuError> {

@@ -104,14 +104,19 @@ impl Mesh {
 
     /// As [`Mesh::load`], with the vertex normals `normals` asks for.
     pub fn load_with_normals(spec: &str, normals: Normals) -> Result<Mesh, MeshError> {
-        let mut mesh = Mesh::load(spec)?;
+        Ok(Mesh::load(spec)?.with_normals(normals))
+    }
+
+    /// The mesh with the vertex normals `normals` asks for (the file's are kept for
+    /// `Normals::File`).
+    pub fn with_normals(mut self, normals: Normals) -> Mesh {
         if let Some(w) = normals.weighting() {
-            mesh.recompute_normals(w);
+            self.recompute_normals(w);
         }
         if normals == Normals::Flat {
-            mesh.split_flat();
+            self.split_flat();
         }
-        Ok(mesh)
+        self
     }
 
     /// Loads `builtin:…` or an OBJ file.

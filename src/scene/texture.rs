@@ -52,6 +52,16 @@ impl TextureData {
         };
         let bytes = crate::input::read_capped(std::path::Path::new(spec), "texture", crate::input::MAX_IMAGE_BYTES)
             .map_err(fail)?;
+        TextureData::decode(spec, bytes)
+    }
+
+    /// An image file's texture from its bytes (`name` for messages), with the decoder's
+    /// limits.
+    pub fn decode(name: &str, bytes: Vec<u8>) -> Result<TextureData, TextureError> {
+        let fail = |message: String| TextureError::Load {
+            path: name.to_string(),
+            message,
+        };
         let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
             .with_guessed_format()
             .map_err(|e| fail(e.to_string()))?;
@@ -70,7 +80,7 @@ impl TextureData {
         })?;
         let rgba = img.to_rgba8();
         Ok(TextureData {
-            name: spec.to_string(),
+            name: name.to_string(),
             width: rgba.width(),
             height: rgba.height(),
             rgba: rgba.into_raw(),

@@ -22,86 +22,75 @@ impl Worker {
         self.hashes.insert(key(path), h) != Some(h)
     }
 
+    /// Reloads one input from the bytes read once: `load` makes the message from them
+    /// (a refusal says "keeping the previous `what`"). True to be called again shortly
+    /// (the file is mid-save).
+    fn reload_input(
+        &mut self,
+        path: &Path,
+        p: &Pending,
+        what: &str,
+        load: impl FnOnce(&Self, Vec<u8>) -> Result<Reload, String>,
+    ) -> bool {
+        let message = match Self::read_settled(path, p) {
+            Ok(None) => return true,
+            Ok(Some(b)) if !self.changed(path, &b) => return false,
+            Ok(Some(b)) => match load(self, b) {
+                Ok(reload) => {
+                    let _ = self.out.send(reload);
+                    return false;
+                }
+                Err(m) => m,
+            },
+            Err(m) => m,
+        };
+        let _ = self.out.send(Reload::InputFailed {
+            message: format!("{message}; keeping the previous {what}"),
+        });
+        false
+    }
+
     pub(super) fn reload_mesh(&mut self, p: &Pending) -> bool {
         let Some(path) = self.inputs.mesh.clone() else {
             return false;
         };
-        match Self::read_settled(&path, p) {
-            Ok(None) => true,
-            Ok(Some(b)) => {
-                if self.changed(&path, &b) {
-                    let gpu = self.builder.gpu().clone();
-                    // refused before it is built: a mesh past the limits would take the
-                    // memory of several copies of it to load
-                    let triangles = crate::scene::obj::count_triangles(&b);
-                    drop(b);
-                    if let Err(e) = crate::raster::mesh_fits(&gpu, 0, triangles as usize) {
-                        let _ = self.out.send(Reload::InputFailed {
-                            message: format!("{}: {e}; keeping the previous mesh", path.display()),
-                        });
-                        return false;
-                    }
-                    let msg = match Mesh::load_with_normals(&path.to_string_lossy(), self.inputs.normals) {
-                        Ok(mesh) => match crate::raster::mesh_fits(&gpu, mesh.positions.len(), mesh.indices.len()) {
-                            Ok(()) => Reload::Mesh { mesh: Box::new(mesh) },
-                            Err(e) => Reload::InputFailed {
-                                message: format!("{}: {e}; keeping the previous mesh", path.display()),
-                            },
-                        },
-                        Err(e) => Reload::InputFailed {
-                            message: format!("{e}; keeping the previous mesh"),
-                        },
-                    };
-                    let _ = self.out.send(msg);
-                }
-                false
-            }
-            Err(m) => {
-                let _ = self.out.send(Reload::InputFailed {
-                    message: format!("{m}; keeping the previous mesh"),
-                });
-                false
-            }
-        }
+        let normals = self.inputs.normals;
+        self.reload_input(&path, p, "mesh", |w, bytes| {
+            let gpu = w.builder.gpu();
+            let name = path.display();
+            // refused before it is built: a mesh past the limits would take the memory
+            // of several copies of it to load
+            let triangles = crate::scene::obj::count_triangles(&bytes);
+            crate::raster::mesh_fits(gpu, 0, triangles as usize).map_err(|e| format!("{name}: {e}"))?;
+            let mesh = crate::scene::obj::load_obj_bytes(&name.to_string(), &bytes)
+                .map_err(|e| e.to_string())?
+                .with_normals(normals);
+            crate::raster::mesh_fits(gpu, mesh.positions.len(), mesh.indices.len())
+                .map_err(|e| format!("{name}: {e}"))?;
+            Ok(Reload::Mesh { mesh: Box::new(mesh) })
+        })
     }
 
     pub(super) fn reload_texture(&mut self, slot: usize, p: &Pending) -> bool {
         let Some(path) = self.inputs.textures[slot].clone() else {
             return false;
         };
-        match Self::read_settled(&path, p) {
-            Ok(None) => true,
-            Ok(Some(b)) => {
-                if self.changed(&path, &b) {
-                    let max = self.builder.gpu().device.limits().max_texture_dimension_2d;
-                    let msg = match TextureData::load(&path.to_string_lossy()) {
-                        Ok(data) if data.width > max || data.height > max => Reload::InputFailed {
-                            message: format!(
-                                "{} is {}×{}, over this adapter's {max} a side; keeping the previous tex{slot}",
-                                path.display(),
-                                data.width,
-                                data.height
-                            ),
-                        },
-                        Ok(data) => Reload::Texture {
-                            slot,
-                            data: Box::new(data),
-                        },
-                        Err(e) => Reload::InputFailed {
-                            message: format!("{e}; keeping the previous tex{slot}"),
-                        },
-                    };
-                    let _ = self.out.send(msg);
-                }
-                false
+        self.reload_input(&path, p, &format!("tex{slot}"), |w, bytes| {
+            let max = w.builder.gpu().device.limits().max_texture_dimension_2d;
+            let data = TextureData::decode(&path.to_string_lossy(), bytes).map_err(|e| e.to_string())?;
+            if data.width > max || data.height > max {
+                return Err(format!(
+                    "{} is {}×{}, over this adapter's {max} a side",
+                    path.display(),
+                    data.width,
+                    data.height
+                ));
             }
-            Err(m) => {
-                let _ = self.out.send(Reload::InputFailed {
-                    message: format!("{m}; keeping the previous tex{slot}"),
-                });
-                false
-            }
-        }
+            Ok(Reload::Texture {
+                slot,
+                data: Box::new(data),
+            })
+        })
     }
 }
 
