@@ -8,8 +8,11 @@
 //! - [`scene`]: meshes, camera, lights, textures;
 //! - [`live`]: the playground window (its logic window-free) and hot reload;
 //! - [`bench`]: the compute rasterizer against the GPU's own;
-//! - [`input`]: every user file read through one guarded reader.
+//! - [`input`]: every user file read through one guarded reader;
+//! - [`args`]: the session arguments `run`, `render` and test cases share;
+//! - [`testing`]: render tests of your own shaders against golden images.
 
+pub mod args;
 pub mod bench;
 pub mod gpu;
 pub mod input;
@@ -18,11 +21,12 @@ pub mod raster;
 pub mod scene;
 pub mod session;
 pub mod shader;
+pub mod testing;
 
 pub use gpu::{Atomics, Gpu, GpuError};
 pub use raster::{Cull, DrawOptions, Raster, Renderer, View, Visibility};
 pub use scene::{frame_for, Camera, CameraSpec, Frame, Mesh};
-pub use session::{Session, SessionError, SessionSpec, VisibilityChoice};
+pub use session::{PipelineCache, Session, SessionError, SessionSpec, VisibilityChoice};
 pub use shader::{Diagnostic, Diagnostics, ShadingModule, UserShader};
 
 /// Composes and validates `user` for the compute path, with naga capabilities `caps`.

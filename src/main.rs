@@ -27,6 +27,7 @@ fn main() -> ExitCode {
         Some(Command::Run(a)) => Ok(cli::run::run(a)),
         None => Ok(cli::run::run(cli.run)),
         Some(Command::Bench(a)) => cli::bench::bench(a),
+        Some(Command::Test(a)) => Ok(cli::test::test(a)),
     };
     match result {
         Ok(code) => code,

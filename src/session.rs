@@ -4,7 +4,10 @@
 //! the window, `bench` and the tests all start here.
 
 use crate::gpu::{Atomics, Gpu, GpuError};
-use crate::raster::{self, Cull, DrawOptions, HardwareBuildError, Raster, Renderer, View, Visibility};
+use crate::raster::{
+    self, Cull, DrawOptions, HardwareBuildError, HardwarePipelines, Raster, Renderer, ShadingPipelines, View,
+    Visibility,
+};
 use crate::scene::mesh::MeshError;
 use crate::scene::texture::{TextureData, TextureError};
 use crate::scene::{frame_for, Camera, CameraSpec, Filter, Frame, Mesh, Normals};
@@ -219,6 +222,17 @@ impl Session {
 
     /// Opens a session from inputs read with [`SessionSpec::load`].
     pub fn from_loaded(gpu: Arc<Gpu>, spec: &SessionSpec, loaded: Loaded) -> Result<Session, SessionError> {
+        Session::from_loaded_cached(gpu, spec, loaded, None)
+    }
+
+    /// As [`Session::from_loaded`], taking a renderer and the shader's pipelines from
+    /// `cache` when it has them (give the renderer back with [`PipelineCache::give_back`]).
+    pub fn from_loaded_cached(
+        gpu: Arc<Gpu>,
+        spec: &SessionSpec,
+        loaded: Loaded,
+        mut cache: Option<&mut PipelineCache>,
+    ) -> Result<Session, SessionError> {
         let Loaded { user, mesh, textures } = loaded;
         let caps = crate::shader::capabilities(gpu.device.features());
         let module = raster::compose(&user, caps, Raster::Compute).map_err(|d| SessionError::Shader(d.into()))?;
@@ -242,12 +256,22 @@ impl Session {
                 spec.time
             )));
         }
-        let mut renderer = Renderer::new(gpu, spec.atomics)?;
-        renderer.set_shader(&module)?;
         if spec.raster == Raster::Hardware {
             raster::check_hardware_options(&spec.draw_options())?;
-            let hw = renderer.pipeline_builder().compose_hardware(&user)?;
-            renderer.install_hardware(Some(hw));
+        }
+        let mut renderer = match cache.as_deref_mut() {
+            Some(c) => c.renderer(&gpu, spec.atomics)?,
+            None => Renderer::new(gpu, spec.atomics)?,
+        };
+        match cache.as_deref_mut() {
+            Some(c) => c.install(&mut renderer, &module, &user, spec.raster)?,
+            None => {
+                renderer.set_shader(&module)?;
+                if spec.raster == Raster::Hardware {
+                    let hw = renderer.pipeline_builder().compose_hardware(&user)?;
+                    renderer.install_hardware(Some(hw));
+                }
+            }
         }
         for (slot, t) in textures.iter().enumerate() {
             if let Some(t) = t {
@@ -290,11 +314,101 @@ impl Session {
         self.renderer.render_panels(frame, &panels)
     }
 
+    /// The session's renderer, for [`PipelineCache::give_back`].
+    pub fn into_renderer(self) -> Renderer {
+        self.renderer
+    }
+
     /// Renders `frame` and reads it back.
     pub fn render_image(&mut self, frame: &Frame) -> Result<image::RgbaImage, GpuError> {
         self.render(frame)?;
         self.renderer.read_rgba()
     }
+}
+
+/// What one process keeps between sessions (`rastertoy test`, [`crate::testing`]):
+/// idle renderers, one per visibility path, and the pipelines of every composed shader,
+/// keyed by its composed source, so that ten cases of one shader build its pipelines once.
+#[derive(Default)]
+pub struct PipelineCache {
+    /// (64-bit atomics in use, an idle renderer)
+    renderers: Vec<(bool, Renderer)>,
+    /// keyed by (the renderer's 64-bit atomics, composed source): pipelines belong to
+    /// the layouts of the renderer that built them
+    shading: std::collections::HashMap<(bool, String), ShadingPipelines>,
+    hardware: std::collections::HashMap<(bool, String), HardwarePipelines>,
+    /// pipelines built, and pipelines found already built
+    pub builds: usize,
+    pub hits: usize,
+}
+
+impl PipelineCache {
+    /// An idle renderer for `atomics` on `gpu` (its textures back to the built-ins), or a new one.
+    fn renderer(&mut self, gpu: &Arc<Gpu>, atomics: Atomics) -> Result<Renderer, GpuError> {
+        let wide = gpu.atomics(atomics)?;
+        match self
+            .renderers
+            .iter()
+            .position(|(w, r)| *w == wide && Arc::ptr_eq(r.gpu(), gpu))
+        {
+            Some(i) => {
+                let (_, mut r) = self.renderers.swap_remove(i);
+                r.reset_textures();
+                Ok(r)
+            }
+            None => Renderer::new(gpu.clone(), atomics),
+        }
+    }
+
+    /// Installs the pipelines of `module` (and of the hardware path when `raster` is it),
+    /// built once per composed source.
+    fn install(
+        &mut self,
+        renderer: &mut Renderer,
+        module: &ShadingModule,
+        user: &UserShader,
+        raster: Raster,
+    ) -> Result<(), SessionError> {
+        let key = (renderer.atomics64(), module.composition.source.clone());
+        let counts = (&mut self.builds, &mut self.hits);
+        let builder = renderer.pipeline_builder();
+        let shading = cached(&mut self.shading, &key, counts, || builder.build(module))?;
+        renderer.install_shader(shading);
+        renderer.set_param_bytes(&module.params.bytes(&module.params.defaults()))?;
+        let hardware = if raster == Raster::Hardware {
+            let counts = (&mut self.builds, &mut self.hits);
+            Some(cached(&mut self.hardware, &key, counts, || builder.compose_hardware(user))?)
+        } else {
+            None
+        };
+        renderer.install_hardware(hardware);
+        Ok(())
+    }
+
+    /// Keeps `renderer` for the next session.
+    pub fn give_back(&mut self, renderer: Renderer) {
+        let wide = renderer.atomics64();
+        if !self.renderers.iter().any(|(w, _)| *w == wide) {
+            self.renderers.push((wide, renderer));
+        }
+    }
+}
+
+/// `map[key]`, or what `build` makes (kept there), counting builds and hits.
+fn cached<T: Clone, E>(
+    map: &mut std::collections::HashMap<(bool, String), T>,
+    key: &(bool, String),
+    (builds, hits): (&mut usize, &mut usize),
+    build: impl FnOnce() -> Result<T, E>,
+) -> Result<T, E> {
+    if let Some(p) = map.get(key) {
+        *hits += 1;
+        return Ok(p.clone());
+    }
+    *builds += 1;
+    let p = build()?;
+    map.insert(key.clone(), p.clone());
+    Ok(p)
 }
 
 /// Near and far planes that make a picture.

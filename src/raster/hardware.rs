@@ -10,6 +10,7 @@ use crate::shader::ShadingModule;
 /// The render pipelines of a shader on the hardware path: the background, and the mesh
 /// per culling mode (none, back, front) for the views that call fragment(); the debug
 /// views' mesh pipelines are built when first used.
+#[derive(Clone)]
 pub struct HardwarePipelines {
     module: wgpu::ShaderModule,
     layout: wgpu::PipelineLayout,

@@ -134,6 +134,8 @@ pub struct Renderer {
     buffers: FrameBuffers,
     param_bytes: Vec<u8>,
     textures: [GpuTexture; 4],
+    /// the built-in textures of the four slots, kept for [`Renderer::reset_textures`]
+    default_textures: [GpuTexture; 4],
     sampler: wgpu::Sampler,
     mesh: Option<MeshBuffers>,
     /// the output size (all panels together)
@@ -193,6 +195,7 @@ impl Renderer {
             hardware: None,
             buffers,
             param_bytes: vec![0; 16],
+            default_textures: textures.clone(),
             textures,
             sampler,
             mesh: None,
@@ -303,6 +306,13 @@ impl Renderer {
         self.textures[slot] = GpuTexture::upload(&self.gpu, data)?;
         self.bound = None;
         Ok(())
+    }
+
+    /// Puts the built-in textures back in every slot (a renderer reused for another
+    /// scene, as `rastertoy test` does).
+    pub fn reset_textures(&mut self) {
+        self.textures = self.default_textures.clone();
+        self.bound = None;
     }
 
     /// Uploads a mesh. On error the previous mesh stays.

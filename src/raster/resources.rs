@@ -441,6 +441,7 @@ pub(super) fn composite(gpu: &Gpu, size: (u32, u32)) -> Result<wgpu::Texture, Gp
 }
 
 /// A texture of the user's, with its mip chain.
+#[derive(Clone)]
 pub(super) struct GpuTexture {
     pub size: (u32, u32),
     pub view: wgpu::TextureView,

@@ -21,6 +21,7 @@ pub fn compose(
 /// The compute pipelines built from a user's shader: its vertex pass, and the resolve's
 /// two steps (classify the tiles, shade the covered ones). The debug views' resolve is
 /// built when first used: it runs no user code, so it builds quickly on any thread.
+#[derive(Clone)]
 pub struct ShadingPipelines {
     module: wgpu::ShaderModule,
     layout: wgpu::PipelineLayout,

@@ -29,6 +29,11 @@ fn canonical(name: &str) -> PathBuf {
     std::fs::canonicalize(name).unwrap_or_else(|_| PathBuf::from(name))
 }
 
+/// The paths of a text's well-formed `#include "path"` lines, as written.
+pub fn included_paths(text: &str) -> Vec<&str> {
+    text.lines().filter_map(|l| include_target(l)?.ok()).collect()
+}
+
 /// `#include "path"` on a line of its own: the path (Err when malformed).
 fn include_target(line: &str) -> Option<Result<&str, ()>> {
     let rest = line.trim().strip_prefix("#include")?.trim();

@@ -16,5 +16,6 @@ mod validate;
 
 pub use compose::{capabilities, compose, ShadingModule, Stages};
 pub use diagnostics::{Diagnostic, Diagnostics, Severity};
+pub use gather::included_paths;
 pub use source::{UserShader, DEFAULT_SHADER, MAX_SOURCE_BYTES};
 pub use validate::ty_to_string;

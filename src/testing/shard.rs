@@ -1,0 +1,178 @@
+//! Shards: a stable part of a suite for one machine of many. A case belongs to shard
+//! `hash(name) mod N`, so adding a case moves no other. The shard comes from `--shard
+//! M/N`, or from a job array's environment (Slurm, Kubernetes Indexed Jobs).
+
+/// One of `count` shards, `index` from 0.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    pub index: u32,
+    pub count: u32,
+}
+
+impl Shard {
+    /// `M/N`, M from 1 to N.
+    pub fn parse(s: &str) -> Result<Shard, String> {
+        let (m, n) = s
+            .split_once('/')
+            .ok_or_else(|| format!("a shard is M/N (the M-th of N, from 1), like 2/4; not {s:?}"))?;
+        let m: u32 = m
+            .trim()
+            .parse()
+            .map_err(|_| format!("{m:?} in the shard {s:?} is not a whole number"))?;
+        let n: u32 = n
+            .trim()
+            .parse()
+            .map_err(|_| format!("{n:?} in the shard {s:?} is not a whole number"))?;
+        if n == 0 || m == 0 || m > n {
+            return Err(format!("the shard {s:?} needs 1 ≤ M ≤ N"));
+        }
+        Ok(Shard { index: m - 1, count: n })
+    }
+
+    /// Whether the case `name` is in this shard.
+    pub fn holds(&self, name: &str) -> bool {
+        (fnv1a(name.as_bytes()) % self.count as u64) as u32 == self.index
+    }
+
+    /// "2/4", 1-based.
+    pub fn label(&self) -> String {
+        format!("{}/{}", self.index + 1, self.count)
+    }
+}
+
+/// FNV-1a, 64-bit: a hash that every build and machine computes the same.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// The shard a job array gives this process, and where it came from: Slurm's
+/// `SLURM_ARRAY_TASK_ID` (with `SLURM_ARRAY_TASK_COUNT` and `SLURM_ARRAY_TASK_MIN`),
+/// or Kubernetes' `JOB_COMPLETION_INDEX` (from 0) with `shard_count` (`--shard-count`).
+/// Ok(None): neither is set. `env` reads a variable.
+pub fn from_env(
+    env: impl Fn(&str) -> Option<String>,
+    shard_count: Option<u32>,
+) -> Result<Option<(Shard, String)>, String> {
+    let number = |name: &str| -> Result<Option<u64>, String> {
+        env(name)
+            .map(|v| {
+                v.trim()
+                    .parse::<u64>()
+                    .map_err(|_| format!("{name}={v:?} is not a whole number"))
+            })
+            .transpose()
+    };
+    if let Some(id) = number("SLURM_ARRAY_TASK_ID")? {
+        let count = number("SLURM_ARRAY_TASK_COUNT")?;
+        let min = number("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
+        let count = match (shard_count, count) {
+            (Some(n), _) => n as u64,
+            (None, Some(c)) => c,
+            (None, None) => {
+                return Err("SLURM_ARRAY_TASK_ID is set but SLURM_ARRAY_TASK_COUNT is not: give --shard-count N".into())
+            }
+        };
+        let index = id.checked_sub(min).filter(|&i| i < count).ok_or_else(|| {
+            format!(
+                "SLURM_ARRAY_TASK_ID {id} is not within the array ({min} to {}): use --array=0-{} or give --shard",
+                min + count.saturating_sub(1),
+                count.saturating_sub(1)
+            )
+        })?;
+        let shard = Shard {
+            index: index as u32,
+            count: count as u32,
+        };
+        return Ok(Some((
+            shard,
+            format!("SLURM_ARRAY_TASK_ID={id} (from {min}, {count} tasks)"),
+        )));
+    }
+    if let Some(i) = number("JOB_COMPLETION_INDEX")? {
+        let Some(n) = shard_count else {
+            return Err(
+                "JOB_COMPLETION_INDEX is set (a Kubernetes Indexed Job): give --shard-count N, the Job's completions"
+                    .into(),
+            );
+        };
+        if n == 0 || i >= n as u64 {
+            return Err(format!("JOB_COMPLETION_INDEX {i} is not below --shard-count {n}"));
+        }
+        return Ok(Some((
+            Shard {
+                index: i as u32,
+                count: n,
+            },
+            format!("JOB_COMPLETION_INDEX={i} of --shard-count {n}"),
+        )));
+    }
+    Ok(None)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names(n: usize) -> Vec<String> {
+        (0..n).map(|i| format!("group{}/case-{i}", i % 3)).collect()
+    }
+
+    #[test]
+    fn shards_partition_the_cases_and_an_added_case_moves_no_other() {
+        for count in 1..=5u32 {
+            let before = names(40);
+            let mut after = before.clone();
+            after.push("new/case".into());
+            for all in [&before, &after] {
+                let mut seen = vec![0; all.len()];
+                for index in 0..count {
+                    let s = Shard { index, count };
+                    for (k, name) in all.iter().enumerate() {
+                        if s.holds(name) {
+                            seen[k] += 1;
+                        }
+                    }
+                }
+                assert!(seen.iter().all(|&n| n == 1), "N = {count}: {seen:?}");
+            }
+            for index in 0..count {
+                let s = Shard { index, count };
+                let b: Vec<_> = before.iter().filter(|n| s.holds(n)).collect();
+                let a: Vec<_> = after.iter().filter(|n| s.holds(n) && *n != "new/case").collect();
+                assert_eq!(a, b, "shard {} moved", s.label());
+            }
+        }
+    }
+
+    #[test]
+    fn parse_and_environments() {
+        assert_eq!(Shard::parse("2/4"), Ok(Shard { index: 1, count: 4 }));
+        for bad in ["0/3", "4/3", "1/0", "x/2", "2", "1/2/3", ""] {
+            assert!(Shard::parse(bad).is_err(), "{bad}");
+        }
+        let env = |pairs: &'static [(&'static str, &'static str)]| {
+            move |k: &str| pairs.iter().find(|(n, _)| *n == k).map(|(_, v)| v.to_string())
+        };
+        let slurm = from_env(
+            env(&[
+                ("SLURM_ARRAY_TASK_ID", "5"),
+                ("SLURM_ARRAY_TASK_COUNT", "4"),
+                ("SLURM_ARRAY_TASK_MIN", "3"),
+            ]),
+            None,
+        );
+        assert_eq!(slurm.unwrap().unwrap().0, Shard { index: 2, count: 4 });
+        assert!(from_env(
+            env(&[("SLURM_ARRAY_TASK_ID", "9"), ("SLURM_ARRAY_TASK_COUNT", "4")]),
+            None
+        )
+        .is_err());
+        let k8s = from_env(env(&[("JOB_COMPLETION_INDEX", "0")]), Some(3));
+        assert_eq!(k8s.unwrap().unwrap().0, Shard { index: 0, count: 3 });
+        assert!(from_env(env(&[("JOB_COMPLETION_INDEX", "0")]), None).is_err());
+        assert!(from_env(env(&[("JOB_COMPLETION_INDEX", "3")]), Some(3)).is_err());
+        assert_eq!(from_env(env(&[]), Some(3)), Ok(None));
+    }
+}
