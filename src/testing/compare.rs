@@ -274,7 +274,7 @@ fn best_shift(expected: &RgbaImage, actual: &RgbaImage, channel: u8) -> Option<(
     best
 }
 
-/// The diff image: the golden dimmed to a quarter of its grey, pixels over the tolerance
+/// The diff image: the golden's grey dimmed (16 + 0.3 × grey), pixels over the tolerance
 /// in red (brighter the larger the difference), pixels that differ within it in yellow.
 pub fn diff_image(expected: &RgbaImage, actual: &RgbaImage, channel: u8) -> RgbaImage {
     RgbaImage::from_fn(expected.width(), expected.height(), |x, y| {
@@ -288,7 +288,7 @@ pub fn diff_image(expected: &RgbaImage, actual: &RgbaImage, channel: u8) -> Rgba
             image::Rgba([200, 180, 0, 255])
         } else {
             let grey = (e[0] as u32 * 54 + e[1] as u32 * 183 + e[2] as u32 * 19) / 256;
-            let g = (grey / 4) as u8;
+            let g = (16 + grey * 3 / 10) as u8;
             image::Rgba([g, g, g, 255])
         }
     })
@@ -389,6 +389,6 @@ mod tests {
         assert_eq!(d.get_pixel(2, 2).0, [128, 0, 0, 255]);
         let d1 = diff_image(&e, &a, 1);
         assert_eq!(d1.get_pixel(2, 2).0, [200, 180, 0, 255]);
-        assert!(d1.get_pixel(5, 5).0[0] < 64);
+        assert!(d1.get_pixel(5, 5).0[0] < 96);
     }
 }

@@ -147,6 +147,7 @@ pre {{ background: #f3f3f3; padding: .6em .8em; border-radius: 4px; white-space:
 figure {{ margin: 0; }}
 figure img {{ width: 100%; image-rendering: pixelated; border: 1px solid #ccc; background: repeating-conic-gradient(#ddd 0 25%, #fff 0 50%) 0 0 / 16px 16px; }}
 figcaption {{ font-weight: 600; color: #444; margin-bottom: .2em; }}
+.legend {{ color: #555; font-size: .9em; margin: -.3em 0 .8em; }}
 .missing {{ border: 1px dashed #aaa; color: #777; display: flex; align-items: center; justify-content: center; aspect-ratio: 1; }}
 table {{ border-collapse: collapse; }}
 td {{ padding: .15em .9em .15em 0; vertical-align: top; }}
@@ -188,7 +189,7 @@ ul.hints li {{ margin: .2em 0; }}
             for (label, file) in [
                 ("expected (golden)", &r.expected_file),
                 ("actual", &r.actual_file),
-                ("diff: red over tolerance, yellow within", &r.diff_file),
+                ("diff", &r.diff_file),
             ] {
                 match file {
                     Some(f) => {
@@ -209,7 +210,7 @@ ul.hints li {{ margin: .2em 0; }}
                     }
                 }
             }
-            h.push_str("</div>\n");
+            h.push_str("</div>\n<div class=\"legend\">diff: <span style=\"color:#c00\">■</span> over the tolerance (brighter: larger) · <span style=\"color:#c8b400\">■</span> different within it · grey: equal (the golden, dimmed)</div>\n");
         }
         h.push_str("<table>\n");
         for (k, v) in numbers(r) {
