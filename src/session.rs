@@ -377,7 +377,9 @@ impl PipelineCache {
         renderer.set_param_bytes(&module.params.bytes(&module.params.defaults()))?;
         let hardware = if raster == Raster::Hardware {
             let counts = (&mut self.builds, &mut self.hits);
-            Some(cached(&mut self.hardware, &key, counts, || builder.compose_hardware(user))?)
+            Some(cached(&mut self.hardware, &key, counts, || {
+                builder.compose_hardware(user)
+            })?)
         } else {
             None
         };

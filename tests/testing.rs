@@ -109,6 +109,16 @@ fn a_fresh_folder_fails_on_missing_goldens_passes_after_bless_and_fails_with_its
     let again = test_in(&dir, &[]);
     assert_eq!(code(&again), 0, "{}", stderr(&again));
     assert!(stderr(&again).contains("3 passed, 0 failed of 3"), "{}", stderr(&again));
+    assert!(!stderr(&again).contains("no case has"), "{}", stderr(&again));
+    // a golden whose case is gone is pointed out, and fails nothing
+    std::fs::copy(dir.join("golden/red.png"), dir.join("golden/old-name.png")).unwrap();
+    let orphan = test_in(&dir, &[]);
+    assert_eq!(code(&orphan), 0, "{}", stderr(&orphan));
+    assert!(
+        stderr(&orphan).contains("as its golden (renamed or removed cases?): old-name.png"),
+        "{}",
+        stderr(&orphan)
+    );
 
     // one shader's colour changes, through its include
     write(

@@ -128,6 +128,7 @@ pub fn test(args: TestArgs) -> ExitCode {
         Err(e) => return usage(e),
     };
     let total = all.len();
+    let orphans = orphan_goldens(&dir, &all);
     let (cases, selection) = match select(&args, all) {
         Ok(s) => s,
         Err(e) => return usage(e),
@@ -259,6 +260,13 @@ pub fn test(args: TestArgs) -> ExitCode {
         },
         start.elapsed().as_secs_f64()
     );
+    if selection.is_empty() && !orphans.is_empty() {
+        eprintln!(
+            "note: no case has these images of {}/ as its golden (renamed or removed cases?): {}",
+            suite::under(&dir, Path::new(suite::GOLDEN_DIR)).display(),
+            orphans.join(", ")
+        );
+    }
     if failed > 0 {
         eprintln!("report: {}", out.join("report.html").display());
         if failed > 1 {
@@ -271,6 +279,29 @@ pub fn test(args: TestArgs) -> ExitCode {
     } else {
         ExitCode::SUCCESS
     }
+}
+
+/// The PNGs under the suite's golden folder that no case has as its golden.
+fn orphan_goldens(dir: &Path, cases: &[Case]) -> Vec<String> {
+    let root = suite::under(dir, Path::new(suite::GOLDEN_DIR));
+    let owned: std::collections::BTreeSet<PathBuf> = cases.iter().map(|c| c.golden.clone()).collect();
+    let mut found = Vec::new();
+    let mut stack = vec![root.clone()];
+    while let Some(d) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(&d) else { continue };
+        for e in entries.flatten() {
+            let p = e.path();
+            match e.file_type() {
+                Ok(t) if t.is_dir() => stack.push(p),
+                Ok(_) if p.extension().is_some_and(|x| x == "png") && !owned.contains(&p) => {
+                    found.push(p.strip_prefix(&root).unwrap_or(&p).display().to_string());
+                }
+                _ => {}
+            }
+        }
+    }
+    found.sort();
+    found
 }
 
 /// One line for a finished case.
