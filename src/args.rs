@@ -141,6 +141,7 @@ impl SessionArgs {
             filter: i.filter,
             time: self.time,
             panel: i.panel.clone(),
+            tiling: Default::default(),
         }
     }
 }

@@ -10,7 +10,9 @@
 //! - [`bench`]: the compute rasterizer against the GPU's own;
 //! - [`input`]: every user file read through one guarded reader;
 //! - [`args`]: the session arguments `run`, `render` and test cases share;
-//! - [`testing`]: render tests of your own shaders against golden images.
+//! - [`testing`]: render tests of your own shaders against golden images;
+//! - [`sequence`]: frame ranges, output names and the encoders of `render`;
+//! - [`shard`]: one machine's part of a job array.
 
 pub mod args;
 pub mod bench;
@@ -19,8 +21,10 @@ pub mod input;
 pub mod live;
 pub mod raster;
 pub mod scene;
+pub mod sequence;
 pub mod session;
 pub mod shader;
+pub mod shard;
 pub mod testing;
 
 pub use gpu::{Atomics, Gpu, GpuError};

@@ -4,6 +4,7 @@
 //! the window, `bench` and the tests all start here.
 
 use crate::gpu::{Atomics, Gpu, GpuError};
+use crate::raster::poster::TilePlan;
 use crate::raster::{
     self, Cull, DrawOptions, HardwareBuildError, HardwarePipelines, Raster, Renderer, ShadingPipelines, View,
     Visibility,
@@ -55,6 +56,18 @@ pub struct SessionSpec {
     pub time: f32,
     /// `--panel`: one of the shader's `// @panels`, by name or number, alone
     pub panel: Option<String>,
+    /// whether an image too large for one render is drawn in tiles (`render`)
+    pub tiling: Tiling,
+}
+
+/// Images larger than one render: refused (the window scales instead), or drawn in
+/// tiles, of at most the given size or the largest the adapter renders.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Tiling {
+    #[default]
+    Off,
+    /// tiles when the image does not fit, or is larger than the given tile
+    Auto(Option<(u32, u32)>),
 }
 
 impl Default for SessionSpec {
@@ -76,6 +89,7 @@ impl Default for SessionSpec {
             filter: Filter::Bilinear,
             time: 0.0,
             panel: None,
+            tiling: Tiling::Off,
         }
     }
 }
@@ -211,6 +225,8 @@ pub struct Session {
     pub params: Vec<[f32; 4]>,
     /// the camera of the first frame, for one panel's aspect
     pub camera: Camera,
+    /// a poster drawn in tiles (`render_image` puts them together)
+    pub tiles: Option<TilePlan>,
 }
 
 impl Session {
@@ -247,7 +263,7 @@ impl Session {
             ))
             .into());
         }
-        raster::target_fits(&gpu.device.limits(), pane.0, pane.1)?;
+        let tiles = poster_plan(&gpu, spec, pane, panels.len())?;
         let camera = spec.camera.resolve(&mesh, pane.0 as f32 / pane.1 as f32);
         check_camera(&camera)?;
         if !spec.time.is_finite() {
@@ -284,7 +300,10 @@ impl Session {
         }
         renderer.set_param_bytes(&module.params.bytes(&params))?;
         renderer.set_mesh(&mesh)?;
-        renderer.resize(spec.size.0, spec.size.1)?;
+        match &tiles {
+            Some(plan) => renderer.resize(plan.tile.0, plan.tile.1)?,
+            None => renderer.resize(spec.size.0, spec.size.1)?,
+        }
         Ok(Session {
             spec: spec.clone(),
             renderer,
@@ -293,6 +312,7 @@ impl Session {
             mesh,
             params,
             camera,
+            tiles,
         })
     }
 
@@ -305,8 +325,18 @@ impl Session {
         frame
     }
 
+    /// How a poster is tiled, in words; None: one render.
+    pub fn tile_plan(&self) -> Option<String> {
+        self.tiles.as_ref().filter(|p| p.count() > 1).map(|p| p.describe())
+    }
+
     /// Renders `frame` (every panel) into the renderer's output.
     pub fn render(&mut self, frame: &Frame) -> Result<(), GpuError> {
+        if self.tiles.is_some() {
+            return Err(GpuError::Unsupported(
+                "a poster in tiles is put together in memory: use render_image".into(),
+            ));
+        }
         let panels = self
             .spec
             .panels(&self.module.panels)
@@ -319,11 +349,67 @@ impl Session {
         self.renderer
     }
 
-    /// Renders `frame` and reads it back.
+    /// Renders `frame` and reads it back (a poster tile by tile).
     pub fn render_image(&mut self, frame: &Frame) -> Result<image::RgbaImage, GpuError> {
+        if let Some(plan) = self.tiles {
+            let panels = self
+                .spec
+                .panels(&self.module.panels)
+                .map_err(|e| GpuError::Unsupported(e.to_string()))?;
+            return raster::poster::render_tiled(&mut self.renderer, frame, &panels[0], &plan);
+        }
         self.render(frame)?;
         self.renderer.read_rgba()
     }
+}
+
+/// Whether an image of one panel of `pane` pixels renders at once, or in tiles (a
+/// poster): Err when neither can be, with why.
+fn poster_plan(
+    gpu: &Gpu,
+    spec: &SessionSpec,
+    pane: (u32, u32),
+    panels: usize,
+) -> Result<Option<TilePlan>, SessionError> {
+    let limits = gpu.device.limits();
+    let whole = raster::target_fits(&limits, pane.0, pane.1);
+    let Tiling::Auto(max) = spec.tiling else {
+        return whole.map(|()| None).map_err(Into::into);
+    };
+    let tile = max.unwrap_or_else(|| TilePlan::largest_tile(&limits));
+    if (whole.is_ok() && max.is_none()) || (pane.0 <= tile.0 && pane.1 <= tile.1 && whole.is_ok()) {
+        return Ok(None);
+    }
+    let (w, h) = spec.size;
+    let why = match max {
+        Some((tw, th)) => format!("{w}×{h} is larger than --tile-size {tw}x{th}"),
+        None => format!("{w}×{h} is past one render on this adapter"),
+    };
+    if panels > 1 {
+        return Err(SessionError::Options(format!(
+            "{why}, and a poster in tiles draws one panel: pick one with --panel (the shader has {panels} side by \
+             side), or a smaller --size"
+        )));
+    }
+    if spec.raster == Raster::Hardware {
+        return Err(SessionError::Options(format!(
+            "{why}, and the hardware path draws whole images only: use --raster compute for posters"
+        )));
+    }
+    raster::target_fits(&limits, tile.0, tile.1)?;
+    let plan = TilePlan::new(pane, tile);
+    // the image, and as much again while it is encoded
+    let needed = plan.image_bytes() * 2;
+    if let Some(free) = raster::poster::available_memory() {
+        if needed > free {
+            return Err(SessionError::Options(format!(
+                "a {w}×{h} poster needs about {} MiB of memory (the image, and its encoding), and this machine has {} MiB free",
+                needed >> 20,
+                free >> 20
+            )));
+        }
+    }
+    Ok(Some(plan))
 }
 
 /// What one process keeps between sessions (`rastertoy test`, [`crate::testing`]):

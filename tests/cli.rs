@@ -392,7 +392,8 @@ fn scene_values_that_make_no_picture_are_refused() {
         (&["--far", "inf"], "both finite"),
         (&["--near", "10", "--far", "1"], "0 < near < far"),
         (&["--time", "nan"], "finite number of seconds"),
-        (&["--size", "4097x4096"], "on this adapter"),
+        // past one render: a poster in tiles, of one panel only
+        (&["--size", "8194x4096", "--visibility", "both"], "draws one panel"),
     ] {
         let mut a = vec!["render", "-o", out.to_str().unwrap()];
         a.extend_from_slice(args);
@@ -505,7 +506,7 @@ fn outputs_never_clobber_or_leave_partial_files() {
     let o = rastertoy(&["render", "-o", keep.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
     assert!(
-        stderr(&o).contains("writes .png (or .jpg) images, not .bmp"),
+        stderr(&o).contains("the output's extension says what to write: .png or .jpg"),
         "{}",
         stderr(&o)
     );

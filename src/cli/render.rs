@@ -1,29 +1,57 @@
-//! `rastertoy render`: one image or a frame sequence, headless.
+//! `rastertoy render`: one image, a frame sequence, an animation or a video, headless.
 
 use super::SessionArgs;
 use anyhow::{bail, Result};
+use rastertoy::sequence::{self, encode, Format, Pipeline};
+use rastertoy::shard::{self, Shard};
 use rastertoy::{Gpu, Session};
-use std::path::{Path, PathBuf};
+use std::io::IsTerminal;
+use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicI32, Ordering};
 use std::sync::Arc;
 
 #[derive(clap::Args)]
+#[command(
+    after_long_help = "Frame f is drawn at time --time + f/--fps, whichever run or machine renders \
+    it. Each file is written under a temporary name and renamed when complete: an interrupted run leaves \
+    only complete frames. Ctrl-C (or SIGTERM) stops after the frame in flight and says how far it got; \
+    --skip-existing resumes. Exit status: 0 done, 1 an error, 124 --timeout ran out, 130/143 stopped \
+    by Ctrl-C/SIGTERM."
+)]
 pub struct RenderArgs {
     #[command(flatten)]
     pub session: SessionArgs,
-    /// Number of frames; with more than one, {frame} in --output is the frame number (else -NNNN is added)
-    #[arg(long, default_value_t = 1)]
-    pub frames: u32,
-    /// Frames per second of a sequence (time step 1/fps)
+    /// Frames: N (0 to N-1), A-B (both included), A-B:STEP, or a list such as 1,5,9-12
+    #[arg(long, default_value = "1", value_name = "RANGE")]
+    pub frames: String,
+    /// Frames per second: frame f is at --time + f/fps
     #[arg(long, default_value_t = 30.0)]
     pub fps: f32,
-    /// Output image: .png, or .jpg
+    /// Output: .png or .jpg (one file per frame: {frame} or #### in the name is the frame
+    /// number, else -NNNN is added), .gif, .apng (an animated PNG), .mp4, .webm, .mkv or
+    /// .mov (a video, by ffmpeg on PATH), or - (raw RGBA8 frames on stdout)
     #[arg(short, long, default_value = "rastertoy.png")]
     pub output: PathBuf,
     /// Give up when one stage takes this many seconds (building the shader's pipelines,
     /// or one frame), naming it, with exit status 124; 0 for no limit
     #[arg(long, default_value_t = 300.0, value_name = "SECONDS")]
     pub timeout: f64,
+    /// Render the M-th of N contiguous chunks of the frames (from 1). Without it, a Slurm
+    /// job array (SLURM_ARRAY_TASK_ID, _COUNT, _MIN) or a Kubernetes Indexed Job
+    /// (JOB_COMPLETION_INDEX with --shard-count) picks the chunk
+    #[arg(long, value_name = "M/N", value_parser = Shard::parse)]
+    pub shard: Option<Shard>,
+    /// The number of chunks, with JOB_COMPLETION_INDEX (or to override SLURM_ARRAY_TASK_COUNT)
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub shard_count: Option<u32>,
+    /// Skip the frames whose file exists (complete, since files are renamed into place): resumes a run
+    #[arg(long)]
+    pub skip_existing: bool,
+    /// Render in tiles of at most WxH pixels, seamlessly [default: the largest the adapter's
+    /// storage binding holds, only when the image does not fit whole]
+    #[arg(long, value_name = "WxH", value_parser = rastertoy::args::parse_size)]
+    pub tile_size: Option<(u32, u32)>,
 }
 
 /// What `render` is doing, for its watchdog.
@@ -64,38 +92,159 @@ fn watchdog(stage: Arc<std::sync::Mutex<Stage>>, timeout: f64) {
     });
 }
 
-fn frame_path(output: &Path, frame: u32, frames: u32) -> PathBuf {
-    if frames <= 1 {
-        return output.to_path_buf();
+/// The signal that asked the run to stop (0: none).
+static STOP: AtomicI32 = AtomicI32::new(0);
+
+extern "C" fn on_signal(sig: libc::c_int) {
+    if STOP.swap(sig, Ordering::SeqCst) != 0 {
+        // the second time: at once (files under their final names are complete)
+        // SAFETY: _exit is async-signal-safe
+        unsafe { libc::_exit(128 + sig) }
     }
-    let s = output.to_string_lossy();
-    if s.contains("{frame}") {
-        return PathBuf::from(s.replace("{frame}", &format!("{frame:04}")));
+}
+
+/// Ctrl-C and SIGTERM stop the sequence after the frame in flight; a second Ctrl-C ends
+/// the process at once.
+fn catch_stop_signals() {
+    #[cfg(unix)]
+    // SAFETY: the handler only stores to an atomic
+    unsafe {
+        libc::signal(libc::SIGINT, on_signal as *const () as libc::sighandler_t);
+        libc::signal(libc::SIGTERM, on_signal as *const () as libc::sighandler_t);
     }
-    let stem = output
-        .file_stem()
-        .map(|s| s.to_string_lossy().to_string())
-        .unwrap_or_default();
-    let ext = output
-        .extension()
-        .map(|e| e.to_string_lossy().to_string())
-        .unwrap_or_else(|| "png".into());
-    output.with_file_name(format!("{stem}-{frame:04}.{ext}"))
+}
+
+/// "1-12", "1,5,9-12": the frames, short.
+fn describe(frames: &[u32]) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < frames.len() {
+        let mut j = i;
+        while j + 1 < frames.len() && frames[j + 1] == frames[j] + 1 {
+            j += 1;
+        }
+        parts.push(if i == j {
+            frames[i].to_string()
+        } else {
+            format!("{}-{}", frames[i], frames[j])
+        });
+        i = j + 1;
+    }
+    if parts.len() > 6 {
+        format!("{} … {}", parts[..3].join(","), parts[parts.len() - 2..].join(","))
+    } else {
+        parts.join(",")
+    }
+}
+
+/// Where the frames go, checked before any work.
+fn plan_output(args: &RenderArgs, format: &Format, several: bool) -> Result<()> {
+    let out = &args.output;
+    match format {
+        Format::Images => {
+            let first = sequence::frame_path(out, 0, several);
+            if several && sequence::has_pattern(out) {
+                if let Some(dir) = first.parent().filter(|d| !d.as_os_str().is_empty() && !d.exists()) {
+                    std::fs::create_dir_all(dir)
+                        .map_err(|e| anyhow::anyhow!("cannot make the folder {}: {e}", dir.display()))?;
+                    eprintln!("made the folder {}", dir.display());
+                }
+            }
+            rastertoy::input::check_image_path(&first).map_err(anyhow::Error::msg)?;
+        }
+        Format::Raw => {}
+        single => {
+            if sequence::has_pattern(out) {
+                bail!(
+                    "{}: an animation or a video is one file; {{frame}} and # number image files (.png, .jpg)",
+                    out.display()
+                );
+            }
+            let dir = match out.parent() {
+                Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+                _ => PathBuf::from("."),
+            };
+            if !dir.is_dir() {
+                bail!(
+                    "cannot write {}: the folder {} does not exist",
+                    out.display(),
+                    dir.display()
+                );
+            }
+            if let Format::Video(ext) = single {
+                if encode::find_ffmpeg().is_none() {
+                    bail!(
+                        "{} needs ffmpeg, and there is none on PATH: install it (apt-get install ffmpeg), or write PNG \
+                         frames (-o frames/frame_####.png) and assemble them with: ffmpeg -framerate {} -i \
+                         frames/frame_%04d.png out.{ext}",
+                        out.display(),
+                        args.fps
+                    );
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 pub fn render(args: RenderArgs) -> Result<ExitCode> {
-    if args.frames == 0 {
-        bail!("--frames must be at least 1");
-    }
+    let mut frames = sequence::parse_frames(&args.frames).map_err(anyhow::Error::msg)?;
     if !(args.fps > 0.0 && args.fps.is_finite()) {
         bail!("--fps must be a positive number");
     }
-    // where the images go, before anything is done
-    rastertoy::input::check_image_path(&frame_path(&args.output, 0, args.frames)).map_err(anyhow::Error::msg)?;
     if !(args.timeout >= 0.0) {
         bail!("--timeout is in seconds, 0 or more");
     }
-    let spec = args.session.spec();
+    let format = Format::of(&args.output).map_err(anyhow::Error::msg)?;
+    let several = frames.len() > 1;
+    let shard = match args.shard {
+        Some(s) => Some((s, "--shard".to_string())),
+        None => shard::from_env(|k| std::env::var(k).ok(), args.shard_count).map_err(anyhow::Error::msg)?,
+    };
+    if let Some((s, from)) = &shard {
+        if format.is_single_file() {
+            bail!(
+                "--shard renders part of a sequence, and {} is one file: shard into image files (-o frames/frame_####.png), \
+                 then assemble them",
+                args.output.display()
+            );
+        }
+        let all = frames.len();
+        frames = frames[s.chunk(all)].to_vec();
+        eprintln!(
+            "shard {} (from {from}): frames {} ({} of {all})",
+            s.label(),
+            if frames.is_empty() {
+                "none".into()
+            } else {
+                describe(&frames)
+            },
+            frames.len()
+        );
+        if frames.is_empty() {
+            return Ok(ExitCode::SUCCESS);
+        }
+    }
+    plan_output(&args, &format, several)?;
+    if args.skip_existing {
+        if format.is_single_file() {
+            bail!(
+                "--skip-existing resumes a sequence of image files; {} is one file",
+                args.output.display()
+            );
+        }
+        let before = frames.len();
+        frames.retain(|&f| !sequence::frame_path(&args.output, f, several).exists());
+        if frames.len() < before {
+            eprintln!("skipping {} frames that exist", before - frames.len());
+        }
+        if frames.is_empty() {
+            eprintln!("every frame exists: nothing to render");
+            return Ok(ExitCode::SUCCESS);
+        }
+    }
+    let mut spec = args.session.spec();
+    spec.tiling = rastertoy::session::Tiling::Auto(args.tile_size);
     let stage = Arc::new(std::sync::Mutex::new(Stage {
         what: "reading the inputs".into(),
         since: std::time::Instant::now(),
@@ -124,36 +273,161 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
     if session.renderer.gpu().info.name.contains("llvmpipe") {
         rastertoy::shader::diagnostics::eprint_all(&session.module.warnings);
     }
-    let (w, h) = spec.size;
-    for i in 0..args.frames {
-        set_stage(if i == 0 {
-            // llvmpipe (lavapipe) compiles a pipeline's shader at its first dispatch
-            "rendering frame 0 (the first frame also builds the shader's pipelines in the driver)".into()
-        } else {
-            format!("rendering frame {i}")
-        });
-        let image = session.render_image(&session.frame(i, args.fps))?;
-        let path = frame_path(&args.output, i, args.frames);
-        rastertoy::input::write_image(&path, &image).map_err(anyhow::Error::msg)?;
-        if args.frames == 1 {
-            eprintln!(
-                "wrote {} ({w}x{h}, {}, {})",
-                path.display(),
-                rastertoy::plural(session.mesh.triangle_count() as u64, "triangle"),
-                if session.renderer.atomics64() {
-                    "64-bit atomics"
-                } else {
-                    "32-bit atomics"
-                }
-            );
-        }
+    if let Some(plan) = session.tile_plan() {
+        eprintln!("{plan}");
     }
-    if args.frames > 1 {
+    let pipeline = match &format {
+        Format::Images => Pipeline::files(2),
+        f => Pipeline::stream(
+            encode::open(f, &args.output, spec.size, args.fps, frames.len()).map_err(anyhow::Error::msg)?,
+        ),
+    };
+    if several {
+        catch_stop_signals();
+    }
+    let mut progress = Progress::new(frames.len());
+    let start = std::time::Instant::now();
+    let mut render_seconds = Vec::with_capacity(frames.len());
+    let mut done = 0usize;
+    let mut failure = None;
+    for (k, &f) in frames.iter().enumerate() {
+        if STOP.load(Ordering::SeqCst) != 0 {
+            break;
+        }
+        set_stage(if k == 0 {
+            // llvmpipe (lavapipe) compiles a pipeline's shader at its first dispatch
+            format!("rendering frame {f} (the first frame also builds the shader's pipelines in the driver)")
+        } else {
+            format!("rendering frame {f}")
+        });
+        let t = std::time::Instant::now();
+        let image = match session.render_image(&session.frame(f, args.fps)) {
+            Ok(i) => i,
+            Err(e) => {
+                failure = Some(e.to_string());
+                break;
+            }
+        };
+        render_seconds.push(t.elapsed().as_secs_f64());
+        let path = matches!(format, Format::Images).then(|| sequence::frame_path(&args.output, f, several));
+        if let Err(e) = pipeline.send(path, image) {
+            failure = Some(e);
+            break;
+        }
+        done = k + 1;
+        progress.step(done, f);
+    }
+    set_stage("writing the last frames".into());
+    progress.finish();
+    let stopped = STOP.load(Ordering::SeqCst);
+    let complete = failure.is_none() && (stopped == 0 || format != Format::Apng);
+    let finished = pipeline.finish(complete);
+    let elapsed = start.elapsed().as_secs_f64();
+    let written = match finished {
+        Err(e) => {
+            eprintln!("error: {}", failure.take().unwrap_or(e));
+            return Ok(ExitCode::from(1));
+        }
+        Ok(w) => w,
+    };
+    if let Some(e) = failure {
+        eprintln!("error: {e}");
+        return Ok(ExitCode::from(1));
+    }
+    let (w, h) = spec.size;
+    if stopped != 0 {
+        let last = frames[done.saturating_sub(1)];
+        let said = match (&format, &written) {
+            (Format::Images, _) => format!(
+                "wrote {done} of {} frames (the last, frame {last}); the same command with --skip-existing resumes",
+                frames.len()
+            ),
+            (_, Some(what)) => format!("{what}: the first {done} of {} frames", frames.len()),
+            (_, None) => "an APNG declares its frame count before its frames: nothing was written".into(),
+        };
         eprintln!(
-            "wrote {} frames to {}",
-            args.frames,
-            frame_path(&args.output, 0, args.frames).display()
+            "stopped by {} after frame {last}: {said}",
+            if stopped == libc::SIGINT { "Ctrl-C" } else { "SIGTERM" }
+        );
+        return Ok(ExitCode::from(128 + stopped as u8));
+    }
+    if !several {
+        eprintln!(
+            "wrote {} ({w}x{h}, {}, {})",
+            written.unwrap_or_else(|| sequence::frame_path(&args.output, frames[0], false)
+                .display()
+                .to_string()),
+            rastertoy::plural(session.mesh.triangle_count() as u64, "triangle"),
+            if session.renderer.atomics64() {
+                "64-bit atomics"
+            } else {
+                "32-bit atomics"
+            }
+        );
+    } else {
+        let mut sorted = render_seconds.clone();
+        sorted.sort_by(f64::total_cmp);
+        let median = sorted.get(sorted.len() / 2).copied().unwrap_or(0.0);
+        eprintln!(
+            "wrote {} in {elapsed:.2} s: {:.1} frames/s (rendering a frame alone: median {:.1} ms, {:.1} frames/s)",
+            written.unwrap_or_else(|| format!("{done} frames to {}", args.output.display())),
+            done as f64 / elapsed.max(1e-9),
+            median * 1000.0,
+            1.0 / median.max(1e-9)
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// A progress bar with frames/s and the time left on a terminal; a plain line every
+/// 5 s otherwise.
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+    total: usize,
+    start: std::time::Instant,
+    said: std::time::Instant,
+}
+
+impl Progress {
+    fn new(total: usize) -> Progress {
+        let bar = (total > 1 && std::io::stderr().is_terminal()).then(|| {
+            let b = indicatif::ProgressBar::new(total as u64);
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{bar:30.cyan/blue} {pos}/{len} frames · {per_sec} · {eta} left · {msg}",
+                )
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            b
+        });
+        let now = std::time::Instant::now();
+        Progress {
+            bar,
+            total,
+            start: now,
+            said: now,
+        }
+    }
+
+    fn step(&mut self, done: usize, frame: u32) {
+        if let Some(b) = &self.bar {
+            b.set_position(done as u64);
+            b.set_message(format!("frame {frame}"));
+        } else if self.total > 1 && (self.said.elapsed().as_secs_f64() >= 5.0) {
+            let t = self.start.elapsed().as_secs_f64();
+            let rate = done as f64 / t.max(1e-9);
+            eprintln!(
+                "frame {frame}: {done} of {} done, {rate:.1} frames/s, about {:.0} s left",
+                self.total,
+                (self.total - done) as f64 / rate.max(1e-9)
+            );
+            self.said = std::time::Instant::now();
+        }
+    }
+
+    fn finish(&mut self) {
+        if let Some(b) = self.bar.take() {
+            b.finish_and_clear();
+        }
+    }
 }

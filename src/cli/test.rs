@@ -2,8 +2,8 @@
 //! with bless, report.html, JUnit XML, filters and shards (the library's
 //! `rastertoy::testing` does the work).
 
+use rastertoy::shard::{self, Shard};
 use rastertoy::testing::report::{self, Run};
-use rastertoy::testing::shard::{self, Shard};
 use rastertoy::testing::{suite, Bless, Case, CaseResult, Runner, TolerancePatch, Verdict};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};

@@ -3,15 +3,22 @@
 // The id word of a pixel that no triangle covers.
 const RT_EMPTY: u32 = 0xffffffffu;
 
+// A target pixel's centre in the whole image: the same unless a poster renders in tiles.
+fn rt_image_pixel(target_pixel: vec2<f32>) -> vec2<f32> {
+    return target_pixel + vec2<f32>(f32(rt_params.tile_x), f32(rt_params.tile_y));
+}
+
 // Perspective-correct barycentrics from clip space (homogeneous rasterization):
 // the point Σ bᵢ·Cᵢ projects to ndc when b ⟂ (x − ndc.x·w) and b ⟂ (y − ndc.y·w),
 // so b ∝ (x − ndc.x·w) × (y − ndc.y·w), normalised to Σ bᵢ = 1. This holds for
 // clipped triangles too, whose vertices may lie behind the camera.
-fn rt_fragment(tri: u32, pixel: vec2<f32>) -> Fragment {
+fn rt_fragment(tri: u32, target_pixel: vec2<f32>) -> Fragment {
     let a = rt_vertex_out[rt_indices[3u * tri + 0u]];
     let b = rt_vertex_out[rt_indices[3u * tri + 1u]];
     let c = rt_vertex_out[rt_indices[3u * tri + 2u]];
-    let size = vec2<f32>(f32(rt_params.width), f32(rt_params.height));
+    // the pixel of the whole image (a tile of a poster starts at its origin)
+    let pixel = rt_image_pixel(target_pixel);
+    let size = vec2<f32>(rt_full_size(rt_params));
     let ndc = vec2<f32>(pixel.x / size.x * 2.0 - 1.0, 1.0 - pixel.y / size.y * 2.0);
     let xs = vec3<f32>(a.clip.x, b.clip.x, c.clip.x);
     let ys = vec3<f32>(a.clip.y, b.clip.y, c.clip.y);

@@ -15,6 +15,7 @@ mod hiz;
 mod inspect;
 pub mod options;
 mod panels;
+pub mod poster;
 mod profiler;
 mod resolve;
 mod resources;
@@ -153,6 +154,17 @@ pub struct Renderer {
     deferred: Option<RtParams>,
     /// the last panel's parameters (the inspector reads its visibility and view)
     last_params: Option<RtParams>,
+    /// a poster in tiles: the part of the whole image the target is
+    tile: Option<Tile>,
+}
+
+/// One tile of an image too large for one render: the target covers the pixels from
+/// `origin` of a `full`-sized image, drawn with the whole image's projection, so that
+/// its pixels equal those of the whole image rendered at once.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Tile {
+    pub origin: (u32, u32),
+    pub full: (u32, u32),
 }
 
 impl Renderer {
@@ -208,6 +220,7 @@ impl Renderer {
             profile_labels: Vec::new(),
             deferred: None,
             last_params: None,
+            tile: None,
         };
         // the raster pipelines are built when a frame first needs them: a renderer
         // starts quickly (the reload worker's warm-up makes its own)
@@ -346,6 +359,11 @@ impl Renderer {
         self.mesh.as_ref().map_or(0, |m| m.parts.len())
     }
 
+    /// Renders the next frames as `tile` of a larger image (None: whole images).
+    pub fn set_tile(&mut self, tile: Option<Tile>) {
+        self.tile = tile;
+    }
+
     /// Sets the output size (of all panels together).
     pub fn resize(&mut self, width: u32, height: u32) -> Result<(), GpuError> {
         resources::check_size(width, height)?;
@@ -446,9 +464,17 @@ impl Renderer {
         }
         let tuning = opts.effective_tuning();
         let (depth_near, depth_far) = depth_range(&frame.camera, mesh.sphere);
+        let tile = self.tile.unwrap_or(Tile {
+            origin: (0, 0),
+            full: (w, h),
+        });
         let params = RtParams {
             width: w,
             height: h,
+            tile_x: tile.origin.0,
+            tile_y: tile.origin.1,
+            full_width: tile.full.0,
+            full_height: tile.full.1,
             triangle_count: mesh.triangle_count,
             vertex_count: mesh.vertex_count,
             cull: opts.cull as u32,
@@ -468,7 +494,7 @@ impl Renderer {
             depth_far,
             ..Default::default()
         };
-        let mut globals = frame.globals(w, h);
+        let mut globals = frame.globals(tile.full.0, tile.full.1);
         (globals.panel, globals.panel_count) = (opts.panel, opts.panel_count.max(1));
         for (slot, t) in globals.texture_size.iter_mut().zip(&self.textures) {
             let (tw, th) = (t.size.0 as f32, t.size.1 as f32);

@@ -32,7 +32,7 @@ fn rt_resolve_classify(@builtin(global_invocation_id) gid: vec3<u32>) {
         for (var i = 0u; i < size.x * size.y; i++) {
             let p = origin + vec2<u32>(i % size.x, i / size.x);
             let pixel = vec2<f32>(p) + vec2<f32>(0.5);
-            textureStore(rt_output, vec2<i32>(p), rt_written(rt_background_color(pixel)));
+            textureStore(rt_output, vec2<i32>(p), rt_written(rt_background_color(rt_image_pixel(pixel))));
         }
     }
 }
@@ -78,7 +78,7 @@ fn rt_resolve_main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups
     }
     var color: vec4<f32>;
     if rt_is_empty(r.key) {
-        color = rt_background_color(r.pixel);
+        color = rt_background_color(rt_image_pixel(r.pixel));
     } else {
         color = rt_view_color_shaded(rt_fragment(r.key.x - rt_params.tri_base, r.pixel));
     }
@@ -103,7 +103,7 @@ fn rt_resolve_debug(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroup
     if overdraw {
         color = rt_heat(r.key.x);
     } else if rt_is_empty(r.key) {
-        color = rt_background_color(r.pixel);
+        color = rt_background_color(rt_image_pixel(r.pixel));
     } else {
         color = rt_view_color_debug(rt_fragment(r.key.x - rt_params.tri_base, r.pixel));
     }

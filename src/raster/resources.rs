@@ -89,17 +89,8 @@ pub fn mesh_memory_budget(gpu: &Gpu) -> Option<(u64, &'static str)> {
     if gpu.info.device_type != wgpu::DeviceType::Cpu {
         return None;
     }
-    let meminfo = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let kb: u64 = meminfo
-        .lines()
-        .find_map(|l| l.strip_prefix("MemAvailable:"))?
-        .trim()
-        .trim_end_matches("kB")
-        .trim()
-        .parse()
-        .ok()?;
     Some((
-        kb * 1024 / 2,
+        super::poster::available_memory()? / 2,
         "half the memory this machine has available (a CPU adapter's is the machine's)",
     ))
 }

@@ -49,13 +49,17 @@ struct Screen {
     z: f32,
 }
 
-// Screen x = (ndc.x·0.5 + 0.5)·W, screen y = (0.5 − ndc.y·0.5)·H, snapped to 1/256 px.
+// Screen x = (ndc.x·0.5 + 0.5)·W, screen y = (0.5 − ndc.y·0.5)·H, snapped to 1/256 px,
+// of the whole image (W×H); a tile of a poster then moves it by its origin, in whole
+// pixels, so that a tile's pixels are exactly those of the whole image.
 fn project(c: vec4<f32>) -> Screen {
     let ndc = c.xyz / c.w;
-    let sx = (ndc.x * 0.5 + 0.5) * f32(params.width);
-    let sy = (0.5 - ndc.y * 0.5) * f32(params.height);
+    let full = rt_full_size(params);
+    let sx = (ndc.x * 0.5 + 0.5) * f32(full.x);
+    let sy = (0.5 - ndc.y * 0.5) * f32(full.y);
     var s: Screen;
-    s.xy = vec2<i32>(i32(floor(sx * SUBPIXEL + 0.5)), i32(floor(sy * SUBPIXEL + 0.5)));
+    let origin = vec2<i32>(i32(params.tile_x), i32(params.tile_y)) * i32(SUBPIXEL);
+    s.xy = vec2<i32>(i32(floor(sx * SUBPIXEL + 0.5)), i32(floor(sy * SUBPIXEL + 0.5))) - origin;
     s.z = ndc.z;
     return s;
 }

@@ -23,6 +23,10 @@ pub struct RtParams {
     pub depth_near: f32,
     pub depth_far: f32,
     pub tri_base: u32,
+    pub tile_x: u32,
+    pub tile_y: u32,
+    pub full_width: u32,
+    pub full_height: u32,
 }
 
 /// `RtVertexIn`: one mesh vertex as uploaded.
@@ -158,7 +162,11 @@ mod tests {
                 resolve_base,
                 depth_near,
                 depth_far,
-                tri_base
+                tri_base,
+                tile_x,
+                tile_y,
+                full_width,
+                full_height
             ]
         );
         check!(types, RtVertexIn, "RtVertexIn", [position, normal, uv, color]);

@@ -31,6 +31,17 @@ struct RtParams {
     // the mesh's id of this part's first triangle (a mesh past one storage binding is
     // drawn in parts); triangle_count and vertex_count are the part's
     tri_base: u32,
+    // a poster in tiles: this target's first pixel in the whole image, and the whole
+    // image's size (0: the target is the whole image)
+    tile_x: u32,
+    tile_y: u32,
+    full_width: u32,
+    full_height: u32,
+}
+
+// The whole image's size: the target's, or a tiled poster's.
+fn rt_full_size(p: RtParams) -> vec2<u32> {
+    return select(vec2<u32>(p.width, p.height), vec2<u32>(p.full_width, p.full_height), p.full_width != 0u);
 }
 
 struct RtVertexIn {

@@ -17,7 +17,6 @@
 
 pub mod compare;
 pub mod report;
-pub mod shard;
 pub mod suite;
 
 pub use compare::{Comparison, Tolerance};

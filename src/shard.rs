@@ -1,6 +1,7 @@
-//! Shards: a stable part of a suite for one machine of many. A case belongs to shard
-//! `hash(name) mod N`, so adding a case moves no other. The shard comes from `--shard
-//! M/N`, or from a job array's environment (Slurm, Kubernetes Indexed Jobs).
+//! Shards: one machine's part of a job that many share. A test case belongs to shard
+//! `hash(name) mod N`, so adding a case moves no other; a frame sequence is cut into N
+//! contiguous chunks. The shard comes from `--shard M/N`, or from a job array's
+//! environment (Slurm, Kubernetes Indexed Jobs).
 
 /// One of `count` shards, `index` from 0.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -31,13 +32,30 @@ impl Shard {
 
     /// Whether the case `name` is in this shard.
     pub fn holds(&self, name: &str) -> bool {
-        (fnv1a(name.as_bytes()) % self.count as u64) as u32 == self.index
+        (mix(fnv1a(name.as_bytes())) % self.count as u64) as u32 == self.index
+    }
+
+    /// This shard's contiguous part of `len` items: the M-th of N chunks whose sizes
+    /// differ by at most one, the larger first.
+    pub fn chunk(&self, len: usize) -> std::ops::Range<usize> {
+        let (n, i) = (self.count as usize, self.index as usize);
+        let (base, extra) = (len / n, len % n);
+        let start = i * base + i.min(extra);
+        start..start + base + usize::from(i < extra)
     }
 
     /// "2/4", 1-based.
     pub fn label(&self) -> String {
         format!("{}/{}", self.index + 1, self.count)
     }
+}
+
+/// SplitMix64's finaliser: FNV-1a's low bits alone are weak (its lowest bit is the
+/// parity of the bytes' lowest bits), and a shard is the hash modulo a small N.
+fn mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
 }
 
 /// FNV-1a, 64-bit: a hash that every build and machine computes the same.
@@ -142,6 +160,30 @@ mod tests {
                 let b: Vec<_> = before.iter().filter(|n| s.holds(n)).collect();
                 let a: Vec<_> = after.iter().filter(|n| s.holds(n) && *n != "new/case").collect();
                 assert_eq!(a, b, "shard {} moved", s.label());
+            }
+        }
+    }
+
+    #[test]
+    fn small_suites_spread_over_the_shards() {
+        // FNV-1a alone put all of these in one of two shards
+        let names = ["one", "two", "three", "four", "five", "six", "seven", "eight"];
+        let first = names.iter().filter(|n| Shard { index: 0, count: 2 }.holds(n)).count();
+        assert!((2..=6).contains(&first), "{first} of 8 in shard 1/2");
+    }
+
+    #[test]
+    fn chunks_are_contiguous_and_cover_every_item_once() {
+        for len in 0..30usize {
+            for count in 1..=6u32 {
+                let mut next = 0;
+                for index in 0..count {
+                    let c = Shard { index, count }.chunk(len);
+                    assert_eq!(c.start, next, "len {len}, {}/{count}", index + 1);
+                    assert!(c.len() == len / count as usize || c.len() == len / count as usize + 1);
+                    next = c.end;
+                }
+                assert_eq!(next, len);
             }
         }
     }

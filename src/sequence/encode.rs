@@ -1,0 +1,484 @@
+//! Where a sequence's frames go, by the output's extension: image files (PNG, JPEG),
+//! one GIF, one animated PNG, a video through `ffmpeg`, or raw RGBA on stdout. Every
+//! file is written under a temporary name in its folder and renamed when complete, so
+//! an interrupted run never leaves a partial file under the final name.
+
+use image::RgbaImage;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// What `-o` asks for.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// one image file per frame (PNG or JPEG)
+    Images,
+    Gif,
+    /// an animated PNG (`.apng`)
+    Apng,
+    /// a video by `ffmpeg` (`.mp4`, `.webm`, `.mkv`, `.mov`): the container's extension
+    Video(String),
+    /// raw RGBA8 frames on stdout (`-o -`)
+    Raw,
+}
+
+impl Format {
+    pub fn of(output: &Path) -> Result<Format, String> {
+        if output == Path::new("-") {
+            return Ok(Format::Raw);
+        }
+        let ext = output
+            .extension()
+            .map(|e| e.to_string_lossy().to_lowercase())
+            .unwrap_or_default();
+        Ok(match ext.as_str() {
+            "png" | "jpg" | "jpeg" => Format::Images,
+            "gif" => Format::Gif,
+            "apng" => Format::Apng,
+            "mp4" | "webm" | "mkv" | "mov" => Format::Video(ext),
+            _ => {
+                return Err(format!(
+                    "{}: the output's extension says what to write: .png or .jpg (one file per frame), .gif, \
+                     .apng (an animated PNG), .mp4, .webm, .mkv or .mov (a video, by ffmpeg), or - for raw RGBA on stdout",
+                    output.display()
+                ))
+            }
+        })
+    }
+
+    /// One file (or stream) for the whole sequence.
+    pub fn is_single_file(&self) -> bool {
+        !matches!(self, Format::Images)
+    }
+}
+
+/// A temporary name beside `path`, unique to this process.
+pub fn temporary(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    path.with_file_name(format!(".{name}.partial-{}", std::process::id()))
+}
+
+fn io_error(path: &Path, e: impl std::fmt::Display) -> String {
+    format!("could not write {}: {e}", path.display())
+}
+
+/// One animation or video being written.
+pub trait Sink: Send {
+    /// Adds the next frame.
+    fn frame(&mut self, image: &RgbaImage) -> Result<(), String>;
+    /// Completes the file (`frames` were given). Ok: what was written, for the user.
+    fn finish(self: Box<Self>, frames: usize) -> Result<String, String>;
+    /// Gives up: nothing is left under the final name.
+    fn abandon(self: Box<Self>);
+}
+
+/// Opens the sink of a single-file `format` at `output`: `size` and `fps` of its frames,
+/// `count` frames in all.
+pub fn open(format: &Format, output: &Path, size: (u32, u32), fps: f32, count: usize) -> Result<Box<dyn Sink>, String> {
+    match format {
+        Format::Gif => Ok(Box::new(GifSink::new(output, size, fps)?)),
+        Format::Apng => Ok(Box::new(ApngSink::new(output, size, fps, count)?)),
+        Format::Video(ext) => Ok(Box::new(VideoSink::new(output, ext, size, fps)?)),
+        Format::Raw => Ok(Box::new(RawSink { out: std::io::stdout() })),
+        Format::Images => Err("image files are written one per frame, not by a sink".into()),
+    }
+}
+
+/// Moves `tmp` to `path`, or says why not (and removes `tmp`).
+fn commit(tmp: &Path, path: &Path) -> Result<(), String> {
+    std::fs::rename(tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(tmp);
+        io_error(path, e)
+    })
+}
+
+struct GifSink {
+    path: PathBuf,
+    tmp: PathBuf,
+    encoder: Option<gif::Encoder<std::io::BufWriter<std::fs::File>>>,
+    size: (u16, u16),
+    /// hundredths of a second per frame
+    delay: u16,
+}
+
+impl GifSink {
+    fn new(path: &Path, (w, h): (u32, u32), fps: f32) -> Result<GifSink, String> {
+        if w > u16::MAX as u32 || h > u16::MAX as u32 {
+            return Err(format!("a GIF is at most 65535 pixels a side, not {w}x{h}"));
+        }
+        let tmp = temporary(path);
+        let file = std::fs::File::create(&tmp).map_err(|e| io_error(path, e))?;
+        let mut encoder =
+            gif::Encoder::new(std::io::BufWriter::new(file), w as u16, h as u16, &[]).map_err(|e| io_error(path, e))?;
+        encoder
+            .set_repeat(gif::Repeat::Infinite)
+            .map_err(|e| io_error(path, e))?;
+        Ok(GifSink {
+            path: path.to_path_buf(),
+            tmp,
+            encoder: Some(encoder),
+            size: (w as u16, h as u16),
+            // GIF counts in hundredths of a second
+            delay: (100.0 / fps).round().clamp(1.0, u16::MAX as f32) as u16,
+        })
+    }
+}
+
+/// `image` as 256 colours: NeuQuant's palette (the `color_quant` crate), with
+/// Floyd–Steinberg error diffusion, so that a smooth gradient keeps its local average
+/// instead of breaking into bands. Returns (RGB palette, one index a pixel).
+pub fn quantize(image: &RgbaImage) -> (Vec<u8>, Vec<u8>) {
+    quantize_with(image, true)
+}
+
+fn quantize_with(image: &RgbaImage, dither: bool) -> (Vec<u8>, Vec<u8>) {
+    let (w, h) = (image.width() as usize, image.height() as usize);
+    let opaque: Vec<u8> = image.pixels().flat_map(|p| [p.0[0], p.0[1], p.0[2], 255]).collect();
+    let nq = color_quant::NeuQuant::new(3, 256, &opaque);
+    let palette = nq.color_map_rgb();
+    let mut nearest = Nearest::new(&palette);
+    let mut indices = vec![0u8; w * h];
+    // the error carried to this row and the next, per channel
+    let mut here = vec![[0.0f32; 3]; w + 2];
+    let mut below = vec![[0.0f32; 3]; w + 2];
+    for y in 0..h {
+        for x in 0..w {
+            let i = y * w + x;
+            let want: [f32; 3] = std::array::from_fn(|c| (opaque[i * 4 + c] as f32 + here[x + 1][c]).clamp(0.0, 255.0));
+            let k = nearest.find([want[0].round() as u8, want[1].round() as u8, want[2].round() as u8]);
+            indices[i] = k as u8;
+            for c in (0..3).filter(|_| dither) {
+                let e = want[c] - palette[k * 3 + c] as f32;
+                here[x + 2][c] += e * 7.0 / 16.0;
+                below[x][c] += e * 3.0 / 16.0;
+                below[x + 1][c] += e * 5.0 / 16.0;
+                below[x + 2][c] += e * 1.0 / 16.0;
+            }
+        }
+        std::mem::swap(&mut here, &mut below);
+        below.iter_mut().for_each(|e| *e = [0.0; 3]);
+    }
+    (palette, indices)
+}
+
+/// The palette colour nearest a colour (squared RGB distance), remembered per colour:
+/// NeuQuant's own search is approximate, which error diffusion cannot undo.
+struct Nearest {
+    colours: Vec<[i32; 3]>,
+    seen: std::collections::HashMap<[u8; 3], usize>,
+}
+
+impl Nearest {
+    fn new(palette: &[u8]) -> Nearest {
+        Nearest {
+            colours: palette
+                .chunks_exact(3)
+                .map(|c| [c[0] as i32, c[1] as i32, c[2] as i32])
+                .collect(),
+            seen: std::collections::HashMap::new(),
+        }
+    }
+
+    fn find(&mut self, c: [u8; 3]) -> usize {
+        if let Some(&k) = self.seen.get(&c) {
+            return k;
+        }
+        let (r, g, b) = (c[0] as i32, c[1] as i32, c[2] as i32);
+        let k = self
+            .colours
+            .iter()
+            .enumerate()
+            .min_by_key(|(_, p)| (p[0] - r).pow(2) + (p[1] - g).pow(2) + (p[2] - b).pow(2))
+            .map_or(0, |(k, _)| k);
+        self.seen.insert(c, k);
+        k
+    }
+}
+
+impl Sink for GifSink {
+    fn frame(&mut self, image: &RgbaImage) -> Result<(), String> {
+        let (palette, indices) = quantize(image);
+        let frame = gif::Frame {
+            width: self.size.0,
+            height: self.size.1,
+            delay: self.delay,
+            palette: Some(palette),
+            buffer: std::borrow::Cow::Owned(indices),
+            ..Default::default()
+        };
+        let encoder = self.encoder.as_mut().ok_or("the GIF is closed")?;
+        encoder.write_frame(&frame).map_err(|e| io_error(&self.path, e))
+    }
+
+    fn finish(mut self: Box<Self>, frames: usize) -> Result<String, String> {
+        let encoder = self.encoder.take().ok_or("the GIF is closed")?;
+        let mut file = encoder.into_inner().map_err(|e| io_error(&self.path, e))?;
+        file.flush().map_err(|e| io_error(&self.path, e))?;
+        drop(file);
+        commit(&self.tmp, &self.path)?;
+        Ok(format!(
+            "{} ({} frames, {} ms each: GIF counts in hundredths of a second)",
+            self.path.display(),
+            frames,
+            self.delay as u32 * 10
+        ))
+    }
+
+    fn abandon(mut self: Box<Self>) {
+        self.encoder = None;
+        let _ = std::fs::remove_file(&self.tmp);
+    }
+}
+
+struct ApngSink {
+    path: PathBuf,
+    tmp: PathBuf,
+    writer: Option<png::Writer<std::io::BufWriter<std::fs::File>>>,
+}
+
+impl ApngSink {
+    fn new(path: &Path, (w, h): (u32, u32), fps: f32, count: usize) -> Result<ApngSink, String> {
+        let tmp = temporary(path);
+        let file = std::fs::File::create(&tmp).map_err(|e| io_error(path, e))?;
+        let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w, h);
+        enc.set_color(png::ColorType::Rgba);
+        enc.set_depth(png::BitDepth::Eight);
+        let frames = u32::try_from(count).map_err(|_| "too many frames for one APNG".to_string())?;
+        enc.set_animated(frames, 0).map_err(|e| io_error(path, e))?;
+        let (num, den) = frame_delay(fps);
+        enc.set_frame_delay(num, den).map_err(|e| io_error(path, e))?;
+        let writer = enc.write_header().map_err(|e| io_error(path, e))?;
+        Ok(ApngSink {
+            path: path.to_path_buf(),
+            tmp,
+            writer: Some(writer),
+        })
+    }
+}
+
+/// 1/fps seconds as a fraction of u16s (exact for whole and many decimal rates).
+pub fn frame_delay(fps: f32) -> (u16, u16) {
+    for den_scale in [1u32, 10, 100, 1000] {
+        let den = fps as f64 * den_scale as f64;
+        if (den - den.round()).abs() < 0.01 && den.round() >= 1.0 && den.round() <= u16::MAX as f64 {
+            return (den_scale as u16, den.round() as u16);
+        }
+    }
+    let ms = (1000.0 / fps as f64).round().clamp(1.0, u16::MAX as f64);
+    (ms as u16, 1000)
+}
+
+impl Sink for ApngSink {
+    fn frame(&mut self, image: &RgbaImage) -> Result<(), String> {
+        let writer = self.writer.as_mut().ok_or("the APNG is closed")?;
+        writer
+            .write_image_data(image.as_raw())
+            .map_err(|e| io_error(&self.path, e))
+    }
+
+    fn finish(mut self: Box<Self>, frames: usize) -> Result<String, String> {
+        let writer = self.writer.take().ok_or("the APNG is closed")?;
+        writer.finish().map_err(|e| io_error(&self.path, e))?;
+        commit(&self.tmp, &self.path)?;
+        Ok(format!("{} ({frames} frames, an animated PNG)", self.path.display()))
+    }
+
+    fn abandon(mut self: Box<Self>) {
+        self.writer = None;
+        let _ = std::fs::remove_file(&self.tmp);
+    }
+}
+
+/// `ffmpeg` on PATH, or None.
+pub fn find_ffmpeg() -> Option<PathBuf> {
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .map(|d| d.join("ffmpeg"))
+        .find(|p| p.is_file())
+}
+
+struct VideoSink {
+    path: PathBuf,
+    tmp: PathBuf,
+    child: std::process::Child,
+    stdin: Option<std::process::ChildStdin>,
+}
+
+impl VideoSink {
+    fn new(path: &Path, ext: &str, (w, h): (u32, u32), fps: f32) -> Result<VideoSink, String> {
+        let ffmpeg = find_ffmpeg().ok_or_else(|| {
+            format!(
+                "{} needs ffmpeg, and there is none on PATH: install it (apt-get install ffmpeg), or write PNG \
+                 frames (-o frames/frame_####.png) and assemble them later with ffmpeg -framerate {fps} -i \
+                 frames/frame_%04d.png out.{ext}",
+                path.display()
+            )
+        })?;
+        let tmp = temporary(path).with_extension(ext);
+        let codec: &[&str] = match ext {
+            "webm" => &["-c:v", "libvpx-vp9", "-b:v", "0", "-crf", "30", "-pix_fmt", "yuv420p"],
+            _ => &["-c:v", "libx264", "-crf", "18", "-pix_fmt", "yuv420p"],
+        };
+        let mut cmd = std::process::Command::new(ffmpeg);
+        cmd.args([
+            "-hide_banner",
+            "-loglevel",
+            "error",
+            "-y",
+            "-f",
+            "rawvideo",
+            "-pix_fmt",
+            "rgba",
+        ])
+        .args(["-s", &format!("{w}x{h}"), "-framerate", &fps.to_string(), "-i", "-"])
+        // 4:2:0 needs even sides
+        .args(["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"])
+        .args(codec)
+        .arg(&tmp)
+        .stdin(std::process::Stdio::piped());
+        // its own process group: Ctrl-C stops rastertoy, which then ends the video itself
+        #[cfg(unix)]
+        std::os::unix::process::CommandExt::process_group(&mut cmd, 0);
+        let mut child = cmd.spawn().map_err(|e| format!("could not start ffmpeg: {e}"))?;
+        let stdin = child.stdin.take();
+        Ok(VideoSink {
+            path: path.to_path_buf(),
+            tmp,
+            child,
+            stdin,
+        })
+    }
+}
+
+impl Sink for VideoSink {
+    fn frame(&mut self, image: &RgbaImage) -> Result<(), String> {
+        let stdin = self.stdin.as_mut().ok_or("the video is closed")?;
+        stdin.write_all(image.as_raw()).map_err(|e| {
+            format!(
+                "ffmpeg stopped taking frames for {} ({e}); its messages are above",
+                self.path.display()
+            )
+        })
+    }
+
+    fn finish(mut self: Box<Self>, frames: usize) -> Result<String, String> {
+        drop(self.stdin.take());
+        let status = self.child.wait().map_err(|e| format!("ffmpeg: {e}"))?;
+        if !status.success() {
+            let _ = std::fs::remove_file(&self.tmp);
+            return Err(format!(
+                "ffmpeg failed ({status}) writing {}; its messages are above",
+                self.path.display()
+            ));
+        }
+        commit(&self.tmp, &self.path)?;
+        Ok(format!("{} ({frames} frames, by ffmpeg)", self.path.display()))
+    }
+
+    fn abandon(mut self: Box<Self>) {
+        drop(self.stdin.take());
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+        let _ = std::fs::remove_file(&self.tmp);
+    }
+}
+
+struct RawSink {
+    out: std::io::Stdout,
+}
+
+impl Sink for RawSink {
+    fn frame(&mut self, image: &RgbaImage) -> Result<(), String> {
+        let mut lock = self.out.lock();
+        lock.write_all(image.as_raw())
+            .and_then(|()| lock.flush())
+            .map_err(|e| format!("stdout: {e} (the program reading the frames stopped?)"))
+    }
+
+    fn finish(self: Box<Self>, frames: usize) -> Result<String, String> {
+        Ok(format!("{frames} raw RGBA8 frames to stdout"))
+    }
+
+    fn abandon(self: Box<Self>) {}
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn formats_by_extension() {
+        assert_eq!(Format::of(Path::new("a/b.PNG")), Ok(Format::Images));
+        assert_eq!(Format::of(Path::new("x.gif")), Ok(Format::Gif));
+        assert_eq!(Format::of(Path::new("x.apng")), Ok(Format::Apng));
+        assert_eq!(Format::of(Path::new("x.webm")), Ok(Format::Video("webm".into())));
+        assert_eq!(Format::of(Path::new("-")), Ok(Format::Raw));
+        assert!(Format::of(Path::new("x.bmp")).unwrap_err().contains(".gif"));
+    }
+
+    #[test]
+    fn frame_delays_are_exact_where_they_can_be() {
+        assert_eq!(frame_delay(30.0), (1, 30));
+        assert_eq!(frame_delay(12.0), (1, 12));
+        assert_eq!(frame_delay(29.97), (100, 2997));
+        assert_eq!(frame_delay(1.0 / 3.0), (3000, 1000));
+        assert_eq!(frame_delay(0.5), (10, 5));
+    }
+
+    #[test]
+    fn a_gradient_keeps_its_local_average_through_the_palette() {
+        // a smooth gradient over two directions: 65 536 colours for a 256-colour palette
+        let img = RgbaImage::from_fn(256, 256, |x, y| {
+            image::Rgba([x as u8, y as u8, ((x + y) / 2) as u8, 255])
+        });
+        let worst = |dither| {
+            let (palette, indices) = quantize_with(&img, dither);
+            block_error(&img, &palette, &indices)
+        };
+        let (dithered, plain) = (worst(true), worst(false));
+        // on average a block keeps its colour within a level, far better than without
+        // dithering; at the gradient's extremes NeuQuant's palette falls short of the
+        // image's most saturated colours, which no dithering can reach
+        assert!(
+            dithered.0 < 1.0 && dithered.0 * 2.0 < plain.0 && dithered.1 < 5.0,
+            "8×8 block averages off by {:.2} levels on average and {:.2} at worst dithered, {:.2} and {:.2} without",
+            dithered.0,
+            dithered.1,
+            plain.0,
+            plain.1
+        );
+    }
+
+    /// The mean and the largest difference of an 8×8 block's average, inside the image
+    /// (error diffusion loses what it pushes past the edges).
+    fn block_error(img: &RgbaImage, palette: &[u8], indices: &[u8]) -> (f32, f32) {
+        let back = |i: usize| {
+            let k = indices[i] as usize * 3;
+            [palette[k] as f32, palette[k + 1] as f32, palette[k + 2] as f32]
+        };
+        let (mut worst, mut sum, mut n) = (0.0f32, 0.0f32, 0.0f32);
+        for by in 1..img.height() / 8 - 1 {
+            for bx in 1..img.width() / 8 - 1 {
+                let (mut a, mut b) = ([0.0f32; 3], [0.0f32; 3]);
+                for y in by * 8..by * 8 + 8 {
+                    for x in bx * 8..bx * 8 + 8 {
+                        let q = back((y * img.width() + x) as usize);
+                        let p = img.get_pixel(x, y).0;
+                        for c in 0..3 {
+                            a[c] += p[c] as f32 / 64.0;
+                            b[c] += q[c] / 64.0;
+                        }
+                    }
+                }
+                for c in 0..3 {
+                    worst = worst.max((a[c] - b[c]).abs());
+                    sum += (a[c] - b[c]).abs();
+                    n += 1.0;
+                }
+            }
+        }
+        (sum / n, worst)
+    }
+}

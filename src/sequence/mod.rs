@@ -1,0 +1,154 @@
+//! Frame sequences: ranges (`range`), where frames go (`encode`), and the pipeline
+//! that writes them on worker threads while the next frame renders.
+
+pub mod encode;
+pub mod range;
+
+pub use encode::{Format, Sink};
+pub use range::{frame_path, has_pattern, parse_frames};
+
+use image::RgbaImage;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+
+enum Job {
+    File(PathBuf, RgbaImage),
+    Frame(RgbaImage),
+}
+
+/// Writes frames off the render thread: image files on several workers (each through a
+/// temporary name and a rename), or the frames of one animation or video, in order, on
+/// one. At most a few frames wait in between, so memory stays bounded.
+pub struct Pipeline {
+    tx: Option<SyncSender<Job>>,
+    workers: Vec<JoinHandle<Option<Box<dyn Sink>>>>,
+    error: Arc<Mutex<Option<String>>>,
+    written: Arc<AtomicUsize>,
+}
+
+impl Pipeline {
+    /// Image files, on `threads` workers.
+    pub fn files(threads: usize) -> Pipeline {
+        let (tx, rx) = sync_channel::<Job>(threads * 2);
+        let rx = Arc::new(Mutex::new(rx));
+        let error = Arc::new(Mutex::new(None));
+        let written = Arc::new(AtomicUsize::new(0));
+        let workers = (0..threads.max(1))
+            .map(|_| {
+                let (rx, error, written) = (rx.clone(), error.clone(), written.clone());
+                std::thread::spawn(move || {
+                    while let Some(job) = next(&rx) {
+                        if let Job::File(path, image) = job {
+                            match crate::input::write_image(&path, &image) {
+                                Ok(()) => {
+                                    written.fetch_add(1, Ordering::SeqCst);
+                                }
+                                Err(e) => {
+                                    error.lock().unwrap_or_else(|p| p.into_inner()).get_or_insert(e);
+                                }
+                            }
+                        }
+                    }
+                    None
+                })
+            })
+            .collect();
+        Pipeline {
+            tx: Some(tx),
+            workers,
+            error,
+            written,
+        }
+    }
+
+    /// The frames of one animation or video, in order, into `sink`.
+    pub fn stream(mut sink: Box<dyn Sink>) -> Pipeline {
+        let (tx, rx) = sync_channel::<Job>(2);
+        let rx = Arc::new(Mutex::new(rx));
+        let error = Arc::new(Mutex::new(None));
+        let written = Arc::new(AtomicUsize::new(0));
+        let (e, w) = (error.clone(), written.clone());
+        let worker = std::thread::spawn(move || {
+            while let Some(job) = next(&rx) {
+                if let Job::Frame(image) = job {
+                    if e.lock().unwrap_or_else(|p| p.into_inner()).is_some() {
+                        continue;
+                    }
+                    match sink.frame(&image) {
+                        Ok(()) => {
+                            w.fetch_add(1, Ordering::SeqCst);
+                        }
+                        Err(err) => {
+                            e.lock().unwrap_or_else(|p| p.into_inner()).get_or_insert(err);
+                        }
+                    }
+                }
+            }
+            Some(sink)
+        });
+        Pipeline {
+            tx: Some(tx),
+            workers: vec![worker],
+            error,
+            written,
+        }
+    }
+
+    /// The first error of a worker, if any.
+    pub fn error(&self) -> Option<String> {
+        self.error.lock().unwrap_or_else(|p| p.into_inner()).clone()
+    }
+
+    /// Hands over frame `image` (to `path`, for image files); Err: a worker failed.
+    pub fn send(&self, path: Option<PathBuf>, image: RgbaImage) -> Result<(), String> {
+        if let Some(e) = self.error() {
+            return Err(e);
+        }
+        let job = match path {
+            Some(p) => Job::File(p, image),
+            None => Job::Frame(image),
+        };
+        let tx = self.tx.as_ref().ok_or("the pipeline is closed")?;
+        tx.send(job)
+            .map_err(|_| self.error().unwrap_or_else(|| "the writer stopped".into()))
+    }
+
+    /// Frames written so far.
+    pub fn written(&self) -> usize {
+        self.written.load(Ordering::SeqCst)
+    }
+
+    /// Waits for every frame handed over. With a sink: completes it when `complete`
+    /// (its `frames` given), else abandons it. Ok: what the sink says it wrote.
+    pub fn finish(mut self, complete: bool) -> Result<Option<String>, String> {
+        drop(self.tx.take());
+        let mut sink = None;
+        for w in self.workers.drain(..) {
+            if let Ok(Some(s)) = w.join() {
+                sink = Some(s);
+            }
+        }
+        let error = self.error();
+        let written = self.written();
+        match (sink, error) {
+            (Some(s), Some(e)) => {
+                s.abandon();
+                Err(e)
+            }
+            (None, Some(e)) => Err(e),
+            (Some(s), None) if complete => s.finish(written).map(Some),
+            (Some(s), None) => {
+                s.abandon();
+                Ok(None)
+            }
+            (None, None) => Ok(None),
+        }
+    }
+}
+
+fn next(rx: &Arc<Mutex<Receiver<Job>>>) -> Option<Job> {
+    rx.lock().unwrap_or_else(|p| p.into_inner()).recv().ok()
+}
