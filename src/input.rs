@@ -122,8 +122,12 @@ pub fn check_image_path(path: &Path) -> Result<(image::ImageFormat, std::path::P
     };
     if !dir.is_dir() {
         return Err(format!(
-            "cannot write {name}: the folder {} does not exist",
-            dir.display()
+            "cannot write {name}: {}",
+            if dir.exists() {
+                format!("{} is a file, not a folder", dir.display())
+            } else {
+                format!("the folder {} does not exist", dir.display())
+            }
         ));
     }
     Ok((format, dir))
@@ -134,6 +138,13 @@ pub fn check_image_path(path: &Path) -> Result<(image::ImageFormat, std::path::P
 /// complete: the format is checked first, the image is encoded into a temporary file
 /// in the same folder, and the temporary file is renamed over `path`.
 pub fn write_image(path: &Path, img: &image::RgbaImage) -> Result<(), String> {
+    write_image_with(path, img, false)
+}
+
+/// As [`write_image`]; `fast`: PNG with fast compression and the Sub filter (a
+/// sequence's frames, where encoding would otherwise hold the renderer back; files
+/// about a seventh larger).
+pub fn write_image_with(path: &Path, img: &image::RgbaImage, fast: bool) -> Result<(), String> {
     let name = path.display();
     let (format, dir) = check_image_path(path)?;
     let file_name = path
@@ -149,6 +160,14 @@ pub fn write_image(path: &Path, img: &image::RgbaImage) -> Result<(), String> {
             image::ImageFormat::Jpeg => image::DynamicImage::ImageRgba8(img.clone())
                 .to_rgb8()
                 .write_to(&mut out, format),
+            image::ImageFormat::Png if fast => {
+                use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+                img.write_with_encoder(PngEncoder::new_with_quality(
+                    &mut out,
+                    CompressionType::Fast,
+                    FilterType::Sub,
+                ))
+            }
             _ => img.write_to(&mut out, format),
         };
         encoded.map_err(|e| format!("cannot write {name}: {e}"))?;

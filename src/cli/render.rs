@@ -165,11 +165,12 @@ fn plan_output(args: &RenderArgs, format: &Format, several: bool) -> Result<()> 
                 _ => PathBuf::from("."),
             };
             if !dir.is_dir() {
-                bail!(
-                    "cannot write {}: the folder {} does not exist",
-                    out.display(),
-                    dir.display()
-                );
+                let what = if dir.exists() {
+                    "is a file, not a folder"
+                } else {
+                    "does not exist"
+                };
+                bail!("cannot write {}: {} {what}", out.display(), dir.display());
             }
             if let Format::Video(ext) = single {
                 if encode::find_ffmpeg().is_none() {
@@ -277,9 +278,11 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
         eprintln!("{plan}");
     }
     let pipeline = match &format {
-        Format::Images => Pipeline::files(2),
+        // three: one may wait on a file system's sync while the others encode
+        Format::Images => Pipeline::files(3),
         f => Pipeline::stream(
             encode::open(f, &args.output, spec.size, args.fps, frames.len()).map_err(anyhow::Error::msg)?,
+            2,
         ),
     };
     if several {
@@ -290,6 +293,8 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
     let mut render_seconds = Vec::with_capacity(frames.len());
     let mut done = 0usize;
     let mut failure = None;
+    // when the first frame was handed over: the rate after it leaves out the driver's compile
+    let mut first_sent = None;
     for (k, &f) in frames.iter().enumerate() {
         if STOP.load(Ordering::SeqCst) != 0 {
             break;
@@ -315,6 +320,7 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
             break;
         }
         done = k + 1;
+        first_sent.get_or_insert_with(std::time::Instant::now);
         progress.step(done, f);
     }
     set_stage("writing the last frames".into());
@@ -368,8 +374,12 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
         let mut sorted = render_seconds.clone();
         sorted.sort_by(f64::total_cmp);
         let median = sorted.get(sorted.len() / 2).copied().unwrap_or(0.0);
+        let steady = first_sent.map_or(0.0, |t| {
+            done.saturating_sub(1) as f64 / t.elapsed().as_secs_f64().max(1e-9)
+        });
         eprintln!(
-            "wrote {} in {elapsed:.2} s: {:.1} frames/s (rendering a frame alone: median {:.1} ms, {:.1} frames/s)",
+            "wrote {} in {elapsed:.2} s: {:.1} frames/s, {steady:.1} after the first (rendering a frame alone: median \
+             {:.1} ms, {:.1} frames/s)",
             written.unwrap_or_else(|| format!("{done} frames to {}", args.output.display())),
             done as f64 / elapsed.max(1e-9),
             median * 1000.0,

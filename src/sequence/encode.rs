@@ -64,10 +64,21 @@ fn io_error(path: &Path, e: impl std::fmt::Display) -> String {
     format!("could not write {}: {e}", path.display())
 }
 
+/// A frame on its way into a sink: as rendered, or already as a GIF's palette and indices.
+pub enum Prepared {
+    Rgba(RgbaImage),
+    Indexed { palette: Vec<u8>, indices: Vec<u8> },
+}
+
 /// One animation or video being written.
 pub trait Sink: Send {
+    /// The work on a frame that needs no other frame (a GIF's palette), which may run
+    /// on any thread, for frames out of order.
+    fn prepare(&self) -> fn(RgbaImage) -> Prepared {
+        Prepared::Rgba
+    }
     /// Adds the next frame.
-    fn frame(&mut self, image: &RgbaImage) -> Result<(), String>;
+    fn frame(&mut self, frame: Prepared) -> Result<(), String>;
     /// Completes the file (`frames` were given). Ok: what was written, for the user.
     fn finish(self: Box<Self>, frames: usize) -> Result<String, String>;
     /// Gives up: nothing is left under the final name.
@@ -138,7 +149,6 @@ fn quantize_with(image: &RgbaImage, dither: bool) -> (Vec<u8>, Vec<u8>) {
     let opaque: Vec<u8> = image.pixels().flat_map(|p| [p.0[0], p.0[1], p.0[2], 255]).collect();
     let nq = color_quant::NeuQuant::new(3, 256, &opaque);
     let palette = nq.color_map_rgb();
-    let mut nearest = Nearest::new(&palette);
     let mut indices = vec![0u8; w * h];
     // the error carried to this row and the next, per channel
     let mut here = vec![[0.0f32; 3]; w + 2];
@@ -147,7 +157,7 @@ fn quantize_with(image: &RgbaImage, dither: bool) -> (Vec<u8>, Vec<u8>) {
         for x in 0..w {
             let i = y * w + x;
             let want: [f32; 3] = std::array::from_fn(|c| (opaque[i * 4 + c] as f32 + here[x + 1][c]).clamp(0.0, 255.0));
-            let k = nearest.find([want[0].round() as u8, want[1].round() as u8, want[2].round() as u8]);
+            let k = nq.index_of(&[want[0].round() as u8, want[1].round() as u8, want[2].round() as u8, 255]);
             indices[i] = k as u8;
             for c in (0..3).filter(|_| dither) {
                 let e = want[c] - palette[k * 3 + c] as f32;
@@ -163,43 +173,21 @@ fn quantize_with(image: &RgbaImage, dither: bool) -> (Vec<u8>, Vec<u8>) {
     (palette, indices)
 }
 
-/// The palette colour nearest a colour (squared RGB distance), remembered per colour:
-/// NeuQuant's own search is approximate, which error diffusion cannot undo.
-struct Nearest {
-    colours: Vec<[i32; 3]>,
-    seen: std::collections::HashMap<[u8; 3], usize>,
-}
-
-impl Nearest {
-    fn new(palette: &[u8]) -> Nearest {
-        Nearest {
-            colours: palette
-                .chunks_exact(3)
-                .map(|c| [c[0] as i32, c[1] as i32, c[2] as i32])
-                .collect(),
-            seen: std::collections::HashMap::new(),
-        }
-    }
-
-    fn find(&mut self, c: [u8; 3]) -> usize {
-        if let Some(&k) = self.seen.get(&c) {
-            return k;
-        }
-        let (r, g, b) = (c[0] as i32, c[1] as i32, c[2] as i32);
-        let k = self
-            .colours
-            .iter()
-            .enumerate()
-            .min_by_key(|(_, p)| (p[0] - r).pow(2) + (p[1] - g).pow(2) + (p[2] - b).pow(2))
-            .map_or(0, |(k, _)| k);
-        self.seen.insert(c, k);
-        k
-    }
+fn quantized(image: RgbaImage) -> Prepared {
+    let (palette, indices) = quantize(&image);
+    Prepared::Indexed { palette, indices }
 }
 
 impl Sink for GifSink {
-    fn frame(&mut self, image: &RgbaImage) -> Result<(), String> {
-        let (palette, indices) = quantize(image);
+    fn prepare(&self) -> fn(RgbaImage) -> Prepared {
+        quantized
+    }
+
+    fn frame(&mut self, frame: Prepared) -> Result<(), String> {
+        let (palette, indices) = match frame {
+            Prepared::Indexed { palette, indices } => (palette, indices),
+            Prepared::Rgba(image) => quantize(&image),
+        };
         let frame = gif::Frame {
             width: self.size.0,
             height: self.size.1,
@@ -270,12 +258,19 @@ pub fn frame_delay(fps: f32) -> (u16, u16) {
     (ms as u16, 1000)
 }
 
+/// The RGBA bytes of a frame that was not quantized.
+fn rgba(frame: &Prepared) -> Result<&[u8], String> {
+    match frame {
+        Prepared::Rgba(image) => Ok(image.as_raw()),
+        Prepared::Indexed { .. } => Err("an indexed frame where RGBA was expected".into()),
+    }
+}
+
 impl Sink for ApngSink {
-    fn frame(&mut self, image: &RgbaImage) -> Result<(), String> {
+    fn frame(&mut self, frame: Prepared) -> Result<(), String> {
+        let data = rgba(&frame)?;
         let writer = self.writer.as_mut().ok_or("the APNG is closed")?;
-        writer
-            .write_image_data(image.as_raw())
-            .map_err(|e| io_error(&self.path, e))
+        writer.write_image_data(data).map_err(|e| io_error(&self.path, e))
     }
 
     fn finish(mut self: Box<Self>, frames: usize) -> Result<String, String> {
@@ -353,9 +348,10 @@ impl VideoSink {
 }
 
 impl Sink for VideoSink {
-    fn frame(&mut self, image: &RgbaImage) -> Result<(), String> {
+    fn frame(&mut self, frame: Prepared) -> Result<(), String> {
+        let data = rgba(&frame)?;
         let stdin = self.stdin.as_mut().ok_or("the video is closed")?;
-        stdin.write_all(image.as_raw()).map_err(|e| {
+        stdin.write_all(data).map_err(|e| {
             format!(
                 "ffmpeg stopped taking frames for {} ({e}); its messages are above",
                 self.path.display()
@@ -390,9 +386,10 @@ struct RawSink {
 }
 
 impl Sink for RawSink {
-    fn frame(&mut self, image: &RgbaImage) -> Result<(), String> {
+    fn frame(&mut self, frame: Prepared) -> Result<(), String> {
+        let data = rgba(&frame)?;
         let mut lock = self.out.lock();
-        lock.write_all(image.as_raw())
+        lock.write_all(data)
             .and_then(|()| lock.flush())
             .map_err(|e| format!("stdout: {e} (the program reading the frames stopped?)"))
     }

@@ -4,7 +4,7 @@
 pub mod encode;
 pub mod range;
 
-pub use encode::{Format, Sink};
+pub use encode::{Format, Prepared, Sink};
 pub use range::{frame_path, has_pattern, parse_frames};
 
 use image::RgbaImage;
@@ -16,7 +16,8 @@ use std::thread::JoinHandle;
 
 enum Job {
     File(PathBuf, RgbaImage),
-    Frame(RgbaImage),
+    /// the k-th frame of a stream
+    Frame(usize, RgbaImage),
 }
 
 /// Writes frames off the render thread: image files on several workers (each through a
@@ -27,6 +28,8 @@ pub struct Pipeline {
     workers: Vec<JoinHandle<Option<Box<dyn Sink>>>>,
     error: Arc<Mutex<Option<String>>>,
     written: Arc<AtomicUsize>,
+    /// frames handed over
+    sent: AtomicUsize,
 }
 
 impl Pipeline {
@@ -42,7 +45,7 @@ impl Pipeline {
                 std::thread::spawn(move || {
                     while let Some(job) = next(&rx) {
                         if let Job::File(path, image) = job {
-                            match crate::input::write_image(&path, &image) {
+                            match crate::input::write_image_with(&path, &image, true) {
                                 Ok(()) => {
                                     written.fetch_add(1, Ordering::SeqCst);
                                 }
@@ -61,23 +64,48 @@ impl Pipeline {
             workers,
             error,
             written,
+            sent: AtomicUsize::new(0),
         }
     }
 
-    /// The frames of one animation or video, in order, into `sink`.
-    pub fn stream(mut sink: Box<dyn Sink>) -> Pipeline {
-        let (tx, rx) = sync_channel::<Job>(2);
+    /// The frames of one animation or video, in order, into `sink`: what a frame needs
+    /// alone (a GIF's palette) on `threads` workers, the writing on one more, in order.
+    pub fn stream(mut sink: Box<dyn Sink>, threads: usize) -> Pipeline {
+        let (tx, rx) = sync_channel::<Job>(threads * 2);
         let rx = Arc::new(Mutex::new(rx));
+        let (done_tx, done_rx) = sync_channel::<(usize, Prepared)>(threads * 2);
         let error = Arc::new(Mutex::new(None));
         let written = Arc::new(AtomicUsize::new(0));
+        let prepare = sink.prepare();
+        let mut workers: Vec<JoinHandle<Option<Box<dyn Sink>>>> = (0..threads.max(1))
+            .map(|_| {
+                let (rx, done_tx) = (rx.clone(), done_tx.clone());
+                std::thread::spawn(move || {
+                    while let Some(job) = next(&rx) {
+                        if let Job::Frame(k, image) = job {
+                            if done_tx.send((k, prepare(image))).is_err() {
+                                break;
+                            }
+                        }
+                    }
+                    None
+                })
+            })
+            .collect();
+        drop(done_tx);
         let (e, w) = (error.clone(), written.clone());
-        let worker = std::thread::spawn(move || {
-            while let Some(job) = next(&rx) {
-                if let Job::Frame(image) = job {
+        workers.push(std::thread::spawn(move || {
+            // frames come back out of order: each waits here for those before it
+            let mut waiting = std::collections::BTreeMap::new();
+            let mut next_frame = 0usize;
+            for (k, frame) in done_rx {
+                waiting.insert(k, frame);
+                while let Some(frame) = waiting.remove(&next_frame) {
+                    next_frame += 1;
                     if e.lock().unwrap_or_else(|p| p.into_inner()).is_some() {
                         continue;
                     }
-                    match sink.frame(&image) {
+                    match sink.frame(frame) {
                         Ok(()) => {
                             w.fetch_add(1, Ordering::SeqCst);
                         }
@@ -88,12 +116,13 @@ impl Pipeline {
                 }
             }
             Some(sink)
-        });
+        }));
         Pipeline {
             tx: Some(tx),
-            workers: vec![worker],
+            workers,
             error,
             written,
+            sent: AtomicUsize::new(0),
         }
     }
 
@@ -109,7 +138,7 @@ impl Pipeline {
         }
         let job = match path {
             Some(p) => Job::File(p, image),
-            None => Job::Frame(image),
+            None => Job::Frame(self.sent.fetch_add(1, Ordering::SeqCst), image),
         };
         let tx = self.tx.as_ref().ok_or("the pipeline is closed")?;
         tx.send(job)
