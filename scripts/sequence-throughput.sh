@@ -6,8 +6,9 @@
 #   scripts/sequence-throughput.sh [path/to/rastertoy]
 #
 # Prints each run's wall time and render's own summary line (frames/s overall and after
-# the first frame, whose time includes the driver's compile, and the median time of
-# rendering a frame alone). Figures, not pass/fail.
+# the first frame, whose time includes the driver's compile, and the median time a frame
+# takes in the loop). The raw run renders and reads back only: its rate is what the
+# render time of one frame allows. Figures, not pass/fail.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 bin=$(realpath "${1:-$here/target/release/rastertoy}")

@@ -500,6 +500,17 @@ pub struct PendingRead {
 }
 
 impl PendingRead {
+    /// The image, waiting for it without waiting for later work (a sequence renders the
+    /// next frame meanwhile). A frame that never ends is its caller's watchdog's to end.
+    pub fn wait_for(&self, gpu: &Gpu) -> Result<image::RgbaImage, GpuError> {
+        loop {
+            if let Some(done) = self.try_take(gpu) {
+                return done;
+            }
+            std::thread::sleep(std::time::Duration::from_micros(100));
+        }
+    }
+
     /// The image, once the GPU has finished (polls the device without blocking).
     pub fn try_take(&self, gpu: &Gpu) -> Option<Result<image::RgbaImage, GpuError>> {
         let _ = gpu.device.poll(wgpu::PollType::Poll);

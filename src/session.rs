@@ -349,6 +349,14 @@ impl Session {
         self.renderer
     }
 
+    /// Renders `frame` and starts reading it back, without waiting: a sequence renders
+    /// frame f+1 while frame f is read back and encoded. Not for posters in tiles.
+    pub fn start_image(&mut self, frame: &Frame) -> Result<crate::gpu::PendingRead, GpuError> {
+        self.render(frame)?;
+        let output = self.renderer.output().ok_or(GpuError::NotReady("no frame rendered"))?;
+        self.renderer.gpu().start_texture_read(output)
+    }
+
     /// Renders `frame` and reads it back (a poster tile by tile).
     pub fn render_image(&mut self, frame: &Frame) -> Result<image::RgbaImage, GpuError> {
         if let Some(plan) = self.tiles {

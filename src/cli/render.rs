@@ -295,6 +295,18 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
     let mut failure = None;
     // when the first frame was handed over: the rate after it leaves out the driver's compile
     let mut first_sent = None;
+    let gpu = session.renderer.gpu().clone();
+    let overlap = session.tiles.is_none();
+    let mut pending = None;
+    let output = args.output.clone();
+    let mut deliver = |k: usize, f: u32, image: image::RgbaImage| -> Result<(), String> {
+        let path = matches!(format, Format::Images).then(|| sequence::frame_path(&output, f, several));
+        pipeline.send(path, image)?;
+        done = k + 1;
+        first_sent.get_or_insert_with(std::time::Instant::now);
+        progress.step(done, f);
+        Ok(())
+    };
     for (k, &f) in frames.iter().enumerate() {
         if STOP.load(Ordering::SeqCst) != 0 {
             break;
@@ -306,23 +318,39 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
             format!("rendering frame {f}")
         });
         let t = std::time::Instant::now();
-        let image = match session.render_image(&session.frame(f, args.fps)) {
-            Ok(i) => i,
-            Err(e) => {
-                failure = Some(e.to_string());
+        let frame = session.frame(f, args.fps);
+        let finished = if overlap {
+            // frame f is read back while frame f+1 renders
+            match session.start_image(&frame) {
+                Ok(read) => pending
+                    .replace((k, f, read))
+                    .map(|(pk, pf, prev)| (pk, pf, prev.wait_for(&gpu))),
+                Err(e) => Some((k, f, Err(e))),
+            }
+        } else {
+            Some((k, f, session.render_image(&frame)))
+        };
+        if let Some((pk, pf, image)) = finished {
+            if let Err(e) = image.map_err(|e| e.to_string()).and_then(|i| deliver(pk, pf, i)) {
+                failure = Some(e);
                 break;
             }
-        };
-        render_seconds.push(t.elapsed().as_secs_f64());
-        let path = matches!(format, Format::Images).then(|| sequence::frame_path(&args.output, f, several));
-        if let Err(e) = pipeline.send(path, image) {
-            failure = Some(e);
-            break;
         }
-        done = k + 1;
-        first_sent.get_or_insert_with(std::time::Instant::now);
-        progress.step(done, f);
+        render_seconds.push(t.elapsed().as_secs_f64());
     }
+    // the frame in flight, when the loop ended (its last frame, or a stop)
+    if let Some((pk, pf, read)) = pending.take() {
+        if failure.is_none() {
+            if let Err(e) = read
+                .wait_for(&gpu)
+                .map_err(|e| e.to_string())
+                .and_then(|i| deliver(pk, pf, i))
+            {
+                failure = Some(e);
+            }
+        }
+    }
+    drop(deliver);
     set_stage("writing the last frames".into());
     progress.finish();
     let stopped = STOP.load(Ordering::SeqCst);
@@ -377,13 +405,13 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
         let steady = first_sent.map_or(0.0, |t| {
             done.saturating_sub(1) as f64 / t.elapsed().as_secs_f64().max(1e-9)
         });
+        // the loop's time per frame is the slowest of rendering, reading back and (when
+        // the writers fall behind) writing
         eprintln!(
-            "wrote {} in {elapsed:.2} s: {:.1} frames/s, {steady:.1} after the first (rendering a frame alone: median \
-             {:.1} ms, {:.1} frames/s)",
+            "wrote {} in {elapsed:.2} s: {:.1} frames/s, {steady:.1} after the first (median {:.1} ms a frame)",
             written.unwrap_or_else(|| format!("{done} frames to {}", args.output.display())),
             done as f64 / elapsed.max(1e-9),
             median * 1000.0,
-            1.0 / median.max(1e-9)
         );
     }
     Ok(ExitCode::SUCCESS)
