@@ -27,8 +27,9 @@ pub struct SceneArgs {
     /// Mesh: an OBJ file, or builtin:NAME (--help lists them)
     #[arg(long, default_value = "builtin:sphere", long_help = mesh_help())]
     pub mesh: String,
-    /// Image size in pixels, WxH: at most 16384 each way, and 8 bytes a pixel (of one
-    /// panel) within the adapter's storage binding: 4096×4096 on lavapipe's 128 MiB
+    /// Image size in pixels, WxH, at most 16384 each way. One render holds 8 bytes a pixel
+    /// (of one panel) in the adapter's storage binding (4096×4096 on lavapipe's 128 MiB):
+    /// past that, `render` draws tiles and the window renders smaller and scales
     #[arg(long, default_value = "800x600", value_parser = parse_size)]
     pub size: (u32, u32),
     /// Camera position x,y,z. Given --eye or --target, nothing is re-framed; given neither, the camera frames the mesh's bounding sphere
