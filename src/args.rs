@@ -24,7 +24,7 @@ pub struct SessionArgs {
 
 #[derive(clap::Args)]
 pub struct SceneArgs {
-    /// Mesh: an OBJ file, or builtin:NAME (--help lists them)
+    /// Mesh: an OBJ or glTF (.gltf, .glb) file, or builtin:NAME (--help lists them)
     #[arg(long, default_value = "builtin:sphere", long_help = mesh_help())]
     pub mesh: String,
     /// Image size in pixels, WxH, at most 16384 each way. One render holds 8 bytes a pixel
@@ -106,7 +106,9 @@ pub struct InputArgs {
 fn mesh_help() -> String {
     let mut s = String::from(
         "Mesh: a Wavefront OBJ file (v, vt, vn, f; polygons are split into fans; \
-         `v x y z r g b` vertex colours), or one of the built-ins:\n",
+         `v x y z r g b` vertex colours), a glTF 2.0 file (.gltf with its .bin and images, or \
+         .glb: the default scene's triangles, its base-colour texture as tex0), or one of the \
+         built-ins:\n",
     );
     for (name, what) in crate::scene::BUILTINS {
         s.push_str(&format!("  builtin:{name:<22} {what}\n"));

@@ -170,12 +170,18 @@ impl SessionSpec {
     /// opens).
     pub fn load(&self) -> Result<Loaded, SessionError> {
         let user = self.user_shader()?;
-        let mesh = Mesh::load_with_normals(&self.mesh, self.normals)?;
-        let textures = self
+        let mut mesh = Mesh::load_with_normals(&self.mesh, self.normals)?;
+        let mut textures = self
             .textures
             .iter()
             .map(|t| t.as_deref().map(TextureData::load).transpose())
             .collect::<Result<Vec<_>, _>>()?;
+        // a glTF's base-colour texture is tex0, unless --tex0 gives one
+        if let Some(t) = mesh.texture.take() {
+            if textures[0].is_none() {
+                textures[0] = Some(t);
+            }
+        }
         Ok(Loaded { user, mesh, textures })
     }
 }

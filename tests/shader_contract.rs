@@ -33,6 +33,7 @@ fn scene() -> (Mesh, Camera) {
         positions,
         normals_from_file: true,
         has_uv: true,
+        ..Default::default()
     };
     let cam = Camera {
         eye: Vec3::new(0.3, 0.2, 3.0),
@@ -151,6 +152,7 @@ fn big_triangle() -> Mesh {
         indices: vec![[0, 1, 2]],
         normals_from_file: true,
         has_uv: false,
+        ..Default::default()
     }
 }
 

@@ -22,6 +22,7 @@ fn wall() -> Mesh {
         indices: vec![[0, 1, 2]],
         normals_from_file: true,
         has_uv: false,
+        ..Default::default()
     }
 }
 

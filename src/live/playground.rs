@@ -210,6 +210,7 @@ impl Playground {
         let inputs = Inputs {
             shader: spec.shader.clone(),
             mesh: (!spec.mesh.starts_with("builtin:")).then(|| PathBuf::from(&spec.mesh)),
+            mesh_sources: session.mesh.sources.clone(),
             normals: spec.normals,
             textures: std::array::from_fn(|i| {
                 spec.textures[i]
@@ -412,6 +413,9 @@ impl Playground {
             Reload::Hardware { .. } => {}
             Reload::Mesh { mesh } => match s.renderer.set_mesh(&mesh) {
                 Ok(()) => {
+                    if let (Some(t), None) = (&mesh.texture, &s.spec.textures[0]) {
+                        let _ = s.renderer.set_texture(0, t); // a glTF's base colour is tex0
+                    }
                     let n = mesh.triangle_count();
                     s.mesh = *mesh;
                     self.say(format!("mesh reloaded: {}", crate::plural(n as u64, "triangle")));

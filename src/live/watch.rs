@@ -98,8 +98,10 @@ impl std::fmt::Debug for ReadHook {
 pub struct Inputs {
     /// None: the embedded default shader (nothing to watch).
     pub shader: Option<PathBuf>,
-    /// An OBJ file (built-ins are not watched).
+    /// An OBJ or glTF file (built-ins are not watched).
     pub mesh: Option<PathBuf>,
+    /// the other files the mesh was read from (a glTF's buffers and images)
+    pub mesh_sources: Vec<PathBuf>,
     /// the vertex normals a reloaded mesh gets (as `--normals`)
     pub normals: Normals,
     pub textures: [Option<PathBuf>; 4],
@@ -303,6 +305,15 @@ impl HotReload {
             if let Ok(b) = read_input(&p, kind) {
                 w.hashes.insert(key(&p), hash(&b));
             }
+        }
+        for p in w.inputs.mesh_sources.clone() {
+            w.track(&p, Kind::Mesh);
+        }
+        if let Some(m) = w.inputs.mesh.clone().filter(|m| crate::scene::is_gltf(m)) {
+            w.hashes.insert(
+                key(&m),
+                hash(&w.mesh_state(&m, read_input(&m, Kind::Mesh).unwrap_or_default())),
+            );
         }
         if let Some(root) = w.inputs.shader.clone() {
             w.shader_state = read_input(&root, Kind::Shader).ok().map(|b| w.current_state(&root, &b));

@@ -16,6 +16,10 @@ pub struct Mesh {
     /// Where the normals came from.
     pub normals_from_file: bool,
     pub has_uv: bool,
+    /// a glTF file's base-colour texture (bound as tex0 unless the user gives one)
+    pub texture: Option<super::texture::TextureData>,
+    /// the files it was read from (a glTF's buffers and images too), for hot reload
+    pub sources: Vec<std::path::PathBuf>,
 }
 
 /// How face normals are weighted when vertex normals are averaged.
@@ -119,12 +123,16 @@ impl Mesh {
         self
     }
 
-    /// Loads `builtin:…` or an OBJ file.
+    /// Loads `builtin:…`, a glTF 2.0 file (`.gltf`, `.glb`) or an OBJ file.
     pub fn load(spec: &str) -> Result<Mesh, MeshError> {
         if let Some(name) = spec.strip_prefix("builtin:") {
             super::builtin::builtin(name)
+        } else if super::gltf_file::is_gltf(Path::new(spec)) {
+            super::gltf_file::load_gltf(Path::new(spec))
         } else {
-            super::obj::load_obj(Path::new(spec))
+            let mut mesh = super::obj::load_obj(Path::new(spec))?;
+            mesh.sources = vec![Path::new(spec).to_path_buf()];
+            Ok(mesh)
         }
     }
 

@@ -2,6 +2,8 @@
 
 mod builtin;
 pub mod camera;
+mod gltf_file;
+pub use gltf_file::is_gltf;
 pub mod mesh;
 pub mod obj;
 pub mod texture;

@@ -6,7 +6,7 @@ use glam::{Vec2, Vec3, Vec4};
 use std::path::Path;
 
 /// Formats that are not OBJ, with what rastertoy says of them.
-const OTHER_FORMATS: &[&str] = &["ply", "gltf", "glb", "stl", "fbx", "dae", "3ds", "usd", "usdz", "blend"];
+const OTHER_FORMATS: &[&str] = &["ply", "stl", "fbx", "dae", "3ds", "usd", "usdz", "blend"];
 
 pub(super) fn load_obj(path: &Path) -> Result<Mesh, MeshError> {
     let name = path.display().to_string();
@@ -18,8 +18,8 @@ pub(super) fn load_obj(path: &Path) -> Result<Mesh, MeshError> {
         return Err(MeshError::Load {
             path: name,
             message: format!(
-                "rastertoy reads Wavefront OBJ files (.obj) and its built-in meshes, not .{ext}: \
-                 export or convert it to OBJ (Blender and MeshLab both can)"
+                "rastertoy reads Wavefront OBJ (.obj) and glTF 2.0 (.gltf, .glb) files and its built-in \
+                 meshes, not .{ext}: export or convert it (Blender and MeshLab both can)"
             ),
         });
     }

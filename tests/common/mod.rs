@@ -195,6 +195,7 @@ pub fn mesh_from(positions: Vec<Vec3>, indices: Vec<[u32; 3]>) -> Mesh {
         indices,
         normals_from_file: false,
         has_uv: false,
+        ..Default::default()
     };
     let key: Vec<u32> = (0..n as u32).collect();
     m.average_face_normals(&key);

@@ -50,10 +50,60 @@ impl Worker {
         false
     }
 
+    /// A mesh file's bytes, with those of the files it reads (a glTF's buffers and
+    /// images): a change to any of them is a change of the mesh.
+    pub(super) fn mesh_state(&self, path: &Path, mut bytes: Vec<u8>) -> Vec<u8> {
+        for s in self.inputs.mesh_sources.iter().filter(|s| key(s) != key(path)) {
+            bytes.extend(read_input(s, Kind::Mesh).unwrap_or_default());
+        }
+        bytes
+    }
+
+    /// A glTF file, read again with its buffers and images.
+    fn reload_gltf(&mut self, path: &Path, p: &Pending) -> bool {
+        let normals = self.inputs.normals;
+        let message = match Self::read_settled(path, p) {
+            Ok(None) => return true,
+            Ok(Some(b)) => {
+                let state = self.mesh_state(path, b);
+                if !self.changed(path, &state) {
+                    return false;
+                }
+                let gpu = self.builder.gpu().clone();
+                let loaded = crate::scene::Mesh::load_with_normals(&path.to_string_lossy(), normals)
+                    .map_err(|e| e.to_string())
+                    .and_then(|m| {
+                        crate::raster::mesh_fits(&gpu, m.positions.len(), m.indices.len())
+                            .map(|()| m)
+                            .map_err(|e| format!("{}: {e}", path.display()))
+                    });
+                match loaded {
+                    Ok(mesh) => {
+                        self.inputs.mesh_sources = mesh.sources.clone();
+                        for s in &mesh.sources {
+                            self.track(s, Kind::Mesh);
+                        }
+                        let _ = self.out.send(Reload::Mesh { mesh: Box::new(mesh) });
+                        return false;
+                    }
+                    Err(m) => m,
+                }
+            }
+            Err(m) => m,
+        };
+        let _ = self.out.send(Reload::InputFailed {
+            message: format!("{message}; keeping the previous mesh"),
+        });
+        false
+    }
+
     pub(super) fn reload_mesh(&mut self, p: &Pending) -> bool {
         let Some(path) = self.inputs.mesh.clone() else {
             return false;
         };
+        if crate::scene::is_gltf(&path) {
+            return self.reload_gltf(&path, p);
+        }
         let normals = self.inputs.normals;
         self.reload_input(&path, p, "mesh", |w, bytes| {
             let gpu = w.builder.gpu();
