@@ -410,3 +410,49 @@ fn the_window_refuses_the_scene_values_render_refuses() {
         assert!(app.log().contains(says), "{args:?}: {}", app.log());
     }
 }
+
+/// The shader's keyboard under a real display: a held key is down, a press toggles, and
+/// letting go puts it up again (xdotool sends the keys). Headless, every key is up.
+#[test]
+fn the_shaders_keyboard_follows_the_keys() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let dir = tmp("keyboard");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("keys.wgsl");
+    // red while A (65) is held, blue once T (84) toggled, green otherwise
+    let colour = "fn keyed() -> vec4<f32> {\n    if key_down(65u) { return vec4<f32>(1.0, 0.0, 0.0, 1.0); }\n    \
+                  if key_toggled(84u) { return vec4<f32>(0.0, 0.0, 1.0, 1.0); }\n    return vec4<f32>(0.0, 1.0, 0.0, 1.0);\n}\n\
+                  fn fragment(in: Fragment) -> vec4<f32> { return keyed(); }\n\
+                  fn background(pixel: vec2<f32>) -> vec4<f32> { return keyed(); }\n";
+    std::fs::write(&file, colour).unwrap();
+    let still = headless(&[file.to_str().unwrap(), "--size", "64x48"], &dir.join("headless.png"));
+    assert_eq!(still.get_pixel(32, 24).0, [0, 255, 0, 255], "headless: every key up");
+    let Some(d) = x11::private_display(800, 600) else {
+        return;
+    };
+    if grab(&d.name).is_none() {
+        return;
+    }
+    let args = ["run", file.to_str().unwrap(), "--size", "640x480"];
+    let app = App::start_in(&d.name, &args, Some(&dir), &[]);
+    let is = |c: [u8; 3]| move |p: [u8; 3]| p == c;
+    wait_pixel(
+        &d.name,
+        400,
+        300,
+        "the first frame, every key up",
+        &app,
+        is([0, 255, 0]),
+    );
+    assert!(x11::xdotool(&d.name, &["windowfocus", "--sync", "keydown", "a"]));
+    wait_pixel(&d.name, 400, 300, "A held down", &app, is([255, 0, 0]));
+    assert!(x11::xdotool(&d.name, &["windowfocus", "--sync", "keyup", "a"]));
+    wait_pixel(&d.name, 400, 300, "A let go", &app, is([0, 255, 0]));
+    x11::key(&d.name, "t");
+    wait_pixel(&d.name, 400, 300, "T toggled on", &app, is([0, 0, 255]));
+    x11::key(&d.name, "t");
+    wait_pixel(&d.name, 400, 300, "T toggled off", &app, is([0, 255, 0]));
+}

@@ -2,6 +2,7 @@
 //! window shell (winit), hot reload and the orbit camera.
 
 pub mod frames;
+pub mod input;
 pub mod orbit;
 pub mod overlay;
 pub mod playground;

@@ -8,6 +8,7 @@
 //! playground/pixels.rs, frames in steps in frames.rs.
 
 use super::frames::{Flight, SLOW_FRAME};
+use super::input::{Keyboard, MouseState};
 use super::orbit::Orbit;
 use super::watch::{HotReload, Inputs, Reload};
 use crate::raster::{Cull, DrawOptions, PixelInfo, Raster, ShadingPipelines, View, Visibility};
@@ -15,7 +16,7 @@ use crate::scene::{Filter, Lighting};
 use crate::session::{panels, Loaded, Session, SessionError, SessionSpec, VisibilityChoice};
 use crate::shader::{Diagnostic, ShadingModule, UserShader};
 use crate::{Frame, Gpu, GpuError};
-use glam::{Vec2, Vec4};
+use glam::Vec2;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -34,51 +35,6 @@ pub struct RunOptions {
     pub exit_after: Option<u64>,
     /// start with the overlay shown
     pub overlay: bool,
-}
-
-/// Shadertoy's iMouse.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct MouseState {
-    pos: Vec2,
-    held_pos: Vec2,
-    click: Vec2,
-    down: bool,
-    clicked_this_frame: bool,
-    ever: bool,
-}
-
-impl MouseState {
-    /// xy: the position while a button is held; zw: the click, z > 0 while held,
-    /// w > 0 on the frame of the click.
-    pub fn uniform(&self) -> Vec4 {
-        if !self.ever {
-            return Vec4::ZERO;
-        }
-        let z = if self.down { self.click.x } else { -self.click.x };
-        let w = if self.clicked_this_frame {
-            self.click.y
-        } else {
-            -self.click.y
-        };
-        Vec4::new(self.held_pos.x, self.held_pos.y, z, w)
-    }
-
-    fn moved(&mut self, p: Vec2) {
-        self.pos = p;
-        if self.down {
-            self.held_pos = p;
-        }
-    }
-
-    fn button(&mut self, down: bool) {
-        self.down = down;
-        if down {
-            self.ever = true;
-            self.click = self.pos;
-            self.held_pos = self.pos;
-            self.clicked_this_frame = true;
-        }
-    }
 }
 
 /// What the overlay edits.
@@ -134,6 +90,10 @@ pub enum Action {
     KeepShader,
     /// go back to the shader before the current one
     RevertShader,
+    /// a key (JavaScript key code) went down (true) or up, for the shader's keyboard
+    Key(u8, bool),
+    /// the window lost the keyboard: every key is up
+    ReleaseKeys,
 }
 
 /// The playground, window-free.
@@ -149,6 +109,7 @@ pub struct Playground {
     home: Orbit,
     pub controls: Controls,
     mouse: MouseState,
+    keys: Keyboard,
     time: f32,
     frame: u64,
     /// a running mean of the frame time
@@ -264,6 +225,7 @@ impl Playground {
             orbit,
             controls,
             mouse: MouseState::default(),
+            keys: Keyboard::default(),
             frame: 0,
             frame_ms: 0.0,
             inspector: None,
@@ -448,6 +410,8 @@ impl Playground {
             Action::Inspect(p) => self.pending_inspect = Some(p),
             Action::KeepShader => self.kept = Some(self.generation),
             Action::RevertShader => self.revert(),
+            Action::Key(code, down) => self.keys.key(code, down),
+            Action::ReleaseKeys => self.keys.release_all(),
         }
     }
 
@@ -605,6 +569,7 @@ impl Playground {
             mouse: self.mouse.uniform(),
             date: civil_date(secs),
             filter: self.controls.filter,
+            keys: self.keys.bits(),
         }
     }
 
@@ -642,6 +607,7 @@ impl Playground {
         self.last_panels = panels.len();
         self.last_drawn = Some((panels.clone(), frame.clone()));
         self.mouse.clicked_this_frame = false;
+        self.keys.frame_done();
         self.frame += 1;
         Ok((panels, frame))
     }
@@ -674,24 +640,5 @@ impl Playground {
                 seen.elapsed().as_secs_f64() * 1e3
             );
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn mouse_follows_shadertoy() {
-        let mut m = MouseState::default();
-        assert_eq!(m.uniform(), Vec4::ZERO);
-        m.moved(Vec2::new(10.0, 20.0));
-        m.button(true);
-        assert_eq!(m.uniform(), Vec4::new(10.0, 20.0, 10.0, 20.0));
-        m.clicked_this_frame = false;
-        m.moved(Vec2::new(15.0, 25.0));
-        assert_eq!(m.uniform(), Vec4::new(15.0, 25.0, 10.0, -20.0));
-        m.button(false);
-        assert_eq!(m.uniform(), Vec4::new(15.0, 25.0, -10.0, -20.0));
     }
 }

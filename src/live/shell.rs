@@ -9,6 +9,7 @@
 //! are handled whatever the rendering device is doing.
 
 use super::frames::Shown;
+use super::input;
 use super::overlay;
 use super::playground::{Action, Playground, RunOptions};
 use crate::raster::bindings;
@@ -19,7 +20,7 @@ use std::time::{Duration, Instant};
 use winit::application::ApplicationHandler;
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
-use winit::keyboard::{Key, NamedKey};
+use winit::keyboard::{Key, NamedKey, PhysicalKey};
 use winit::window::{Window, WindowId};
 
 /// Why the window could not run.
@@ -339,6 +340,13 @@ impl ApplicationHandler for App {
         // The documented keys come before egui, which would take Tab for widget focus
         // and Space for the focused widget; only a text field being typed in keeps them.
         if let WindowEvent::KeyboardInput { event: k, .. } = &event {
+            // every key reaches the shader's keyboard (key_down, …), unless a text field
+            // is being typed in; the documented ones also do what they do
+            if let (PhysicalKey::Code(code), false) = (k.physical_key, typing(&self.egui)) {
+                if let (Some(js), Some(p)) = (input::js_key_code(code), self.playground.as_mut()) {
+                    p.handle(Action::Key(js, k.state == ElementState::Pressed));
+                }
+            }
             let ours = key_action(&k.logical_key).is_some() || k.logical_key == Key::Named(NamedKey::Escape);
             if ours && !typing(&self.egui) {
                 if k.state == ElementState::Pressed {
@@ -352,6 +360,11 @@ impl ApplicationHandler for App {
         let height = s.config.height as f32;
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Focused(false) => {
+                if let Some(p) = self.playground.as_mut() {
+                    p.handle(Action::ReleaseKeys);
+                }
+            }
             WindowEvent::Resized(size) => {
                 if size.width > 0 && size.height > 0 {
                     s.config.width = size.width;

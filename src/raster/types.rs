@@ -98,6 +98,8 @@ pub struct Globals {
     pub panel: u32,
     pub panel_count: u32,
     pub _pad0: u32,
+    /// the keyboard: rows down, pressed, toggled of 256 bits (`Frame::keys`)
+    pub _keys: [[u32; 4]; 6],
 }
 
 #[cfg(test)]
@@ -208,7 +210,8 @@ mod tests {
                 texture_size,
                 texture_filter,
                 panel,
-                panel_count
+                panel_count,
+                _keys
             ]
         );
     }

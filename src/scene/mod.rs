@@ -67,6 +67,8 @@ pub struct Frame {
     pub mouse: Vec4,
     pub date: Vec4,
     pub filter: Filter,
+    /// Shadertoy's keyboard: 256-bit rows down, pressed this frame, toggled (all up headless)
+    pub keys: [u32; 24],
 }
 
 /// The texture filter `sample_filtered` uses (`globals.texture_filter`).
@@ -119,6 +121,7 @@ impl Frame {
             panel: 0,
             panel_count: 1,
             _pad0: 0,
+            _keys: bytemuck::cast(self.keys),
         }
     }
 }
@@ -135,5 +138,6 @@ pub fn frame_for(mesh: &Mesh, camera: Camera, time: f32) -> Frame {
         mouse: Vec4::ZERO,
         date: Vec4::ZERO,
         filter: Filter::default(),
+        keys: [0; 24],
     }
 }

@@ -53,6 +53,9 @@ struct Globals {
     // `// @panels A | B | C` line in the shader gives each its own whole view
     panel: u32,
     panel_count: u32,
+    // the keyboard (read it with key_down, key_pressed, key_toggled): three rows of 256
+    // bits, down, pressed since the previous frame, toggled by each press
+    _keys: array<vec4<u32>, 6>,
 }
 
 @group(0) @binding(0) var<uniform> globals: Globals;
@@ -263,6 +266,28 @@ fn linearize_depth(z: f32) -> f32 {
 fn checker(uv: vec2<f32>, n: f32) -> f32 {
     let c = floor(uv * n);
     return f32((i32(c.x) + i32(c.y)) & 1);
+}
+
+// Shadertoy's keyboard, by JavaScript key code (65–90 A–Z, 48–57 digits, 37–40 the
+// arrows ← ↑ → ↓, 32 space, 13 Enter, 16 Shift, 17 Ctrl): held down now, pressed since the
+// previous frame, toggled by each press. Headless, every key is up.
+fn key_down(code: u32) -> bool {
+    return rt_key_bit(0u, code);
+}
+
+fn key_pressed(code: u32) -> bool {
+    return rt_key_bit(1u, code);
+}
+
+fn key_toggled(code: u32) -> bool {
+    return rt_key_bit(2u, code);
+}
+
+fn rt_key_bit(row: u32, code: u32) -> bool {
+    let c = min(code, 255u);
+    let word = row * 8u + c / 32u;
+    let bits = globals._keys[word / 4u][word % 4u];
+    return code < 256u && ((bits >> (c % 32u)) & 1u) == 1u;
 }
 
 // The normal the user's shader should light: flipped on back faces.
