@@ -410,14 +410,16 @@ fn poster_plan(
             "{why}, and the hardware path draws whole images only: use --raster compute for posters"
         )));
     }
-    raster::target_fits(&limits, tile.0, tile.1)?;
     let plan = TilePlan::new(pane, tile);
-    // the image, and as much again while it is encoded
-    let needed = plan.image_bytes() * 2;
+    raster::target_fits(&limits, plan.tile.0, plan.tile.1)
+        .map_err(|e| SessionError::Options(format!("a tile of {}×{} does not fit: {e}", plan.tile.0, plan.tile.1)))?;
+    // the image, the one before it being written, and an encoding
+    let needed = plan.image_bytes() * 3;
     if let Some(free) = raster::poster::available_memory() {
         if needed > free {
             return Err(SessionError::Options(format!(
-                "a {w}×{h} poster needs about {} MiB of memory (the image, and its encoding), and this machine has {} MiB free",
+                "a {w}×{h} poster needs about {} MiB of memory (the image, the one before it being written, and an \
+                 encoding), and this machine has {} MiB free",
                 needed >> 20,
                 free >> 20
             )));
@@ -437,6 +439,8 @@ pub struct PipelineCache {
     /// the layouts of the renderer that built them
     shading: std::collections::HashMap<(bool, String), ShadingPipelines>,
     hardware: std::collections::HashMap<(bool, String), HardwarePipelines>,
+    /// the device all of it belongs to
+    device: Option<Arc<Gpu>>,
     /// pipelines built, and pipelines found already built
     pub builds: usize,
     pub hits: usize,
@@ -445,6 +449,13 @@ pub struct PipelineCache {
 impl PipelineCache {
     /// An idle renderer for `atomics` on `gpu` (its textures back to the built-ins), or a new one.
     fn renderer(&mut self, gpu: &Arc<Gpu>, atomics: Atomics) -> Result<Renderer, GpuError> {
+        // pipelines belong to one device: another device starts afresh
+        if self.device.as_ref().is_some_and(|d| !Arc::ptr_eq(d, gpu)) {
+            self.renderers.clear();
+            self.shading.clear();
+            self.hardware.clear();
+        }
+        self.device = Some(gpu.clone());
         let wide = gpu.atomics(atomics)?;
         match self
             .renderers

@@ -162,6 +162,17 @@ fn ranges_name_their_frames_and_shards_write_the_same_bytes() {
         stderr(&o)
     );
     assert_eq!(files(&slurm), ["f_0003.png", "f_0004.png"]);
+    // a single image in an array task renders whole: the environment shards sequences only
+    let single = dir.join("single.png");
+    let o = rastertoy_env(
+        &["render", &shader, "--size", "40x30", "-o", single.to_str().unwrap()],
+        &[
+            ("SLURM_ARRAY_TASK_ID", "2"),
+            ("SLURM_ARRAY_TASK_COUNT", "3"),
+            ("JOB_COMPLETION_INDEX", "1"),
+        ],
+    );
+    assert!(o.status.success() && single.is_file(), "{}", stderr(&o));
     for f in files(&slurm) {
         assert_eq!(
             std::fs::read(slurm.join(&f)).unwrap(),
@@ -435,6 +446,19 @@ fn a_tiled_poster_equals_the_whole_render() {
             "{args:?}: {differ} pixels differ between the whole and the tiled render"
         );
     }
+    // a --tile-size past the adapter is clamped to the image before it is checked
+    let tall = dir.join("tall.png");
+    let o = rastertoy(&[
+        "render",
+        "--size",
+        "96x5000",
+        "--tile-size",
+        "16384x4096",
+        "-o",
+        tall.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("in 1×2 tiles of at most 96×4096"), "{}", stderr(&o));
     // what cannot be tiled says why
     let o = rastertoy(&[
         "render",

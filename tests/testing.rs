@@ -482,6 +482,16 @@ fn setup_errors_exit_2_with_the_place() {
         );
     }
     std::fs::remove_file(dir.join("rastertoy-test.toml")).unwrap();
+    // a filter that selects nothing is a mistake, not a pass
+    let none = test_in(&dir, &["--filter", "no-such-case"]);
+    assert_eq!(code(&none), 2, "{}", stderr(&none));
+    assert!(
+        stderr(&none).contains("selects none of the 1 cases"),
+        "{}",
+        stderr(&none)
+    );
+    let nan = test_in(&dir, &["--flip-mean", "nan"]);
+    assert_eq!(code(&nan), 2, "{}", stderr(&nan));
     let bad_shard = test_in(&dir, &["--shard", "3/2"]);
     assert_eq!(code(&bad_shard), 2, "{}", stderr(&bad_shard));
     let no_adapter = rastertoy_in(&dir, &["test"], &[("WGPU_ADAPTER_NAME", "no-such-adapter-anywhere")]);

@@ -137,13 +137,22 @@ fn describe(frames: &[u32]) -> String {
     }
 }
 
+/// `-o` as the user reads it: `-` is stdout.
+fn output_name(out: &std::path::Path) -> String {
+    if out == std::path::Path::new("-") {
+        "stdout (-o -)".into()
+    } else {
+        out.display().to_string()
+    }
+}
+
 /// Where the frames go, checked before any work.
 fn plan_output(args: &RenderArgs, format: &Format, several: bool) -> Result<()> {
     let out = &args.output;
     match format {
         Format::Images => {
             let first = sequence::frame_path(out, 0, several);
-            if several && sequence::has_pattern(out) {
+            if several {
                 if let Some(dir) = first.parent().filter(|d| !d.as_os_str().is_empty() && !d.exists()) {
                     std::fs::create_dir_all(dir)
                         .map_err(|e| anyhow::anyhow!("cannot make the folder {}: {e}", dir.display()))?;
@@ -198,16 +207,22 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
     }
     let format = Format::of(&args.output).map_err(anyhow::Error::msg)?;
     let several = frames.len() > 1;
+    // a job array's environment shards a sequence of image files only: a single image,
+    // an animation or a video in an array task renders whole
     let shard = match args.shard {
         Some(s) => Some((s, "--shard".to_string())),
-        None => shard::from_env(|k| std::env::var(k).ok(), args.shard_count).map_err(anyhow::Error::msg)?,
+        None if several && format == Format::Images => {
+            shard::from_env(|k| std::env::var(k).ok(), args.shard_count).map_err(anyhow::Error::msg)?
+        }
+        None => None,
     };
     if let Some((s, from)) = &shard {
         if format.is_single_file() {
             bail!(
-                "--shard renders part of a sequence, and {} is one file: shard into image files (-o frames/frame_####.png), \
-                 then assemble them",
-                args.output.display()
+                "--shard renders part of a sequence, and {} is one {}: shard into image files \
+                 (-o frames/frame_####.png), then assemble them",
+                output_name(&args.output),
+                if format == Format::Raw { "stream" } else { "file" }
             );
         }
         let all = frames.len();
@@ -230,8 +245,8 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
     if args.skip_existing {
         if format.is_single_file() {
             bail!(
-                "--skip-existing resumes a sequence of image files; {} is one file",
-                args.output.display()
+                "--skip-existing resumes a sequence of image files; {} is one file or stream",
+                output_name(&args.output)
             );
         }
         let before = frames.len();
@@ -279,7 +294,9 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
     }
     let pipeline = match &format {
         // three: one may wait on a file system's sync while the others encode
-        Format::Images => Pipeline::files(3),
+        // a poster's frames are large: one is written while the next renders
+        Format::Images if session.tiles.is_some() => Pipeline::files(1, 0),
+        Format::Images => Pipeline::files(3, 6),
         f => Pipeline::stream(
             encode::open(f, &args.output, spec.size, args.fps, frames.len()).map_err(anyhow::Error::msg)?,
             2,
@@ -353,7 +370,12 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
     drop(deliver);
     set_stage("writing the last frames".into());
     progress.finish();
-    let stopped = STOP.load(Ordering::SeqCst);
+    // a stop that came during the last frame stopped nothing
+    let stopped = if done < frames.len() {
+        STOP.load(Ordering::SeqCst)
+    } else {
+        0
+    };
     let complete = failure.is_none() && (stopped == 0 || format != Format::Apng);
     let finished = pipeline.finish(complete);
     let elapsed = start.elapsed().as_secs_f64();

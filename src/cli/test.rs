@@ -35,7 +35,7 @@ pub struct TestArgs {
     #[arg(long, value_name = "N")]
     pub max_pixels: Option<u64>,
     /// Judge by FLIP instead: the largest mean FLIP error (0-1), for every case
-    #[arg(long, value_name = "E")]
+    #[arg(long, value_name = "E", value_parser = parse_flip)]
     pub flip_mean: Option<f32>,
     /// Judge by FLIP instead: P:E, the largest FLIP error E at percentile P, e.g. 99:0.1
     #[arg(long, value_name = "P:E", value_parser = parse_percentile)]
@@ -66,6 +66,14 @@ pub struct TestArgs {
     pub timeout: f64,
 }
 
+fn parse_flip(s: &str) -> Result<f32, String> {
+    let e: f32 = s.parse().map_err(|_| format!("{s:?} is not a FLIP error"))?;
+    if !(0.0..=1.0).contains(&e) {
+        return Err("a FLIP error is between 0 and 1".into());
+    }
+    Ok(e)
+}
+
 fn parse_percentile(s: &str) -> Result<(f32, f32), String> {
     let (p, e) = s.split_once(':').ok_or("expected P:E, like 99:0.1")?;
     let p: f32 = p.parse().map_err(|_| format!("{p:?} is not a percentile"))?;
@@ -91,12 +99,13 @@ fn usage(message: impl std::fmt::Display) -> ExitCode {
 }
 
 /// The cases to run: the filter, then the shard (said on stderr).
-fn select(args: &TestArgs, cases: Vec<Case>) -> Result<(Vec<Case>, String), String> {
+fn select(args: &TestArgs, cases: Vec<Case>) -> Result<(Vec<Case>, String, usize), String> {
     let mut cases: Vec<Case> = match &args.filter {
         Some(f) if args.exact => cases.into_iter().filter(|c| &c.name == f).collect(),
         Some(f) => cases.into_iter().filter(|c| c.name.contains(f.as_str())).collect(),
         None => cases,
     };
+    let filtered = cases.len();
     let shard = match args.shard {
         Some(s) => Some((s, "--shard".to_string())),
         None => shard::from_env(|k| std::env::var(k).ok(), args.shard_count)?,
@@ -114,7 +123,7 @@ fn select(args: &TestArgs, cases: Vec<Case>) -> Result<(Vec<Case>, String), Stri
             if selection.is_empty() { "" } else { ", " }
         );
     }
-    Ok((cases, selection))
+    Ok((cases, selection, filtered))
 }
 
 pub fn test(args: TestArgs) -> ExitCode {
@@ -129,7 +138,7 @@ pub fn test(args: TestArgs) -> ExitCode {
     };
     let total = all.len();
     let orphans = orphan_goldens(&dir, &all);
-    let (cases, selection) = match select(&args, all) {
+    let (cases, selection, filtered) = match select(&args, all) {
         Ok(s) => s,
         Err(e) => return usage(e),
     };
@@ -138,6 +147,13 @@ pub fn test(args: TestArgs) -> ExitCode {
             println!("{}", c.name);
         }
         return ExitCode::SUCCESS;
+    }
+    if filtered == 0 && args.filter.is_some() && total > 0 {
+        return usage(format!(
+            "--filter {:?}{} selects none of the {total} cases (--list shows them)",
+            args.filter.as_deref().unwrap_or_default(),
+            if args.exact { " --exact" } else { "" }
+        ));
     }
     if total == 0 {
         return usage(format!(

@@ -31,26 +31,24 @@ pub(super) fn load_gltf(path: &Path) -> Result<Mesh, MeshError> {
             .ok()
             .and_then(|g| g.document.extensions_required().next().map(str::to_string));
         match required {
-            Some(ext) => {
+            Some(ext) if e.to_string().contains(&ext) => {
                 let why = match ext.as_str() {
                     "KHR_draco_mesh_compression" => ": its meshes are Draco-compressed; export them without Draco",
                     "EXT_meshopt_compression" => ": its buffers are meshopt-compressed; export them without it",
                     _ => "",
                 };
                 err(format!(
-                    "it requires the extension {ext}, which rastertoy does not read{why}"
+                    "it requires the extension {ext}, which rastertoy does not read{why} ({e})"
                 ))
             }
-            None => err(format!("not a readable glTF 2.0 file: {e}")),
+            _ => err(format!("not a readable glTF 2.0 file: {e}")),
         }
     })?;
     let base = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    let blob = gltf.blob.clone();
-    let buffers =
-        ::gltf::import_buffers(&gltf.document, Some(base), blob).map_err(|e| err(format!("its buffers: {e}")))?;
+    let buffers = read_buffers(&gltf, base).map_err(err)?;
     let scene = gltf
         .document
         .default_scene()
@@ -74,7 +72,7 @@ pub(super) fn load_gltf(path: &Path) -> Result<Mesh, MeshError> {
     for buffer in gltf.document.buffers() {
         if let ::gltf::buffer::Source::Uri(uri) = buffer.source() {
             if !uri.starts_with("data:") {
-                mesh.sources.push(base.join(uri));
+                mesh.sources.push(base.join(percent_decoded(uri)));
             }
         }
     }
@@ -86,12 +84,22 @@ pub(super) fn load_gltf(path: &Path) -> Result<Mesh, MeshError> {
             .ok_or_else(|| err("a texture names no image".into()))?;
         if let ::gltf::image::Source::Uri { uri, .. } = image.source() {
             if !uri.starts_with("data:") {
-                mesh.sources.push(base.join(uri));
+                mesh.sources.push(base.join(percent_decoded(uri)));
             }
         }
-        let data = ::gltf::image::Data::from_source(image.source(), b.base, &buffers)
-            .map_err(|e| err(format!("its base-colour texture (image {index}): {e}")))?;
-        mesh.texture = Some(to_rgba(&format!("{name} image {index}"), &data).map_err(err)?);
+        mesh.texture = Some(match image.source() {
+            // a file beside it: through the guarded reader
+            ::gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => {
+                let path = base.join(percent_decoded(uri));
+                let bytes = crate::input::read_capped(&path, "texture", crate::input::MAX_IMAGE_BYTES).map_err(err)?;
+                TextureData::decode(&path.display().to_string(), bytes).map_err(|e| err(e.to_string()))?
+            }
+            source => {
+                let data = ::gltf::image::Data::from_source(source, b.base, &buffers)
+                    .map_err(|e| err(format!("its base-colour texture (image {index}): {e}")))?;
+                to_rgba(&format!("{name} image {index}"), &data).map_err(err)?
+            }
+        });
     }
     if b.missing_normals {
         mesh.recompute_normals(Default::default());
@@ -100,6 +108,62 @@ pub(super) fn load_gltf(path: &Path) -> Result<Mesh, MeshError> {
         mesh.normals_from_file = true;
     }
     Ok(mesh)
+}
+
+/// The file's buffers: files beside it through the guarded reader (a regular file, capped
+/// as a mesh is), data URIs and a .glb's binary chunk decoded in memory.
+fn read_buffers(gltf: &::gltf::Gltf, base: &Path) -> Result<Vec<::gltf::buffer::Data>, String> {
+    let mut blob = gltf.blob.clone();
+    let mut out = Vec::new();
+    for buffer in gltf.document.buffers() {
+        let data = match buffer.source() {
+            ::gltf::buffer::Source::Uri(uri) if !uri.starts_with("data:") => {
+                let path = base.join(percent_decoded(uri));
+                ::gltf::buffer::Data(crate::input::read_capped(
+                    &path,
+                    "mesh buffer",
+                    crate::input::MAX_MESH_BYTES,
+                )?)
+            }
+            source => ::gltf::buffer::Data::from_source_and_blob(source, Some(base), &mut blob)
+                .map_err(|e| format!("buffer {}: {e}", buffer.index()))?,
+        };
+        if data.len() < buffer.length() {
+            return Err(format!(
+                "buffer {} holds {} bytes, and the file says {}",
+                buffer.index(),
+                data.len(),
+                buffer.length()
+            ));
+        }
+        out.push(data);
+    }
+    Ok(out)
+}
+
+/// A relative URI's path, its %XX escapes decoded.
+fn percent_decoded(uri: &str) -> String {
+    let bytes = uri.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        let hex = |b: u8| (b as char).to_digit(16);
+        match (
+            bytes[i],
+            bytes.get(i + 1).copied().and_then(hex),
+            bytes.get(i + 2).copied().and_then(hex),
+        ) {
+            (b'%', Some(h), Some(l)) => {
+                out.push((h * 16 + l) as u8);
+                i += 3;
+            }
+            (b, _, _) => {
+                out.push(b);
+                i += 1;
+            }
+        }
+    }
+    String::from_utf8_lossy(&out).into_owned()
 }
 
 impl Builder<'_> {

@@ -311,7 +311,8 @@ impl VideoSink {
                 path.display()
             )
         })?;
-        let tmp = temporary(path).with_extension(ext);
+        // ffmpeg picks the container by the extension: it stays last
+        let tmp = PathBuf::from(format!("{}.{ext}", temporary(path).display()));
         let codec: &[&str] = match ext {
             "webm" => &["-c:v", "libvpx-vp9", "-b:v", "0", "-crf", "30", "-pix_fmt", "yuv420p"],
             _ => &["-c:v", "libx264", "-crf", "18", "-pix_fmt", "yuv420p"],

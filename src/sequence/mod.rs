@@ -33,9 +33,9 @@ pub struct Pipeline {
 }
 
 impl Pipeline {
-    /// Image files, on `threads` workers.
-    pub fn files(threads: usize) -> Pipeline {
-        let (tx, rx) = sync_channel::<Job>(threads * 2);
+    /// Image files, on `threads` workers, with at most `queue` frames waiting for one.
+    pub fn files(threads: usize, queue: usize) -> Pipeline {
+        let (tx, rx) = sync_channel::<Job>(queue);
         let rx = Arc::new(Mutex::new(rx));
         let error = Arc::new(Mutex::new(None));
         let written = Arc::new(AtomicUsize::new(0));
@@ -45,6 +45,10 @@ impl Pipeline {
                 std::thread::spawn(move || {
                     while let Some(job) = next(&rx) {
                         if let Job::File(path, image) = job {
+                            // a folder in the name ({frame} in it) is made for its frame
+                            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty() && !d.exists()) {
+                                let _ = std::fs::create_dir_all(dir);
+                            }
                             match crate::input::write_image_with(&path, &image, true) {
                                 Ok(()) => {
                                     written.fetch_add(1, Ordering::SeqCst);

@@ -284,7 +284,12 @@ impl Runner {
     /// Runs `case`: render, compare, bless if asked, and write the failure files.
     pub fn run(&mut self, case: &Case) -> CaseResult {
         let start = std::time::Instant::now();
-        let tolerance = self.overrides.over(case.tolerance_on(&self.gpu.info.name));
+        let mut tolerance = self.overrides.over(case.tolerance_on(&self.gpu.info.name));
+        // the command line's per-channel rule, given alone, replaces a case's FLIP rule
+        let o = &self.overrides;
+        if (o.channel.is_some() || o.max_pixels.is_some()) && o.flip_mean.is_none() && o.flip_percentile.is_none() {
+            (tolerance.flip_mean, tolerance.flip_percentile) = (None, None);
+        }
         let mut r = CaseResult {
             name: case.name.clone(),
             shader: case.shader.clone(),
