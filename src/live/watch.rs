@@ -212,6 +212,8 @@ struct Pending {
     /// the files' sizes and times when last looked at: a file still being written
     /// (a large one, in one long write) is waited for until they hold still
     stamp: Vec<Stamp>,
+    /// the latest completed write or rename into place (a save that is done)
+    completed: Option<Instant>,
 }
 
 /// A file's size and modification time.
@@ -407,22 +409,29 @@ impl Worker {
         state_hash(files)
     }
 
-    /// Schedules a reload of `kind`: its files changed now.
-    fn touch(&mut self, kind: Kind) {
+    /// Schedules a reload of `kind`: its files changed now. A `completed` save (the file
+    /// closed after a write, or renamed into place) reloads at once, unless it follows
+    /// another completed save within a DEBOUNCE (a burst, which waits for the last).
+    fn touch(&mut self, kind: Kind, completed: bool) {
         let now = Instant::now();
         let stamp = self.stamp(kind);
+        let burst = |p: &Pending| p.completed.is_some_and(|t| now - t < DEBOUNCE);
         match self.pending.iter_mut().find(|p| p.kind == kind) {
             Some(p) => {
                 p.last = now;
-                p.due = now + DEBOUNCE;
+                p.due = if completed && !burst(p) { now } else { now + DEBOUNCE };
                 p.stamp = stamp;
+                if completed {
+                    p.completed = Some(now);
+                }
             }
             None => self.pending.push(Pending {
                 kind,
                 seen: now,
                 last: now,
-                due: now + DEBOUNCE,
+                due: if completed { now } else { now + DEBOUNCE },
                 stamp,
+                completed: completed.then_some(now),
             }),
         }
     }
@@ -481,13 +490,13 @@ impl Worker {
                 )
                 .collect();
             for k in kinds {
-                self.touch(k);
+                self.touch(k, false);
             }
         }
         let files: Vec<(PathBuf, Kind)> = self.files.iter().map(|(f, k)| (f.clone(), *k)).collect();
         for (f, kind) in files {
             if self.follow_link(&f) {
-                self.touch(kind);
+                self.touch(kind, false);
             }
         }
     }
@@ -513,16 +522,23 @@ impl Worker {
                     let _ = self.out.send(Reload::Hardware { generation, result });
                 }
                 Ok(Msg::File(Ok(event))) => {
-                    // reading a file is an event too (an open, a close without a write)
-                    let paths = match event.kind {
-                        notify::EventKind::Access(_) => &[][..],
-                        _ => &event.paths[..],
+                    use notify::event::{AccessKind, AccessMode, ModifyKind, RenameMode};
+                    use notify::EventKind;
+                    // reading a file is an event too (an open, a close without a write);
+                    // a close after a write, and a rename into place, end a save
+                    let (paths, completed) = match event.kind {
+                        EventKind::Access(AccessKind::Close(AccessMode::Write)) => (&event.paths[..], true),
+                        EventKind::Access(_) => (&[][..], false),
+                        EventKind::Modify(ModifyKind::Name(RenameMode::To)) => (&event.paths[..], true),
+                        // a rename's two paths: the target is the one watched
+                        EventKind::Modify(ModifyKind::Name(RenameMode::Both)) => (&event.paths[..], true),
+                        _ => (&event.paths[..], false),
                     };
                     for p in paths {
                         let k = key(p);
                         let k = self.aliases.get(&k).cloned().unwrap_or(k);
                         if let Some(kind) = self.files.get(&k).copied() {
-                            self.touch(kind);
+                            self.touch(kind, completed);
                         }
                     }
                 }
