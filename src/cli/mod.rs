@@ -22,7 +22,9 @@ use std::path::PathBuf;
                   fragment() once per covered pixel.\n\n\
                   Environment: WGPU_BACKEND (vulkan, gl) and WGPU_ADAPTER_NAME pick the adapter; \
                   RASTERTOY_GPU_MEMORY_MB is the GPU memory meshes may take (on a CPU adapter, \
-                  half the machine's free memory); RUST_LOG=debug shows more."
+                  half the machine's free memory); RASTERTOY_BLESS=1|all blesses goldens (test); \
+                  SLURM_ARRAY_TASK_ID and JOB_COMPLETION_INDEX shard render sequences and test \
+                  suites; RUST_LOG=debug shows more."
 )]
 #[command(
     args_conflicts_with_subcommands = true,
@@ -41,7 +43,7 @@ pub struct Cli {
 pub enum Command {
     /// Open the playground window on a shader; saving the file updates the picture (the default command)
     Run(run::RunArgs),
-    /// Render a shader on a mesh to PNG (one image, or a frame sequence), headless.
+    /// Render headless: an image, a poster past the adapter's size (in tiles), PNG frames, a GIF, an APNG, a video (ffmpeg) or raw frames
     Render(render::RenderArgs),
     /// Validate shader files without rendering; exit 0 when all are valid, 1 otherwise.
     Check(check::CheckArgs),
