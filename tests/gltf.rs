@@ -319,6 +319,28 @@ fn what_is_not_supported_is_an_error_naming_the_file() {
         "{}",
         stderr(&o)
     );
+    // an index accessor past the end of its buffer view: refused, not drawn unindexed
+    let short = write_gltf("short.gltf", "", "", 4);
+    let text = std::fs::read_to_string(&short).unwrap();
+    let count = Mesh::load("builtin:cube").unwrap().indices.len() * 3;
+    let text = text.replace(
+        &format!(r#""componentType":5125,"count":{count}"#),
+        r#""componentType":5125,"count":100000"#,
+    );
+    std::fs::write(&short, text).unwrap();
+    let o = rastertoy(&[
+        "render",
+        "--mesh",
+        short.to_str().unwrap(),
+        "-o",
+        dir().join("x.png").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("short.gltf") && stderr(&o).contains("index accessor does not fit"),
+        "{}",
+        stderr(&o)
+    );
     // a sparse accessor
     let sparse = write_gltf("sparse.gltf", "", "", 4);
     let text = std::fs::read_to_string(&sparse).unwrap().replacen(

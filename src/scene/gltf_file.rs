@@ -193,13 +193,22 @@ impl Builder<'_> {
         {
             return Err("it uses a sparse accessor, which rastertoy does not read".into());
         }
+        use ::gltf::Semantic;
         let reader = prim.reader(|b| self.buffers.get(b.index()).map(|d| &d.0[..]));
-        let positions: Vec<Vec3> = reader
-            .read_positions()
-            .ok_or("it has no POSITION attribute")?
-            .map(|p| world.transform_point3(Vec3::from(p)))
-            .collect();
+        // an accessor the file names, which the reader cannot read: it does not fit its buffer
+        let unreadable = |what: &str| format!("its {what} accessor does not fit the buffer it points into");
+        let positions: Vec<Vec3> = match reader.read_positions() {
+            Some(p) => p.map(|p| world.transform_point3(Vec3::from(p))).collect(),
+            None if prim.get(&Semantic::Positions).is_some() => return Err(unreadable("POSITION")),
+            None => return Err("it has no POSITION attribute".into()),
+        };
         let n = positions.len();
+        // every attribute has one value a vertex
+        let check = |what: &str, semantic: Semantic, len: Option<usize>| match len {
+            None if prim.get(&semantic).is_some() => Err(unreadable(what)),
+            Some(k) if k != n => Err(format!("its {what} has {k} values for {n} positions")),
+            _ => Ok(()),
+        };
         let normal_matrix = Mat3::from_mat4(world).inverse().transpose();
         let normals: Option<Vec<Vec3>> = reader.read_normals().map(|it| {
             it.map(|v| (normal_matrix * Vec3::from(v)).normalize_or_zero())
@@ -211,9 +220,13 @@ impl Builder<'_> {
         let colors: Option<Vec<Vec4>> = reader
             .read_colors(0)
             .map(|c| c.into_rgba_f32().map(Vec4::from).collect());
+        check("NORMAL", Semantic::Normals, normals.as_ref().map(Vec::len))?;
+        check("TEXCOORD_0", Semantic::TexCoords(0), uvs.as_ref().map(Vec::len))?;
+        check("COLOR_0", Semantic::Colors(0), colors.as_ref().map(Vec::len))?;
         let factor = Vec4::from(prim.material().pbr_metallic_roughness().base_color_factor());
         let order: Vec<u32> = match reader.read_indices() {
             Some(i) => i.into_u32().collect(),
+            None if prim.indices().is_some() => return Err(unreadable("index")),
             None => (0..n as u32).collect(),
         };
         let mut triangles: Vec<[u32; 3]> = match mode {
