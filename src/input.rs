@@ -133,6 +133,16 @@ pub fn check_image_path(path: &Path) -> Result<(image::ImageFormat, std::path::P
     Ok((format, dir))
 }
 
+/// The temporary name a file is written under before it is renamed to `path`: hidden,
+/// in the same folder (so the rename is atomic), unique to this process.
+pub fn temporary_path(path: &Path) -> std::path::PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+}
+
 /// Writes `img` to `path` as PNG or JPEG (by its extension), without ever leaving a
 /// partial file under that name or touching an existing file before the new one is
 /// complete: the format is checked first, the image is encoded into a temporary file
@@ -151,7 +161,7 @@ pub fn write_image_with(path: &Path, img: &image::RgbaImage, fast: bool) -> Resu
         .file_name()
         .map(|f| f.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let tmp = dir.join(format!(".{file_name}.{}.tmp", std::process::id()));
+    let tmp = temporary_path(&dir.join(&file_name));
     let written = (|| {
         let file = std::fs::File::create(&tmp).map_err(|e| format!("cannot write into {}: {e}", dir.display()))?;
         let mut out = std::io::BufWriter::new(file);

@@ -302,20 +302,14 @@ impl HotReload {
             .map(|m| (m.clone(), Kind::Mesh))
             .chain((0..4).filter_map(|i| w.inputs.textures[i].clone().map(|t| (t, Kind::Texture(i)))))
             .collect();
-        for (p, kind) in others {
-            w.track(&p, kind);
-            if let Ok(b) = read_input(&p, kind) {
-                w.hashes.insert(key(&p), hash(&b));
-            }
-        }
         for p in w.inputs.mesh_sources.clone() {
             w.track(&p, Kind::Mesh);
         }
-        if let Some(m) = w.inputs.mesh.clone().filter(|m| crate::scene::is_gltf(m)) {
-            w.hashes.insert(
-                key(&m),
-                hash(&w.mesh_state(&m, read_input(&m, Kind::Mesh).unwrap_or_default())),
-            );
+        for (p, kind) in others {
+            w.track(&p, kind);
+            if let Ok(b) = read_input(&p, kind) {
+                w.hashes.insert(key(&p), hash(&w.state(&p, kind, &b)));
+            }
         }
         if let Some(root) = w.inputs.shader.clone() {
             w.shader_state = read_input(&root, Kind::Shader).ok().map(|b| w.current_state(&root, &b));

@@ -51,15 +51,6 @@ impl Format {
     }
 }
 
-/// A temporary name beside `path`, unique to this process.
-pub fn temporary(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.partial-{}", std::process::id()))
-}
-
 fn io_error(path: &Path, e: impl std::fmt::Display) -> String {
     format!("could not write {}: {e}", path.display())
 }
@@ -119,7 +110,7 @@ impl GifSink {
         if w > u16::MAX as u32 || h > u16::MAX as u32 {
             return Err(format!("a GIF is at most 65535 pixels a side, not {w}x{h}"));
         }
-        let tmp = temporary(path);
+        let tmp = crate::input::temporary_path(path);
         let file = std::fs::File::create(&tmp).map_err(|e| io_error(path, e))?;
         let mut encoder =
             gif::Encoder::new(std::io::BufWriter::new(file), w as u16, h as u16, &[]).map_err(|e| io_error(path, e))?;
@@ -228,7 +219,7 @@ struct ApngSink {
 
 impl ApngSink {
     fn new(path: &Path, (w, h): (u32, u32), fps: f32, count: usize) -> Result<ApngSink, String> {
-        let tmp = temporary(path);
+        let tmp = crate::input::temporary_path(path);
         let file = std::fs::File::create(&tmp).map_err(|e| io_error(path, e))?;
         let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w, h);
         enc.set_color(png::ColorType::Rgba);
@@ -312,7 +303,7 @@ impl VideoSink {
             )
         })?;
         // ffmpeg picks the container by the extension: it stays last
-        let tmp = PathBuf::from(format!("{}.{ext}", temporary(path).display()));
+        let tmp = PathBuf::from(format!("{}.{ext}", crate::input::temporary_path(path).display()));
         let codec: &[&str] = match ext {
             "webm" => &["-c:v", "libvpx-vp9", "-b:v", "0", "-crf", "30", "-pix_fmt", "yuv420p"],
             _ => &["-c:v", "libx264", "-crf", "18", "-pix_fmt", "yuv420p"],

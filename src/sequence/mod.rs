@@ -26,10 +26,33 @@ enum Job {
 pub struct Pipeline {
     tx: Option<SyncSender<Job>>,
     workers: Vec<JoinHandle<Option<Box<dyn Sink>>>>,
-    error: Arc<Mutex<Option<String>>>,
-    written: Arc<AtomicUsize>,
+    outcome: Arc<Outcome>,
     /// frames handed over
     sent: AtomicUsize,
+}
+
+/// What the workers did: the first error, and the frames written.
+#[derive(Default)]
+struct Outcome {
+    error: Mutex<Option<String>>,
+    written: AtomicUsize,
+}
+
+impl Outcome {
+    fn record(&self, result: Result<(), String>) {
+        match result {
+            Ok(()) => {
+                self.written.fetch_add(1, Ordering::SeqCst);
+            }
+            Err(e) => {
+                self.error.lock().unwrap_or_else(|p| p.into_inner()).get_or_insert(e);
+            }
+        }
+    }
+
+    fn error(&self) -> Option<String> {
+        self.error.lock().unwrap_or_else(|p| p.into_inner()).clone()
+    }
 }
 
 impl Pipeline {
@@ -37,11 +60,10 @@ impl Pipeline {
     pub fn files(threads: usize, queue: usize) -> Pipeline {
         let (tx, rx) = sync_channel::<Job>(queue);
         let rx = Arc::new(Mutex::new(rx));
-        let error = Arc::new(Mutex::new(None));
-        let written = Arc::new(AtomicUsize::new(0));
+        let outcome = Arc::new(Outcome::default());
         let workers = (0..threads.max(1))
             .map(|_| {
-                let (rx, error, written) = (rx.clone(), error.clone(), written.clone());
+                let (rx, outcome) = (rx.clone(), outcome.clone());
                 std::thread::spawn(move || {
                     while let Some(job) = next(&rx) {
                         if let Job::File(path, image) = job {
@@ -49,14 +71,7 @@ impl Pipeline {
                             if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty() && !d.exists()) {
                                 let _ = std::fs::create_dir_all(dir);
                             }
-                            match crate::input::write_image_with(&path, &image, true) {
-                                Ok(()) => {
-                                    written.fetch_add(1, Ordering::SeqCst);
-                                }
-                                Err(e) => {
-                                    error.lock().unwrap_or_else(|p| p.into_inner()).get_or_insert(e);
-                                }
-                            }
+                            outcome.record(crate::input::write_image_with(&path, &image, true));
                         }
                     }
                     None
@@ -66,8 +81,7 @@ impl Pipeline {
         Pipeline {
             tx: Some(tx),
             workers,
-            error,
-            written,
+            outcome,
             sent: AtomicUsize::new(0),
         }
     }
@@ -78,8 +92,7 @@ impl Pipeline {
         let (tx, rx) = sync_channel::<Job>(threads * 2);
         let rx = Arc::new(Mutex::new(rx));
         let (done_tx, done_rx) = sync_channel::<(usize, Prepared)>(threads * 2);
-        let error = Arc::new(Mutex::new(None));
-        let written = Arc::new(AtomicUsize::new(0));
+        let outcome = Arc::new(Outcome::default());
         let prepare = sink.prepare();
         let mut workers: Vec<JoinHandle<Option<Box<dyn Sink>>>> = (0..threads.max(1))
             .map(|_| {
@@ -97,7 +110,7 @@ impl Pipeline {
             })
             .collect();
         drop(done_tx);
-        let (e, w) = (error.clone(), written.clone());
+        let o = outcome.clone();
         workers.push(std::thread::spawn(move || {
             // frames come back out of order: each waits here for those before it
             let mut waiting = std::collections::BTreeMap::new();
@@ -106,16 +119,9 @@ impl Pipeline {
                 waiting.insert(k, frame);
                 while let Some(frame) = waiting.remove(&next_frame) {
                     next_frame += 1;
-                    if e.lock().unwrap_or_else(|p| p.into_inner()).is_some() {
-                        continue;
-                    }
-                    match sink.frame(frame) {
-                        Ok(()) => {
-                            w.fetch_add(1, Ordering::SeqCst);
-                        }
-                        Err(err) => {
-                            e.lock().unwrap_or_else(|p| p.into_inner()).get_or_insert(err);
-                        }
+                    // after an error the rest is drained, not written
+                    if o.error().is_none() {
+                        o.record(sink.frame(frame));
                     }
                 }
             }
@@ -124,15 +130,14 @@ impl Pipeline {
         Pipeline {
             tx: Some(tx),
             workers,
-            error,
-            written,
+            outcome,
             sent: AtomicUsize::new(0),
         }
     }
 
     /// The first error of a worker, if any.
     pub fn error(&self) -> Option<String> {
-        self.error.lock().unwrap_or_else(|p| p.into_inner()).clone()
+        self.outcome.error()
     }
 
     /// Hands over frame `image` (to `path`, for image files); Err: a worker failed.
@@ -151,7 +156,7 @@ impl Pipeline {
 
     /// Frames written so far.
     pub fn written(&self) -> usize {
-        self.written.load(Ordering::SeqCst)
+        self.outcome.written.load(Ordering::SeqCst)
     }
 
     /// Waits for every frame handed over. With a sink: completes it when `complete`

@@ -265,7 +265,7 @@ ul.hints li {{ margin: .2em 0; }}
 
 /// Writes `text` to `path` through a temporary file and a rename.
 pub fn write_text(path: &Path, text: &str) -> Result<(), String> {
-    let tmp = path.with_extension("tmp~");
+    let tmp = crate::input::temporary_path(path);
     std::fs::write(&tmp, text)
         .and_then(|()| std::fs::rename(&tmp, path))
         .map_err(|e| {

@@ -24,17 +24,17 @@ impl Worker {
 
     /// Reloads one input from the bytes read once: `load` makes the message from them
     /// (a refusal says "keeping the previous `what`"). True to be called again shortly
-    /// (the file is mid-save).
+    /// (the file is mid-save). A mesh has changed when any file it reads has.
     fn reload_input(
         &mut self,
         path: &Path,
         p: &Pending,
         what: &str,
-        load: impl FnOnce(&Self, Vec<u8>) -> Result<Reload, String>,
+        load: impl FnOnce(&mut Self, Vec<u8>) -> Result<Reload, String>,
     ) -> bool {
         let message = match Self::read_settled(path, p) {
             Ok(None) => return true,
-            Ok(Some(b)) if !self.changed(path, &b) => return false,
+            Ok(Some(b)) if !self.changed(path, &self.state(path, p.kind, &b)) => return false,
             Ok(Some(b)) => match load(self, b) {
                 Ok(reload) => {
                     let _ = self.out.send(reload);
@@ -50,73 +50,45 @@ impl Worker {
         false
     }
 
-    /// A mesh file's bytes, with those of the files it reads (a glTF's buffers and
-    /// images): a change to any of them is a change of the mesh.
-    pub(super) fn mesh_state(&self, path: &Path, mut bytes: Vec<u8>) -> Vec<u8> {
-        for s in self.inputs.mesh_sources.iter().filter(|s| key(s) != key(path)) {
-            bytes.extend(read_input(s, Kind::Mesh).unwrap_or_default());
-        }
-        bytes
-    }
-
-    /// A glTF file, read again with its buffers and images.
-    fn reload_gltf(&mut self, path: &Path, p: &Pending) -> bool {
-        let normals = self.inputs.normals;
-        let message = match Self::read_settled(path, p) {
-            Ok(None) => return true,
-            Ok(Some(b)) => {
-                let state = self.mesh_state(path, b);
-                if !self.changed(path, &state) {
-                    return false;
-                }
-                let gpu = self.builder.gpu().clone();
-                let loaded = crate::scene::Mesh::load_with_normals(&path.to_string_lossy(), normals)
-                    .map_err(|e| e.to_string())
-                    .and_then(|m| {
-                        crate::raster::mesh_fits(&gpu, m.positions.len(), m.indices.len())
-                            .map(|()| m)
-                            .map_err(|e| format!("{}: {e}", path.display()))
-                    });
-                match loaded {
-                    Ok(mesh) => {
-                        self.inputs.mesh_sources = mesh.sources.clone();
-                        for s in &mesh.sources {
-                            self.track(s, Kind::Mesh);
-                        }
-                        let _ = self.out.send(Reload::Mesh { mesh: Box::new(mesh) });
-                        return false;
-                    }
-                    Err(m) => m,
-                }
+    /// What a change of `path` is judged by: its bytes, and for a mesh those of the
+    /// files it reads besides (a glTF's buffers and images).
+    pub(super) fn state(&self, path: &Path, kind: Kind, bytes: &[u8]) -> Vec<u8> {
+        let mut state = bytes.to_vec();
+        if kind == Kind::Mesh {
+            for s in self.inputs.mesh_sources.iter().filter(|s| key(s) != key(path)) {
+                state.extend(read_input(s, Kind::Mesh).unwrap_or_default());
             }
-            Err(m) => m,
-        };
-        let _ = self.out.send(Reload::InputFailed {
-            message: format!("{message}; keeping the previous mesh"),
-        });
-        false
+        }
+        state
     }
 
     pub(super) fn reload_mesh(&mut self, p: &Pending) -> bool {
         let Some(path) = self.inputs.mesh.clone() else {
             return false;
         };
-        if crate::scene::is_gltf(&path) {
-            return self.reload_gltf(&path, p);
-        }
         let normals = self.inputs.normals;
         self.reload_input(&path, p, "mesh", |w, bytes| {
-            let gpu = w.builder.gpu();
+            let gpu = w.builder.gpu().clone();
             let name = path.display();
-            // refused before it is built: a mesh past the limits would take the memory
-            // of several copies of it to load
-            let triangles = crate::scene::obj::count_triangles(&bytes);
-            crate::raster::mesh_fits(gpu, 0, triangles as usize).map_err(|e| format!("{name}: {e}"))?;
-            let mesh = crate::scene::obj::load_obj_bytes(&name.to_string(), &bytes)
-                .map_err(|e| e.to_string())?
-                .with_normals(normals);
-            crate::raster::mesh_fits(gpu, mesh.positions.len(), mesh.indices.len())
+            let mesh = if crate::scene::is_gltf(&path) {
+                // read again with its buffers and images
+                crate::scene::Mesh::load_with_normals(&path.to_string_lossy(), normals).map_err(|e| e.to_string())?
+            } else {
+                // refused before it is built: a mesh past the limits would take the memory
+                // of several copies of it to load
+                let triangles = crate::scene::obj::count_triangles(&bytes);
+                crate::raster::mesh_fits(&gpu, 0, triangles as usize).map_err(|e| format!("{name}: {e}"))?;
+                crate::scene::obj::load_obj_bytes(&name.to_string(), &bytes)
+                    .map_err(|e| e.to_string())?
+                    .with_normals(normals)
+            };
+            crate::raster::mesh_fits(&gpu, mesh.positions.len(), mesh.indices.len())
                 .map_err(|e| format!("{name}: {e}"))?;
+            // the files it reads now are the ones watched
+            w.inputs.mesh_sources = mesh.sources.clone();
+            for s in &mesh.sources {
+                w.track(s, Kind::Mesh);
+            }
             Ok(Reload::Mesh { mesh: Box::new(mesh) })
         })
     }
