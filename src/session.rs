@@ -465,6 +465,7 @@ impl PipelineCache {
             Some(i) => {
                 let (_, mut r) = self.renderers.swap_remove(i);
                 r.reset_textures();
+                r.reset_passes();
                 Ok(r)
             }
             None => Renderer::new(gpu.clone(), atomics),

@@ -115,7 +115,7 @@ fn actions_move_the_camera_and_reset_it() {
         p.handle(a);
         assert_ne!(frame(&mut p, spec.size), first, "{a:?} did not move the picture");
     }
-    p.handle(Action::ResetCamera);
+    p.handle(Action::Reset);
     assert_eq!(frame(&mut p, spec.size), first, "R did not restore the first picture");
 }
 

@@ -305,6 +305,20 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
     if several {
         catch_stop_signals();
     }
+    // a shader whose buffers carry state draws frame f after frames 0..f: the frames
+    // before the range, and those between its steps, are run and not written
+    let stateful = session.renderer.pass_set().buffers().next().is_some();
+    let mut replay = Replay::default();
+    if stateful {
+        let extra = Replay::count(&frames);
+        if extra > 0 {
+            eprintln!(
+                "the shader's buffers carry state from frame to frame ({}): {extra} frames before and between \
+                 the requested ones are run without being written, so that each frame equals a run from frame 0",
+                session.renderer.pass_set().describe()
+            );
+        }
+    }
     let mut progress = Progress::new(frames.len());
     let start = std::time::Instant::now();
     let mut render_seconds = Vec::with_capacity(frames.len());
@@ -335,6 +349,17 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
             format!("rendering frame {f}")
         });
         let t = std::time::Instant::now();
+        if stateful {
+            match replay.run_to(&mut session, f, args.fps) {
+                Ok(true) => {}
+                // stopped
+                Ok(false) => break,
+                Err(e) => {
+                    failure = Some(e.to_string());
+                    break;
+                }
+            }
+        }
         let frame = session.frame(f, args.fps);
         let finished = if overlap {
             // frame f is read back while frame f+1 renders
@@ -437,6 +462,46 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The frames a stateful shader has run: the next one to run.
+#[derive(Default)]
+struct Replay {
+    next: u32,
+}
+
+impl Replay {
+    /// How many frames a run of `frames` (in this order) runs without writing them.
+    fn count(frames: &[u32]) -> u64 {
+        let mut next = 0u32;
+        let mut extra = 0u64;
+        for &f in frames {
+            if f < next {
+                next = 0;
+            }
+            extra += (f - next) as u64;
+            next = f + 1;
+        }
+        extra
+    }
+
+    /// Runs the frames from the next to be run up to `f` (not included), starting afresh
+    /// from frame 0 when `f` was passed. False: a stop came first.
+    fn run_to(&mut self, session: &mut Session, f: u32, fps: f32) -> Result<bool, rastertoy::gpu::GpuError> {
+        if f < self.next {
+            session.renderer.reset_passes();
+            self.next = 0;
+        }
+        for g in self.next..f {
+            if STOP.load(Ordering::SeqCst) != 0 {
+                return Ok(false);
+            }
+            let frame = session.frame(g, fps);
+            session.render(&frame)?;
+        }
+        self.next = f + 1;
+        Ok(true)
+    }
 }
 
 /// A progress bar with frames/s and the time left on a terminal; a plain line every

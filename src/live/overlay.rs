@@ -350,15 +350,15 @@ fn controls(ctx: &egui::Context, p: &mut Playground) {
                     ui.label(
                         egui::RichText::new(
                             "drag: orbit · right/middle drag: pan · wheel: zoom\n\
-                     R: reset camera · Space: pause · ←/→: step\n\
+                     R: reset (camera, pass buffers, frame count) · Space: pause · ←/→: step\n\
                      S or F12: screenshot · Ctrl+click: inspect a pixel\n\
                      F1 or Tab: this overlay · Esc: quit",
                         )
                         .small(),
                     );
                     ui.horizontal(|ui| {
-                        if ui.button("reset camera").clicked() {
-                            actions.push(Action::ResetCamera);
+                        if ui.button("reset").clicked() {
+                            actions.push(Action::Reset);
                         }
                         if ui.button("screenshot").clicked() {
                             actions.push(Action::Screenshot);

@@ -75,7 +75,8 @@ pub enum Action {
     /// step the time by this many seconds (while paused)
     Step(f32),
     Screenshot,
-    ResetCamera,
+    /// the camera home, the screen passes' buffers cleared, the frame count at 0 (R)
+    Reset,
     /// drag by this many pixels in a window this many pixels high
     Orbit(Vec2, f32),
     Pan(Vec2, f32),
@@ -400,7 +401,11 @@ impl Playground {
             Action::Step(dt) if self.controls.paused => self.time += dt,
             Action::Step(_) => {}
             Action::Screenshot => self.screenshot(None),
-            Action::ResetCamera => self.orbit = self.home,
+            Action::Reset => {
+                self.orbit = self.home;
+                self.frame = 0;
+                self.session.renderer.reset_passes();
+            }
             Action::Orbit(d, h) => self.orbit.rotate(d, h),
             Action::Pan(d, h) => self.orbit.pan(d, h),
             Action::Zoom(steps) => self.orbit.zoom(steps),

@@ -583,7 +583,7 @@ fn key_action(key: &Key) -> Option<Action> {
         Key::Named(NamedKey::ArrowLeft) => Action::Step(-1.0 / 60.0),
         Key::Named(NamedKey::F12) => Action::Screenshot,
         Key::Character(c) if c.eq_ignore_ascii_case("s") => Action::Screenshot,
-        Key::Character(c) if c.eq_ignore_ascii_case("r") => Action::ResetCamera,
+        Key::Character(c) if c.eq_ignore_ascii_case("r") => Action::Reset,
         _ => return None,
     })
 }

@@ -115,6 +115,21 @@ pub const SHADING: Group = Group {
     ],
 };
 
+/// The screen passes' inputs and output (passes.wgsl), group 2 of the passes' pipelines.
+pub const PASSES: Group = Group {
+    label: "passes.bindings",
+    stages: COMPUTE,
+    entries: &[
+        e("rt_pass_a", RO),
+        e("rt_pass_b", RO),
+        e("rt_pass_c", RO),
+        e("rt_pass_d", RO),
+        e("rt_pass_out", RW),
+        e("rt_pass_scene", Kind::Texture { filterable: false }),
+        e("rt_pass_keys", RO),
+    ],
+};
+
 /// The hardware reference path (hardware_bindings.wgsl), group 1.
 pub const HARDWARE: Group = Group {
     label: "hardware.bindings",
@@ -407,7 +422,7 @@ mod tests {
         for (raster, group) in [(Raster::Compute, &SHADING), (Raster::Hardware, &HARDWARE)] {
             let m = crate::shader::compose(&user, C::PRIMITIVE_INDEX, &wgsl::stages(raster))
                 .unwrap_or_else(|d| panic!("{}", crate::shader::Diagnostics(d)));
-            check_module(&m.module, &[&GLOBALS, group]).unwrap_or_else(|e| panic!("{raster:?}: {e}"));
+            check_module(&m.module, &[&GLOBALS, group, &PASSES]).unwrap_or_else(|e| panic!("{raster:?}: {e}"));
         }
         let present = naga::front::wgsl::parse_str(include_str!("../live/present.wgsl")).expect("present");
         check_module(&present, &[&PRESENT]).unwrap_or_else(|e| panic!("present: {e}"));

@@ -15,6 +15,7 @@ mod hiz;
 mod inspect;
 pub mod options;
 mod panels;
+mod passes;
 pub mod poster;
 mod profiler;
 mod resolve;
@@ -95,27 +96,31 @@ struct Layouts {
     globals: wgpu::BindGroupLayout,
     shading: wgpu::BindGroupLayout,
     hardware: wgpu::BindGroupLayout,
+    passes: wgpu::BindGroupLayout,
     raster_pipeline: wgpu::PipelineLayout,
     util_pipeline: wgpu::PipelineLayout,
     shading_pipeline: wgpu::PipelineLayout,
     hardware_pipeline: wgpu::PipelineLayout,
+    passes_pipeline: wgpu::PipelineLayout,
 }
 
 impl Layouts {
     fn new(device: &wgpu::Device) -> Layouts {
-        use bindings::{pipeline_layout, GLOBALS, HARDWARE, RASTER, SHADING, UTIL};
+        use bindings::{pipeline_layout, GLOBALS, HARDWARE, PASSES, RASTER, SHADING, UTIL};
         let (raster, util, globals) = (RASTER.layout(device), UTIL.layout(device), GLOBALS.layout(device));
-        let (shading, hardware) = (SHADING.layout(device), HARDWARE.layout(device));
+        let (shading, hardware, passes) = (SHADING.layout(device), HARDWARE.layout(device), PASSES.layout(device));
         Layouts {
             raster_pipeline: pipeline_layout(device, "raster.layout", &[&raster]),
             util_pipeline: pipeline_layout(device, "raster.util.layout", &[&util]),
             shading_pipeline: pipeline_layout(device, "shading.layout", &[&globals, &shading]),
             hardware_pipeline: pipeline_layout(device, "hardware.layout", &[&globals, &hardware]),
+            passes_pipeline: pipeline_layout(device, "passes.layout", &[&globals, &shading, &passes]),
             raster,
             util,
             globals,
             shading,
             hardware,
+            passes,
         }
     }
 }
@@ -156,6 +161,8 @@ pub struct Renderer {
     last_params: Option<RtParams>,
     /// a poster in tiles: the part of the whole image the target is
     tile: Option<Tile>,
+    /// the screen passes' buffers (made at the first frame that runs them)
+    passes: Option<passes::PassState>,
 }
 
 /// One tile of an image too large for one render: the target covers the pixels from
@@ -221,6 +228,7 @@ impl Renderer {
             deferred: None,
             last_params: None,
             tile: None,
+            passes: None,
         };
         // the raster pipelines are built when a frame first needs them: a renderer
         // starts quickly (the reload worker's warm-up makes its own)
@@ -242,6 +250,7 @@ impl Renderer {
             gpu: self.gpu.clone(),
             shading_layout: self.layouts.shading_pipeline.clone(),
             hardware_layout: self.layouts.hardware_pipeline.clone(),
+            passes_layout: self.layouts.passes_pipeline.clone(),
         }
     }
 
@@ -256,12 +265,80 @@ impl Renderer {
 
     /// Swaps in pipelines built by a [`PipelineBuilder`].
     pub fn install_shader(&mut self, pipelines: ShadingPipelines) {
-        self.shading = Some(pipelines);
+        self.swap_shader(pipelines);
     }
 
-    /// Swaps in `pipelines`, giving back the ones they replace.
+    /// Swaps in `pipelines`, giving back the ones they replace. The pass buffers stay
+    /// when the new shader has the same passes, and are cleared when not.
     pub fn swap_shader(&mut self, pipelines: ShadingPipelines) -> Option<ShadingPipelines> {
+        if self.passes.as_ref().is_some_and(|p| p.set != pipelines.pass_set) {
+            self.passes = None;
+        }
         self.shading.replace(pipelines)
+    }
+
+    /// Clears the screen passes' buffers (the window's R, a new case of a test suite).
+    pub fn reset_passes(&mut self) {
+        self.passes = None;
+    }
+
+    /// The screen passes the current shader defines.
+    pub fn pass_set(&self) -> crate::shader::passes::PassSet {
+        self.shading.as_ref().map(|s| s.pass_set).unwrap_or_default()
+    }
+
+    /// Frames the screen passes have run since their buffers were cleared.
+    pub fn pass_frames(&self) -> u64 {
+        self.passes.as_ref().map_or(0, |p| p.frames)
+    }
+
+    /// The latest value of pass buffer `b` (0..4 for buffer_a … buffer_d): one
+    /// `[r, g, b, a]` a pixel, row by row from the top.
+    pub fn read_pass_buffer(&self, b: usize) -> Result<Vec<[f32; 4]>, GpuError> {
+        let state = self
+            .passes
+            .as_ref()
+            .ok_or(GpuError::NotReady("no frame has run the screen passes"))?;
+        state.read(&self.gpu, b)
+    }
+
+    /// Readies the pass buffers for a frame of `opts` (None: the frame runs no passes).
+    fn prepare_passes(&mut self, opts: &DrawOptions) -> Result<bool, GpuError> {
+        let set = self.pass_set();
+        if set.is_empty() || !opts.view.shades() {
+            return Ok(false);
+        }
+        let refuse = |why: String| {
+            Err(GpuError::Unsupported(format!(
+                "this shader has screen passes ({}), which {why}",
+                set.describe()
+            )))
+        };
+        if opts.raster == Raster::Hardware {
+            return refuse("run on the compute path only: draw it with --raster compute".into());
+        }
+        if self.tile.is_some() {
+            return refuse("need the whole screen in one render: a poster in tiles cannot run them".into());
+        }
+        if self.panels > 1 {
+            return refuse("run on one panel: remove the `// @panels` line".into());
+        }
+        if self.mesh.as_ref().is_some_and(|m| m.parts.len() > 1) {
+            return refuse(format!(
+                "read the scene from a mesh that fits one storage binding, and this one takes {}",
+                self.mesh_parts()
+            ));
+        }
+        let target = self.target.as_ref().ok_or(GpuError::NotReady("no target"))?;
+        let fresh = self
+            .passes
+            .as_ref()
+            .is_some_and(|p| p.set == set && p.size == (target.width, target.height));
+        if !fresh {
+            self.passes = None;
+            self.passes = Some(passes::PassState::new(&self.gpu, &self.layouts.passes, set, target)?);
+        }
+        Ok(true)
     }
 
     /// Builds the hardware path's pipelines from a module composed for `Raster::Hardware`.
@@ -444,6 +521,7 @@ impl Renderer {
                 rasters.push(self.raster_pipelines(m, native)?);
             }
         }
+        let run_passes = self.prepare_passes(opts)?;
         self.bind()?;
         let (Some(mesh), Some(target), Some(bound), Some(shading)) =
             (&self.mesh, &self.target, &self.bound, &self.shading)
@@ -601,10 +679,16 @@ impl Renderer {
                 &target.resolve_dispatch,
                 (w, h),
             );
+            if let (false, true, Some(state)) = (defer, run_passes, &self.passes) {
+                state.record(&mut enc, &mut passes, shading, bound, target);
+            }
             let labels = passes.finish(&mut enc);
             gpu.queue.submit([enc.finish()]);
             labels
         })?;
+        if let (false, true, Some(state)) = (defer, run_passes, &mut self.passes) {
+            state.advance();
+        }
         self.profile_labels = labels;
         self.deferred = defer.then_some(params);
         self.last_params = Some(params);

@@ -123,9 +123,13 @@ impl Renderer {
             return Err(GpuError::Internal("the resolve pipeline was not prepared".into()));
         };
         params.resolve_base = base;
+        // the screen passes follow the last chunk, in its submission
+        let last = base + count >= params.width.div_ceil(8) * params.height.div_ceil(8);
+        let run_passes = last && View::from_code(params.view).is_none_or(View::shades) && !shading.pass_set.is_empty();
+        let pass_state = self.passes.as_ref().filter(|_| run_passes);
         let gpu = &self.gpu;
         write_part_params(gpu, mesh, &params);
-        gpu.scoped("shading a chunk of the frame", || {
+        let read = gpu.scoped("shading a chunk of the frame", || {
             let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("resolve.chunk"),
             });
@@ -138,10 +142,17 @@ impl Renderer {
                     count,
                 );
             }
+            if let Some(state) = pass_state {
+                state.record(&mut enc, &mut passes, shading, bound, target);
+            }
             let read = read_back.then(|| gpu.record_texture_read(&mut enc, &target.output));
             gpu.queue.submit([enc.finish()]);
             read.map(|r| r.map())
-        })
+        })?;
+        if let (Some(state), true) = (&mut self.passes, run_passes) {
+            state.advance();
+        }
+        Ok(read)
     }
 
     /// Copies the panel just drawn into the side-by-side picture as the `k`-th, in one

@@ -9,7 +9,7 @@ use crate::scene::texture::TextureData;
 use crate::scene::Mesh;
 use wgpu::util::DeviceExt;
 
-const STORAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE
+pub(super) const STORAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE
     .union(wgpu::BufferUsages::COPY_DST)
     .union(wgpu::BufferUsages::COPY_SRC);
 

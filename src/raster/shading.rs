@@ -6,6 +6,7 @@ use super::hardware::HardwarePipelines;
 use super::options::Raster;
 use super::{compute_pipeline, wgsl};
 use crate::gpu::{Gpu, GpuError};
+use crate::shader::passes::{entry_point, PassSet, PASS_FUNCTIONS};
 use crate::shader::{Diagnostic, ShadingModule, UserShader};
 use std::sync::Arc;
 
@@ -29,6 +30,9 @@ pub struct ShadingPipelines {
     pub(super) classify: wgpu::ComputePipeline,
     pub(super) resolve: wgpu::ComputePipeline,
     debug: Option<wgpu::ComputePipeline>,
+    /// the screen passes the shader defines, and each one's pipeline (pass id, pipeline)
+    pub(super) pass_set: PassSet,
+    pub(super) passes: Vec<(usize, wgpu::ComputePipeline)>,
 }
 
 impl ShadingPipelines {
@@ -60,6 +64,7 @@ pub struct PipelineBuilder {
     pub(super) gpu: Arc<Gpu>,
     pub(super) shading_layout: wgpu::PipelineLayout,
     pub(super) hardware_layout: wgpu::PipelineLayout,
+    pub(super) passes_layout: wgpu::PipelineLayout,
 }
 
 impl PipelineBuilder {
@@ -77,7 +82,16 @@ impl PipelineBuilder {
                 source: wgpu::ShaderSource::Wgsl(shader.composition.source.as_str().into()),
             });
             let pipeline = |label: &str, entry: &str| compute_pipeline(device, layout, &module, label, entry);
+            let passes = (0..PASS_FUNCTIONS.len())
+                .filter(|&p| shader.passes.has(p))
+                .map(|p| {
+                    let entry = entry_point(p);
+                    (p, compute_pipeline(device, &self.passes_layout, &module, &entry, &entry))
+                })
+                .collect();
             ShadingPipelines {
+                pass_set: shader.passes,
+                passes,
                 vertex: pipeline("shading.vertex", "rt_vertex_main"),
                 classify: pipeline("shading.classify", "rt_resolve_classify"),
                 resolve: pipeline("shading.resolve", "rt_resolve_main"),

@@ -34,6 +34,9 @@ pub const VIEWS: &str = include_str!("views.wgsl");
 pub const RESOLVE: &str = include_str!("resolve.wgsl");
 pub const HARDWARE_BINDINGS: &str = include_str!("hardware_bindings.wgsl");
 pub const HARDWARE: &str = include_str!("hardware.wgsl");
+/// The screen passes' API and bindings (group 2), in both paths' modules: a file that
+/// defines passes composes for either, and runs them on the compute path.
+pub const PASSES: &str = include_str!("passes.wgsl");
 
 /// The raster module for one visibility mode. `native64` takes the wide (64-bit) edge
 /// arithmetic on native i64 (SHADER_INT64), else on the exact vec2<u32> emulation.
@@ -73,8 +76,10 @@ pub fn stages(raster: Raster) -> Stages {
                 &wgsl_view_switch(),
                 VIEWS,
                 RESOLVE,
+                PASSES,
             ]
             .join("\n"),
+            pass_entries: true,
         },
         Raster::Hardware => Stages {
             directives: "enable primitive_index;".into(),
@@ -85,8 +90,10 @@ pub fn stages(raster: Raster) -> Stages {
                 &wgsl_view_switch(),
                 VIEWS,
                 HARDWARE,
+                PASSES,
             ]
             .join("\n"),
+            pass_entries: false,
         },
     }
 }

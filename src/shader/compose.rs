@@ -16,6 +16,7 @@ use super::gather::{gather, Gathered};
 use super::lex::{self, Kind, Token};
 use super::limits::{check_inlined_size, check_prelude_constructors, check_sizes, long_loops, params_overflow};
 use super::params::ParamLayout;
+use super::passes::{check_hooks, entry_points, PassSet};
 use super::predeclared::is_predeclared;
 use super::source::UserShader;
 use super::validate::{check_contract, parse_errors, validation_errors};
@@ -55,6 +56,8 @@ pub struct Stages {
     pub directives: String,
     /// the entry points and everything they need
     pub code: String,
+    /// whether the screen passes the user defines get entry points (the compute path)
+    pub pass_entries: bool,
 }
 
 /// One file that went into a composition.
@@ -203,6 +206,8 @@ pub struct ShadingModule {
     pub params: ParamLayout,
     /// The `// @panels` names (empty: one panel).
     pub panels: Vec<String>,
+    /// The screen passes the file defines (`buffer_a` … `buffer_d`, `image`).
+    pub passes: PassSet,
     pub warnings: Vec<Diagnostic>,
 }
 
@@ -448,6 +453,10 @@ fn compose_inner(
         internal.push_str("fn background(pixel: vec2<f32>) -> vec4<f32> { return default_background(pixel); }\n");
     }
     internal.push_str(&stages.code);
+    let passes = PassSet::from_functions(&scan.functions);
+    if stages.pass_entries {
+        internal.push_str(&entry_points(passes));
+    }
     let full = assemble(&g, &scan, stages, Some(&internal));
     let module = match naga::front::wgsl::parse_str(&full.source) {
         Ok(m) => m,
@@ -472,9 +481,13 @@ fn compose_inner(
         return Err(contract);
     }
     let mut validator = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps);
-    validator
+    let info = validator
         .validate(&module)
         .map_err(|e| validation_errors(&full, &module, &e))?;
+    let hooks = check_hooks(&full, &module, &info);
+    if !hooks.is_empty() {
+        return Err(hooks);
+    }
     if let Some(d) = check_inlined_size(&full, &module) {
         return Err(vec![d]);
     }
@@ -483,6 +496,7 @@ fn compose_inner(
         module,
         params,
         panels: g.panels.clone(),
+        passes,
         warnings: g
             .files
             .iter()
@@ -563,6 +577,7 @@ mod tests {
         let broken = Stages {
             directives: String::new(),
             code: "fn rt_broken() -> f32 { return vec2<f32>(1.0); }\n".into(),
+            pass_entries: false,
         };
         let d = compose(&user, naga::valid::Capabilities::default(), &broken).expect_err("broken stages");
         assert_eq!(d[0].file, INTERNAL_NAME, "{}", d[0].render());

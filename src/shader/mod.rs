@@ -7,6 +7,7 @@ pub mod lex;
 pub mod limits;
 pub mod panels;
 pub mod params;
+pub mod passes;
 pub mod predeclared;
 mod reserved;
 pub mod source;

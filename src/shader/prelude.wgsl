@@ -290,6 +290,25 @@ fn rt_key_bit(row: u32, code: u32) -> bool {
     return code < 256u && ((bits >> (c % 32u)) & 1u) == 1u;
 }
 
+// Temporal anti-aliasing: the sub-pixel offset of frame `frame`, one of the 64 cell
+// centres (i + 0.5)/8 − 0.5 of an 8×8 grid over the pixel, each once in 64 frames, so
+// that 64 frames averaged are the 8×8-supersampled picture. Frame k takes column
+// r(k mod 8) and row r((k / 8 + 5k) mod 8), r reversing 3 bits: each block of 8 frames
+// (0–7, 8–15, …) covers every column and every row.
+fn jitter_offset(frame: u32) -> vec2<f32> {
+    let k = frame % 64u;
+    let column = reverseBits(k & 7u) >> 29u;
+    let row = reverseBits(((k >> 3u) + 5u * k) & 7u) >> 29u;
+    return (vec2<f32>(f32(column), f32(row)) + 0.5) / 8.0 - 0.5;
+}
+
+// A clip position moved by `offset` pixels on the screen (x right, y down), for a
+// vertex() that jitters: `out.clip_position = jitter_clip(out.clip_position, jitter_offset(globals.frame));`
+fn jitter_clip(clip: vec4<f32>, offset: vec2<f32>) -> vec4<f32> {
+    let ndc = vec2<f32>(2.0 * offset.x / globals.resolution.x, -2.0 * offset.y / globals.resolution.y);
+    return vec4<f32>(clip.xy + ndc * clip.w, clip.zw);
+}
+
 // The normal the user's shader should light: flipped on back faces.
 fn facing_normal(frag: Fragment) -> vec3<f32> {
     return select(-frag.normal, frag.normal, frag.front_facing);

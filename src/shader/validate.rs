@@ -453,7 +453,7 @@ fn scalar_name(s: naga::Scalar) -> String {
 }
 
 /// The name in a function's span (`fn name(…`), for a caret under the name.
-fn name_range(c: &Composition, span: Option<Range<usize>>) -> Option<Range<usize>> {
+pub(super) fn name_range(c: &Composition, span: Option<Range<usize>>) -> Option<Range<usize>> {
     let r = span?;
     let text = c.source.get(r.clone())?;
     let after_fn = text.strip_prefix("fn")?;
@@ -535,5 +535,8 @@ pub(super) fn check_contract(c: &Composition, module: &naga::Module, user: &User
     expect("fragment", &["Fragment"], "vec4<f32>", &mut out);
     expect("vertex", &["VertexInput"], "VertexOutput", &mut out);
     expect("background", &["vec2<f32>"], "vec4<f32>", &mut out);
+    for pass in super::passes::PASS_FUNCTIONS {
+        expect(pass, &["Pass"], "vec4<f32>", &mut out);
+    }
     out
 }

@@ -1,0 +1,175 @@
+//! The screen passes' state (passes.wgsl): up to four buffers of one vec4<f32> a pixel,
+//! twice (the previous frame's, read, and this frame's, written), swapped after each
+//! frame. The buffers are rgba32float in storage buffers: exact for counters and sums
+//! (rgba16float holds integers only to 2048, and 64 summed frames lose the low bits),
+//! readable and writable from a compute shader on every backend (a read-write float
+//! storage texture needs a feature GL and many adapters lack), and sampled by the
+//! prelude's own nearest and bilinear helpers, so they need no filterable format.
+
+use super::bindings::{Bound, PASSES};
+use super::profiler::Passes;
+use super::resources::{Target, STORAGE};
+use super::shading::ShadingPipelines;
+use crate::gpu::{Gpu, GpuError};
+use crate::shader::passes::{PassSet, IMAGE};
+
+/// The buffers of one shader's passes at one size.
+pub(super) struct PassState {
+    pub set: PassSet,
+    pub size: (u32, u32),
+    /// `sets[s][b]`: buffer b of set s (None: no pass writes b)
+    sets: [[Option<wgpu::Buffer>; 4]; 2],
+    /// the set that holds the latest frame's buffers
+    latest: usize,
+    /// frames run since the buffers were cleared
+    pub frames: u64,
+    scene: wgpu::Texture,
+    /// `writes[s][b]`: buffer b's pass, reading set s and writing set 1 − s
+    writes: [[Option<wgpu::BindGroup>; 4]; 2],
+    /// `reads[s]`: the image pass, reading set s
+    reads: [wgpu::BindGroup; 2],
+}
+
+/// Bytes one buffer takes at `size`.
+pub fn buffer_bytes(size: (u32, u32)) -> u64 {
+    size.0 as u64 * size.1 as u64 * 16
+}
+
+impl PassState {
+    /// Cleared buffers for `set` at the target's size.
+    pub fn new(gpu: &Gpu, layout: &wgpu::BindGroupLayout, set: PassSet, target: &Target) -> Result<PassState, GpuError> {
+        let size = (target.width, target.height);
+        let bytes = buffer_bytes(size);
+        let limit = gpu.device.limits().max_storage_buffer_binding_size;
+        if bytes > limit {
+            return Err(GpuError::Limit {
+                what: format!("a pass buffer at {}×{}", size.0, size.1),
+                needed: format!("{} MiB", bytes.div_ceil(1 << 20)),
+                limit: format!("{} MiB a storage binding on this adapter", limit >> 20),
+            });
+        }
+        let device = &gpu.device;
+        gpu.scoped("allocating the pass buffers", || {
+            let usage = STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
+            let make = |label: &str, size: u64| {
+                device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(label),
+                    size,
+                    usage,
+                    mapped_at_creation: false,
+                })
+            };
+            let sets: [[Option<wgpu::Buffer>; 4]; 2] = std::array::from_fn(|s| {
+                std::array::from_fn(|b| set.has(b).then(|| make(&format!("passes.buffer{b}.{s}"), bytes)))
+            });
+            // read where no pass writes (zeros), and written by the image pass (unused)
+            let (zero, sink) = (make("passes.zero", 16), make("passes.sink", 16));
+            let scene = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("passes.scene"),
+                size: wgpu::Extent3d {
+                    width: size.0,
+                    height: size.1,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba8Unorm,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            });
+            let scene_view = scene.create_view(&Default::default());
+            let group = |read: usize, out: &wgpu::Buffer| {
+                let buffer = |b: usize| sets[read][b].as_ref().unwrap_or(&zero).as_entire_binding();
+                PASSES.bind(
+                    device,
+                    layout,
+                    &[
+                        ("rt_pass_a", buffer(0)),
+                        ("rt_pass_b", buffer(1)),
+                        ("rt_pass_c", buffer(2)),
+                        ("rt_pass_d", buffer(3)),
+                        ("rt_pass_out", out.as_entire_binding()),
+                        ("rt_pass_scene", wgpu::BindingResource::TextureView(&scene_view)),
+                        ("rt_pass_keys", target.visibility.as_entire_binding()),
+                    ],
+                )
+            };
+            let mut writes: [[Option<wgpu::BindGroup>; 4]; 2] = Default::default();
+            for (s, row) in writes.iter_mut().enumerate() {
+                for (b, slot) in row.iter_mut().enumerate() {
+                    if let Some(out) = &sets[1 - s][b] {
+                        *slot = Some(group(s, out)?);
+                    }
+                }
+            }
+            let reads = [group(0, &sink)?, group(1, &sink)?];
+            Ok(PassState {
+                set,
+                size,
+                sets,
+                latest: 0,
+                frames: 0,
+                scene,
+                writes,
+                reads,
+            })
+        })?
+    }
+
+    /// Records one frame's passes after the resolve: the scene is copied, every buffer
+    /// pass reads the latest set and writes the other, then the image pass reads the
+    /// new set and writes the output. Call [`PassState::advance`] once submitted.
+    pub fn record(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        passes: &mut Passes,
+        shading: &ShadingPipelines,
+        bound: &Bound,
+        target: &Target,
+    ) {
+        enc.copy_texture_to_texture(
+            target.output.as_image_copy(),
+            self.scene.as_image_copy(),
+            self.scene.size(),
+        );
+        let mut p = passes.compute(enc, "passes");
+        let groups = (self.size.0.div_ceil(8), self.size.1.div_ceil(8));
+        for (pass, pipeline) in &shading.passes {
+            let group = if *pass == IMAGE {
+                &self.reads[1 - self.latest]
+            } else {
+                match &self.writes[self.latest][*pass] {
+                    Some(g) => g,
+                    None => continue,
+                }
+            };
+            p.set_bind_group(0, &bound.globals, &[]);
+            p.set_bind_group(1, &bound.parts[0].shading, &[]);
+            p.set_bind_group(2, group, &[]);
+            p.set_pipeline(pipeline);
+            p.dispatch_workgroups(groups.0, groups.1, 1);
+        }
+    }
+
+    /// The frame recorded last was submitted: its buffers are now the latest.
+    pub fn advance(&mut self) {
+        if self.set.buffers().next().is_some() {
+            self.latest = 1 - self.latest;
+        }
+        self.frames += 1;
+    }
+
+    /// The latest value of buffer `b` (0..4), one vec4 a pixel, row by row from the top.
+    pub fn read(&self, gpu: &Gpu, b: usize) -> Result<Vec<[f32; 4]>, GpuError> {
+        let buffer = self.sets[self.latest]
+            .get(b)
+            .and_then(Option::as_ref)
+            .ok_or_else(|| GpuError::Unsupported(format!("the shader has no pass that writes buffer {b}")))?;
+        let size = buffer.size();
+        let data = gpu.read_copy("readback.pass", size, |enc, staging| {
+            enc.copy_buffer_to_buffer(buffer, 0, staging, 0, size);
+        })?;
+        Ok(bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(&data))
+    }
+}

@@ -1,0 +1,387 @@
+//! Screen passes (buffer_a … buffer_d, image): state from frame to frame, reloads,
+//! determinism, sharded sequences, and the playground's life and accumulate shaders
+//! checked against what they claim.
+
+mod common;
+
+use common::*;
+use rastertoy::session::{Loaded, Session, SessionSpec};
+use rastertoy::{Gpu, Mesh, Raster, UserShader};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::Arc;
+
+const COUNTER: &str = "fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(in.normal, 1.0); }\n\
+     fn buffer_a(p: Pass) -> vec4<f32> {\n\
+         let prev = load_channel(BUFFER_A, vec2<i32>(p.pixel), ADDRESS_CLAMP);\n\
+         return vec4<f32>(prev.x + STEP, prev.x, f32(globals.frame), 0.0);\n\
+     }\n";
+
+fn counter(step: &str, extra: &str) -> UserShader {
+    shader(&format!("const STEP: f32 = {step};\n{COUNTER}{extra}"))
+}
+
+fn pass_session(gpu: &Arc<Gpu>, user: &UserShader, size: (u32, u32)) -> Session {
+    let spec = SessionSpec {
+        size,
+        ..Default::default()
+    };
+    let loaded = Loaded {
+        user: user.clone(),
+        mesh: Mesh::load("builtin:cube").unwrap(),
+        textures: vec![None; 4],
+    };
+    Session::from_loaded(gpu.clone(), &spec, loaded).unwrap_or_else(|e| panic!("session: {e}"))
+}
+
+fn run_frame(s: &mut Session, f: u32) {
+    let frame = s.frame(f, 30.0);
+    s.render(&frame).unwrap_or_else(|e| panic!("frame {f}: {e}"));
+}
+
+/// Swaps in `user`'s pipelines, as a hot reload does.
+fn reload(s: &mut Session, user: &UserShader) {
+    let caps = rastertoy::shader::capabilities(s.renderer.gpu().device.features());
+    let module = rastertoy::raster::compose(user, caps, Raster::Compute)
+        .unwrap_or_else(|d| panic!("{}", rastertoy::Diagnostics(d)));
+    let pipelines = s.renderer.pipeline_builder().build(&module).unwrap();
+    s.renderer.install_shader(pipelines);
+}
+
+fn every_pixel(buffer: &[[f32; 4]], want: [f32; 3], what: &str) {
+    assert!(!buffer.is_empty());
+    for (i, v) in buffer.iter().enumerate() {
+        assert_eq!([v[0], v[1], v[2]], want, "{what}: pixel {i}");
+    }
+}
+
+/// A buffer that adds 1 to its previous value holds exactly f at frame f (the value the
+/// pass reads), and f + 1 after it; on both visibility paths (Vulkan 64-bit, GL 32-bit).
+#[test]
+fn a_counter_holds_f_at_frame_f() {
+    for gpu in [gpu(), gl_gpu()].into_iter().flatten() {
+        let mut s = pass_session(&gpu, &counter("1.0", ""), (40, 30));
+        for f in 0..6u32 {
+            run_frame(&mut s, f);
+            let b = s.renderer.read_pass_buffer(0).unwrap();
+            assert_eq!(b.len(), 40 * 30);
+            every_pixel(&b, [f as f32 + 1.0, f as f32, f as f32], &format!("{} frame {f}", gpu.info.name));
+        }
+    }
+}
+
+/// A reload with the same passes keeps the buffers; one that adds a pass clears them;
+/// a new size clears them too.
+#[test]
+fn reload_keeps_the_buffers_when_the_layout_is_the_same() {
+    let Some(gpu) = gpu() else { return };
+    let mut s = pass_session(&gpu, &counter("1.0", ""), (32, 24));
+    for f in 0..3 {
+        run_frame(&mut s, f);
+    }
+    reload(&mut s, &counter("10.0", ""));
+    run_frame(&mut s, 3);
+    let b = s.renderer.read_pass_buffer(0).unwrap();
+    every_pixel(&b, [13.0, 3.0, 3.0], "same layout: kept");
+    let with_b = counter("10.0", "fn buffer_b(p: Pass) -> vec4<f32> { return vec4<f32>(1.0); }\n");
+    reload(&mut s, &with_b);
+    run_frame(&mut s, 4);
+    every_pixel(&s.renderer.read_pass_buffer(0).unwrap(), [10.0, 0.0, 4.0], "a pass added: cleared");
+    run_frame(&mut s, 5);
+    every_pixel(&s.renderer.read_pass_buffer(0).unwrap(), [20.0, 10.0, 5.0], "kept again");
+    s.renderer.resize(16, 12).unwrap();
+    run_frame(&mut s, 6);
+    let b = s.renderer.read_pass_buffer(0).unwrap();
+    assert_eq!(b.len(), 16 * 12);
+    every_pixel(&b, [10.0, 0.0, 6.0], "resized: cleared");
+    s.renderer.reset_passes();
+    run_frame(&mut s, 7);
+    every_pixel(&s.renderer.read_pass_buffer(0).unwrap(), [10.0, 0.0, 7.0], "reset: cleared");
+}
+
+/// life.wgsl's seed, ported: the same integer hash.
+fn life_seed(x: i32, y: i32, soup: f32) -> bool {
+    let glider = (x == 2 && y == 1) || (x == 3 && y == 2) || (y == 3 && (1..=3).contains(&x));
+    let mut h = (x as u32).wrapping_mul(73856093) ^ (y as u32).wrapping_mul(19349663);
+    h = (h ^ (h >> 16)).wrapping_mul(0x45d9f3b);
+    h = (h ^ (h >> 16)).wrapping_mul(0x45d9f3b);
+    h ^= h >> 16;
+    let block = (14..58).contains(&x) && (14..58).contains(&y);
+    glider || (block && ((h & 0xffff) as f32 / 65536.0) < soup)
+}
+
+fn life_step(g: &[bool]) -> Vec<bool> {
+    let at = |x: i32, y: i32| g[(y.rem_euclid(64) * 64 + x.rem_euclid(64)) as usize];
+    (0..64 * 64)
+        .map(|i| {
+            let (x, y) = (i % 64, i / 64);
+            let n = (-1..=1)
+                .flat_map(|dy| (-1..=1).map(move |dx| (dx, dy)))
+                .filter(|&(dx, dy)| (dx, dy) != (0, 0) && at(x + dx, y + dy))
+                .count();
+            n == 3 || (at(x, y) && n == 2)
+        })
+        .collect()
+}
+
+/// life.wgsl after frames 0..=4 (the seed, then four generations): every cell of the
+/// 64×64 grid equals a CPU Game of Life from the same seed, and the glider has moved one
+/// cell right and one down.
+#[test]
+fn life_glider_moves_one_cell_diagonally_in_four_frames() {
+    let Some(gpu) = gpu() else { return };
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("playground/life.wgsl");
+    let user = UserShader::load(&path).unwrap();
+    let (w, h) = (96u32, 72u32);
+    let mut s = pass_session(&gpu, &user, (w, h));
+    let mut cpu: Vec<bool> = (0..64 * 64).map(|i| life_seed(i % 64, i / 64, 0.35)).collect();
+    let glider0: Vec<(i32, i32)> = (0..64 * 64)
+        .filter(|&i| cpu[i as usize] && i % 64 < 8 && i / 64 < 8)
+        .map(|i| (i % 64, i / 64))
+        .collect();
+    assert_eq!(glider0.len(), 5, "the seed has a glider");
+    for f in 0..=4u32 {
+        run_frame(&mut s, f);
+        if f > 0 {
+            cpu = life_step(&cpu);
+        }
+        let b = s.renderer.read_pass_buffer(0).unwrap();
+        let gpu_cells: Vec<bool> = (0..64 * 64)
+            .map(|i| b[((i / 64) * w as i32 + i % 64) as usize][0] == 1.0)
+            .collect();
+        let differ = gpu_cells.iter().zip(&cpu).filter(|(a, b)| a != b).count();
+        assert_eq!(differ, 0, "generation {f}: {differ} cells differ from the CPU's");
+        if f == 4 {
+            let glider4: Vec<(i32, i32)> = (0..64 * 64)
+                .filter(|&i| gpu_cells[i as usize] && i % 64 < 10 && i / 64 < 10)
+                .map(|i| (i % 64, i / 64))
+                .collect();
+            let moved: Vec<(i32, i32)> = glider0.iter().map(|&(x, y)| (x + 1, y + 1)).collect();
+            assert_eq!(glider4, moved, "the glider after four generations");
+        }
+    }
+}
+
+fn rastertoy(args: &[&str]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_rastertoy"));
+    c.current_dir(env!("CARGO_MANIFEST_DIR")).args(args);
+    for var in ["SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"] {
+        c.env_remove(var);
+    }
+    c.output().expect("run rastertoy")
+}
+
+fn ok(o: &Output) -> String {
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(o.status.success(), "{err}");
+    err
+}
+
+fn fresh(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("passes").join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn frame_bytes(dir: &Path, n: u32) -> Vec<Vec<u8>> {
+    (0..n)
+        .map(|f| std::fs::read(dir.join(format!("f_{f:02}.png"))).unwrap())
+        .collect()
+}
+
+/// life.wgsl's frames 0–7 differ from each other, and two runs write the same bytes.
+#[test]
+fn life_frames_differ_and_two_runs_are_identical() {
+    if gpu().is_none() {
+        return;
+    }
+    let runs: Vec<Vec<Vec<u8>>> = ["one", "two"]
+        .iter()
+        .map(|run| {
+            let dir = fresh(&format!("life-{run}"));
+            let out = dir.join("f_##.png");
+            ok(&rastertoy(&[
+                "render",
+                "playground/life.wgsl",
+                "--size",
+                "96x72",
+                "--frames",
+                "0-7",
+                "-o",
+                out.to_str().unwrap(),
+            ]));
+            frame_bytes(&dir, 8)
+        })
+        .collect();
+    assert!(runs[0] == runs[1], "two runs differ");
+    let pixels: Vec<image::RgbaImage> = runs[0]
+        .iter()
+        .map(|b| image::load_from_memory(b).unwrap().to_rgba8())
+        .collect();
+    for a in 0..8 {
+        for b in a + 1..8 {
+            assert!(pixels[a] != pixels[b], "frames {a} and {b} are the same picture");
+        }
+    }
+}
+
+/// A sharded sequence of a stateful shader runs the frames before its chunk, so each
+/// shard's frames equal the unsharded run's, byte for byte; it says so.
+#[test]
+fn shards_of_a_stateful_shader_replay_the_frames_before_them() {
+    if gpu().is_none() {
+        return;
+    }
+    let whole = fresh("trail-whole");
+    let args = |dir: &Path| {
+        vec![
+            "render".to_string(),
+            "playground/trail.wgsl".into(),
+            "--size".into(),
+            "64x48".into(),
+            "--frames".into(),
+            "0-8".into(),
+            "-o".into(),
+            dir.join("f_##.png").to_string_lossy().to_string(),
+        ]
+    };
+    let a = args(&whole);
+    ok(&rastertoy(&a.iter().map(String::as_str).collect::<Vec<_>>()));
+    let want = frame_bytes(&whole, 9);
+    let parts = fresh("trail-shards");
+    let mut said = false;
+    for k in 1..=3 {
+        let mut a = args(&parts);
+        a.extend(["--shard".into(), format!("{k}/3")]);
+        let err = ok(&rastertoy(&a.iter().map(String::as_str).collect::<Vec<_>>()));
+        said |= err.contains("frames before and between the requested ones are run without being written");
+    }
+    assert!(said, "a shard after the first says it replays");
+    assert!(frame_bytes(&parts, 9) == want, "the shards' frames differ from the whole run's");
+}
+
+/// The box filter of `img` by `k`×`k` blocks, per channel, in 0..255 floats.
+fn box_filter(img: &image::RgbaImage, k: u32) -> Vec<[f32; 3]> {
+    let (w, h) = (img.width() / k, img.height() / k);
+    let mut out = vec![[0f32; 3]; (w * h) as usize];
+    for y in 0..img.height() {
+        for x in 0..img.width() {
+            let p = img.get_pixel(x, y).0;
+            let o = &mut out[((y / k) * w + x / k) as usize];
+            for c in 0..3 {
+                o[c] += p[c] as f32 / (k * k) as f32;
+            }
+        }
+    }
+    out
+}
+
+fn worst(img: &image::RgbaImage, reference: &[[f32; 3]]) -> (f32, f32) {
+    let mut worst = 0f32;
+    let mut sum = 0f32;
+    for (p, r) in img.pixels().zip(reference) {
+        let d = (0..3).map(|c| (p.0[c] as f32 - r[c]).abs()).fold(0.0, f32::max);
+        worst = worst.max(d);
+        sum += d;
+    }
+    (worst, sum / reference.len() as f32)
+}
+
+/// accumulate.wgsl after 64 frames is the 8×8-supersampled picture (rendered at 8× the
+/// size, jitter off, box-filtered down) to within a few levels, where one frame alone
+/// is far from it at the edges.
+#[test]
+fn accumulated_frames_converge_to_the_supersampled_picture() {
+    if gpu().is_none() {
+        return;
+    }
+    let dir = fresh("accumulate");
+    let render = |name: &str, extra: &[&str]| {
+        let out = dir.join(name);
+        let mut a = vec!["render", "playground/accumulate.wgsl", "-o", out.to_str().unwrap()];
+        a.extend_from_slice(extra);
+        ok(&rastertoy(&a));
+        image::open(&out).unwrap().to_rgba8()
+    };
+    let big = render("ss.png", &["--size", "512x384", "--set", "jitter=0", "--set", "show=1"]);
+    let reference = box_filter(&big, 8);
+    let accumulated = render("acc.png", &["--size", "64x48", "--frames", "63-63"]);
+    let single = render("one.png", &["--size", "64x48", "--set", "show=1"]);
+    let (acc_worst, acc_mean) = worst(&accumulated, &reference);
+    let (one_worst, one_mean) = worst(&single, &reference);
+    eprintln!("accumulated: worst {acc_worst:.1}, mean {acc_mean:.2}; one frame: worst {one_worst:.1}, mean {one_mean:.2}");
+    assert!(acc_worst <= 6.0 && acc_mean <= 0.6, "accumulated: worst {acc_worst}, mean {acc_mean}");
+    assert!(one_worst > 60.0, "one frame is already close ({one_worst}): the test could not fail");
+}
+
+/// The passes are refused where they cannot run, with the reason, never drawn wrong.
+#[test]
+fn passes_are_refused_where_they_cannot_run() {
+    if gpu().is_none() {
+        return;
+    }
+    let dir = fresh("refused");
+    let out = dir.join("x.png");
+    let o = rastertoy(&[
+        "render",
+        "playground/life.wgsl",
+        "--raster",
+        "hardware",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(err.contains("run on the compute path only"), "{err}");
+    let o = rastertoy(&[
+        "render",
+        "playground/life.wgsl",
+        "--size",
+        "300x200",
+        "--tile-size",
+        "128x128",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "a poster in tiles ran the passes");
+    assert!(err.contains("a poster in tiles cannot run them"), "{err}");
+    assert!(!out.exists());
+}
+
+fn compose_error(src: &str) -> Vec<rastertoy::Diagnostic> {
+    let user = UserShader {
+        name: "user.wgsl".into(),
+        text: src.into(),
+    };
+    rastertoy::raster::compose(&user, Default::default(), Raster::Compute).expect_err("an error")
+}
+
+/// fragment() runs inside the resolve, before the passes: reading their inputs there is
+/// an error at the function's name in the user's file, which says where to read them.
+#[test]
+fn fragment_cannot_read_the_pass_inputs() {
+    let d = compose_error(
+        "fn helper() -> f32 { return load_channel(BUFFER_A, vec2<i32>(0), ADDRESS_CLAMP).x; }\n\
+         fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(helper()); }\n",
+    );
+    assert_eq!(d.len(), 1, "{}", rastertoy::Diagnostics(d.clone()));
+    assert_eq!(d[0].file, "user.wgsl");
+    assert_eq!((d[0].start.line, d[0].start.column), (2, 4), "{}", rastertoy::Diagnostics(d.clone()));
+    assert!(d[0].message.contains("`fragment` reads a pass input"), "{}", d[0].message);
+    assert!(d[0].notes.iter().any(|n| n.contains("fn image(p: Pass)")));
+}
+
+/// A pass with the wrong signature is named with the one it must have.
+#[test]
+fn a_pass_with_the_wrong_signature_says_which() {
+    let d = compose_error(
+        "fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(1.0); }\n\
+         fn buffer_b(p: Pass) -> f32 { return 1.0; }\n",
+    );
+    let all = rastertoy::Diagnostics(d.clone()).to_string();
+    assert_eq!(d[0].file, "user.wgsl", "{all}");
+    assert_eq!(d[0].start.line, 2, "{all}");
+    assert!(d[0].message.contains("`buffer_b` must be `fn buffer_b(in: Pass) -> vec4<f32>`"), "{all}");
+}
