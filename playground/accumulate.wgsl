@@ -8,14 +8,17 @@
 // spread over its area, a box filter. Buffer B remembers the camera: when it moves (drag
 // in the window) the sum starts again.
 //
-// Try:  `show = 1` for this frame alone (one jittered sample a pixel: the staircases);
+// The left half shows this frame alone (one sample a pixel, jittered: the staircases
+// shimmer), the right half the mean so far.
+//
+// Try:  `show = 0` for the mean on the whole screen, `show = 1` for this frame alone;
 //       `jitter = 0` to see that without the offsets the sum converges to the aliased
 //       picture; `render … --frames 0-63 -o taa_##.png` and watch it settle
 //
-// rastertoy: --mesh builtin:icosphere:1 --eye 0.6,0.5,2.2
+// rastertoy: --mesh builtin:icosphere:1 --eye 0.6,0.5,3.0
 
 // @param jitter: f32 = 1.0 range(0, 1)
-// @param show: u32 = 0 range(0, 1)
+// @param show: u32 = 2 range(0, 2)
 
 fn vertex(in: VertexInput) -> VertexOutput {
     var out = default_vertex(in);
@@ -44,5 +47,8 @@ fn image(p: Pass) -> vec4<f32> {
     let c = vec2<i32>(p.pixel);
     let sum = load_channel(BUFFER_A, c, ADDRESS_CLAMP);
     let mean = vec4<f32>(sum.rgb / max(sum.a, 1.0), 1.0);
-    return select(mean, load_channel(SCENE_COLOR, c, ADDRESS_CLAMP), params.show == 1u);
+    let single = params.show == 1u || (params.show == 2u && p.uv.x < 0.5);
+    let line = params.show == 2u && c.x == i32(globals.resolution.x * 0.5);
+    let shown = select(mean, load_channel(SCENE_COLOR, c, ADDRESS_CLAMP), single);
+    return select(shown, vec4<f32>(1.0), line);
 }

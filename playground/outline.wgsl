@@ -12,7 +12,7 @@
 //       `width` for thicker lines (neighbours that far away); `bands` for more or fewer
 //       tones; --mesh builtin:torus, or a mesh of your own
 //
-// rastertoy: --mesh builtin:torus --eye 0,1.7,2.4
+// rastertoy: --mesh builtin:torus --eye 0,2.1,3.0
 
 // @param bands: f32 = 3.0 range(1, 8)
 // @param depth_step: f32 = 0.05 range(0.001, 0.5)

@@ -10,7 +10,7 @@
 //       trail a little each frame (the mean of a pixel's neighbours, ADDRESS_CLAMP)
 //       render it: --frames 0-59 --fps 30 -o trail.gif
 //
-// rastertoy: --mesh builtin:icosphere:2 --eye 0,0,4.5
+// rastertoy: --mesh builtin:icosphere:2 --eye 0,0,3.4
 
 // @param decay: f32 = 0.92 range(0, 1)
 // @param speed: f32 = 1.5 range(0, 5)

@@ -11,5 +11,8 @@ for f in playground/*.wgsl; do
   panels=$(grep -m1 '^// @panels' "$f" | tr -cd '|' | wc -c || true)
   count=$((panels + 1))
   if grep -q '^// rastertoy:.*--visibility both' "$f"; then count=$((count * 2)); fi
-  "$bin" render "$f" --size "$((240 * count))x180" -o "playground/thumbs/$n.png"
+  # a shader with buffer passes shows its state after 64 frames (frames 0-62 run first)
+  frames=0-0
+  if grep -q '^fn buffer_' "$f"; then frames=63-63; fi
+  "$bin" render "$f" --size "$((240 * count))x180" --frames "$frames" -o "playground/thumbs/$n.png"
 done

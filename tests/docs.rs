@@ -35,6 +35,47 @@ fn shader_api_doc_covers_the_prelude() {
     assert!(missing.is_empty(), "docs/shader-api.md does not mention: {missing:?}");
 }
 
+/// It names every public function, constant, struct and field of the screen passes' API
+/// (src/raster/passes.wgsl, composed after the prelude on both paths).
+#[test]
+fn shader_api_doc_covers_the_passes() {
+    let doc = include_str!("../docs/shader-api.md");
+    let api = include_str!("../src/raster/passes.wgsl");
+    let mut missing = Vec::new();
+    let mut in_struct = false;
+    for line in api.lines().map(str::trim) {
+        if line.starts_with("//") {
+            continue;
+        }
+        let word = |prefix: &str| {
+            line.strip_prefix(prefix)
+                .map(|r| r.split(|c: char| !(c.is_alphanumeric() || c == '_')).next().unwrap_or("").to_string())
+        };
+        if let Some(name) = word("fn ").filter(|n| !n.starts_with("rt_")) {
+            if !doc.contains(&format!("`{name}(")) {
+                missing.push(format!("fn {name}"));
+            }
+        } else if let Some(name) = word("const ") {
+            if !doc.contains(&format!("`{name}`")) {
+                missing.push(format!("const {name}"));
+            }
+        } else if let Some(name) = word("struct ") {
+            in_struct = true;
+            if !doc.contains(&format!("`{name}")) {
+                missing.push(format!("struct {name}"));
+            }
+        } else if line.starts_with('}') {
+            in_struct = false;
+        } else if in_struct {
+            let field = line.split(':').next().unwrap_or("").trim();
+            if !field.is_empty() && !doc.contains(&format!("`{field}`")) {
+                missing.push(format!("field {field}"));
+            }
+        }
+    }
+    assert!(missing.is_empty(), "docs/shader-api.md does not mention: {missing:?}");
+}
+
 /// A user's clone has only the repository: the README, docs/ and the playground link
 /// and point only inside it (or to the web).
 #[test]

@@ -306,7 +306,7 @@ fn accumulated_frames_converge_to_the_supersampled_picture() {
     };
     let big = render("ss.png", &["--size", "512x384", "--set", "jitter=0", "--set", "show=1"]);
     let reference = box_filter(&big, 8);
-    let accumulated = render("acc.png", &["--size", "64x48", "--frames", "63-63"]);
+    let accumulated = render("acc.png", &["--size", "64x48", "--frames", "63-63", "--set", "show=0"]);
     let single = render("one.png", &["--size", "64x48", "--set", "show=1"]);
     let (acc_worst, acc_mean) = worst(&accumulated, &reference);
     let (one_worst, one_mean) = worst(&single, &reference);

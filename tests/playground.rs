@@ -85,6 +85,11 @@ playground_golden!(perspective_correction, "perspective");
 playground_golden!(magnification, "magnification");
 playground_golden!(minification, "minification");
 playground_golden!(texture_mapping, "texture");
+// the screen passes: the state after nine frames (frames 0-7 run first)
+playground_golden!(life, "life", "--frames", "8-8");
+playground_golden!(outline, "outline");
+playground_golden!(accumulate, "accumulate", "--frames", "8-8");
+playground_golden!(trail, "trail", "--frames", "8-8");
 playground_golden!(
     uv_view,
     "texture",

@@ -7,7 +7,7 @@ mod x11;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
-use x11::{bin, ci, display, grab, tmp, wait_pixel, App, Display};
+use x11::{bin, ci, display, grab, tmp, wait_pixel, wait_pixel_for, App, Display};
 
 fn headless(args: &[&str], out: &Path) -> image::RgbaImage {
     let mut a = vec!["render"];
@@ -208,14 +208,46 @@ fn every_playground_shader_opens_in_the_window() {
     for s in shaders {
         let rel = s.strip_prefix(root).unwrap().to_str().unwrap().to_string();
         let name = s.file_stem().unwrap().to_string_lossy().to_string();
-        assert_window_matches_render(&d, &rel, &[], &name);
+        let text = std::fs::read_to_string(&s).unwrap();
+        if text.contains("globals.time") {
+            // the window's time is the clock's: it opens and draws, without a twin
+            assert_window_opens(&d, &rel, &name);
+        } else if text.contains("\nfn buffer_") {
+            // the screenshot after three frames is frame 2: its state after frames 0 and 1
+            assert_window_matches(&d, &rel, &[], &["--frames", "2-2"], &name);
+        } else {
+            assert_window_matches_render(&d, &rel, &[], &name);
+        }
     }
+}
+
+/// Opens `shader` in the window for three frames and checks that it drew something
+/// (a screenshot that is not one colour).
+fn assert_window_opens(d: &Display, shader: &str, name: &str) {
+    let shot = tmp(&format!("window-{name}.png"));
+    let o = Command::new(bin())
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args([shader, "--size", "160x120", "--exit-after", "3", "--hide-overlay", "--screenshot"])
+        .arg(&shot)
+        .env("DISPLAY", &d.name)
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{shader} did not open: {}", String::from_utf8_lossy(&o.stderr));
+    let img = image::open(&shot).unwrap().to_rgba8();
+    let first = *img.get_pixel(0, 0);
+    assert!(img.pixels().any(|p| *p != first), "{shader}: the window shows one colour");
 }
 
 /// Opens `shader` with `extra` options in the window (3 frames, overlay hidden) and
 /// checks its screenshot against `render` with the same options, byte for byte. The
 /// shaders used read neither the time nor the date, which differ between frames.
 fn assert_window_matches_render(d: &Display, shader: &str, extra: &[&str], name: &str) {
+    assert_window_matches(d, shader, extra, &[], name)
+}
+
+/// [`assert_window_matches_render`], with `render_only` given to `render` alone.
+fn assert_window_matches(d: &Display, shader: &str, extra: &[&str], render_only: &[&str], name: &str) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let shot = tmp(&format!("window-{name}.png"));
     let out = tmp(&format!("render-{name}.png"));
@@ -244,6 +276,7 @@ fn assert_window_matches_render(d: &Display, shader: &str, extra: &[&str], name:
     );
     let mut render_args = vec!["render", shader, "--size", "160x120", "-o", out.to_str().unwrap()];
     render_args.extend_from_slice(extra);
+    render_args.extend_from_slice(render_only);
     let o = Command::new(bin())
         .current_dir(root)
         .args(&render_args)
@@ -455,4 +488,45 @@ fn the_shaders_keyboard_follows_the_keys() {
     wait_pixel(&d.name, 400, 300, "T toggled on", &app, is([0, 0, 255]));
     x11::key(&d.name, "t");
     wait_pixel(&d.name, 400, 300, "T toggled off", &app, is([0, 255, 0]));
+}
+
+/// A resize clears the screen passes' buffers: a buffer that counts the frames shows a
+/// count past 200, then, after the window is resized, a count that started again.
+#[test]
+fn a_resize_clears_the_pass_buffers() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let dir = tmp("pass-resize");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("count.wgsl");
+    // green, with the frames counted in buffer A as red (n/255, to 255)
+    std::fs::write(
+        &file,
+        "fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(0.0, 0.0, 1.0, 1.0); }\n\
+         fn buffer_a(p: Pass) -> vec4<f32> {\n    \
+             return load_channel(BUFFER_A, vec2<i32>(p.pixel), ADDRESS_CLAMP) + vec4<f32>(1.0);\n}\n\
+         fn image(p: Pass) -> vec4<f32> {\n    \
+             let n = load_channel(BUFFER_A, vec2<i32>(p.pixel), ADDRESS_CLAMP).x;\n    \
+             return vec4<f32>(min(n, 255.0) / 255.0, 1.0, 0.0, 1.0);\n}\n",
+    )
+    .unwrap();
+    let Some(d) = x11::private_display(800, 600) else {
+        return;
+    };
+    if grab(&d.name).is_none() {
+        return;
+    }
+    let args = ["run", file.to_str().unwrap(), "--size", "320x240"];
+    let app = App::start_in(&d.name, &args, Some(&dir), &[]);
+    let counted = |p: [u8; 3]| p[1] == 255 && p[2] == 0 && p[0] >= 200;
+    wait_pixel_for(&d.name, 100, 100, "200 frames counted", &app, Duration::from_secs(120), counted);
+    assert!(
+        x11::xdotool(&d.name, &["search", "--name", "rastertoy", "windowsize", "%@", "400", "300"]),
+        "xdotool cannot resize the window"
+    );
+    wait_pixel(&d.name, 100, 100, "the count started again after the resize", &app, |p| {
+        p[1] == 255 && p[2] == 0 && p[0] < 150
+    });
 }
