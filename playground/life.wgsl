@@ -9,8 +9,9 @@
 // ring, so that its cells are about square), and the pattern runs on without a seam. A cleared buffer (the first frame, R, a resize) is seeded
 // again: the same soup of random cells every time, and a glider at the top-left.
 //
-// Try:  hold the left button and drag over the mesh: you paint live cells where the
-//       pointer touches the surface (scene() gives the uv under the mouse)
+// Try:  Shift + drag over the mesh (a plain drag turns the camera, and paints too): you
+//       paint live cells where the pointer touches the surface (scene() gives the uv
+//       under the mouse)
 //       R for a new start; --mesh builtin:cube (each face shows the whole grid)
 //       `soup` for a denser or sparser start
 //

@@ -491,7 +491,8 @@ fn the_shaders_keyboard_follows_the_keys() {
 }
 
 /// A resize clears the screen passes' buffers: a buffer that counts the frames shows a
-/// count past 200, then, after the window is resized, a count that started again.
+/// count past 200, then, after the window is resized, a count that started again; R
+/// clears them as well.
 #[test]
 fn a_resize_clears_the_pass_buffers() {
     if common::gpu().is_none() {
@@ -526,7 +527,58 @@ fn a_resize_clears_the_pass_buffers() {
         x11::xdotool(&d.name, &["search", "--name", "rastertoy", "windowsize", "%@", "400", "300"]),
         "xdotool cannot resize the window"
     );
-    wait_pixel(&d.name, 100, 100, "the count started again after the resize", &app, |p| {
-        p[1] == 255 && p[2] == 0 && p[0] < 150
-    });
+    let again = |p: [u8; 3]| p[1] == 255 && p[2] == 0 && p[0] < 150;
+    wait_pixel(&d.name, 100, 100, "the count started again after the resize", &app, again);
+    // R clears them too
+    wait_pixel_for(&d.name, 100, 100, "200 frames counted again", &app, Duration::from_secs(120), counted);
+    assert!(x11::key(&d.name, "r"));
+    wait_pixel(&d.name, 100, 100, "the count started again after R", &app, again);
+}
+
+/// life.wgsl paints live cells where Shift + drag touches the mesh: scene() gives the
+/// uv under the pointer, and the cells there turn yellow (with no soup, none were).
+#[test]
+fn life_paints_cells_under_the_pointer() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let Some(d) = x11::private_display(800, 600) else {
+        return;
+    };
+    if grab(&d.name).is_none() {
+        return;
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let args = ["run", "playground/life.wgsl", "--size", "640x480", "--hide-overlay", "--set", "soup=0"];
+    let app = App::start_in(&d.name, &args, Some(root), &[]);
+    // the torus's near side, below the hole
+    let (x, y) = (320u32, 420u32);
+    let yellow = |img: &image::RgbImage| {
+        (x - 40..x + 40)
+            .flat_map(|px| (y - 25..y + 25).map(move |py| (px, py)))
+            .filter(|&(px, py)| {
+                let p = img.get_pixel(px, py).0;
+                p[0] > 120 && p[1] > 90 && p[2] < 90
+            })
+            .count()
+    };
+    // the mesh is drawn (its lit grey-blue), with no live cells near the pointer
+    let before = wait_pixel(&d.name, x, y, "the torus under the pointer", &app, |p| p[2] > 40);
+    assert_eq!(yellow(&before), 0, "live cells before any painting");
+    let (xs, ys, x2) = (x.to_string(), y.to_string(), (x + 20).to_string());
+    assert!(x11::xdotool(
+        &d.name,
+        &["mousemove", &xs, &ys, "keydown", "shift", "mousedown", "1", "mousemove", &x2, &ys]
+    ));
+    let deadline = Instant::now() + Duration::from_secs(30);
+    let mut painted = 0;
+    while Instant::now() < deadline && painted < 20 {
+        painted = yellow(&grab(&d.name).unwrap());
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    assert!(x11::xdotool(&d.name, &["mouseup", "1", "keyup", "shift"]));
+    assert!(painted >= 20, "{painted} yellow pixels near the pointer while painting; app said: {}", app.log());
+    // the camera stayed: the drag did not orbit (the hole is still at the centre)
+    let after = grab(&d.name).unwrap();
+    assert!(after.get_pixel(320, 240).0[2] < 60, "the camera moved: {:?}", after.get_pixel(320, 240).0);
 }

@@ -349,7 +349,7 @@ fn controls(ctx: &egui::Context, p: &mut Playground) {
                 ui.collapsing("keys", |ui| {
                     ui.label(
                         egui::RichText::new(
-                            "drag: orbit · right/middle drag: pan · wheel: zoom\n\
+                            "drag: orbit · Shift+drag: the shader's mouse only · right/middle drag: pan · wheel: zoom\n\
                      R: reset (camera, pass buffers, frame count) · Space: pause · ←/→: step\n\
                      S or F12: screenshot · Ctrl+click: inspect a pixel\n\
                      F1 or Tab: this overlay · Esc: quit",

@@ -63,6 +63,7 @@ struct App {
     dragging: Option<MouseButton>,
     last_cursor: Option<Vec2>,
     ctrl: bool,
+    shift: bool,
     last_present: Instant,
     /// an input event since the last present (the overlay may have changed)
     input: bool,
@@ -104,6 +105,7 @@ pub fn run(opts: RunOptions) -> Result<(), WindowError> {
         dragging: None,
         last_cursor: None,
         ctrl: false,
+        shift: false,
         last_present: Instant::now(),
         input: true,
         presented: 0,
@@ -373,7 +375,10 @@ impl ApplicationHandler for App {
                 }
             }
             WindowEvent::RedrawRequested => {}
-            WindowEvent::ModifiersChanged(m) => self.ctrl = m.state().control_key(),
+            WindowEvent::ModifiersChanged(m) => {
+                self.ctrl = m.state().control_key();
+                self.shift = m.state().shift_key();
+            }
             WindowEvent::KeyboardInput { event, .. } if !egui_wants && event.state == ElementState::Pressed => {
                 self.key(&event.logical_key, event_loop)
             }
@@ -385,7 +390,8 @@ impl ApplicationHandler for App {
                 if let (Some(last), Some(button)) = (self.last_cursor, self.dragging) {
                     let d = p - last;
                     match button {
-                        MouseButton::Left if !self.ctrl => playground.handle(Action::Orbit(d, height)),
+                        // Shift: the drag is the shader's mouse alone (painting in life.wgsl)
+                        MouseButton::Left if !self.ctrl && !self.shift => playground.handle(Action::Orbit(d, height)),
                         MouseButton::Right | MouseButton::Middle => playground.handle(Action::Pan(d, height)),
                         _ => {}
                     }
