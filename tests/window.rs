@@ -492,9 +492,10 @@ fn the_shaders_keyboard_follows_the_keys() {
 
 /// A resize clears the screen passes' buffers: a buffer that counts the frames shows a
 /// count past 200, then, after the window is resized, a count that started again; R
-/// clears them as well.
+/// clears them as well. A hot reload with the same passes keeps them, one that adds a
+/// pass clears them.
 #[test]
-fn a_resize_clears_the_pass_buffers() {
+fn pass_buffers_clear_on_resize_and_r_and_survive_a_reload() {
     if common::gpu().is_none() {
         return;
     }
@@ -502,17 +503,19 @@ fn a_resize_clears_the_pass_buffers() {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("count.wgsl");
-    // green, with the frames counted in buffer A as red (n/255, to 255)
-    std::fs::write(
-        &file,
-        "fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(0.0, 0.0, 1.0, 1.0); }\n\
-         fn buffer_a(p: Pass) -> vec4<f32> {\n    \
-             return load_channel(BUFFER_A, vec2<i32>(p.pixel), ADDRESS_CLAMP) + vec4<f32>(1.0);\n}\n\
-         fn image(p: Pass) -> vec4<f32> {\n    \
-             let n = load_channel(BUFFER_A, vec2<i32>(p.pixel), ADDRESS_CLAMP).x;\n    \
-             return vec4<f32>(min(n, 255.0) / 255.0, 1.0, 0.0, 1.0);\n}\n",
-    )
-    .unwrap();
+    // green, with the frames counted in buffer A as red (n/255, to 255), blue `mark`/255,
+    // and `extra` after it
+    let count = |mark: u32, extra: &str| {
+        format!(
+            "fn fragment(in: Fragment) -> vec4<f32> {{ return vec4<f32>(0.0, 0.0, 1.0, 1.0); }}\n\
+             fn buffer_a(p: Pass) -> vec4<f32> {{\n    \
+                 return load_channel(BUFFER_A, vec2<i32>(p.pixel), ADDRESS_CLAMP) + vec4<f32>(1.0);\n}}\n\
+             fn image(p: Pass) -> vec4<f32> {{\n    \
+                 let n = load_channel(BUFFER_A, vec2<i32>(p.pixel), ADDRESS_CLAMP).x;\n    \
+                 return vec4<f32>(min(n, 255.0) / 255.0, 1.0, {mark}.0 / 255.0, 1.0);\n}}\n{extra}"
+        )
+    };
+    std::fs::write(&file, count(0, "")).unwrap();
     let Some(d) = x11::private_display(800, 600) else {
         return;
     };
@@ -521,18 +524,25 @@ fn a_resize_clears_the_pass_buffers() {
     }
     let args = ["run", file.to_str().unwrap(), "--size", "320x240"];
     let app = App::start_in(&d.name, &args, Some(&dir), &[]);
-    let counted = |p: [u8; 3]| p[1] == 255 && p[2] == 0 && p[0] >= 200;
+    let counted = |p: [u8; 3]| p[1] == 255 && p[2] <= 2 && p[0] >= 200;
     wait_pixel_for(&d.name, 100, 100, "200 frames counted", &app, Duration::from_secs(120), counted);
     assert!(
         x11::xdotool(&d.name, &["search", "--name", "rastertoy", "windowsize", "%@", "400", "300"]),
         "xdotool cannot resize the window"
     );
-    let again = |p: [u8; 3]| p[1] == 255 && p[2] == 0 && p[0] < 150;
+    let again = |p: [u8; 3]| p[1] == 255 && p[2] <= 2 && p[0] < 150;
     wait_pixel(&d.name, 100, 100, "the count started again after the resize", &app, again);
     // R clears them too
     wait_pixel_for(&d.name, 100, 100, "200 frames counted again", &app, Duration::from_secs(120), counted);
     assert!(x11::key(&d.name, "r"));
     wait_pixel(&d.name, 100, 100, "the count started again after R", &app, again);
+    // a reload with the same passes keeps the count; one that adds a pass clears it
+    wait_pixel_for(&d.name, 100, 100, "200 frames counted after R", &app, Duration::from_secs(120), counted);
+    std::fs::write(&file, count(1, "")).unwrap();
+    wait_pixel(&d.name, 100, 100, "the reload kept the count", &app, |p| p[2] == 1 && p[0] >= 200);
+    let with_b = "fn buffer_b(p: Pass) -> vec4<f32> { return vec4<f32>(1.0); }\n";
+    std::fs::write(&file, count(2, with_b)).unwrap();
+    wait_pixel(&d.name, 100, 100, "a new pass cleared the count", &app, |p| p[2] == 2 && p[0] < 150);
 }
 
 /// life.wgsl paints live cells where Shift + drag touches the mesh: scene() gives the
