@@ -231,6 +231,7 @@ pub fn json_report(
     scenes: &[SceneResult],
     sweep: &[SweepResult],
     reload_ms: &[f64],
+    reload_ablation: &[(&str, Vec<f64>)],
 ) -> Value {
     let reload = if reload_ms.is_empty() {
         Value::Null
@@ -251,5 +252,14 @@ pub fn json_report(
         "scenes": scenes.iter().map(SceneResult::json).collect::<Vec<_>>(),
         "scaling": sweep.iter().map(SweepResult::json).collect::<Vec<_>>(),
         "hot_reload": reload,
+        "hot_reload_ablation": reload_ablation
+            .iter()
+            .map(|(label, ms)| json!({
+                "variant": label,
+                "saves": ms.len(),
+                "median_ms": super::percentile(ms, 50.0),
+                "p95_ms": super::percentile(ms, 95.0),
+            }))
+            .collect::<Vec<_>>(),
     })
 }

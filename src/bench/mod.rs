@@ -14,7 +14,7 @@ mod scenes;
 pub use measure::{
     ablation_variants, json_report, measure_scene, measure_sweep, prepare, BenchConfig, SceneResult, SweepResult,
 };
-pub use reload::reload_latency;
+pub use reload::{reload_ablation, reload_latency, reload_latency_with};
 pub use scenes::{catalogue, overdraw_quads, sweep_cases, Scene};
 
 use crate::{frame_for, DrawOptions, Gpu, GpuError, Renderer};

@@ -3,7 +3,7 @@
 //! builds, this thread swaps and renders).
 
 use super::BenchError;
-use crate::live::watch::{HotReload, Inputs, Reload};
+use crate::live::watch::{HotReload, Inputs, Reload, ReloadTuning};
 use crate::session::{Session, SessionSpec};
 use crate::{Atomics, Gpu};
 use std::sync::Arc;
@@ -11,6 +11,16 @@ use std::time::{Duration, Instant};
 
 /// `saves` saves, each latency in milliseconds.
 pub fn reload_latency(gpu: &Arc<Gpu>, atomics: Atomics, saves: usize) -> Result<Vec<f64>, BenchError> {
+    reload_latency_with(gpu, atomics, saves, ReloadTuning::default())
+}
+
+/// [`reload_latency`] with the reload's optimisations as `tuning` says.
+pub fn reload_latency_with(
+    gpu: &Arc<Gpu>,
+    atomics: Atomics,
+    saves: usize,
+    tuning: ReloadTuning,
+) -> Result<Vec<f64>, BenchError> {
     let io = |what: &str| {
         let what = what.to_string();
         move |source| BenchError::Io { what, source }
@@ -39,6 +49,7 @@ pub fn reload_latency(gpu: &Arc<Gpu>, atomics: Atomics, saves: usize) -> Result<
     let caps = crate::shader::capabilities(gpu.device.features());
     let inputs = Inputs {
         shader: Some(file.clone()),
+        tuning,
         ..Default::default()
     };
     let hot = HotReload::start(inputs, vec![file.clone()], session.renderer.pipeline_builder(), caps)?;
@@ -65,4 +76,42 @@ pub fn reload_latency(gpu: &Arc<Gpu>, atomics: Atomics, saves: usize) -> Result<
     }
     let _ = std::fs::remove_dir_all(&dir);
     Ok(out)
+}
+
+/// The reload's ablation: each optimisation off in turn, the variants interleaved in
+/// `rounds` rounds of `saves` saves each (one run, so that the ratios compare like with
+/// like). The first save of each round is left out: it also opens the warm-up's device.
+/// Each row: its label and its latencies in milliseconds.
+pub fn reload_ablation(
+    gpu: &Arc<Gpu>,
+    atomics: Atomics,
+    saves: usize,
+    rounds: usize,
+) -> Result<Vec<(&'static str, Vec<f64>)>, BenchError> {
+    let on = ReloadTuning::default();
+    let variants = [
+        ("all on", on),
+        (
+            "fresh warm-up renderer",
+            ReloadTuning {
+                keep_warm_renderer: false,
+                ..on
+            },
+        ),
+        (
+            "serial build",
+            ReloadTuning {
+                parallel_build: false,
+                ..on
+            },
+        ),
+    ];
+    let mut rows: Vec<(&'static str, Vec<f64>)> = variants.iter().map(|(l, _)| (*l, Vec::new())).collect();
+    for _ in 0..rounds {
+        for (k, (_, tuning)) in variants.iter().enumerate() {
+            let ms = reload_latency_with(gpu, atomics, saves + 1, *tuning)?;
+            rows[k].1.extend(ms.into_iter().skip(1));
+        }
+    }
+    Ok(rows)
 }

@@ -183,6 +183,23 @@ pub fn bench(args: BenchArgs) -> Result<ExitCode> {
             );
         }
     }
+    let mut reload_ablation = Vec::new();
+    if !args.no_reload && args.ablation {
+        reload_ablation = bench::reload_ablation(&gpu, args.atomics, 10, 2)?;
+        println!();
+        println!("hot reload ablation (headless, interleaved rounds): median / p95 ms");
+        let base = reload_ablation
+            .first()
+            .map_or(1.0, |(_, ms)| bench::percentile(ms, 50.0));
+        for (label, ms) in &reload_ablation {
+            let median = bench::percentile(ms, 50.0);
+            println!(
+                "  {label:<24} {median:>7.1} / {:>7.1}  (all on takes {:.2}x this time)",
+                bench::percentile(ms, 95.0),
+                base / median
+            );
+        }
+    }
     println!();
     println!(
         "frame times: {}; the whole bench took {:.0} s",
@@ -190,7 +207,16 @@ pub fn bench(args: BenchArgs) -> Result<ExitCode> {
         started.elapsed().as_secs_f64()
     );
     if let Some(path) = &args.json {
-        let doc = bench::json_report(&gpu, atomics64, cfg.clock, cfg.frames, &results, &sweep, &reload);
+        let doc = bench::json_report(
+            &gpu,
+            atomics64,
+            cfg.clock,
+            cfg.frames,
+            &results,
+            &sweep,
+            &reload,
+            &reload_ablation,
+        );
         let text = serde_json::to_string_pretty(&doc)?;
         if path.as_os_str() == "-" {
             println!("{text}");

@@ -247,14 +247,12 @@ impl Playground {
             Step::Chunks { next, total } => {
                 let c = &mut self.flight.chunk;
                 if !f.reads {
-                    *c = if took < CHUNK_TARGET / 2 {
-                        c.saturating_mul(2)
-                    } else if took > CHUNK_TARGET * 2 {
-                        (*c / 2).max(1)
-                    } else {
-                        *c
-                    }
-                    .clamp(1, total.max(1));
+                    // sized by the last chunk's time: a new shader starts at FIRST_CHUNK
+                    // tiles and reaches the target in a few steps (growing at most 64× a
+                    // step, since small chunks are mostly overhead), a slow one halves
+                    let rate = CHUNK_TARGET.as_secs_f64() / took.as_secs_f64().max(1e-6);
+                    *c = ((*c as f64) * rate.clamp(0.5, 64.0)) as u32;
+                    *c = (*c).clamp(1, total.max(1));
                 }
                 if next < total {
                     self.chunk(f, next, total)?

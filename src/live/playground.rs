@@ -181,6 +181,7 @@ impl Playground {
                     .map(PathBuf::from)
             }),
             after_read: None,
+            tuning: Default::default(),
         };
         let files = session.module.composition.user_files();
         let caps = crate::shader::capabilities(gpu.device.features());
@@ -329,6 +330,10 @@ impl Playground {
                 written,
                 seen,
             } => {
+                log::debug!(
+                    "shader reload received by the frame loop {:.1} ms after the file event",
+                    seen.elapsed().as_secs_f64() * 1e3
+                );
                 if let Some(old) = s.renderer.swap_shader(pipelines) {
                     self.previous = Some((Box::new(s.module.clone()), old));
                 }

@@ -107,6 +107,26 @@ pub struct Inputs {
     pub textures: [Option<PathBuf>; 4],
     /// for tests: runs after the shader file is read
     pub after_read: Option<ReadHook>,
+    /// the reload's optimisations (all on; `bench --ablation` turns each off)
+    pub tuning: ReloadTuning,
+}
+
+/// The hot reload's optimisations, each measured with and without by `bench --ablation`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ReloadTuning {
+    /// keep the warm-up's renderer (and the rasterizer's own pipelines) between saves
+    pub keep_warm_renderer: bool,
+    /// build the window's pipelines while the warm-up runs (Vulkan)
+    pub parallel_build: bool,
+}
+
+impl Default for ReloadTuning {
+    fn default() -> ReloadTuning {
+        ReloadTuning {
+            keep_warm_renderer: true,
+            parallel_build: true,
+        }
+    }
 }
 
 /// Why hot reload could not start.
@@ -144,7 +164,9 @@ enum Msg {
     Warmed {
         candidate: Candidate,
         outcome: Warmed,
-        gpu: Option<Arc<Gpu>>,
+        renderer: Option<Box<crate::Renderer>>,
+        /// the window's pipelines, built while the warm-up ran (Vulkan)
+        built: Option<Result<crate::raster::ShadingPipelines, GpuError>>,
     },
 }
 
@@ -244,7 +266,7 @@ struct Worker {
     /// the newest candidate waiting for a warm-up slot
     queued: Option<Candidate>,
     /// devices of finished warm-ups, for the next
-    spare: Vec<Arc<Gpu>>,
+    spare: Vec<Box<crate::Renderer>>,
     pending: Vec<Pending>,
 }
 
@@ -540,8 +562,9 @@ impl Worker {
                 Ok(Msg::Warmed {
                     candidate,
                     outcome,
-                    gpu,
-                }) => self.warmed(candidate, outcome, gpu),
+                    renderer,
+                    built,
+                }) => self.warmed(candidate, outcome, renderer, built),
                 Err(RecvTimeoutError::Disconnected) => return,
                 Err(RecvTimeoutError::Timeout) => {}
             }

@@ -37,7 +37,7 @@ pub use options::{
 };
 pub use resources::{largest_fitting, mesh_fits, target_fits};
 pub use shading::{compose, HardwareBuildError, PipelineBuilder, ShadingPipelines};
-pub use warm::warm_up;
+pub use warm::{warm_renderer, warm_up, warm_up_on};
 
 use crate::gpu::{Atomics, Gpu, GpuError, PendingRead};
 use crate::scene::texture::TextureData;

@@ -15,23 +15,42 @@ impl Worker {
         self.warming += 1;
         let spare = self.spare.pop();
         let msgs = self.msgs.clone();
+        // Vulkan compiles a pipeline when it is created, on the creating thread and with
+        // no lock that a frame needs, so the window's pipelines are built while the warm-up
+        // runs (on two cores, about 20 ms sooner). GL compiles holding the context that
+        // every frame needs: there they are built after the warm-up proved them quick.
+        let tuning = self.inputs.tuning;
+        let vulkan = self.builder.gpu().info.backend == wgpu::Backend::Vulkan;
+        let parallel = (vulkan && tuning.parallel_build).then(|| self.builder.clone());
         let started = std::thread::Builder::new().name("warm-up".into()).spawn(move || {
-            let gpu = match spare.map(Ok).unwrap_or_else(|| Gpu::new().map(Arc::new)) {
-                Ok(g) => g,
+            // a spare renderer keeps the rasterizer's own pipelines from its last warm-up
+            let fresh = || -> Result<Box<crate::Renderer>, crate::GpuError> {
+                let gpu = Arc::new(Gpu::new()?);
+                Ok(Box::new(crate::raster::warm_renderer(gpu, crate::Atomics::Auto)?))
+            };
+            let mut renderer = match spare.map(Ok).unwrap_or_else(fresh) {
+                Ok(r) => r,
                 Err(e) => {
                     let _ = msgs.send(Msg::Warmed {
                         candidate: c,
                         outcome: Warmed::NoDevice(e),
-                        gpu: None,
+                        renderer: None,
+                        built: None,
                     });
                     return;
                 }
             };
             let t0 = Instant::now();
-            let outcome = match crate::raster::warm_up(gpu.clone(), &c.module, crate::Atomics::Auto) {
-                Ok(()) => Warmed::Done,
-                Err(e) => Warmed::Failed(e),
-            };
+            let (outcome, built) = std::thread::scope(|scope| {
+                let module = &c.module;
+                let build = parallel.map(|b| scope.spawn(move || b.build(module)));
+                let outcome = match crate::raster::warm_up_on(&mut renderer, module) {
+                    Ok(()) => Warmed::Done,
+                    Err(e) => Warmed::Failed(e),
+                };
+                let built = build.and_then(|h| h.join().ok());
+                (outcome, built)
+            });
             log::debug!(
                 "shader {} warmed up in {:.1} ms",
                 c.version,
@@ -40,7 +59,8 @@ impl Worker {
             let _ = msgs.send(Msg::Warmed {
                 candidate: c,
                 outcome,
-                gpu: Some(gpu),
+                renderer: Some(renderer),
+                built,
             });
         });
         if let Err(e) = started {
@@ -49,11 +69,17 @@ impl Worker {
         }
     }
 
-    pub(super) fn warmed(&mut self, c: Candidate, outcome: Warmed, gpu: Option<Arc<Gpu>>) {
+    pub(super) fn warmed(
+        &mut self,
+        c: Candidate,
+        outcome: Warmed,
+        renderer: Option<Box<crate::Renderer>>,
+        built: Option<Result<crate::raster::ShadingPipelines, crate::GpuError>>,
+    ) {
         self.warming -= 1;
-        if let (Warmed::Done, Some(g)) = (&outcome, gpu) {
+        if let (Warmed::Done, Some(r), true) = (&outcome, renderer, self.inputs.tuning.keep_warm_renderer) {
             if self.spare.is_empty() {
-                self.spare.push(g);
+                self.spare.push(r);
             }
         }
         if let Some(q) = self.queued.take() {
@@ -77,8 +103,14 @@ impl Worker {
             }
         }
         let t1 = Instant::now();
-        let built = self.builder.build(&c.module);
-        log::debug!("pipelines built in {:.1} ms", t1.elapsed().as_secs_f64() * 1e3);
+        let built = match built {
+            Some(b) => b,
+            None => {
+                let b = self.builder.build(&c.module);
+                log::debug!("pipelines built in {:.1} ms", t1.elapsed().as_secs_f64() * 1e3);
+                b
+            }
+        };
         match built {
             Ok(pipelines) => {
                 let _ = self.out.send(Reload::Shader {
