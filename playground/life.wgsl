@@ -7,7 +7,8 @@
 // is dead. The grid wraps at its edges, like the torus it is drawn on: image() reads
 // the scene's uv at each pixel and looks the cell up there (the grid twice round the
 // ring, so that its cells are about square), and the pattern runs on without a seam. A cleared buffer (the first frame, R, a resize) is seeded
-// again: the same soup of random cells every time, and a glider at the top-left.
+// again: the same soup of random cells every time, and a glider at the top-left. (The
+// grid lives in the buffer's top-left 64×64 pixels: the screen must be at least that.)
 //
 // Try:  Shift + drag over the mesh (a plain drag turns the camera, and paints too): you
 //       paint live cells where the pointer touches the surface (scene() gives the uv

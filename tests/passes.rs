@@ -385,3 +385,31 @@ fn a_pass_with_the_wrong_signature_says_which() {
     assert_eq!(d[0].start.line, 2, "{all}");
     assert!(d[0].message.contains("`buffer_b` must be `fn buffer_b(in: Pass) -> vec4<f32>`"), "{all}");
 }
+
+/// Passes and `// @panels` do not mix: an error at the first pass, in the user's file.
+#[test]
+fn passes_and_panels_are_an_error_at_the_pass() {
+    let d = compose_error(
+        "// @panels A | B\n\
+         fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(1.0); }\n\
+         fn buffer_c(p: Pass) -> vec4<f32> { return vec4<f32>(1.0); }\n",
+    );
+    let all = rastertoy::Diagnostics(d.clone()).to_string();
+    assert_eq!(d.len(), 1, "{all}");
+    assert_eq!((d[0].file.as_str(), d[0].start.line, d[0].start.column), ("user.wgsl", 3, 4), "{all}");
+    assert!(d[0].message.contains("this file draws 2 panels"), "{all}");
+}
+
+/// A mesh drawn in parts (past one storage binding) cannot feed scene(): refused, with
+/// the reason, not drawn with part of the scene missing.
+#[test]
+fn a_mesh_in_parts_is_refused_with_the_reason() {
+    let Some(gpu) = gpu() else { return };
+    let mut s = pass_session(&gpu, &counter("1.0", ""), (32, 24));
+    let mesh = Mesh::load("builtin:sphere:8").unwrap();
+    s.renderer.set_mesh_in_parts(&mesh, 40, 20).unwrap();
+    assert!(s.renderer.mesh_parts() > 1);
+    let frame = s.frame(0, 30.0);
+    let e = s.render(&frame).expect_err("a mesh in parts").to_string();
+    assert!(e.contains("fits one storage binding"), "{e}");
+}

@@ -474,6 +474,15 @@ impl Playground {
             self.say("the hardware path draws meshes that fit one storage binding; this one is drawn in parts: back to the compute path");
             return false;
         }
+        let passes = self.session.renderer.pass_set();
+        if !passes.is_empty() {
+            self.controls.raster = Raster::Compute;
+            self.say(format!(
+                "this shader's screen passes ({}) run on the compute path only: back to the compute path",
+                passes.describe()
+            ));
+            return false;
+        }
         if self.hardware == HardwareState::Unbuilt {
             if !self.gpu().has_hardware_path {
                 self.hardware = HardwareState::Failed("this adapter has no PRIMITIVE_INDEX".into());
@@ -515,6 +524,10 @@ impl Playground {
                 ..Default::default()
             };
             return panels(draw, false, shader_panels, self.controls.panel);
+        }
+        if self.controls.side_by_side && !self.session.renderer.pass_set().is_empty() {
+            self.controls.side_by_side = false;
+            self.say("this shader's screen passes run on one panel: painter | zbuffer side by side is off");
         }
         let c = &self.controls;
         let draw = DrawOptions {

@@ -321,7 +321,7 @@ impl Renderer {
             return refuse("need the whole screen in one render: a poster in tiles cannot run them".into());
         }
         if self.panels > 1 {
-            return refuse("run on one panel: remove the `// @panels` line".into());
+            return refuse("run on one panel, and this frame draws several (`--visibility both`)".into());
         }
         if self.mesh.as_ref().is_some_and(|m| m.parts.len() > 1) {
             return refuse(format!(

@@ -476,7 +476,8 @@ fn compose_inner(
             return Err(d);
         }
     };
-    let contract = check_contract(&full, &module, user);
+    let mut contract = check_contract(&full, &module, user);
+    contract.extend(super::passes::check_panels(&full, &module, &g.panels, passes));
     if !contract.is_empty() {
         return Err(contract);
     }

@@ -113,6 +113,28 @@ pub(super) fn check_hooks(c: &Composition, module: &naga::Module, info: &naga::v
     out
 }
 
+/// Screen passes read and write the whole screen: a file with `// @panels` cannot have
+/// them (the error is at the first pass function).
+pub(super) fn check_panels(c: &Composition, module: &naga::Module, panels: &[String], set: PassSet) -> Vec<Diagnostic> {
+    if panels.is_empty() || set.is_empty() {
+        return Vec::new();
+    }
+    let first = (0..PASS_FUNCTIONS.len()).find(|&p| set.has(p)).map_or("image", |p| PASS_FUNCTIONS[p]);
+    let span = function_named(module, first).and_then(|(h, _)| module.functions.get_span(h).to_range());
+    let mut d = c.diagnostic(
+        Severity::Error,
+        &format!(
+            "`{first}`: screen passes run over the whole screen, and this file draws {} panels (`// @panels`)",
+            panels.len()
+        ),
+        name_range(c, span),
+    );
+    d.label = "a screen pass".into();
+    d.notes
+        .push("keep the passes or the `// @panels` line: draw the panels' difference in `image()` instead".into());
+    vec![d]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
