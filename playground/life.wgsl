@@ -11,7 +11,7 @@
 // grid lives in the buffer's top-left 64×64 pixels: the screen must be at least that.)
 //
 // Try:  Shift + drag over the mesh (a plain drag turns the camera, and paints too): you
-//       paint live cells where the pointer touches the surface (scene() gives the uv
+//       paint live cells where the pointer touches the surface (scene_at() gives the uv
 //       under the mouse)
 //       R for a new start; --mesh builtin:cube (each face shows the whole grid)
 //       `soup` for a denser or sparser start
@@ -63,7 +63,7 @@ fn buffer_a(p: Pass) -> vec4<f32> {
     }
     var alive = select(0.0, 1.0, neighbours == 3.0 || (prev.r == 1.0 && neighbours == 2.0));
     // painting: the cells within one of the cell under the pointer, while it is held
-    let under = scene(vec2<i32>(globals.mouse.xy));
+    let under = scene_at(vec2<i32>(globals.mouse.xy));
     if globals.mouse.z > 0.0 && under.covered {
         let m = vec2<i32>(floor(grid_position(under.uv)));
         let d = ((c - m) % GRID + GRID + GRID / 2) % GRID - GRID / 2;
@@ -79,7 +79,7 @@ fn fragment(in: Fragment) -> vec4<f32> {
 }
 
 fn image(p: Pass) -> vec4<f32> {
-    let s = scene(vec2<i32>(p.pixel));
+    let s = scene_at(vec2<i32>(p.pixel));
     if !s.covered {
         return s.color;
     }

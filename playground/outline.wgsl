@@ -33,7 +33,7 @@ fn fragment(in: Fragment) -> vec4<f32> {
 }
 
 // Whether the scene changes between pixels a and b as far as an outline is concerned.
-fn differs(a: Scene, b: Scene) -> bool {
+fn differs(a: ScenePixel, b: ScenePixel) -> bool {
     let near = min(a.linear_depth, b.linear_depth);
     let jump = abs(a.linear_depth - b.linear_depth) > params.depth_step * near;
     let turn = dot(a.normal, b.normal) < params.crease;
@@ -43,18 +43,18 @@ fn differs(a: Scene, b: Scene) -> bool {
 
 // Whether the pixel `here` gets ink against its neighbour `there`: they differ, and
 // `here` is the nearer (never the background), so that the line is one pixel wide.
-fn inked(here: Scene, there: Scene) -> bool {
+fn inked(here: ScenePixel, there: ScenePixel) -> bool {
     let nearer = here.covered && (!there.covered || here.linear_depth <= there.linear_depth);
     return nearer && differs(here, there);
 }
 
 fn image(p: Pass) -> vec4<f32> {
     let c = vec2<i32>(p.pixel);
-    let here = scene(c);
+    let here = scene_at(c);
     let w = i32(params.width);
-    let right = inked(here, scene(c + vec2<i32>(w, 0)));
-    let left = inked(here, scene(c - vec2<i32>(w, 0)));
-    let down = inked(here, scene(c + vec2<i32>(0, w)));
-    let up = inked(here, scene(c - vec2<i32>(0, w)));
+    let right = inked(here, scene_at(c + vec2<i32>(w, 0)));
+    let left = inked(here, scene_at(c - vec2<i32>(w, 0)));
+    let down = inked(here, scene_at(c + vec2<i32>(0, w)));
+    let up = inked(here, scene_at(c - vec2<i32>(0, w)));
     return select(here.color, vec4<f32>(0.05, 0.04, 0.08, 1.0), any(vec4<bool>(right, left, down, up)));
 }

@@ -35,7 +35,7 @@ fn fragment(in: Fragment) -> vec4<f32> {
 
 fn buffer_a(p: Pass) -> vec4<f32> {
     let c = vec2<i32>(p.pixel);
-    let s = scene(c);
+    let s = scene_at(c);
     var last = load_channel(BUFFER_A, c, ADDRESS_CLAMP);
     if params.blur == 1u {
         let n = load_channel(BUFFER_A, c + vec2<i32>(1, 0), ADDRESS_CLAMP)
@@ -49,7 +49,7 @@ fn buffer_a(p: Pass) -> vec4<f32> {
 
 fn image(p: Pass) -> vec4<f32> {
     let c = vec2<i32>(p.pixel);
-    let s = scene(c);
+    let s = scene_at(c);
     let trail = load_channel(BUFFER_A, c, ADDRESS_CLAMP);
     // the trail over the background, the mesh over both
     return select(vec4<f32>(s.color.rgb * (1.0 - trail.a) + trail.rgb, 1.0), s.color, s.covered);

@@ -400,7 +400,7 @@ fn passes_and_panels_are_an_error_at_the_pass() {
     assert!(d[0].message.contains("this file draws 2 panels"), "{all}");
 }
 
-/// A mesh drawn in parts (past one storage binding) cannot feed scene(): refused, with
+/// A mesh drawn in parts (past one storage binding) cannot feed scene_at(): refused, with
 /// the reason, not drawn with part of the scene missing.
 #[test]
 fn a_mesh_in_parts_is_refused_with_the_reason() {
@@ -412,4 +412,30 @@ fn a_mesh_in_parts_is_refused_with_the_reason() {
     let frame = s.frame(0, 30.0);
     let e = s.render(&frame).expect_err("a mesh in parts").to_string();
     assert!(e.contains("fits one storage binding"), "{e}");
+}
+
+/// Ctrl-C while a stateful sequence runs the frames before its range: it stops there,
+/// says nothing was written, and leaves no file.
+#[test]
+fn a_stop_during_the_replay_says_nothing_was_written() {
+    if gpu().is_none() {
+        return;
+    }
+    let dir = fresh("replay-stop");
+    let child = Command::new(env!("CARGO_BIN_EXE_rastertoy"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["render", "playground/trail.wgsl", "--size", "64x48", "--frames", "20000-20001", "-o"])
+        .arg(dir.join("f_#####.png"))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    // SAFETY: signals a child of this test
+    unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
+    let out = child.wait_with_output().unwrap();
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{said}");
+    assert!(said.contains("before the first frame was written: nothing was written"), "{said}");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "files were left");
 }

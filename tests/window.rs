@@ -545,7 +545,7 @@ fn pass_buffers_clear_on_resize_and_r_and_survive_a_reload() {
     wait_pixel(&d.name, 100, 100, "a new pass cleared the count", &app, |p| p[2] == 2 && p[0] < 150);
 }
 
-/// life.wgsl paints live cells where Shift + drag touches the mesh: scene() gives the
+/// life.wgsl paints live cells where Shift + drag touches the mesh: scene_at() gives the
 /// uv under the pointer, and the cells there turn yellow (with no soup, none were).
 #[test]
 fn life_paints_cells_under_the_pointer() {

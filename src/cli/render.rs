@@ -350,7 +350,7 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
         });
         let t = std::time::Instant::now();
         if stateful {
-            match replay.run_to(&mut session, f, args.fps) {
+            match replay.run_to(&mut session, f, args.fps, &set_stage) {
                 Ok(true) => {}
                 // stopped
                 Ok(false) => break,
@@ -416,6 +416,13 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
         return Ok(ExitCode::from(1));
     }
     let (w, h) = spec.size;
+    if stopped != 0 && done == 0 {
+        eprintln!(
+            "stopped by {} before the first frame was written: nothing was written",
+            if stopped == libc::SIGINT { "Ctrl-C" } else { "SIGTERM" }
+        );
+        return Ok(ExitCode::from(128 + stopped as u8));
+    }
     if stopped != 0 {
         let last = frames[done.saturating_sub(1)];
         let said = match (&format, &written) {
@@ -487,7 +494,13 @@ impl Replay {
 
     /// Runs the frames from the next to be run up to `f` (not included), starting afresh
     /// from frame 0 when `f` was passed. False: a stop came first.
-    fn run_to(&mut self, session: &mut Session, f: u32, fps: f32) -> Result<bool, rastertoy::gpu::GpuError> {
+    fn run_to(
+        &mut self,
+        session: &mut Session,
+        f: u32,
+        fps: f32,
+        set_stage: &dyn Fn(String),
+    ) -> Result<bool, rastertoy::gpu::GpuError> {
         if f < self.next {
             session.renderer.reset_passes();
             self.next = 0;
@@ -496,8 +509,15 @@ impl Replay {
             if STOP.load(Ordering::SeqCst) != 0 {
                 return Ok(false);
             }
+            // each frame run is a stage of its own for --timeout
+            set_stage(format!("running frame {g} (not written) before frame {f}"));
             let frame = session.frame(g, fps);
-            session.render(&frame)?;
+            if session.tiles.is_some() {
+                // (refused by the passes, with their reason)
+                session.render_image(&frame)?;
+            } else {
+                session.render(&frame)?;
+            }
         }
         self.next = f + 1;
         Ok(true)

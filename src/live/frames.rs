@@ -204,7 +204,7 @@ impl Playground {
         self.flight.last_start = Some(now);
         let (panels, frame) = self.prepare_frame(size, dt)?;
         if self.flight.chunk_generation != self.generation() || self.flight.chunk == 0 {
-            // a new shader's speed is unknown: begin small, and double while it is quick
+            // a new shader's speed is unknown: begin small, and grow by the chunks' measured speed
             self.flight.chunk = FIRST_CHUNK;
             self.flight.chunk_generation = self.generation();
         }

@@ -141,6 +141,8 @@ pub struct Playground {
     baseline: Option<std::time::Duration>,
     /// a Ctrl+click to serve when no frame is in flight
     pending_inspect: Option<Vec2>,
+    /// the screen passes are off: the mesh is drawn in parts, which cannot feed them
+    passes_off: bool,
     /// the device was lost (set by its callback)
     lost: Arc<AtomicBool>,
     /// the size frames are rendered at, when the window's is larger than a target can be
@@ -244,6 +246,7 @@ impl Playground {
             kept: None,
             baseline: None,
             pending_inspect: None,
+            passes_off: false,
             lost,
             scaled: None,
         })
@@ -524,6 +527,20 @@ impl Playground {
                 ..Default::default()
             };
             return panels(draw, false, shader_panels, self.controls.panel);
+        }
+        let passes = self.session.renderer.pass_set();
+        let off = !passes.is_empty() && self.session.renderer.mesh_parts() > 1;
+        if off != self.passes_off {
+            self.passes_off = off;
+            self.session.renderer.set_passes_off(off);
+            if off {
+                self.say(format!(
+                    "this mesh is drawn in {} parts (past one storage binding), which cannot feed the \
+                     shader's screen passes ({}): showing the scene without them",
+                    self.session.renderer.mesh_parts(),
+                    passes.describe()
+                ));
+            }
         }
         if self.controls.side_by_side && !self.session.renderer.pass_set().is_empty() {
             self.controls.side_by_side = false;

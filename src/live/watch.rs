@@ -167,6 +167,8 @@ enum Msg {
         renderer: Option<Box<crate::Renderer>>,
         /// the window's pipelines, built while the warm-up ran (Vulkan)
         built: Option<Result<crate::raster::ShadingPipelines, GpuError>>,
+        /// how long the warm-up took
+        took: Duration,
     },
 }
 
@@ -267,6 +269,8 @@ struct Worker {
     queued: Option<Candidate>,
     /// devices of finished warm-ups, for the next
     spare: Vec<Box<crate::Renderer>>,
+    /// how long the last warm-up that finished took
+    last_warm: Option<Duration>,
     pending: Vec<Pending>,
 }
 
@@ -307,6 +311,7 @@ impl HotReload {
             warming: 0,
             queued: None,
             spare: Vec::new(),
+            last_warm: None,
             pending: Vec::new(),
         };
         if let Some(root) = w.inputs.shader.clone() {
@@ -564,7 +569,11 @@ impl Worker {
                     outcome,
                     renderer,
                     built,
-                }) => self.warmed(candidate, outcome, renderer, built),
+                    took,
+                }) => {
+                    self.last_warm = Some(took);
+                    self.warmed(candidate, outcome, renderer, built)
+                }
                 Err(RecvTimeoutError::Disconnected) => return,
                 Err(RecvTimeoutError::Timeout) => {}
             }

@@ -96,25 +96,30 @@ struct Layouts {
     globals: wgpu::BindGroupLayout,
     shading: wgpu::BindGroupLayout,
     hardware: wgpu::BindGroupLayout,
-    passes: wgpu::BindGroupLayout,
+    /// None where the adapter allows fewer storage buffers a stage than the passes need
+    passes: Option<wgpu::BindGroupLayout>,
     raster_pipeline: wgpu::PipelineLayout,
     util_pipeline: wgpu::PipelineLayout,
     shading_pipeline: wgpu::PipelineLayout,
     hardware_pipeline: wgpu::PipelineLayout,
-    passes_pipeline: wgpu::PipelineLayout,
+    passes_pipeline: Option<wgpu::PipelineLayout>,
 }
 
 impl Layouts {
     fn new(device: &wgpu::Device) -> Layouts {
         use bindings::{pipeline_layout, GLOBALS, HARDWARE, PASSES, RASTER, SHADING, UTIL};
         let (raster, util, globals) = (RASTER.layout(device), UTIL.layout(device), GLOBALS.layout(device));
-        let (shading, hardware, passes) = (SHADING.layout(device), HARDWARE.layout(device), PASSES.layout(device));
+        let (shading, hardware) = (SHADING.layout(device), HARDWARE.layout(device));
+        let passes = (device.limits().max_storage_buffers_per_shader_stage >= passes::STORAGE_BUFFERS)
+            .then(|| PASSES.layout(device));
         Layouts {
             raster_pipeline: pipeline_layout(device, "raster.layout", &[&raster]),
             util_pipeline: pipeline_layout(device, "raster.util.layout", &[&util]),
             shading_pipeline: pipeline_layout(device, "shading.layout", &[&globals, &shading]),
             hardware_pipeline: pipeline_layout(device, "hardware.layout", &[&globals, &hardware]),
-            passes_pipeline: pipeline_layout(device, "passes.layout", &[&globals, &shading, &passes]),
+            passes_pipeline: passes
+                .as_ref()
+                .map(|p| pipeline_layout(device, "passes.layout", &[&globals, &shading, p])),
             raster,
             util,
             globals,
@@ -163,6 +168,10 @@ pub struct Renderer {
     tile: Option<Tile>,
     /// the screen passes' buffers (made at the first frame that runs them)
     passes: Option<passes::PassState>,
+    /// clear them when the next frame begins (not mid-frame: a frame in chunks keeps its own)
+    clear_passes: bool,
+    /// the screen passes are switched off (a window whose mesh cannot feed them)
+    passes_off: bool,
 }
 
 /// One tile of an image too large for one render: the target covers the pixels from
@@ -229,6 +238,8 @@ impl Renderer {
             last_params: None,
             tile: None,
             passes: None,
+            clear_passes: false,
+            passes_off: false,
         };
         // the raster pipelines are built when a frame first needs them: a renderer
         // starts quickly (the reload worker's warm-up makes its own)
@@ -277,9 +288,17 @@ impl Renderer {
         self.shading.replace(pipelines)
     }
 
-    /// Clears the screen passes' buffers (the window's R, a new case of a test suite).
+    /// Clears the screen passes' buffers when the next frame begins (the window's R, a
+    /// new case of a test suite); a frame being drawn in chunks finishes with them.
     pub fn reset_passes(&mut self) {
-        self.passes = None;
+        self.clear_passes = true;
+    }
+
+    /// Switches the screen passes off (true) or back on: with them off, a frame shows the
+    /// scene as the resolve drew it. The window does this, and says why, when a mesh too
+    /// large for one storage binding cannot feed them; `render` refuses instead.
+    pub fn set_passes_off(&mut self, off: bool) {
+        self.passes_off = off;
     }
 
     /// The screen passes the current shader defines.
@@ -304,8 +323,11 @@ impl Renderer {
 
     /// Readies the pass buffers for a frame of `opts` (None: the frame runs no passes).
     fn prepare_passes(&mut self, opts: &DrawOptions) -> Result<bool, GpuError> {
+        if std::mem::take(&mut self.clear_passes) {
+            self.passes = None;
+        }
         let set = self.pass_set();
-        if set.is_empty() || !opts.view.shades() {
+        if set.is_empty() || !opts.view.shades() || self.passes_off {
             return Ok(false);
         }
         let refuse = |why: String| {
@@ -336,7 +358,8 @@ impl Renderer {
             .is_some_and(|p| p.set == set && p.size == (target.width, target.height));
         if !fresh {
             self.passes = None;
-            self.passes = Some(passes::PassState::new(&self.gpu, &self.layouts.passes, set, target)?);
+            let layout = self.layouts.passes.as_ref().ok_or_else(|| passes::too_few_storage_buffers(&self.gpu))?;
+            self.passes = Some(passes::PassState::new(&self.gpu, layout, set, target)?);
         }
         Ok(true)
     }

@@ -30,6 +30,22 @@ pub(super) struct PassState {
     reads: [wgpu::BindGroup; 2],
 }
 
+/// Storage buffers a stage of a pass pipeline binds: six of the shading group, six of
+/// the passes' (four buffers read, one written, the visibility keys).
+pub const STORAGE_BUFFERS: u32 = 12;
+
+/// The error for an adapter with fewer storage buffers a stage than the passes bind.
+pub fn too_few_storage_buffers(gpu: &Gpu) -> GpuError {
+    GpuError::Limit {
+        what: "screen passes (buffer_a … buffer_d, image)".into(),
+        needed: format!("{STORAGE_BUFFERS} storage buffers a shader stage"),
+        limit: format!(
+            "{} on this adapter",
+            gpu.device.limits().max_storage_buffers_per_shader_stage
+        ),
+    }
+}
+
 /// Bytes one buffer takes at `size`.
 pub fn buffer_bytes(size: (u32, u32)) -> u64 {
     size.0 as u64 * size.1 as u64 * 16

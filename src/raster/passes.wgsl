@@ -35,7 +35,7 @@ struct Pass {
 }
 
 // What the rasterizer left at a pixel this frame.
-struct Scene {
+struct ScenePixel {
     // whether a triangle covers the pixel (else the rest holds the background's colour
     // and the uncovered values below)
     covered: bool,
@@ -85,11 +85,11 @@ fn rt_pass_buffer(b: u32, i: u32) -> vec4<f32> {
 }
 
 // The scene at `pixel` (clamped to the screen).
-fn scene(pixel: vec2<i32>) -> Scene {
+fn scene_at(pixel: vec2<i32>) -> ScenePixel {
     let p = rt_pass_address(pixel, ADDRESS_CLAMP);
     let key = rt_pass_keys[u32(p.y) * rt_params.width + u32(p.x)];
     let painter = rt_params.visibility == RT_VISIBILITY_PAINTER;
-    var s: Scene;
+    var s: ScenePixel;
     s.covered = !select(key.x == RT_EMPTY, key.y == 0u, painter);
     s.color = textureLoad(rt_pass_scene, p, 0);
     s.depth = 1.0;
@@ -117,7 +117,7 @@ fn load_channel(channel: u32, pixel: vec2<i32>, address: u32) -> vec4<f32> {
     if channel == SCENE_COLOR {
         return textureLoad(rt_pass_scene, p, 0);
     }
-    let s = scene(p);
+    let s = scene_at(p);
     let covered = select(0.0, 1.0, s.covered);
     switch channel {
         case 5u: { return vec4<f32>(s.depth, s.linear_depth, covered, 0.0); }

@@ -64,7 +64,8 @@ pub struct PipelineBuilder {
     pub(super) gpu: Arc<Gpu>,
     pub(super) shading_layout: wgpu::PipelineLayout,
     pub(super) hardware_layout: wgpu::PipelineLayout,
-    pub(super) passes_layout: wgpu::PipelineLayout,
+    /// None: the adapter has too few storage buffers a stage for screen passes
+    pub(super) passes_layout: Option<wgpu::PipelineLayout>,
 }
 
 impl PipelineBuilder {
@@ -76,6 +77,11 @@ impl PipelineBuilder {
     pub fn build(&self, shader: &ShadingModule) -> Result<ShadingPipelines, GpuError> {
         let device = &self.gpu.device;
         let layout = &self.shading_layout;
+        let passes_layout = match (&self.passes_layout, shader.passes.is_empty()) {
+            (_, true) => None,
+            (Some(l), false) => Some(l),
+            (None, false) => return Err(super::passes::too_few_storage_buffers(&self.gpu)),
+        };
         self.gpu.scoped("building the shader pipelines", || {
             let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("shading"),
@@ -84,9 +90,9 @@ impl PipelineBuilder {
             let pipeline = |label: &str, entry: &str| compute_pipeline(device, layout, &module, label, entry);
             let passes = (0..PASS_FUNCTIONS.len())
                 .filter(|&p| shader.passes.has(p))
-                .map(|p| {
+                .filter_map(|p| {
                     let entry = entry_point(p);
-                    (p, compute_pipeline(device, &self.passes_layout, &module, &entry, &entry))
+                    passes_layout.map(|l| (p, compute_pipeline(device, l, &module, &entry, &entry)))
                 })
                 .collect();
             ShadingPipelines {

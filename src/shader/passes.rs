@@ -105,7 +105,7 @@ pub(super) fn check_hooks(c: &Composition, module: &naga::Module, info: &naga::v
         d.label = "reads the screen passes' inputs".into();
         d.notes.push(
             "the passes run after the resolve, on the whole screen: read the buffers and the scene in \
-             `fn image(p: Pass) -> vec4<f32>` (scene(vec2<i32>(p.pixel)).uv gives the mesh's uv there)"
+             `fn image(p: Pass) -> vec4<f32>` (scene_at(vec2<i32>(p.pixel)).uv gives the mesh's uv there)"
                 .into(),
         );
         out.push(d);

@@ -1,8 +1,13 @@
 //! Warm-up: each valid save is built first on a device of its own (an 8×8 frame), so
 //! that a shader the driver takes minutes to compile never holds the frame loop's
-//! device; a newer save supersedes one that waits.
+//! device; a newer save supersedes one that waits. On Vulkan, when the last warm-up was
+//! quick, the window's pipelines are built beside the warm-up instead of after it.
 
 use super::*;
+
+/// A warm-up quicker than this lets the next save build the window's pipelines beside its
+/// warm-up (Vulkan).
+const QUICK_WARM_UP: Duration = Duration::from_millis(500);
 
 impl Worker {
     /// Warms `c` up on a device of its own, or queues it behind the warm-ups running.
@@ -17,11 +22,14 @@ impl Worker {
         let msgs = self.msgs.clone();
         // Vulkan compiles a pipeline when it is created, on the creating thread and with
         // no lock that a frame needs, so the window's pipelines are built while the warm-up
-        // runs (on two cores, about 20 ms sooner). GL compiles holding the context that
-        // every frame needs: there they are built after the warm-up proved them quick.
+        // runs (on two cores, about 15 ms sooner), as long as the last warm-up was quick: a
+        // save that makes the compile slow then costs one slow compile beside the window,
+        // and the next saves go back to building after the warm-up. GL compiles holding
+        // the context that every frame needs: there they are always built after.
         let tuning = self.inputs.tuning;
         let vulkan = self.builder.gpu().info.backend == wgpu::Backend::Vulkan;
-        let parallel = (vulkan && tuning.parallel_build).then(|| self.builder.clone());
+        let quick = self.last_warm.is_some_and(|t| t < QUICK_WARM_UP);
+        let parallel = (vulkan && quick && tuning.parallel_build).then(|| self.builder.clone());
         let started = std::thread::Builder::new().name("warm-up".into()).spawn(move || {
             // a spare renderer keeps the rasterizer's own pipelines from its last warm-up
             let fresh = || -> Result<Box<crate::Renderer>, crate::GpuError> {
@@ -36,6 +44,7 @@ impl Worker {
                         outcome: Warmed::NoDevice(e),
                         renderer: None,
                         built: None,
+                        took: Duration::ZERO,
                     });
                     return;
                 }
@@ -61,6 +70,7 @@ impl Worker {
                 outcome,
                 renderer: Some(renderer),
                 built,
+                took: t0.elapsed(),
             });
         });
         if let Err(e) = started {
