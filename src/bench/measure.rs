@@ -223,6 +223,7 @@ pub fn measure_sweep(gpu: &Arc<Gpu>, cfg: &BenchConfig, scene: &Scene) -> Result
 }
 
 /// The whole run as JSON (`bench --json`).
+#[allow(clippy::too_many_arguments)]
 pub fn json_report(
     gpu: &Gpu,
     atomics64: bool,

@@ -268,7 +268,7 @@ struct Worker {
     /// the newest candidate waiting for a warm-up slot
     queued: Option<Candidate>,
     /// devices of finished warm-ups, for the next
-    spare: Vec<Box<crate::Renderer>>,
+    spare: Option<Box<crate::Renderer>>,
     /// how long the last warm-up that finished took
     last_warm: Option<Duration>,
     pending: Vec<Pending>,
@@ -310,7 +310,7 @@ impl HotReload {
             version: 0,
             warming: 0,
             queued: None,
-            spare: Vec::new(),
+            spare: None,
             last_warm: None,
             pending: Vec::new(),
         };

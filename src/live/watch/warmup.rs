@@ -18,7 +18,7 @@ impl Worker {
             return;
         }
         self.warming += 1;
-        let spare = self.spare.pop();
+        let spare = self.spare.take();
         let msgs = self.msgs.clone();
         // Vulkan compiles a pipeline when it is created, on the creating thread and with
         // no lock that a frame needs, so the window's pipelines are built while the warm-up
@@ -88,9 +88,7 @@ impl Worker {
     ) {
         self.warming -= 1;
         if let (Warmed::Done, Some(r), true) = (&outcome, renderer, self.inputs.tuning.keep_warm_renderer) {
-            if self.spare.is_empty() {
-                self.spare.push(r);
-            }
+            self.spare.get_or_insert(r);
         }
         if let Some(q) = self.queued.take() {
             self.warm(q);
