@@ -267,7 +267,7 @@ struct Worker {
     warming: usize,
     /// the newest candidate waiting for a warm-up slot
     queued: Option<Candidate>,
-    /// devices of finished warm-ups, for the next
+    /// the renderer of a finished warm-up (its device and the rasterizer's pipelines), for the next
     spare: Option<Box<crate::Renderer>>,
     /// how long the last warm-up that finished took
     last_warm: Option<Duration>,
