@@ -1,7 +1,8 @@
 //! The compute rasterizer. Per frame:
 //!
 //! clear → vertex (user code) → setup (clip, cull, small triangles; bin the large) →
-//! hi-z → tiles (binned large triangles) → resolve (user code).
+//! hi-z → tiles (binned large triangles) → resolve (user code) → the screen passes
+//! (user code, when the shader has them: passes.rs).
 //!
 //! Each stage is a `.rs` beside its `.wgsl`: vertex, setup, hiz, tiles, resolve and
 //! hardware (the GPU's own rasterizer, for comparison); `util` holds the small passes
@@ -286,82 +287,6 @@ impl Renderer {
             self.passes = None;
         }
         self.shading.replace(pipelines)
-    }
-
-    /// Clears the screen passes' buffers when the next frame begins (the window's R, a
-    /// new case of a test suite); a frame being drawn in chunks finishes with them.
-    pub fn reset_passes(&mut self) {
-        self.clear_passes = true;
-    }
-
-    /// Switches the screen passes off (true) or back on: with them off, a frame shows the
-    /// scene as the resolve drew it. The window does this, and says why, when a mesh too
-    /// large for one storage binding cannot feed them; `render` refuses instead.
-    pub fn set_passes_off(&mut self, off: bool) {
-        self.passes_off = off;
-    }
-
-    /// The screen passes the current shader defines.
-    pub fn pass_set(&self) -> crate::shader::passes::PassSet {
-        self.shading.as_ref().map(|s| s.pass_set).unwrap_or_default()
-    }
-
-    /// Frames the screen passes have run since their buffers were cleared.
-    pub fn pass_frames(&self) -> u64 {
-        self.passes.as_ref().map_or(0, |p| p.frames)
-    }
-
-    /// The latest value of pass buffer `b` (0..4 for buffer_a … buffer_d): one
-    /// `[r, g, b, a]` a pixel, row by row from the top.
-    pub fn read_pass_buffer(&self, b: usize) -> Result<Vec<[f32; 4]>, GpuError> {
-        let state = self
-            .passes
-            .as_ref()
-            .ok_or(GpuError::NotReady("no frame has run the screen passes"))?;
-        state.read(&self.gpu, b)
-    }
-
-    /// Readies the pass buffers for a frame of `opts` (None: the frame runs no passes).
-    fn prepare_passes(&mut self, opts: &DrawOptions) -> Result<bool, GpuError> {
-        if std::mem::take(&mut self.clear_passes) {
-            self.passes = None;
-        }
-        let set = self.pass_set();
-        if set.is_empty() || !opts.view.shades() || self.passes_off {
-            return Ok(false);
-        }
-        let refuse = |why: String| {
-            Err(GpuError::Unsupported(format!(
-                "this shader has screen passes ({}), which {why}",
-                set.describe()
-            )))
-        };
-        if opts.raster == Raster::Hardware {
-            return refuse("run on the compute path only: draw it with --raster compute".into());
-        }
-        if self.tile.is_some() {
-            return refuse("need the whole screen in one render: a poster in tiles cannot run them".into());
-        }
-        if self.panels > 1 {
-            return refuse("run on one panel, and this frame draws several (`--visibility both`)".into());
-        }
-        if self.mesh.as_ref().is_some_and(|m| m.parts.len() > 1) {
-            return refuse(format!(
-                "read the scene from a mesh that fits one storage binding, and this one takes {}",
-                self.mesh_parts()
-            ));
-        }
-        let target = self.target.as_ref().ok_or(GpuError::NotReady("no target"))?;
-        let fresh = self
-            .passes
-            .as_ref()
-            .is_some_and(|p| p.set == set && p.size == (target.width, target.height));
-        if !fresh {
-            self.passes = None;
-            let layout = self.layouts.passes.as_ref().ok_or_else(|| passes::too_few_storage_buffers(&self.gpu))?;
-            self.passes = Some(passes::PassState::new(&self.gpu, layout, set, target)?);
-        }
-        Ok(true)
     }
 
     /// Builds the hardware path's pipelines from a module composed for `Raster::Hardware`.

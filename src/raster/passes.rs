@@ -5,12 +5,15 @@
 //! readable and writable from a compute shader on every backend (a read-write float
 //! storage texture needs a feature GL and many adapters lack), and sampled by the
 //! prelude's own nearest and bilinear helpers, so they need no filterable format.
+//! The `Renderer` methods at the end keep the state: made at the first frame that runs
+//! the passes, cleared on a new size, another set of passes, or a reset.
 
 use super::bindings::{Bound, PASSES};
 use super::profiler::Passes;
 use super::resources::{Target, STORAGE};
 use super::shading::ShadingPipelines;
 use crate::gpu::{Gpu, GpuError};
+use super::{DrawOptions, Raster, Renderer};
 use crate::shader::passes::{PassSet, IMAGE};
 
 /// The buffers of one shader's passes at one size.
@@ -187,5 +190,83 @@ impl PassState {
             enc.copy_buffer_to_buffer(buffer, 0, staging, 0, size);
         })?;
         Ok(bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(&data))
+    }
+}
+
+impl Renderer {
+    /// Clears the screen passes' buffers when the next frame begins (the window's R, a
+    /// new case of a test suite); a frame being drawn in chunks finishes with them.
+    pub fn reset_passes(&mut self) {
+        self.clear_passes = true;
+    }
+
+    /// Switches the screen passes off (true) or back on: with them off, a frame shows the
+    /// scene as the resolve drew it. The window does this, and says why, when a mesh too
+    /// large for one storage binding cannot feed them; `render` refuses instead.
+    pub fn set_passes_off(&mut self, off: bool) {
+        self.passes_off = off;
+    }
+
+    /// The screen passes the current shader defines.
+    pub fn pass_set(&self) -> crate::shader::passes::PassSet {
+        self.shading.as_ref().map(|s| s.pass_set).unwrap_or_default()
+    }
+
+    /// Frames the screen passes have run since their buffers were cleared.
+    pub fn pass_frames(&self) -> u64 {
+        self.passes.as_ref().map_or(0, |p| p.frames)
+    }
+
+    /// The latest value of pass buffer `b` (0..4 for buffer_a … buffer_d): one
+    /// `[r, g, b, a]` a pixel, row by row from the top.
+    pub fn read_pass_buffer(&self, b: usize) -> Result<Vec<[f32; 4]>, GpuError> {
+        let state = self
+            .passes
+            .as_ref()
+            .ok_or(GpuError::NotReady("no frame has run the screen passes"))?;
+        state.read(&self.gpu, b)
+    }
+
+    /// Readies the pass buffers for a frame of `opts`; false: the frame runs no passes.
+    pub(super) fn prepare_passes(&mut self, opts: &DrawOptions) -> Result<bool, GpuError> {
+        if std::mem::take(&mut self.clear_passes) {
+            self.passes = None;
+        }
+        let set = self.pass_set();
+        if set.is_empty() || !opts.view.shades() || self.passes_off {
+            return Ok(false);
+        }
+        let refuse = |why: String| {
+            Err(GpuError::Unsupported(format!(
+                "this shader has screen passes ({}), which {why}",
+                set.describe()
+            )))
+        };
+        if opts.raster == Raster::Hardware {
+            return refuse("run on the compute path only: draw it with --raster compute".into());
+        }
+        if self.tile.is_some() {
+            return refuse("need the whole screen in one render: a poster in tiles cannot run them".into());
+        }
+        if self.panels > 1 {
+            return refuse("run on one panel, and this frame draws several (`--visibility both`)".into());
+        }
+        if self.mesh.as_ref().is_some_and(|m| m.parts.len() > 1) {
+            return refuse(format!(
+                "read the scene from a mesh that fits one storage binding, and this one takes {}",
+                self.mesh_parts()
+            ));
+        }
+        let target = self.target.as_ref().ok_or(GpuError::NotReady("no target"))?;
+        let fresh = self
+            .passes
+            .as_ref()
+            .is_some_and(|p| p.set == set && p.size == (target.width, target.height));
+        if !fresh {
+            self.passes = None;
+            let layout = self.layouts.passes.as_ref().ok_or_else(|| too_few_storage_buffers(&self.gpu))?;
+            self.passes = Some(PassState::new(&self.gpu, layout, set, target)?);
+        }
+        Ok(true)
     }
 }
