@@ -19,7 +19,9 @@ use std::path::PathBuf;
     about = "A live WGSL shader playground whose pixels come from a compute-shader rasterizer",
     long_about = "rastertoy rasterizes triangle meshes in compute shaders: a visibility buffer \
                   written with 64-bit atomicMin of (depth | triangle id), then your WGSL \
-                  fragment() once per covered pixel.\n\n\
+                  fragment() once per covered pixel, then, if you write them, screen passes \
+                  over the whole picture (buffer_a … buffer_d, which keep state from frame to frame, \
+                  and image; docs/shader-api.md).\n\n\
                   Environment: WGPU_BACKEND (vulkan, gl) and WGPU_ADAPTER_NAME pick the adapter; \
                   RASTERTOY_GPU_MEMORY_MB is the GPU memory meshes may take (on a CPU adapter, \
                   half the machine's free memory); RASTERTOY_BLESS=1|all blesses goldens (test); \

@@ -14,8 +14,10 @@ use std::sync::Arc;
 #[derive(clap::Args)]
 #[command(
     after_long_help = "Frame f is drawn at time --time + f/--fps, whichever run or machine renders \
-    it. Each file is written under a temporary name and renamed when complete: an interrupted run leaves \
-    only complete frames. Ctrl-C (or SIGTERM) stops after the frame in flight and says how far it got; \
+    it. A shader with buffer passes (buffer_a … buffer_d) keeps state from frame to frame: frame f is the \
+    picture after frames 0..f, so the frames before a range or a shard, and between its steps, are run \
+    without being written (--frames 63-63 is the picture after 64 frames). Each file is written under a \
+    temporary name and renamed when complete: an interrupted run leaves only complete frames. Ctrl-C (or SIGTERM) stops after the frame in flight and says how far it got; \
     --skip-existing resumes. Exit status: 0 done, 1 an error, 124 --timeout ran out, 130/143 stopped \
     by Ctrl-C/SIGTERM."
 )]
