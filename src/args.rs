@@ -70,6 +70,10 @@ pub struct SceneArgs {
     /// running the same fragment()), for comparison
     #[arg(long, value_enum, default_value = "compute")]
     pub raster: Raster,
+    /// Clear the screen passes' buffers every N frames (before frames N, 2N, …): a stateful
+    /// shader then loops, and a sequence's range or shard runs at most N−1 frames before it
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub reset_every: Option<u32>,
     /// Vertex normals: from the file (else averaged), or averaged from face normals,
     /// unweighted (N_v = ΣN_i/‖ΣN_i‖), area- or angle-weighted
     #[arg(long, value_enum, default_value = "file")]
@@ -145,6 +149,7 @@ impl SessionArgs {
             time: self.time,
             panel: i.panel.clone(),
             tiling: Default::default(),
+            reset_every: s.reset_every,
         }
     }
 }
@@ -203,6 +208,7 @@ pub const FILE_OPTIONS: &[&str] = &[
     "--raster",
     "--size",
     "--time",
+    "--reset-every",
 ];
 
 /// Checks the words of a `// rastertoy:` line (line `n` of `file`): only

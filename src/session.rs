@@ -58,6 +58,8 @@ pub struct SessionSpec {
     pub panel: Option<String>,
     /// whether an image too large for one render is drawn in tiles (`render`)
     pub tiling: Tiling,
+    /// clear the screen passes' buffers before every frame that is a multiple of this
+    pub reset_every: Option<u32>,
 }
 
 /// Images larger than one render: refused (the window scales instead), or drawn in
@@ -90,6 +92,7 @@ impl Default for SessionSpec {
             time: 0.0,
             panel: None,
             tiling: Tiling::Off,
+            reset_every: None,
         }
     }
 }

@@ -439,3 +439,35 @@ fn a_stop_during_the_replay_says_nothing_was_written() {
     assert!(said.contains("before the first frame was written: nothing was written"), "{said}");
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "files were left");
 }
+
+/// --reset-every N clears the buffers before frames N, 2N, …: life loops (frame 4 is
+/// frame 0 again, byte for byte), and a shard runs only the frames since the last clear.
+#[test]
+fn reset_every_loops_and_bounds_the_replay() {
+    if gpu().is_none() {
+        return;
+    }
+    let whole = fresh("reset-every-whole");
+    let args = |dir: &Path, extra: &[&str]| {
+        let out = dir.join("f_##.png").to_string_lossy().to_string();
+        let mut a: Vec<String> = ["render", "playground/life.wgsl", "--size", "96x72", "--frames", "0-9"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        a.extend(["--reset-every".into(), "4".into(), "-o".into(), out]);
+        a.extend(extra.iter().map(|s| s.to_string()));
+        a
+    };
+    let run = |a: Vec<String>| ok(&rastertoy(&a.iter().map(String::as_str).collect::<Vec<_>>()));
+    run(args(&whole, &[]));
+    let frames = frame_bytes(&whole, 10);
+    assert!(frames[0] == frames[4] && frames[1] == frames[5] && frames[0] == frames[8], "it does not loop");
+    assert!(frames[0] != frames[1]);
+    let shard = fresh("reset-every-shard");
+    let said = run(args(&shard, &["--shard", "3/3"]));
+    assert!(said.contains("3 frames before and between"), "frames 7-9 after a clear at 4: {said}");
+    for f in 7..10 {
+        let got = std::fs::read(shard.join(format!("f_{f:02}.png"))).unwrap();
+        assert!(got == frames[f], "frame {f} differs from the whole run's");
+    }
+}

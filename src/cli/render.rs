@@ -310,9 +310,12 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
     // a shader whose buffers carry state draws frame f after frames 0..f: the frames
     // before the range, and those between its steps, are run and not written
     let stateful = session.renderer.pass_set().buffers().next().is_some();
-    let mut replay = Replay::default();
+    let mut replay = Replay {
+        next: 0,
+        every: spec.reset_every,
+    };
     if stateful {
-        let extra = Replay::count(&frames);
+        let extra = replay.count(&frames);
         if extra > 0 {
             eprintln!(
                 "the shader's buffers carry state from frame to frame ({}): {extra} frames before and between \
@@ -473,21 +476,35 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The frames a stateful shader has run: the next one to run.
-#[derive(Default)]
+/// The frames a stateful shader has run: the next one to run, and `--reset-every`.
 struct Replay {
     next: u32,
+    every: Option<u32>,
 }
 
 impl Replay {
+    /// The first frame of the stretch `f` is in: the buffers are cleared before it.
+    fn start_of(&self, f: u32) -> u32 {
+        self.every.map_or(0, |n| f - f % n)
+    }
+
+    /// Where the frames run before `f` begin, after frame `next - 1`: on from `next`,
+    /// or from the start of `f`'s stretch, cleared (`f` is back, or past that start).
+    fn from(&self, next: u32, f: u32) -> (u32, bool) {
+        let start = self.start_of(f);
+        if f < next || next <= start {
+            (start, true)
+        } else {
+            (next, false)
+        }
+    }
+
     /// How many frames a run of `frames` (in this order) runs without writing them.
-    fn count(frames: &[u32]) -> u64 {
+    fn count(&self, frames: &[u32]) -> u64 {
         let mut next = 0u32;
         let mut extra = 0u64;
         for &f in frames {
-            if f < next {
-                next = 0;
-            }
+            next = self.from(next, f).0;
             extra += (f - next) as u64;
             next = f + 1;
         }
@@ -503,10 +520,11 @@ impl Replay {
         fps: f32,
         set_stage: &dyn Fn(String),
     ) -> Result<bool, rastertoy::gpu::GpuError> {
-        if f < self.next {
+        let (from, clear) = self.from(self.next, f);
+        if clear {
             session.renderer.reset_passes();
-            self.next = 0;
         }
+        self.next = from;
         for g in self.next..f {
             if STOP.load(Ordering::SeqCst) != 0 {
                 return Ok(false);
