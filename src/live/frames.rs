@@ -165,6 +165,9 @@ impl Playground {
         // the queue is idle here: a boundary where a newer shader, mesh or texture, or
         // going back, ends the frame (it is not shown: it is the old one, half done)
         if self.apply_reloads() || self.generation() != f.generation {
+            // the next frame takes its number: globals.frame counts the frames that ran
+            // (the screen passes' state, accumulate.wgsl's jitter offsets)
+            self.drop_frame_number();
             return None;
         }
         self.serve_inspect(true);

@@ -662,6 +662,11 @@ impl Playground {
         self.session.renderer.render_panels(&frame, &panels)
     }
 
+    /// A frame was abandoned before its end (a newer shader): its number is the next's.
+    pub(super) fn drop_frame_number(&mut self) {
+        self.frame = self.frame.saturating_sub(1);
+    }
+
     /// A frame is complete and shown.
     pub(super) fn frame_done(&mut self, image: image::RgbaImage) {
         self.last_image = Some(image);
