@@ -312,6 +312,8 @@ pub const ITEM_CAPACITY: u32 = 1 << 21;
 pub const RECORD_WORDS: u32 = 16;
 /// Side of a binning tile in pixels.
 pub const TILE: u32 = 16;
+/// Visibility keys one thread of the clear writes, one after the other.
+pub const CLEAR_RUN: u32 = 16;
 /// Threads in one row of a 2-D dispatch: 1024 groups of 64 (the limit per dimension is
 /// 65535, so counts above it, a million triangles, spill into more rows).
 pub const DISPATCH_ROW: u32 = 65536;
@@ -362,6 +364,7 @@ pub fn wgsl_constants() -> String {
     constant("RT_INDIRECT_WORDS".into(), 3 * Indirect::ALL.len() as u32);
     constant("RT_DISPATCH_ROW".into(), DISPATCH_ROW);
     constant("RT_TILE".into(), TILE);
+    constant("RT_CLEAR_RUN".into(), CLEAR_RUN);
     constant("RT_RECORD_WORDS".into(), RECORD_WORDS);
     s
 }

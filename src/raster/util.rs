@@ -46,7 +46,8 @@ pub(super) fn pixel_groups(size: (u32, u32)) -> (u32, u32) {
 
 /// u64::MAX in every key (modes that start at zero clear the buffer instead).
 pub(super) fn record_clear(pass: &mut wgpu::ComputePass, p: &UtilPipelines, util: &wgpu::BindGroup, size: (u32, u32)) {
-    let (x, y) = pixel_groups(size);
+    let threads = (size.0 as u64 * size.1 as u64).div_ceil(super::options::CLEAR_RUN as u64) as u32;
+    let (x, y) = super::linear_groups(threads);
     pass.set_pipeline(&p.clear);
     pass.set_bind_group(0, util, &[]);
     pass.dispatch_workgroups(x, y, 1);
