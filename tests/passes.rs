@@ -466,8 +466,8 @@ fn reset_every_loops_and_bounds_the_replay() {
     let shard = fresh("reset-every-shard");
     let said = run(args(&shard, &["--shard", "3/3"]));
     assert!(said.contains("3 frames before and between"), "frames 7-9 after a clear at 4: {said}");
-    for f in 7..10 {
+    for (f, want) in frames.iter().enumerate().skip(7) {
         let got = std::fs::read(shard.join(format!("f_{f:02}.png"))).unwrap();
-        assert!(got == frames[f], "frame {f} differs from the whole run's");
+        assert!(got == *want, "frame {f} differs from the whole run's");
     }
 }
