@@ -48,8 +48,12 @@ fn shader_api_doc_covers_the_passes() {
             continue;
         }
         let word = |prefix: &str| {
-            line.strip_prefix(prefix)
-                .map(|r| r.split(|c: char| !(c.is_alphanumeric() || c == '_')).next().unwrap_or("").to_string())
+            line.strip_prefix(prefix).map(|r| {
+                r.split(|c: char| !(c.is_alphanumeric() || c == '_'))
+                    .next()
+                    .unwrap_or("")
+                    .to_string()
+            })
         };
         if let Some(name) = word("fn ").filter(|n| !n.starts_with("rt_")) {
             if !doc.contains(&format!("`{name}(")) {

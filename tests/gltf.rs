@@ -8,13 +8,10 @@ mod common;
 use common::*;
 use rastertoy::Mesh;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 fn rastertoy(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rastertoy"))
-        .args(args)
-        .output()
-        .expect("run rastertoy")
+    rastertoy_root(args, &[])
 }
 
 fn stderr(o: &Output) -> String {

@@ -65,7 +65,11 @@ fn a_counter_holds_f_at_frame_f() {
             run_frame(&mut s, f);
             let b = s.renderer.read_pass_buffer(0).unwrap();
             assert_eq!(b.len(), 40 * 30);
-            every_pixel(&b, [f as f32 + 1.0, f as f32, f as f32], &format!("{} frame {f}", gpu.info.name));
+            every_pixel(
+                &b,
+                [f as f32 + 1.0, f as f32, f as f32],
+                &format!("{} frame {f}", gpu.info.name),
+            );
         }
     }
 }
@@ -86,9 +90,17 @@ fn reload_keeps_the_buffers_when_the_layout_is_the_same() {
     let with_b = counter("10.0", "fn buffer_b(p: Pass) -> vec4<f32> { return vec4<f32>(1.0); }\n");
     reload(&mut s, &with_b);
     run_frame(&mut s, 4);
-    every_pixel(&s.renderer.read_pass_buffer(0).unwrap(), [10.0, 0.0, 4.0], "a pass added: cleared");
+    every_pixel(
+        &s.renderer.read_pass_buffer(0).unwrap(),
+        [10.0, 0.0, 4.0],
+        "a pass added: cleared",
+    );
     run_frame(&mut s, 5);
-    every_pixel(&s.renderer.read_pass_buffer(0).unwrap(), [20.0, 10.0, 5.0], "kept again");
+    every_pixel(
+        &s.renderer.read_pass_buffer(0).unwrap(),
+        [20.0, 10.0, 5.0],
+        "kept again",
+    );
     s.renderer.resize(16, 12).unwrap();
     run_frame(&mut s, 6);
     let b = s.renderer.read_pass_buffer(0).unwrap();
@@ -96,7 +108,11 @@ fn reload_keeps_the_buffers_when_the_layout_is_the_same() {
     every_pixel(&b, [10.0, 0.0, 6.0], "resized: cleared");
     s.renderer.reset_passes();
     run_frame(&mut s, 7);
-    every_pixel(&s.renderer.read_pass_buffer(0).unwrap(), [10.0, 0.0, 7.0], "reset: cleared");
+    every_pixel(
+        &s.renderer.read_pass_buffer(0).unwrap(),
+        [10.0, 0.0, 7.0],
+        "reset: cleared",
+    );
 }
 
 /// life.wgsl's seed, ported: the same integer hash.
@@ -163,12 +179,7 @@ fn life_glider_moves_one_cell_diagonally_in_four_frames() {
 }
 
 fn rastertoy(args: &[&str]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_rastertoy"));
-    c.current_dir(env!("CARGO_MANIFEST_DIR")).args(args);
-    for var in ["SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"] {
-        c.env_remove(var);
-    }
-    c.output().expect("run rastertoy")
+    rastertoy_root(args, &[])
 }
 
 fn ok(o: &Output) -> String {
@@ -178,10 +189,7 @@ fn ok(o: &Output) -> String {
 }
 
 fn fresh(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("passes").join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    fresh_dir("passes", name)
 }
 
 fn frame_bytes(dir: &Path, n: u32) -> Vec<Vec<u8>> {
@@ -258,7 +266,10 @@ fn shards_of_a_stateful_shader_replay_the_frames_before_them() {
         said |= err.contains("frames before and between the requested ones are run without being written");
     }
     assert!(said, "a shard after the first says it replays");
-    assert!(frame_bytes(&parts, 9) == want, "the shards' frames differ from the whole run's");
+    assert!(
+        frame_bytes(&parts, 9) == want,
+        "the shards' frames differ from the whole run's"
+    );
 }
 
 /// The box filter of `img` by `k`×`k` blocks, per channel, in 0..255 floats.
@@ -310,9 +321,17 @@ fn accumulated_frames_converge_to_the_supersampled_picture() {
     let single = render("one.png", &["--size", "64x48", "--set", "show=1"]);
     let (acc_worst, acc_mean) = worst(&accumulated, &reference);
     let (one_worst, one_mean) = worst(&single, &reference);
-    eprintln!("accumulated: worst {acc_worst:.1}, mean {acc_mean:.2}; one frame: worst {one_worst:.1}, mean {one_mean:.2}");
-    assert!(acc_worst <= 6.0 && acc_mean <= 0.6, "accumulated: worst {acc_worst}, mean {acc_mean}");
-    assert!(one_worst > 60.0, "one frame is already close ({one_worst}): the test could not fail");
+    eprintln!(
+        "accumulated: worst {acc_worst:.1}, mean {acc_mean:.2}; one frame: worst {one_worst:.1}, mean {one_mean:.2}"
+    );
+    assert!(
+        acc_worst <= 6.0 && acc_mean <= 0.6,
+        "accumulated: worst {acc_worst}, mean {acc_mean}"
+    );
+    assert!(
+        one_worst > 60.0,
+        "one frame is already close ({one_worst}): the test could not fail"
+    );
 }
 
 /// The passes are refused where they cannot run, with the reason, never drawn wrong.
@@ -368,8 +387,17 @@ fn fragment_cannot_read_the_pass_inputs() {
     );
     assert_eq!(d.len(), 1, "{}", rastertoy::Diagnostics(d.clone()));
     assert_eq!(d[0].file, "user.wgsl");
-    assert_eq!((d[0].start.line, d[0].start.column), (2, 4), "{}", rastertoy::Diagnostics(d.clone()));
-    assert!(d[0].message.contains("`fragment` reads a pass input"), "{}", d[0].message);
+    assert_eq!(
+        (d[0].start.line, d[0].start.column),
+        (2, 4),
+        "{}",
+        rastertoy::Diagnostics(d.clone())
+    );
+    assert!(
+        d[0].message.contains("`fragment` reads a pass input"),
+        "{}",
+        d[0].message
+    );
     assert!(d[0].notes.iter().any(|n| n.contains("fn image(p: Pass)")));
 }
 
@@ -383,7 +411,11 @@ fn a_pass_with_the_wrong_signature_says_which() {
     let all = rastertoy::Diagnostics(d.clone()).to_string();
     assert_eq!(d[0].file, "user.wgsl", "{all}");
     assert_eq!(d[0].start.line, 2, "{all}");
-    assert!(d[0].message.contains("`buffer_b` must be `fn buffer_b(in: Pass) -> vec4<f32>`"), "{all}");
+    assert!(
+        d[0].message
+            .contains("`buffer_b` must be `fn buffer_b(in: Pass) -> vec4<f32>`"),
+        "{all}"
+    );
 }
 
 /// Passes and `// @panels` do not mix: an error at the first pass, in the user's file.
@@ -396,7 +428,11 @@ fn passes_and_panels_are_an_error_at_the_pass() {
     );
     let all = rastertoy::Diagnostics(d.clone()).to_string();
     assert_eq!(d.len(), 1, "{all}");
-    assert_eq!((d[0].file.as_str(), d[0].start.line, d[0].start.column), ("user.wgsl", 3, 4), "{all}");
+    assert_eq!(
+        (d[0].file.as_str(), d[0].start.line, d[0].start.column),
+        ("user.wgsl", 3, 4),
+        "{all}"
+    );
     assert!(d[0].message.contains("this file draws 2 panels"), "{all}");
 }
 
@@ -424,7 +460,15 @@ fn a_stop_during_the_replay_says_nothing_was_written() {
     let dir = fresh("replay-stop");
     let child = Command::new(env!("CARGO_BIN_EXE_rastertoy"))
         .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(["render", "playground/trail.wgsl", "--size", "64x48", "--frames", "20000-20001", "-o"])
+        .args([
+            "render",
+            "playground/trail.wgsl",
+            "--size",
+            "64x48",
+            "--frames",
+            "20000-20001",
+            "-o",
+        ])
         .arg(dir.join("f_#####.png"))
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
@@ -436,7 +480,10 @@ fn a_stop_during_the_replay_says_nothing_was_written() {
     let out = child.wait_with_output().unwrap();
     let said = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(130), "{said}");
-    assert!(said.contains("before the first frame was written: nothing was written"), "{said}");
+    assert!(
+        said.contains("before the first frame was written: nothing was written"),
+        "{said}"
+    );
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "files were left");
 }
 
@@ -461,11 +508,17 @@ fn reset_every_loops_and_bounds_the_replay() {
     let run = |a: Vec<String>| ok(&rastertoy(&a.iter().map(String::as_str).collect::<Vec<_>>()));
     run(args(&whole, &[]));
     let frames = frame_bytes(&whole, 10);
-    assert!(frames[0] == frames[4] && frames[1] == frames[5] && frames[0] == frames[8], "it does not loop");
+    assert!(
+        frames[0] == frames[4] && frames[1] == frames[5] && frames[0] == frames[8],
+        "it does not loop"
+    );
     assert!(frames[0] != frames[1]);
     let shard = fresh("reset-every-shard");
     let said = run(args(&shard, &["--shard", "3/3"]));
-    assert!(said.contains("3 frames before and between"), "frames 7-9 after a clear at 4: {said}");
+    assert!(
+        said.contains("3 frames before and between"),
+        "frames 7-9 after a clear at 4: {said}"
+    );
     for (f, want) in frames.iter().enumerate().skip(7) {
         let got = std::fs::read(shard.join(format!("f_{f:02}.png"))).unwrap();
         assert!(got == *want, "frame {f} differs from the whole run's");

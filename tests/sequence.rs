@@ -8,19 +8,11 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
 fn rastertoy(args: &[&str]) -> Output {
-    rastertoy_env(args, &[])
+    rastertoy_root(args, &[])
 }
 
 fn rastertoy_env(args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_rastertoy"));
-    c.args(args);
-    for var in ["SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"] {
-        c.env_remove(var);
-    }
-    for (k, v) in env {
-        c.env(k, v);
-    }
-    c.output().expect("run rastertoy")
+    rastertoy_root(args, env)
 }
 
 fn stderr(o: &Output) -> String {
@@ -28,10 +20,7 @@ fn stderr(o: &Output) -> String {
 }
 
 fn fresh(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("sequence").join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    fresh_dir("sequence", name)
 }
 
 /// A shader that changes with time, so every frame differs.

@@ -5,19 +5,7 @@ mod common;
 
 use common::*;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn rastertoy_in(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_rastertoy"));
-    c.current_dir(dir).args(args);
-    for var in ["RASTERTOY_BLESS", "SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"] {
-        c.env_remove(var);
-    }
-    for (k, v) in env {
-        c.env(k, v);
-    }
-    c.output().expect("run rastertoy")
-}
+use std::process::Output;
 
 fn test_in(dir: &Path, args: &[&str]) -> Output {
     let mut all = vec!["test"];

@@ -224,33 +224,18 @@ fn every_playground_shader_opens_in_the_window() {
 /// Opens `shader` in the window for three frames and checks that it drew something
 /// (a screenshot that is not one colour).
 fn assert_window_opens(d: &Display, shader: &str, name: &str) {
-    let shot = tmp(&format!("window-{name}.png"));
-    let o = Command::new(bin())
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args([shader, "--size", "160x120", "--exit-after", "3", "--hide-overlay", "--screenshot"])
-        .arg(&shot)
-        .env("DISPLAY", &d.name)
-        .env_remove("WAYLAND_DISPLAY")
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{shader} did not open: {}", String::from_utf8_lossy(&o.stderr));
-    let img = image::open(&shot).unwrap().to_rgba8();
+    let img = window_screenshot(d, shader, &[], name);
     let first = *img.get_pixel(0, 0);
-    assert!(img.pixels().any(|p| *p != first), "{shader}: the window shows one colour");
+    assert!(
+        img.pixels().any(|p| *p != first),
+        "{shader}: the window shows one colour"
+    );
 }
 
-/// Opens `shader` with `extra` options in the window (3 frames, overlay hidden) and
-/// checks its screenshot against `render` with the same options, byte for byte. The
-/// shaders used read neither the time nor the date, which differ between frames.
-fn assert_window_matches_render(d: &Display, shader: &str, extra: &[&str], name: &str) {
-    assert_window_matches(d, shader, extra, &[], name)
-}
-
-/// [`assert_window_matches_render`], with `render_only` given to `render` alone.
-fn assert_window_matches(d: &Display, shader: &str, extra: &[&str], render_only: &[&str], name: &str) {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+/// The window's picture of `shader` with `extra` options, at 160×120 after 3 frames
+/// with the overlay hidden.
+fn window_screenshot(d: &Display, shader: &str, extra: &[&str], name: &str) -> image::RgbaImage {
     let shot = tmp(&format!("window-{name}.png"));
-    let out = tmp(&format!("render-{name}.png"));
     let mut window_args = vec![
         shader,
         "--size",
@@ -263,7 +248,7 @@ fn assert_window_matches(d: &Display, shader: &str, extra: &[&str], render_only:
     ];
     window_args.extend_from_slice(extra);
     let o = Command::new(bin())
-        .current_dir(root)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
         .args(&window_args)
         .env("DISPLAY", &d.name)
         .env_remove("WAYLAND_DISPLAY")
@@ -274,6 +259,21 @@ fn assert_window_matches(d: &Display, shader: &str, extra: &[&str], render_only:
         "{shader} {extra:?} did not open: {}",
         String::from_utf8_lossy(&o.stderr)
     );
+    image::open(&shot).unwrap().to_rgba8()
+}
+
+/// Opens `shader` with `extra` options in the window (3 frames, overlay hidden) and
+/// checks its screenshot against `render` with the same options, byte for byte. The
+/// shaders used read neither the time nor the date, which differ between frames.
+fn assert_window_matches_render(d: &Display, shader: &str, extra: &[&str], name: &str) {
+    assert_window_matches(d, shader, extra, &[], name)
+}
+
+/// [`assert_window_matches_render`], with `render_only` given to `render` alone.
+fn assert_window_matches(d: &Display, shader: &str, extra: &[&str], render_only: &[&str], name: &str) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = tmp(&format!("render-{name}.png"));
+    let window = window_screenshot(d, shader, extra, name);
     let mut render_args = vec!["render", shader, "--size", "160x120", "-o", out.to_str().unwrap()];
     render_args.extend_from_slice(extra);
     render_args.extend_from_slice(render_only);
@@ -287,14 +287,11 @@ fn assert_window_matches(d: &Display, shader: &str, extra: &[&str], render_only:
         "{shader} {extra:?}: {}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let (window, headless) = (
-        image::open(&shot).unwrap().to_rgba8(),
-        image::open(&out).unwrap().to_rgba8(),
-    );
+    let headless = image::open(&out).unwrap().to_rgba8();
     assert!(
         window == headless,
         "{shader} {extra:?}: the window and render differ ({} vs {})",
-        shot.display(),
+        tmp(&format!("window-{name}.png")).display(),
         out.display()
     );
 }
@@ -525,24 +522,62 @@ fn pass_buffers_clear_on_resize_and_r_and_survive_a_reload() {
     let args = ["run", file.to_str().unwrap(), "--size", "320x240"];
     let app = App::start_in(&d.name, &args, Some(&dir), &[]);
     let counted = |p: [u8; 3]| p[1] == 255 && p[2] <= 2 && p[0] >= 200;
-    wait_pixel_for(&d.name, 100, 100, "200 frames counted", &app, Duration::from_secs(120), counted);
+    wait_pixel_for(
+        &d.name,
+        100,
+        100,
+        "200 frames counted",
+        &app,
+        Duration::from_secs(120),
+        counted,
+    );
     assert!(
-        x11::xdotool(&d.name, &["search", "--name", "rastertoy", "windowsize", "%@", "400", "300"]),
+        x11::xdotool(
+            &d.name,
+            &["search", "--name", "rastertoy", "windowsize", "%@", "400", "300"]
+        ),
         "xdotool cannot resize the window"
     );
     let again = |p: [u8; 3]| p[1] == 255 && p[2] <= 2 && p[0] < 150;
-    wait_pixel(&d.name, 100, 100, "the count started again after the resize", &app, again);
+    wait_pixel(
+        &d.name,
+        100,
+        100,
+        "the count started again after the resize",
+        &app,
+        again,
+    );
     // R clears them too
-    wait_pixel_for(&d.name, 100, 100, "200 frames counted again", &app, Duration::from_secs(120), counted);
+    wait_pixel_for(
+        &d.name,
+        100,
+        100,
+        "200 frames counted again",
+        &app,
+        Duration::from_secs(120),
+        counted,
+    );
     assert!(x11::key(&d.name, "r"));
     wait_pixel(&d.name, 100, 100, "the count started again after R", &app, again);
     // a reload with the same passes keeps the count; one that adds a pass clears it
-    wait_pixel_for(&d.name, 100, 100, "200 frames counted after R", &app, Duration::from_secs(120), counted);
+    wait_pixel_for(
+        &d.name,
+        100,
+        100,
+        "200 frames counted after R",
+        &app,
+        Duration::from_secs(120),
+        counted,
+    );
     std::fs::write(&file, count(1, "")).unwrap();
-    wait_pixel(&d.name, 100, 100, "the reload kept the count", &app, |p| p[2] == 1 && p[0] >= 200);
+    wait_pixel(&d.name, 100, 100, "the reload kept the count", &app, |p| {
+        p[2] == 1 && p[0] >= 200
+    });
     let with_b = "fn buffer_b(p: Pass) -> vec4<f32> { return vec4<f32>(1.0); }\n";
     std::fs::write(&file, count(2, with_b)).unwrap();
-    wait_pixel(&d.name, 100, 100, "a new pass cleared the count", &app, |p| p[2] == 2 && p[0] < 150);
+    wait_pixel(&d.name, 100, 100, "a new pass cleared the count", &app, |p| {
+        p[2] == 2 && p[0] < 150
+    });
 }
 
 /// life.wgsl paints live cells where Shift + drag touches the mesh: scene_at() gives the
@@ -559,7 +594,15 @@ fn life_paints_cells_under_the_pointer() {
         return;
     }
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let args = ["run", "playground/life.wgsl", "--size", "640x480", "--hide-overlay", "--set", "soup=0"];
+    let args = [
+        "run",
+        "playground/life.wgsl",
+        "--size",
+        "640x480",
+        "--hide-overlay",
+        "--set",
+        "soup=0",
+    ];
     let app = App::start_in(&d.name, &args, Some(root), &[]);
     // the torus's near side, below the hole
     let (x, y) = (320u32, 420u32);
@@ -578,7 +621,18 @@ fn life_paints_cells_under_the_pointer() {
     let (xs, ys, x2) = (x.to_string(), y.to_string(), (x + 20).to_string());
     assert!(x11::xdotool(
         &d.name,
-        &["mousemove", &xs, &ys, "keydown", "shift", "mousedown", "1", "mousemove", &x2, &ys]
+        &[
+            "mousemove",
+            &xs,
+            &ys,
+            "keydown",
+            "shift",
+            "mousedown",
+            "1",
+            "mousemove",
+            &x2,
+            &ys
+        ]
     ));
     let deadline = Instant::now() + Duration::from_secs(30);
     let mut painted = 0;
@@ -587,8 +641,16 @@ fn life_paints_cells_under_the_pointer() {
         std::thread::sleep(Duration::from_millis(100));
     }
     assert!(x11::xdotool(&d.name, &["mouseup", "1", "keyup", "shift"]));
-    assert!(painted >= 20, "{painted} yellow pixels near the pointer while painting; app said: {}", app.log());
+    assert!(
+        painted >= 20,
+        "{painted} yellow pixels near the pointer while painting; app said: {}",
+        app.log()
+    );
     // the camera stayed: the drag did not orbit (the hole is still at the centre)
     let after = grab(&d.name).unwrap();
-    assert!(after.get_pixel(320, 240).0[2] < 60, "the camera moved: {:?}", after.get_pixel(320, 240).0);
+    assert!(
+        after.get_pixel(320, 240).0[2] < 60,
+        "the camera moved: {:?}",
+        after.get_pixel(320, 240).0
+    );
 }

@@ -309,7 +309,7 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
     }
     // a shader whose buffers carry state draws frame f after frames 0..f: the frames
     // before the range, and those between its steps, are run and not written
-    let stateful = session.renderer.pass_set().buffers().next().is_some();
+    let stateful = session.renderer.pass_set().keeps_state();
     let mut replay = Replay {
         next: 0,
         every: spec.reset_every,

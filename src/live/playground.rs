@@ -644,7 +644,12 @@ impl Playground {
         let bytes = self.session.module.params.bytes(&self.controls.params);
         r.set_param_bytes(&bytes)?;
         let frame = self.frame_inputs(dt);
-        if self.opts.spec.reset_every.is_some_and(|n| self.frame > 0 && self.frame.is_multiple_of(n as u64)) {
+        if self
+            .opts
+            .spec
+            .reset_every
+            .is_some_and(|n| self.frame > 0 && self.frame.is_multiple_of(n as u64))
+        {
             self.session.renderer.reset_passes();
         }
         self.last_panels = panels.len();

@@ -161,8 +161,9 @@ pub struct Renderer {
     bound: Option<Bound>,
     profiler: Option<Profiler>,
     profile_labels: Vec<&'static str>,
-    /// the parameters of the frame begun with `render_deferred`
-    deferred: Option<RtParams>,
+    /// the parameters of the frame begun with `render_deferred`, and whether its last
+    /// chunk runs the screen passes
+    deferred: Option<(RtParams, bool)>,
     /// the last panel's parameters (the inspector reads its visibility and view)
     last_params: Option<RtParams>,
     /// a poster in tiles: the part of the whole image the target is
@@ -638,7 +639,7 @@ impl Renderer {
             state.advance();
         }
         self.profile_labels = labels;
-        self.deferred = defer.then_some(params);
+        self.deferred = defer.then_some((params, run_passes));
         self.last_params = Some(params);
         Ok(())
     }

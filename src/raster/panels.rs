@@ -114,7 +114,7 @@ impl Renderer {
     /// [`Renderer::draw_deferred`], in one submission (not waited for); with `read_back`,
     /// the panel is read back in the same submission.
     pub fn resolve_chunk(&mut self, base: u32, count: u32, read_back: bool) -> Result<Option<PendingRead>, GpuError> {
-        let (Some(bound), Some(shading), Some(mut params), Some(target), Some(mesh)) =
+        let (Some(bound), Some(shading), Some((mut params, with_passes)), Some(target), Some(mesh)) =
             (&self.bound, &self.shading, self.deferred, &self.target, &self.mesh)
         else {
             return Err(GpuError::NotReady("no deferred frame"));
@@ -123,9 +123,9 @@ impl Renderer {
             return Err(GpuError::Internal("the resolve pipeline was not prepared".into()));
         };
         params.resolve_base = base;
-        // the screen passes follow the last chunk, in its submission
+        // the screen passes (when draw_panel readied them) follow the last chunk, in its submission
         let last = base + count >= params.width.div_ceil(8) * params.height.div_ceil(8);
-        let run_passes = last && View::from_code(params.view).is_none_or(View::shades) && !shading.pass_set.is_empty();
+        let run_passes = last && with_passes;
         let pass_state = self.passes.as_ref().filter(|_| run_passes);
         let gpu = &self.gpu;
         write_part_params(gpu, mesh, &params);

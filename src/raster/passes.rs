@@ -10,10 +10,10 @@
 
 use super::bindings::{Bound, PASSES};
 use super::profiler::Passes;
-use super::resources::{Target, STORAGE};
+use super::resources::{buffer, texture, Target, STORAGE};
 use super::shading::ShadingPipelines;
-use crate::gpu::{Gpu, GpuError};
 use super::{DrawOptions, Raster, Renderer};
+use crate::gpu::{Gpu, GpuError};
 use crate::shader::passes::{PassSet, IMAGE};
 
 /// The buffers of one shader's passes at one size.
@@ -24,8 +24,6 @@ pub(super) struct PassState {
     sets: [[Option<wgpu::Buffer>; 4]; 2],
     /// the set that holds the latest frame's buffers
     latest: usize,
-    /// frames run since the buffers were cleared
-    pub frames: u64,
     scene: wgpu::Texture,
     /// `writes[s][b]`: buffer b's pass, reading set s and writing set 1 − s
     writes: [[Option<wgpu::BindGroup>; 4]; 2],
@@ -56,7 +54,12 @@ pub fn buffer_bytes(size: (u32, u32)) -> u64 {
 
 impl PassState {
     /// Cleared buffers for `set` at the target's size.
-    pub fn new(gpu: &Gpu, layout: &wgpu::BindGroupLayout, set: PassSet, target: &Target) -> Result<PassState, GpuError> {
+    pub fn new(
+        gpu: &Gpu,
+        layout: &wgpu::BindGroupLayout,
+        set: PassSet,
+        target: &Target,
+    ) -> Result<PassState, GpuError> {
         let size = (target.width, target.height);
         let bytes = buffer_bytes(size);
         let limit = gpu.device.limits().max_storage_buffer_binding_size;
@@ -70,33 +73,19 @@ impl PassState {
         let device = &gpu.device;
         gpu.scoped("allocating the pass buffers", || {
             let usage = STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
-            let make = |label: &str, size: u64| {
-                device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some(label),
-                    size,
-                    usage,
-                    mapped_at_creation: false,
-                })
-            };
+            let make = |label: &str, size: u64| buffer(device, label, size, usage);
             let sets: [[Option<wgpu::Buffer>; 4]; 2] = std::array::from_fn(|s| {
                 std::array::from_fn(|b| set.has(b).then(|| make(&format!("passes.buffer{b}.{s}"), bytes)))
             });
             // read where no pass writes (zeros), and written by the image pass (unused)
             let (zero, sink) = (make("passes.zero", 16), make("passes.sink", 16));
-            let scene = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("passes.scene"),
-                size: wgpu::Extent3d {
-                    width: size.0,
-                    height: size.1,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Rgba8Unorm,
-                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-                view_formats: &[],
-            });
+            let scene = texture(
+                device,
+                "passes.scene",
+                size,
+                wgpu::TextureFormat::Rgba8Unorm,
+                wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            );
             let scene_view = scene.create_view(&Default::default());
             let group = |read: usize, out: &wgpu::Buffer| {
                 let buffer = |b: usize| sets[read][b].as_ref().unwrap_or(&zero).as_entire_binding();
@@ -128,7 +117,6 @@ impl PassState {
                 size,
                 sets,
                 latest: 0,
-                frames: 0,
                 scene,
                 writes,
                 reads,
@@ -173,10 +161,9 @@ impl PassState {
 
     /// The frame recorded last was submitted: its buffers are now the latest.
     pub fn advance(&mut self) {
-        if self.set.buffers().next().is_some() {
+        if self.set.keeps_state() {
             self.latest = 1 - self.latest;
         }
-        self.frames += 1;
     }
 
     /// The latest value of buffer `b` (0..4), one vec4 a pixel, row by row from the top.
@@ -210,11 +197,6 @@ impl Renderer {
     /// The screen passes the current shader defines.
     pub fn pass_set(&self) -> crate::shader::passes::PassSet {
         self.shading.as_ref().map(|s| s.pass_set).unwrap_or_default()
-    }
-
-    /// Frames the screen passes have run since their buffers were cleared.
-    pub fn pass_frames(&self) -> u64 {
-        self.passes.as_ref().map_or(0, |p| p.frames)
     }
 
     /// The latest value of pass buffer `b` (0..4 for buffer_a … buffer_d): one
@@ -264,7 +246,11 @@ impl Renderer {
             .is_some_and(|p| p.set == set && p.size == (target.width, target.height));
         if !fresh {
             self.passes = None;
-            let layout = self.layouts.passes.as_ref().ok_or_else(|| too_few_storage_buffers(&self.gpu))?;
+            let layout = self
+                .layouts
+                .passes
+                .as_ref()
+                .ok_or_else(|| too_few_storage_buffers(&self.gpu))?;
             self.passes = Some(PassState::new(&self.gpu, layout, set, target)?);
         }
         Ok(true)

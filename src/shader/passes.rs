@@ -35,6 +35,11 @@ impl PassSet {
         self.0 == 0
     }
 
+    /// Whether a buffer pass keeps state from frame to frame.
+    pub fn keeps_state(self) -> bool {
+        self.buffers().next().is_some()
+    }
+
     /// The buffers (0..4) that a pass writes.
     pub fn buffers(self) -> impl Iterator<Item = usize> {
         (0..IMAGE).filter(move |&i| self.has(i))
@@ -89,7 +94,9 @@ pub(super) fn check_hooks(c: &Composition, module: &naga::Module, info: &naga::v
         .collect();
     let mut out = Vec::new();
     for hook in ["fragment", "vertex", "background"] {
-        let Some((h, _)) = function_named(module, hook) else { continue };
+        let Some((h, _)) = function_named(module, hook) else {
+            continue;
+        };
         if pass_globals.iter().all(|&g| info[h][g].is_empty()) {
             continue;
         }
@@ -119,7 +126,9 @@ pub(super) fn check_panels(c: &Composition, module: &naga::Module, panels: &[Str
     if panels.is_empty() || set.is_empty() {
         return Vec::new();
     }
-    let first = (0..PASS_FUNCTIONS.len()).find(|&p| set.has(p)).map_or("image", |p| PASS_FUNCTIONS[p]);
+    let first = (0..PASS_FUNCTIONS.len())
+        .find(|&p| set.has(p))
+        .map_or("image", |p| PASS_FUNCTIONS[p]);
     let span = function_named(module, first).and_then(|(h, _)| module.functions.get_span(h).to_range());
     let mut d = c.diagnostic(
         Severity::Error,
@@ -141,7 +150,10 @@ mod tests {
 
     #[test]
     fn sets_name_their_passes() {
-        let f: HashSet<String> = ["image", "buffer_c", "fragment"].iter().map(|s| s.to_string()).collect();
+        let f: HashSet<String> = ["image", "buffer_c", "fragment"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
         let s = PassSet::from_functions(&f);
         assert!(s.has(2) && s.has(IMAGE) && !s.has(0));
         assert_eq!(s.buffers().collect::<Vec<_>>(), vec![2]);

@@ -7,6 +7,35 @@ use rastertoy::session::{Loaded, Session, SessionSpec};
 use rastertoy::{Atomics, Camera, Cull, DrawOptions, Gpu, Mesh, Raster, UserShader, View};
 use std::sync::{Arc, OnceLock};
 
+/// Runs the built `rastertoy` in `dir` with `args` and `env`, without the variables of
+/// the caller's environment that would change what it does (blessing goldens, job arrays).
+pub fn rastertoy_in(dir: &std::path::Path, args: &[&str], env: &[(&str, &str)]) -> std::process::Output {
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_rastertoy"));
+    c.current_dir(dir).args(args);
+    for var in ["RASTERTOY_BLESS", "SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"] {
+        c.env_remove(var);
+    }
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("run rastertoy")
+}
+
+/// [`rastertoy_in`] in the repository root.
+pub fn rastertoy_root(args: &[&str], env: &[(&str, &str)]) -> std::process::Output {
+    rastertoy_in(std::path::Path::new(env!("CARGO_MANIFEST_DIR")), args, env)
+}
+
+/// An empty folder `area/name` under the tests' temporary folder.
+pub fn fresh_dir(area: &str, name: &str) -> std::path::PathBuf {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(area)
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
 /// The test adapter. With no adapter the test is skipped, except under CI=true,
 /// where it fails: a CI without a GPU path must not pass silently.
 pub fn gpu() -> Option<Arc<Gpu>> {
