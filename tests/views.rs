@@ -154,6 +154,85 @@ fn nan_and_infinity_are_written_the_same_on_both_paths() {
     assert_eq!(images[0], images[1], "the two paths wrote different bytes");
 }
 
+/// 1/255 as f32, which the rounding test's shader and its expectation both multiply by.
+const INV_255: f32 = 1.0 / 255.0;
+
+/// Value j of the rounding test, as its shader computes it (one exact add, one correctly
+/// rounded multiply): about k/255 for even j and (k + 0.5)/255 for odd j, k = j/2 (for
+/// many k, c·255 rounds to exactly k + 0.5 in f32: a tie).
+fn level_value(j: u32) -> f32 {
+    let k = (j / 2) as f32;
+    (if j % 2 == 1 { k + 0.5 } else { k }) * INV_255
+}
+
+/// Three values a pixel (of 512) of a 64×32 target, in fragment() and background().
+fn ramp_shader() -> String {
+    format!(
+        "fn level_value(j: u32) -> f32 {{
+    let k = f32(j / 2u);
+    return select(k, k + 0.5, j % 2u == 1u) * {INV_255:?};
+}}
+fn ramp(pixel: vec2<f32>) -> vec4<f32> {{
+    let i = u32(pixel.y) * 64u + u32(pixel.x);
+    return vec4<f32>(level_value(i % 512u), level_value((i + 128u) % 512u), level_value((i * 7u) % 512u), 1.0);
+}}
+fn fragment(in: Fragment) -> vec4<f32> {{ return ramp(in.pixel); }}
+fn background(pixel: vec2<f32>) -> vec4<f32> {{ return ramp(pixel); }}"
+    )
+}
+
+/// Every colour is rounded to the nearest of the 256 levels, a tie to the even one
+/// (docs/conventions.md, Colour): the same bytes from the resolve (covered pixels), from
+/// its background pass (a mesh out of view), and on the hardware path.
+#[test]
+fn colours_round_to_the_nearest_level() {
+    let Some(gpu) = gpu() else { return };
+    let user = shader(&ramp_shader());
+    let size = (64u32, 32u32);
+    let level = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round_ties_even() as u8;
+    let expect = |x: u32, y: u32| {
+        let i = y * 64 + x;
+        [
+            level(level_value(i % 512)),
+            level(level_value((i + 128) % 512)),
+            level(level_value((i * 7) % 512)),
+            255,
+        ]
+    };
+    let ties = (0..512).filter(|&j| (level_value(j) * 255.0).fract() == 0.5).count();
+    assert!(ties >= 32, "the values hold ties ({ties})");
+    let behind = Camera {
+        eye: Vec3::new(0.0, 0.0, 3.0),
+        target: Vec3::new(0.0, 0.0, 6.0),
+        ..flat_camera()
+    };
+    for (what, camera) in [("covered", flat_camera()), ("background", behind)] {
+        let mesh = wall();
+        let mut s = session(&gpu, gpu.has_atomics64, &mesh, &user, size, true);
+        let frame = rastertoy::frame_for(&mesh, camera, 0.0);
+        for raster in [rastertoy::Raster::Compute, rastertoy::Raster::Hardware] {
+            let opts = DrawOptions {
+                raster,
+                ..Default::default()
+            };
+            s.renderer.render(&frame, &opts).unwrap();
+            let img = s.renderer.read_rgba().unwrap();
+            let wrong: Vec<_> = img
+                .enumerate_pixels()
+                .filter(|(x, y, p)| p.0 != expect(*x, *y))
+                .collect();
+            assert!(
+                wrong.is_empty(),
+                "{what}, {raster:?}: {} pixels differ, the first {:?} (expected {:?})",
+                wrong.len(),
+                wrong[0],
+                expect(wrong[0].0, wrong[0].1)
+            );
+        }
+    }
+    assert!(gpu.take_uncaptured().is_empty());
+}
+
 /// `--view nan` marks NaN magenta and infinities cyan, and dims the finite rest.
 #[test]
 fn the_nan_view_marks_where_the_shader_is_not_finite() {

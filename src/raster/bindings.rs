@@ -109,7 +109,7 @@ pub const SHADING: Group = Group {
         e("rt_vertex_out", RW),
         e("rt_indices", RO),
         e("rt_visibility", RO),
-        e("rt_output", Kind::StorageTexture),
+        e("rt_output", RW),
         e("rt_tiles", RW),
         e("rt_tile_count", RW),
     ],
@@ -126,7 +126,6 @@ pub const PASSES: Group = Group {
         e("rt_pass_d", RO),
         e("rt_pass_out", RW),
         e("rt_pass_scene", Kind::Texture { filterable: false }),
-        e("rt_pass_keys", RO),
     ],
 };
 
@@ -296,7 +295,7 @@ impl Renderer {
                         ("rt_vertex_out", buf(&part.vertex_out)),
                         ("rt_indices", buf(&part.indices)),
                         ("rt_visibility", buf(&target.visibility)),
-                        ("rt_output", output.clone()),
+                        ("rt_output", buf(&target.output_words)),
                         ("rt_tiles", buf(&target.resolve_tiles)),
                         ("rt_tile_count", buf(&target.resolve_count)),
                     ],

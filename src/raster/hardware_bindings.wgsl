@@ -4,3 +4,9 @@
 @group(1) @binding(0) var<uniform> rt_params: RtParams;
 @group(1) @binding(1) var<storage, read> rt_vertex_out: array<RtVertexRecord>;
 @group(1) @binding(2) var<storage, read> rt_indices: array<u32>;
+
+// The hardware path has no visibility buffer, and runs no screen passes (draw_panel
+// refuses them there): scene_at, which passes.wgsl defines for both paths, reads this.
+fn rt_key(i: u32) -> vec2<u32> {
+    return vec2<u32>(RT_EMPTY, 0u);
+}

@@ -628,6 +628,9 @@ impl Renderer {
                 &target.resolve_dispatch,
                 (w, h),
             );
+            if !defer {
+                target.copy_output(&mut enc);
+            }
             if let (false, true, Some(state)) = (defer, run_passes, &self.passes) {
                 state.record(&mut enc, &mut passes, shading, bound, target);
             }

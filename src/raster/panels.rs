@@ -142,6 +142,7 @@ impl Renderer {
                     count,
                 );
             }
+            target.copy_output(&mut enc);
             if let Some(state) = pass_state {
                 state.record(&mut enc, &mut passes, shading, bound, target);
             }

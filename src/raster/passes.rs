@@ -31,8 +31,9 @@ pub(super) struct PassState {
     reads: [wgpu::BindGroup; 2],
 }
 
-/// Storage buffers a stage of a pass pipeline binds: six of the shading group, six of
-/// the passes' (four buffers read, one written, the visibility keys).
+/// Storage buffers a stage of a pass pipeline binds: seven of the shading group (the
+/// visibility keys and the output words among them), five of the passes' (four
+/// buffers read, one written).
 pub const STORAGE_BUFFERS: u32 = 12;
 
 /// The error for an adapter with fewer storage buffers a stage than the passes bind.
@@ -99,7 +100,6 @@ impl PassState {
                         ("rt_pass_d", buffer(3)),
                         ("rt_pass_out", out.as_entire_binding()),
                         ("rt_pass_scene", wgpu::BindingResource::TextureView(&scene_view)),
-                        ("rt_pass_keys", target.visibility.as_entire_binding()),
                     ],
                 )
             };
@@ -156,6 +156,10 @@ impl PassState {
             p.set_bind_group(2, group, &[]);
             p.set_pipeline(pipeline);
             p.dispatch_workgroups(groups.0, groups.1, 1);
+        }
+        drop(p);
+        if shading.passes.iter().any(|(pass, _)| *pass == IMAGE) {
+            target.copy_output(enc);
         }
     }
 

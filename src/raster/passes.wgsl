@@ -59,8 +59,6 @@ struct ScenePixel {
 @group(2) @binding(4) var<storage, read_write> rt_pass_out: array<vec4<f32>>;
 // the resolve's output, copied before the passes
 @group(2) @binding(5) var rt_pass_scene: texture_2d<f32>;
-// the visibility buffer, as the resolve read it
-@group(2) @binding(6) var<storage, read> rt_pass_keys: array<vec2<u32>>;
 
 fn rt_pass_size() -> vec2<i32> {
     return vec2<i32>(i32(rt_params.width), i32(rt_params.height));
@@ -87,7 +85,7 @@ fn rt_pass_buffer(b: u32, i: u32) -> vec4<f32> {
 // The scene at `pixel` (clamped to the screen).
 fn scene_at(pixel: vec2<i32>) -> ScenePixel {
     let p = rt_pass_address(pixel, ADDRESS_CLAMP);
-    let key = rt_pass_keys[u32(p.y) * rt_params.width + u32(p.x)];
+    let key = rt_key(u32(p.y) * rt_params.width + u32(p.x));
     let painter = rt_params.visibility == RT_VISIBILITY_PAINTER;
     var s: ScenePixel;
     s.covered = !select(key.x == RT_EMPTY, key.y == 0u, painter);

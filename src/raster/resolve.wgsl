@@ -21,18 +21,23 @@ fn rt_resolve_classify(@builtin(global_invocation_id) gid: vec3<u32>) {
     // the overdraw view colours every pixel from its count: all tiles go to the resolve
     // (as they all do with the skip switched off)
     var covered = rt_params.view == RT_VIEW_OVERDRAW || !rt_tuned(RT_TUNE_RESOLVE_SKIP);
-    for (var i = 0u; i < size.x * size.y; i++) {
-        let p = origin + vec2<u32>(i % size.x, i / size.x);
-        covered = covered || !rt_is_empty(rt_visibility[p.y * rt_params.width + p.x]);
+    // 64 steps and a mask, not a division by the tile's width (lavapipe divides lane by lane)
+    for (var i = 0u; i < 64u; i++) {
+        let q = vec2<u32>(i & 7u, i >> 3u);
+        let p = origin + q;
+        covered = covered || (all(q < size) && !rt_is_empty(rt_visibility[p.y * rt_params.width + p.x]));
     }
     if covered {
         let slot = atomicAdd(&rt_tile_count[0], 1u);
         rt_tiles[slot] = gid.x | (gid.y << 16u);
     } else {
-        for (var i = 0u; i < size.x * size.y; i++) {
-            let p = origin + vec2<u32>(i % size.x, i / size.x);
-            let pixel = vec2<f32>(p) + vec2<f32>(0.5);
-            textureStore(rt_output, vec2<i32>(p), rt_written(rt_background_color(rt_image_pixel(pixel))));
+        for (var i = 0u; i < 64u; i++) {
+            let q = vec2<u32>(i & 7u, i >> 3u);
+            let p = origin + q;
+            if all(q < size) {
+                let pixel = vec2<f32>(p) + vec2<f32>(0.5);
+                rt_store(p, rt_written(rt_background_color(rt_image_pixel(pixel))));
+            }
         }
     }
 }
@@ -82,7 +87,7 @@ fn rt_resolve_main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups
     } else {
         color = rt_view_color_shaded(rt_fragment(r.key.x - rt_params.tri_base, r.pixel));
     }
-    textureStore(rt_output, vec2<i32>(r.gid), rt_written(color));
+    rt_store(r.gid, rt_written(color));
 }
 
 // The debug views, which never call fragment() (a pipeline of their own: see
@@ -107,5 +112,5 @@ fn rt_resolve_debug(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroup
     } else {
         color = rt_view_color_debug(rt_fragment(r.key.x - rt_params.tri_base, r.pixel));
     }
-    textureStore(rt_output, vec2<i32>(r.gid), rt_written(color));
+    rt_store(r.gid, rt_written(color));
 }

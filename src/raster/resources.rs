@@ -335,6 +335,9 @@ pub(super) struct Target {
     pub resolve_dispatch: wgpu::Buffer,
     pub output: wgpu::Texture,
     pub output_view: wgpu::TextureView,
+    /// what the compute path's resolve and image pass write: one RGBA8 word a pixel, in
+    /// rows of `output_pitch` words, copied into `output` by [`Target::copy_output`]
+    pub output_words: wgpu::Buffer,
     /// for the hardware reference path
     pub depth_view: wgpu::TextureView,
 }
@@ -375,6 +378,29 @@ pub(super) fn check_size(width: u32, height: u32) -> Result<(), GpuError> {
 }
 
 impl Target {
+    /// Words a row of `output_words` takes: the width rounded up to 64, so that a row is
+    /// a multiple of the 256 bytes a buffer-to-texture copy needs (`rt_output_pitch`).
+    pub fn output_pitch(width: u32) -> u32 {
+        width.div_ceil(64) * 64
+    }
+
+    /// Records the copy of `output_words` into `output` (after the compute path's resolve,
+    /// and again after an image pass).
+    pub fn copy_output(&self, enc: &mut wgpu::CommandEncoder) {
+        enc.copy_buffer_to_texture(
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.output_words,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(Target::output_pitch(self.width) * 4),
+                    rows_per_image: None,
+                },
+            },
+            self.output.as_image_copy(),
+            self.output.size(),
+        );
+    }
+
     pub fn new(gpu: &Gpu, width: u32, height: u32) -> Result<Target, GpuError> {
         target_fits(&gpu.device.limits(), width, height)?;
         let device = &gpu.device;
@@ -386,6 +412,7 @@ impl Target {
                 wgpu::TextureFormat::Rgba8Unorm,
                 wgpu::TextureUsages::STORAGE_BINDING
                     | wgpu::TextureUsages::COPY_SRC
+                    | wgpu::TextureUsages::COPY_DST
                     | wgpu::TextureUsages::TEXTURE_BINDING
                     | wgpu::TextureUsages::RENDER_ATTACHMENT,
             );
@@ -409,6 +436,12 @@ impl Target {
                 resolve_dispatch: buffer(device, "resolve.dispatch", 12, rw | wgpu::BufferUsages::INDIRECT),
                 output_view: output.create_view(&Default::default()),
                 output,
+                output_words: buffer(
+                    device,
+                    "raster.output_words",
+                    Target::output_pitch(width) as u64 * height as u64 * 4,
+                    wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                ),
                 depth_view: depth.create_view(&Default::default()),
             }
         })

@@ -67,7 +67,7 @@ pub fn entry_points(set: PassSet) -> String {
     let mut code = String::new();
     for pass in (0..PASS_FUNCTIONS.len()).filter(|&p| set.has(p)) {
         let store = if pass == IMAGE {
-            "textureStore(rt_output, vec2<i32>(gid.xy), rt_written(image(rt_pass_at(gid))));".to_string()
+            "rt_store(gid.xy, rt_written(image(rt_pass_at(gid))));".to_string()
         } else {
             format!(
                 "rt_pass_out[gid.y * rt_params.width + gid.x] = {}(rt_pass_at(gid));",
