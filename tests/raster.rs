@@ -733,6 +733,73 @@ fn resolve_skipping_empty_tiles_changes_no_pixel() {
     }
 }
 
+/// The raster's touched-tile marks change no pixel: with them off, the resolve reads the
+/// keys of every tile. Small triangles (walked by setup), large ones (binned for the tile
+/// pass), clipped ones, a mesh in parts, both atomics paths, the z-buffer and the
+/// painter; fragment() is red and background() blue, so that a covered pixel drawn as
+/// background shows.
+#[test]
+fn touched_tiles_change_no_pixel() {
+    let Some(gpu) = gpu() else { return };
+    let module = shader(
+        "fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(1.0, 0.0, 0.0, 1.0); }
+fn background(pixel: vec2<f32>) -> vec4<f32> { return vec4<f32>(0.0, 0.0, 1.0, 1.0); }",
+    );
+    let size = (161u32, 97u32);
+    let sphere = Mesh::load("builtin:sphere:40").unwrap();
+    let scenes = [
+        (
+            "sphere",
+            rastertoy::CameraSpec::default().resolve(&sphere, size.0 as f32 / size.1 as f32),
+            sphere.clone(),
+        ),
+        (
+            "inside a cube (all clipped)",
+            camera(Vec3::new(0.2, 0.1, 0.3), Vec3::new(1.0, 0.2, -1.0), 0.05, 10.0),
+            Mesh::load("builtin:cube").unwrap(),
+        ),
+        (
+            "large random",
+            camera(Vec3::ZERO, Vec3::new(0.0, 0.0, -1.0), 0.5, 10.0),
+            large_random_triangles(12, 5),
+        ),
+    ];
+    let paths: &[bool] = if gpu.has_atomics64 { &[true, false] } else { &[false] };
+    let mut empty = 0;
+    for (name, cam, mesh) in &scenes {
+        let frame = rastertoy::frame_for(mesh, *cam, 0.0);
+        for &atomics64 in paths {
+            let mut s = session(&gpu, atomics64, mesh, &module, size, false);
+            for parts in [None, Some((60usize, 50usize))] {
+                match parts {
+                    None => s.renderer.set_mesh(mesh).unwrap(),
+                    Some((v, t)) => s.renderer.set_mesh_in_parts(mesh, v, t).unwrap(),
+                }
+                for visibility in [rastertoy::Visibility::ZBuffer, rastertoy::Visibility::Painter] {
+                    let mut images = Vec::new();
+                    for touched in [true, false] {
+                        let opts = DrawOptions {
+                            visibility,
+                            tuning: Tuning::default().with(Switch::TouchedTiles, touched),
+                            ..Default::default()
+                        };
+                        s.renderer.render(&frame, &opts).unwrap();
+                        images.push(s.renderer.read_rgba().unwrap());
+                    }
+                    let what = format!("{name}, 64-bit {atomics64}, parts {parts:?}, {visibility:?}");
+                    let (n, first) = differences(images[0].as_raw(), images[1].as_raw());
+                    assert_eq!(n, 0, "{what}: {n} bytes differ, first {first:?}");
+                    let red = images[0].pixels().filter(|p| p.0 == [255, 0, 0, 255]).count();
+                    assert!(red > 50, "{what}: {red} covered pixels: the scene shows too little");
+                    empty += images[0].pixels().filter(|p| p.0 == [0, 0, 255, 255]).count();
+                }
+            }
+            assert!(gpu.take_uncaptured().is_empty());
+        }
+    }
+    assert!(empty > 1000, "only {empty} background pixels: no tile went unmarked");
+}
+
 /// Every optimisation switch changes only the speed: with each one off, the visibility
 /// keys equal those with all on (small, large and near-clipped triangles, both atomics
 /// paths).

@@ -65,6 +65,7 @@ pub const RASTER: Group = Group {
         e("hiz", RW),
         e("live_items", RW),
         e("deferred", RW),
+        e("touched", RW),
     ],
 };
 
@@ -271,6 +272,7 @@ impl Renderer {
                         ("hiz", buf(&target.hiz)),
                         ("live_items", buf(&b.live_items)),
                         ("deferred", buf(&part.deferred)),
+                        ("touched", target.touched_binding()),
                     ],
                 )?,
                 util: UTIL.bind(

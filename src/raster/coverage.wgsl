@@ -74,7 +74,19 @@ fn raster_pixel_wide(t: Tri, x: u32, y: u32) {
 
 // One thread walks the bounding box of a small triangle. Coordinates are taken
 // relative to v0 so that every product fits in 32 bits.
+// Marks the 16×16 tiles of the pixels lo..hi as drawn into (see resolve.wgsl,
+// rt_resolve_classify).
+fn mark_touched(lo: vec2<u32>, hi: vec2<u32>) {
+    let row = (params.width + TILE - 1u) / TILE;
+    for (var y = lo.y / TILE; y <= hi.y / TILE; y++) {
+        for (var x = lo.x / TILE; x <= hi.x / TILE; x++) {
+            touched[y * row + x] = 1u;
+        }
+    }
+}
+
 fn walk_small(t: Tri) {
+    mark_touched(t.lo, t.hi);
     let r1 = t.v1 - t.v0;
     let r2 = t.v2 - t.v0;
     let r0 = vec2<i32>(0, 0);
@@ -95,6 +107,7 @@ fn walk_small(t: Tri) {
 }
 
 fn walk_wide(t: Tri) {
+    mark_touched(t.lo, t.hi);
     for (var y = t.lo.y; y <= t.hi.y; y++) {
         for (var x = t.lo.x; x <= t.hi.x; x++) {
             raster_pixel_wide(t, x, y);

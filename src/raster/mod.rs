@@ -575,6 +575,7 @@ impl Renderer {
                     vertex::record(&mut p, shading, [&bound.globals, &pb.shading], (vx, vy));
                 }
             }
+            target.clear_touched(&mut enc);
             for &i in &rasters {
                 let raster = &self.raster[i].2;
                 // the bounds start afresh for each raster phase, the counters for each part

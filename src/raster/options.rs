@@ -135,10 +135,13 @@ pub enum Switch {
     /// the setup pass walks the small triangles that need no clipping and lists the
     /// others for a second dispatch, which alone holds the clipper and the binning
     SplitSetup,
+    /// the raster marks the 16×16 tiles it draws into, and the resolve writes the
+    /// background of an unmarked tile without reading its keys
+    TouchedTiles,
 }
 
 impl Switch {
-    pub const ALL: [Switch; 7] = [
+    pub const ALL: [Switch; 8] = [
         Switch::TileCull,
         Switch::EarlyOut,
         Switch::RowWalk,
@@ -146,6 +149,7 @@ impl Switch {
         Switch::NativeWide,
         Switch::ResolveSkip,
         Switch::SplitSetup,
+        Switch::TouchedTiles,
     ];
 
     /// A short name, as the bench's ablation prints it.
@@ -158,6 +162,7 @@ impl Switch {
             Switch::NativeWide => "native i64",
             Switch::ResolveSkip => "resolve skip",
             Switch::SplitSetup => "split setup",
+            Switch::TouchedTiles => "touched tiles",
         }
     }
 

@@ -16,6 +16,9 @@
 @group(0) @binding(8) var<storage, read_write> live_items: array<vec2<u32>>;
 // The triangles that the split setup pass leaves to setup_deferred (RT_COUNT_DEFERRED).
 @group(0) @binding(9) var<storage, read_write> deferred: array<u32>;
+// One word per 16×16 tile, 1 where a triangle may have drawn (mark_touched): the part
+// of the resolve's tile list buffer past the list (resources.rs, Target::touched_base).
+@group(0) @binding(10) var<storage, read_write> touched: array<u32>;
 
 // Whether optimisation `s` (an RT_TUNE_* bit) is on.
 fn rt_tuned(s: u32) -> bool {

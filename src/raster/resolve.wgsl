@@ -21,8 +21,12 @@ fn rt_resolve_classify(@builtin(global_invocation_id) gid: vec3<u32>) {
     // the overdraw view colours every pixel from its count: all tiles go to the resolve
     // (as they all do with the skip switched off)
     var covered = rt_params.view == RT_VIEW_OVERDRAW || !rt_tuned(RT_TUNE_RESOLVE_SKIP);
+    // a 16×16 tile that no triangle drew into holds no key: its keys go unread
+    let t16 = gid.xy / 2u;
+    let marks = rt_touched_base() + t16.y * ((rt_params.width + 15u) / 16u) + t16.x;
+    let touched = !rt_tuned(RT_TUNE_TOUCHED_TILES) || rt_tiles[marks] != 0u;
     // 64 steps and a mask, not a division by the tile's width (lavapipe divides lane by lane)
-    for (var i = 0u; i < 64u; i++) {
+    for (var i = 0u; i < 64u && touched; i++) {
         let q = vec2<u32>(i & 7u, i >> 3u);
         let p = origin + q;
         covered = covered || (all(q < size) && !rt_is_empty(rt_visibility[p.y * rt_params.width + p.x]));

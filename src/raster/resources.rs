@@ -329,7 +329,8 @@ pub(super) struct Target {
     pub visibility: wgpu::Buffer,
     /// hierarchical z: one word per 16×16 tile (see `Switch::Hiz`)
     pub hiz: wgpu::Buffer,
-    /// the resolve's list of 8×8 tiles with covered pixels, its count, its dispatch
+    /// the resolve's list of 8×8 tiles with covered pixels, then (from word
+    /// `touched_base`) the raster's marks, one word per 16×16 tile; its count, its dispatch
     pub resolve_tiles: wgpu::Buffer,
     pub resolve_count: wgpu::Buffer,
     pub resolve_dispatch: wgpu::Buffer,
@@ -378,6 +379,34 @@ pub(super) fn check_size(width: u32, height: u32) -> Result<(), GpuError> {
 }
 
 impl Target {
+    /// The word of `resolve_tiles` where the touched marks start: past one slot per 8×8
+    /// tile, rounded up to 256 bytes (the largest storage offset alignment an adapter
+    /// may ask for). `rt_touched_base` in WGSL.
+    pub fn touched_base(width: u32, height: u32) -> u32 {
+        (width.div_ceil(8) * height.div_ceil(8)).div_ceil(64) * 64
+    }
+
+    fn touched_bytes(&self) -> (u64, u64) {
+        let offset = Target::touched_base(self.width, self.height) as u64 * 4;
+        (offset, self.resolve_tiles.size() - offset)
+    }
+
+    /// The raster's view of the touched marks.
+    pub fn touched_binding(&self) -> wgpu::BindingResource<'_> {
+        let (offset, size) = self.touched_bytes();
+        wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+            buffer: &self.resolve_tiles,
+            offset,
+            size: wgpu::BufferSize::new(size),
+        })
+    }
+
+    /// Records the clearing of the touched marks (once a frame, before the raster).
+    pub fn clear_touched(&self, enc: &mut wgpu::CommandEncoder) {
+        let (offset, size) = self.touched_bytes();
+        enc.clear_buffer(&self.resolve_tiles, offset, Some(size));
+    }
+
     /// Words a row of `output_words` takes: the width rounded up to 64, so that a row is
     /// a multiple of the 256 bytes a buffer-to-texture copy needs (`rt_output_pitch`).
     pub fn output_pitch(width: u32) -> u32 {
@@ -423,7 +452,6 @@ impl Target {
                 wgpu::TextureFormat::Depth32Float,
                 wgpu::TextureUsages::RENDER_ATTACHMENT,
             );
-            let tiles8 = width.div_ceil(8) as u64 * height.div_ceil(8) as u64;
             let tiles16 = width.div_ceil(TILE) as u64 * height.div_ceil(TILE) as u64;
             let rw = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
             Target {
@@ -431,7 +459,12 @@ impl Target {
                 height,
                 visibility: buffer(device, "raster.visibility", width as u64 * height as u64 * 8, STORAGE),
                 hiz: buffer(device, "raster.hiz", tiles16 * 4, rw),
-                resolve_tiles: buffer(device, "resolve.tiles", tiles8 * 4, rw),
+                resolve_tiles: buffer(
+                    device,
+                    "resolve.tiles",
+                    (Target::touched_base(width, height) as u64 + tiles16) * 4,
+                    rw,
+                ),
                 resolve_count: buffer(device, "resolve.count", 16, rw),
                 resolve_dispatch: buffer(device, "resolve.dispatch", 12, rw | wgpu::BufferUsages::INDIRECT),
                 output_view: output.create_view(&Default::default()),

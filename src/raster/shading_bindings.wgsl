@@ -20,6 +20,12 @@ fn rt_tuned(s: u32) -> bool {
     return (rt_params.tuning & s) != 0u;
 }
 
+// The word of rt_tiles where the raster's touched marks start (Target::touched_base).
+fn rt_touched_base() -> u32 {
+    let tiles8 = ((rt_params.width + 7u) / 8u) * ((rt_params.height + 7u) / 8u);
+    return (tiles8 + 63u) & ~63u;
+}
+
 // Words a row of rt_output takes: the width rounded up to 64 (Target::output_pitch).
 fn rt_output_pitch() -> u32 {
     return (rt_params.width + 63u) & ~63u;
