@@ -142,7 +142,11 @@ impl Renderer {
                     count,
                 );
             }
-            target.copy_output(&mut enc);
+            // the output texture is read only after the last chunk, or by a read-back
+            // (a chunk's copy of the whole picture would cost more than the chunk at 4096²)
+            if last || read_back {
+                target.copy_output(&mut enc);
+            }
             if let Some(state) = pass_state {
                 state.record(&mut enc, &mut passes, shading, bound, target);
             }
