@@ -72,8 +72,6 @@ fn raster_pixel_wide(t: Tri, x: u32, y: u32) {
     }
 }
 
-// One thread walks the bounding box of a small triangle. Coordinates are taken
-// relative to v0 so that every product fits in 32 bits.
 // Marks the 16×16 tiles of the pixels lo..hi as drawn into (see resolve.wgsl,
 // rt_resolve_classify).
 fn mark_touched(lo: vec2<u32>, hi: vec2<u32>) {
@@ -85,6 +83,8 @@ fn mark_touched(lo: vec2<u32>, hi: vec2<u32>) {
     }
 }
 
+// One thread walks the bounding box of a small triangle. Coordinates are taken
+// relative to v0 so that every product fits in 32 bits.
 fn walk_small(t: Tri) {
     mark_touched(t.lo, t.hi);
     let r1 = t.v1 - t.v0;
