@@ -53,8 +53,7 @@ fn serial() -> std::sync::MutexGuard<'static, ()> {
 
 fn setup(name: &str) -> Option<(Display, PathBuf)> {
     common::gpu()?;
-    let d = private_display(640, 480)?;
-    grab(&d.name)?;
+    let d = x11::grabbable_display(640, 480)?;
     Some((d, dir(name)))
 }
 

@@ -334,12 +334,9 @@ fn the_documented_keys_work_after_a_widget_was_clicked() {
     if common::gpu().is_none() {
         return;
     }
-    let Some(d) = x11::private_display(800, 600) else {
+    let Some(d) = x11::grabbable_display(800, 600) else {
         return;
     };
-    if grab(&d.name).is_none() {
-        return;
-    }
     let dir = tmp("keys");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
@@ -460,12 +457,9 @@ fn the_shaders_keyboard_follows_the_keys() {
     std::fs::write(&file, colour).unwrap();
     let still = headless(&[file.to_str().unwrap(), "--size", "64x48"], &dir.join("headless.png"));
     assert_eq!(still.get_pixel(32, 24).0, [0, 255, 0, 255], "headless: every key up");
-    let Some(d) = x11::private_display(800, 600) else {
+    let Some(d) = x11::grabbable_display(800, 600) else {
         return;
     };
-    if grab(&d.name).is_none() {
-        return;
-    }
     let args = ["run", file.to_str().unwrap(), "--size", "640x480"];
     let app = App::start_in(&d.name, &args, Some(&dir), &[]);
     let is = |c: [u8; 3]| move |p: [u8; 3]| p == c;
@@ -513,12 +507,9 @@ fn pass_buffers_clear_on_resize_and_r_and_survive_a_reload() {
         )
     };
     std::fs::write(&file, count(0, "")).unwrap();
-    let Some(d) = x11::private_display(800, 600) else {
+    let Some(d) = x11::grabbable_display(800, 600) else {
         return;
     };
-    if grab(&d.name).is_none() {
-        return;
-    }
     let args = ["run", file.to_str().unwrap(), "--size", "320x240"];
     let app = App::start_in(&d.name, &args, Some(&dir), &[]);
     let counted = |p: [u8; 3]| p[1] == 255 && p[2] <= 2 && p[0] >= 200;
@@ -587,12 +578,9 @@ fn life_paints_cells_under_the_pointer() {
     if common::gpu().is_none() {
         return;
     }
-    let Some(d) = x11::private_display(800, 600) else {
+    let Some(d) = x11::grabbable_display(800, 600) else {
         return;
     };
-    if grab(&d.name).is_none() {
-        return;
-    }
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let args = [
         "run",

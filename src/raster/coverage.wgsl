@@ -72,13 +72,16 @@ fn raster_pixel_wide(t: Tri, x: u32, y: u32) {
     }
 }
 
-// Marks the 16×16 tiles of the pixels lo..hi as drawn into (see resolve.wgsl,
-// rt_resolve_classify).
+// Marks 16×16 tile `tile` as drawn into (see resolve.wgsl, rt_resolve_classify).
+fn mark_tile(tile: vec2<u32>) {
+    touched[tile.y * ((params.width + TILE - 1u) / TILE) + tile.x] = 1u;
+}
+
+// Marks the 16×16 tiles of the pixels lo..hi as drawn into.
 fn mark_touched(lo: vec2<u32>, hi: vec2<u32>) {
-    let row = (params.width + TILE - 1u) / TILE;
     for (var y = lo.y / TILE; y <= hi.y / TILE; y++) {
         for (var x = lo.x / TILE; x <= hi.x / TILE; x++) {
-            touched[y * row + x] = 1u;
+            mark_tile(vec2<u32>(x, y));
         }
     }
 }

@@ -22,8 +22,8 @@ fn rt_resolve_classify(@builtin(global_invocation_id) gid: vec3<u32>) {
     // (as they all do with the skip switched off)
     var covered = rt_params.view == RT_VIEW_OVERDRAW || !rt_tuned(RT_TUNE_RESOLVE_SKIP);
     // a 16×16 tile that no triangle drew into holds no key: its keys go unread
-    let t16 = gid.xy / 2u;
-    let marks = rt_touched_base() + t16.y * ((rt_params.width + 15u) / 16u) + t16.x;
+    let t16 = gid.xy * 8u / RT_TILE;
+    let marks = rt_touched_base() + t16.y * ((rt_params.width + RT_TILE - 1u) / RT_TILE) + t16.x;
     let touched = !rt_tuned(RT_TUNE_TOUCHED_TILES) || rt_tiles[marks] != 0u;
     // 64 steps and a mask, not a division by the tile's width (lavapipe divides lane by lane)
     for (var i = 0u; i < 64u && touched; i++) {

@@ -29,7 +29,7 @@ fn bin_large(t: Tri) {
                 }
                 let i = atomicAdd(&counts[RT_COUNT_ITEMS], 1u);
                 if i < params.item_capacity {
-                    touched[y * ((params.width + TILE - 1u) / TILE) + x] = 1u;
+                    mark_tile(tile);
                     items[i] = vec2<u32>(r, tile.x | (tile.y << 16u));
                 } else {
                     overflow = true;

@@ -44,6 +44,13 @@ pub fn display() -> Option<Display> {
     private_display(1024, 768)
 }
 
+/// [`private_display`], once a screenshot of it works (skips, outside CI, without xwd).
+pub fn grabbable_display(w: u32, h: u32) -> Option<Display> {
+    let d = private_display(w, h)?;
+    grab(&d.name)?;
+    Some(d)
+}
+
 /// A private Xvfb with a `w`×`h` screen, whatever $DISPLAY is: for tests that send keys
 /// or need a large screen. Skips without Xvfb outside CI.
 pub fn private_display(w: u32, h: u32) -> Option<Display> {
