@@ -1018,3 +1018,78 @@ fn vertex_index_is_the_meshs_in_parts() {
     let (n, first) = differences(whole.as_raw(), parts.as_raw());
     assert_eq!(n, 0, "in parts, vertex() saw other indices: first {first:?}");
 }
+
+/// The bench's stage times on a CPU adapter: with each stage submitted and waited for
+/// alone, a frame draws the same pixels, and every stage of the frame has a wall time
+/// (both atomics paths, a mesh in parts, the hardware path).
+#[test]
+fn staged_stages_change_no_pixel() {
+    let Some(gpu) = gpu() else { return };
+    let module = default_shader();
+    let size = (161u32, 97u32);
+    let sphere = Mesh::load("builtin:sphere:40").unwrap();
+    let cam = rastertoy::CameraSpec::default().resolve(&sphere, size.0 as f32 / size.1 as f32);
+    let frame = rastertoy::frame_for(&sphere, cam, 0.0);
+    // another view between the plain frame and the staged one: a staged frame that ran
+    // nothing would leave this one's pixels
+    let aside = rastertoy::frame_for(&sphere, camera(Vec3::new(1.5, 2.0, 2.5), Vec3::ZERO, 0.1, 20.0), 0.0);
+    let paths: &[bool] = if gpu.has_atomics64 { &[true, false] } else { &[false] };
+    for &atomics64 in paths {
+        let mut s = session(&gpu, atomics64, &sphere, &module, size, false);
+        for parts in [None, Some((300usize, 400usize))] {
+            if let Some((v, t)) = parts {
+                s.renderer.set_mesh_in_parts(&sphere, v, t).unwrap();
+            }
+            let what = format!("64-bit {atomics64}, parts {parts:?}");
+            let opts = DrawOptions::default();
+            s.renderer.render(&frame, &opts).unwrap();
+            let plain = s.renderer.read_rgba().unwrap();
+            assert!(
+                s.renderer.staged_times().is_empty(),
+                "{what}: stage walls without staging"
+            );
+            s.renderer.render(&aside, &opts).unwrap();
+            assert_ne!(
+                plain,
+                s.renderer.read_rgba().unwrap(),
+                "{what}: the other view looks the same"
+            );
+            s.renderer.set_staged(true);
+            s.renderer.render(&frame, &opts).unwrap();
+            let staged = s.renderer.read_rgba().unwrap();
+            let (n, first) = differences(plain.as_raw(), staged.as_raw());
+            assert_eq!(n, 0, "{what}: {n} bytes differ when staged, first {first:?}");
+            let names: Vec<&str> = s.renderer.staged_times().iter().map(|t| t.0).collect();
+            for stage in ["vertex", "setup/bin", "raster", "resolve"] {
+                assert!(names.contains(&stage), "{what}: no {stage} among {names:?}");
+            }
+            assert!(
+                s.renderer.staged_times().iter().all(|t| t.1.is_finite() && t.1 >= 0.0),
+                "{what}: {:?}",
+                s.renderer.staged_times()
+            );
+            s.renderer.set_staged(false);
+            s.renderer.render(&frame, &opts).unwrap();
+            assert!(s.renderer.staged_times().is_empty(), "{what}: staging stayed on");
+        }
+        assert!(gpu.take_uncaptured().is_empty());
+    }
+    if gpu.has_hardware_path {
+        let mut s = session(&gpu, true, &sphere, &module, size, true);
+        let opts = DrawOptions {
+            raster: rastertoy::Raster::Hardware,
+            ..Default::default()
+        };
+        s.renderer.render(&frame, &opts).unwrap();
+        let plain = s.renderer.read_rgba().unwrap();
+        s.renderer.render(&aside, &opts).unwrap();
+        s.renderer.set_staged(true);
+        s.renderer.render(&frame, &opts).unwrap();
+        assert!(
+            plain == s.renderer.read_rgba().unwrap(),
+            "hardware path: staged, the frame differs"
+        );
+        let names: Vec<&str> = s.renderer.staged_times().iter().map(|t| t.0).collect();
+        assert_eq!(names, ["vertex", "raster+shade"], "hardware path");
+    }
+}

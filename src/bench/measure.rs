@@ -1,7 +1,7 @@
 //! One scene's figures: both paths with their frames interleaved, the stage times, the
 //! memory floor and, when asked, each optimisation switched off; and the JSON of a run.
 
-use super::{time_floor, time_interleaved, BenchError, Clock, Scene, Timing};
+use super::{time_floor, time_interleaved, time_stages, BenchError, Clock, Scene, Timing};
 use crate::raster::{RasterCounts, Switch, Tuning};
 use crate::session::{Loaded, Session, SessionSpec};
 use crate::{Atomics, CameraSpec, DrawOptions, Gpu, Raster, Renderer};
@@ -137,6 +137,7 @@ impl SceneResult {
             "compute_mtris_per_s": self.mtris_per_s(),
             "compute_mpixels_per_s": self.mpixels_per_s(),
             "compute_stages_ms": stages(&self.compute),
+            "compute_stages_clock": if self.compute.staged { "wall, each stage run alone" } else { "gpu timestamps" },
             "hardware_ms_median": h.map(|h| h.median()),
             "hardware_ms_p95": h.map(|h| h.p95()),
             "hardware_stages_ms": h.map(stages),
@@ -154,8 +155,12 @@ impl SceneResult {
 pub fn measure_scene(gpu: &Arc<Gpu>, cfg: &BenchConfig, scene: &Scene) -> Result<SceneResult, BenchError> {
     let (frames, clock) = (cfg.frames, cfg.clock);
     let mut r = prepare(gpu, cfg, scene)?;
-    let (compute, hardware) = time_both(&mut r, gpu, scene, frames, 3, clock)?;
+    let (mut compute, hardware) = time_both(&mut r, gpu, scene, frames, 3, clock)?;
     let counts = r.raster_counts()?;
+    if clock == Clock::Wall {
+        compute.stages = time_stages(&mut r, gpu, scene, frames.min(5))?;
+        compute.staged = true;
+    }
     let floor_ms = time_floor(&mut r, gpu, frames.min(10), clock)?;
     let mut variants = Vec::new();
     if cfg.ablation {

@@ -41,8 +41,10 @@ pub struct Timing {
     pub frames_ms: Vec<f64>,
     /// the same frames on the wall clock (submit to wait done)
     pub wall_ms: Vec<f64>,
-    /// GPU time per stage, median over the frames (timestamps), when the adapter has them
+    /// time per stage, median over the frames: GPU timestamps when the adapter has them,
+    /// or (`staged`) the wall time of each stage run alone (time_stages)
     pub stages: Vec<(String, f64)>,
+    pub staged: bool,
     /// "gpu timestamps" or "wall time"
     pub clock: &'static str,
 }
@@ -124,6 +126,36 @@ pub fn time_interleaved(
         t.stages = samples.into_iter().map(|(n, v)| (n, median(&v))).collect();
     }
     Ok(timings)
+}
+
+/// The compute path's time per stage by the wall clock, each stage submitted and waited
+/// for alone (Renderer::set_staged), median over `frames` frames after one warm-up. For
+/// CPU adapters, whose timestamps miss work: lavapipe's leave out most of the setup pass.
+pub fn time_stages(r: &mut Renderer, gpu: &Gpu, scene: &Scene, frames: usize) -> Result<Vec<(String, f64)>, GpuError> {
+    let mut frame = frame_for(&scene.mesh, scene.camera(), 0.0);
+    let mut samples: Vec<(String, Vec<f64>)> = Vec::new();
+    r.set_staged(true);
+    let mut run = || -> Result<(), GpuError> {
+        for i in 0..frames + 1 {
+            frame.frame = i as u32;
+            r.render(&frame, &DrawOptions::default())?;
+            gpu.wait()?;
+            if i == 0 {
+                continue;
+            }
+            for &(name, ms) in r.staged_times() {
+                match samples.iter_mut().find(|(n, _)| n == name) {
+                    Some((_, v)) => v.push(ms),
+                    None => samples.push((name.to_string(), vec![ms])),
+                }
+            }
+        }
+        Ok(())
+    };
+    let out = run();
+    r.set_staged(false);
+    out?;
+    Ok(samples.into_iter().map(|(n, v)| (n, median(&v))).collect())
 }
 
 /// The memory floor of a scene: clear, then read the visibility buffer and write every

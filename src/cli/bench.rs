@@ -65,14 +65,24 @@ fn print_scene(r: &SceneResult) {
         opt(r.ratio(), "x"),
         r.floor_ms
     );
-    println!("{:<11}   compute stages (ms): {}", "", stages(c));
+    if c.staged {
+        // each stage run alone: what the timestamps of a CPU adapter cannot tell
+        let sum: f64 = c.stages.iter().map(|s| s.1).sum();
+        println!(
+            "{:<11}   compute stages (ms, wall clock, each stage run alone; together {sum:.2}): {}",
+            "",
+            stages(c)
+        );
+    } else {
+        println!("{:<11}   compute stages (ms): {}", "", stages(c));
+    }
     if r.counts.tile_items > 0 {
         println!(
             "{:<11}   tile pass: {} large triangles, {} tile items, {} skipped by hierarchical z; {} triangles deferred by setup",
             "", r.counts.large_triangles, r.counts.tile_items, r.counts.hiz_skipped, r.counts.deferred
         );
     }
-    if !c.stages.is_empty() {
+    if !c.stages.is_empty() && !c.staged {
         // what the timestamps account for, beside the wall clock
         let sum = |t: &Timing| t.stages.iter().map(|s| s.1).sum::<f64>();
         println!(

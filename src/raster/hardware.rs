@@ -144,9 +144,10 @@ pub(super) fn record(
         (Some(debug), false) => debug,
         _ => &pipelines.mesh,
     };
+    let timestamp_writes = passes.render_writes(enc, "raster+shade");
     let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
         label: Some("hardware"),
-        timestamp_writes: passes.render_writes("raster+shade"),
+        timestamp_writes,
         color_attachments: &[super::black_attachment(&target.output_view)],
         depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
             view: &target.depth_view,

@@ -161,6 +161,9 @@ pub struct Renderer {
     bound: Option<Bound>,
     profiler: Option<Profiler>,
     profile_labels: Vec<&'static str>,
+    /// stage times by the wall clock, each stage run alone (`set_staged`)
+    staged: bool,
+    stage_walls: Vec<(&'static str, f64)>,
     /// the parameters of the frame begun with `render_deferred`, and whether its last
     /// chunk runs the screen passes
     deferred: Option<(RtParams, bool)>,
@@ -236,6 +239,8 @@ impl Renderer {
             bound: None,
             profiler: None,
             profile_labels: Vec::new(),
+            staged: false,
+            stage_walls: Vec::new(),
             deferred: None,
             last_params: None,
             tile: None,
@@ -531,11 +536,14 @@ impl Renderer {
         write_part_params(gpu, mesh, &params);
         gpu.queue.write_buffer(&b.globals, 0, bytemuck::bytes_of(&globals));
         gpu.queue.write_buffer(&b.user_params, 0, &self.param_bytes);
-        let labels = gpu.scoped("rendering a frame", || {
+        let done = gpu.scoped("rendering a frame", || {
             let mut enc = gpu
                 .device
                 .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
-            let mut passes = Passes::new(self.profiler.as_ref());
+            let mut passes = match self.staged {
+                true => Passes::staged(gpu),
+                false => Passes::new(self.profiler.as_ref()),
+            };
             let parts = mesh.parts.iter().zip(&bound.parts);
             if opts.raster == Raster::Hardware {
                 let (part, pb) = (&mesh.parts[0], &bound.parts[0]);
@@ -557,9 +565,9 @@ impl Renderer {
                         mesh.triangle_count,
                     );
                 }
-                let labels = passes.finish(&mut enc);
+                let done = passes.finish(&mut enc);
                 gpu.queue.submit([enc.finish()]);
-                return labels;
+                return done;
             }
             let first = &bound.parts[0];
             if phases[0].clears_to_zero() {
@@ -635,14 +643,15 @@ impl Renderer {
             if let (false, true, Some(state)) = (defer, run_passes, &self.passes) {
                 state.record(&mut enc, &mut passes, shading, bound, target);
             }
-            let labels = passes.finish(&mut enc);
+            let done = passes.finish(&mut enc);
             gpu.queue.submit([enc.finish()]);
-            labels
-        })?;
+            done
+        })??;
         if let (false, true, Some(state)) = (defer, run_passes, &mut self.passes) {
             state.advance();
         }
-        self.profile_labels = labels;
+        self.profile_labels = done.labels;
+        self.stage_walls = done.walls;
         self.deferred = defer.then_some((params, run_passes));
         self.last_params = Some(params);
         Ok(())

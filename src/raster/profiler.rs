@@ -1,8 +1,10 @@
-//! GPU timestamps around each pass of a frame (the bench's stage times), and the
-//! bench's memory floor.
+//! The bench's stage times: GPU timestamps around each pass of a frame, or on a CPU
+//! adapter each stage submitted and waited for alone (lavapipe's timestamps miss work);
+//! and the bench's memory floor.
 
 use super::{util, Renderer};
 use crate::gpu::{Gpu, GpuError};
+use std::time::Instant;
 
 /// Timestamp queries around each pass of a frame.
 pub(super) struct Profiler {
@@ -65,17 +67,88 @@ impl Profiler {
     }
 }
 
-/// The passes of one command encoder, each timed when a profiler is given.
+/// Stage times by the wall clock: the commands recorded up to each pass are submitted
+/// and waited for before the pass begins, so that each stage runs alone. A stage's time
+/// then includes the buffer clears and copies recorded after it, before the next.
+struct Staged<'g> {
+    gpu: &'g Gpu,
+    /// the stage whose commands the encoder holds (None: before the first pass)
+    current: Option<&'static str>,
+    times: Vec<(&'static str, f64)>,
+}
+
+impl Staged<'_> {
+    /// Runs what `enc` holds as the current stage, and leaves `enc` empty. What comes
+    /// before the first pass joins the first stage.
+    fn cut(&mut self, enc: &mut wgpu::CommandEncoder) -> Result<(), GpuError> {
+        let Some(name) = self.current else {
+            return Ok(());
+        };
+        let fresh = self
+            .gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("stage") });
+        let done = std::mem::replace(enc, fresh);
+        let start = Instant::now();
+        self.gpu.queue.submit([done.finish()]);
+        self.gpu.wait()?;
+        let ms = start.elapsed().as_secs_f64() * 1e3;
+        match self.times.iter_mut().find(|(n, _)| *n == name) {
+            Some(slot) => slot.1 += ms,
+            None => self.times.push((name, ms)),
+        }
+        Ok(())
+    }
+}
+
+/// The passes of one command encoder, each timed when a profiler is given, or each
+/// run alone and timed by the wall clock when staged.
 pub(super) struct Passes<'p> {
     profiler: Option<&'p Profiler>,
+    staged: Option<Staged<'p>>,
+    /// the first failure of a staged submit (reported by finish)
+    failed: Option<GpuError>,
     pub labels: Vec<&'static str>,
+}
+
+/// What a frame's passes measured: the pass names (timestamps, in order) and, when
+/// staged, each stage's wall time.
+pub(super) struct Finished {
+    pub labels: Vec<&'static str>,
+    pub walls: Vec<(&'static str, f64)>,
 }
 
 impl<'p> Passes<'p> {
     pub fn new(profiler: Option<&'p Profiler>) -> Self {
         Passes {
             profiler,
+            staged: None,
+            failed: None,
             labels: Vec::new(),
+        }
+    }
+
+    /// Passes timed by the wall clock, each stage alone (see Staged).
+    pub fn staged(gpu: &'p Gpu) -> Self {
+        Passes {
+            profiler: None,
+            staged: Some(Staged {
+                gpu,
+                current: None,
+                times: Vec::new(),
+            }),
+            failed: None,
+            labels: Vec::new(),
+        }
+    }
+
+    /// Staged: runs the commands so far as the current stage; `next` is the one after.
+    fn cut(&mut self, enc: &mut wgpu::CommandEncoder, next: &'static str) {
+        if let Some(s) = &mut self.staged {
+            if let Err(e) = s.cut(enc) {
+                self.failed.get_or_insert(e);
+            }
+            s.current = Some(next);
         }
     }
 
@@ -92,6 +165,7 @@ impl<'p> Passes<'p> {
 
     /// One compute pass per stage, so that the timestamps time each.
     pub fn compute<'e>(&mut self, enc: &'e mut wgpu::CommandEncoder, name: &'static str) -> wgpu::ComputePass<'e> {
+        self.cut(enc, name);
         let writes = self.slot(name).map(|(set, a, b)| wgpu::ComputePassTimestampWrites {
             query_set: set,
             beginning_of_pass_write_index: Some(a),
@@ -103,8 +177,13 @@ impl<'p> Passes<'p> {
         })
     }
 
-    /// The timestamp writes of a render pass named `name`.
-    pub fn render_writes(&mut self, name: &'static str) -> Option<wgpu::RenderPassTimestampWrites<'p>> {
+    /// The timestamp writes of a render pass named `name`, begun next in `enc`.
+    pub fn render_writes(
+        &mut self,
+        enc: &mut wgpu::CommandEncoder,
+        name: &'static str,
+    ) -> Option<wgpu::RenderPassTimestampWrites<'p>> {
+        self.cut(enc, name);
         self.slot(name).map(|(set, a, b)| wgpu::RenderPassTimestampWrites {
             query_set: set,
             beginning_of_pass_write_index: Some(a),
@@ -112,8 +191,9 @@ impl<'p> Passes<'p> {
         })
     }
 
-    /// Copies the timestamps for readback (after the frame's last pass).
-    pub fn finish(self, enc: &mut wgpu::CommandEncoder) -> Vec<&'static str> {
+    /// Copies the timestamps for readback (after the frame's last pass); staged, runs
+    /// the last stage.
+    pub fn finish(mut self, enc: &mut wgpu::CommandEncoder) -> Result<Finished, GpuError> {
         if let Some(p) = self.profiler {
             let n = 2 * self.labels.len() as u32;
             if n > 0 {
@@ -121,7 +201,14 @@ impl<'p> Passes<'p> {
                 enc.copy_buffer_to_buffer(&p.resolved, 0, &p.readback, 0, n as u64 * 8);
             }
         }
-        self.labels
+        self.cut(enc, "");
+        if let Some(e) = self.failed {
+            return Err(e);
+        }
+        Ok(Finished {
+            labels: self.labels,
+            walls: self.staged.map(|s| s.times).unwrap_or_default(),
+        })
     }
 }
 
@@ -135,7 +222,7 @@ impl Renderer {
             return Err(GpuError::NotReady("nothing bound"));
         };
         let size = (target.width, target.height);
-        let labels = self.gpu.scoped("the memory floor", || {
+        let done = self.gpu.scoped("the memory floor", || {
             let mut enc = self
                 .gpu
                 .device
@@ -153,12 +240,25 @@ impl Renderer {
             p.set_bind_group(0, &bound.parts[0].util, &[]);
             p.dispatch_workgroups(x, y, 1);
             drop(p);
-            let labels = passes.finish(&mut enc);
+            let done = passes.finish(&mut enc);
             self.gpu.queue.submit([enc.finish()]);
-            labels
-        })?;
-        self.profile_labels = labels;
+            done
+        })??;
+        self.profile_labels = done.labels;
         Ok(())
+    }
+
+    /// Runs each stage of the following frames alone, submitted and waited for, and times
+    /// it by the wall clock (`staged_times`): slower frames, but stage times that hold on
+    /// a CPU adapter, whose timestamps miss work. Off again with false.
+    pub fn set_staged(&mut self, on: bool) {
+        self.staged = on;
+        self.stage_walls.clear();
+    }
+
+    /// The last staged frame's wall time per stage, in ms (empty unless staged).
+    pub fn staged_times(&self) -> &[(&'static str, f64)] {
+        &self.stage_walls
     }
 
     /// Times every stage of the following frames with GPU timestamps. False where the
