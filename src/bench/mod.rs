@@ -44,6 +44,7 @@ pub struct Timing {
     /// time per stage, median over the frames: GPU timestamps when the adapter has them,
     /// or (`staged`) the wall time of each stage run alone (time_stages)
     pub stages: Vec<(String, f64)>,
+    /// the stages were timed alone by the wall clock
     pub staged: bool,
     /// "gpu timestamps" or "wall time"
     pub clock: &'static str,
@@ -98,7 +99,7 @@ pub fn time_interleaved(
             ..Default::default()
         })
         .collect();
-    let mut stage_samples: Vec<Vec<(String, Vec<f64>)>> = vec![Vec::new(); variants.len()];
+    let mut stage_samples: Vec<StageSamples> = vec![StageSamples::default(); variants.len()];
     for i in 0..warmup + frames {
         frame.frame = i as u32;
         for (k, opts) in variants.iter().enumerate() {
@@ -114,16 +115,11 @@ pub fn time_interleaved(
             let t = &mut timings[k];
             t.frames_ms.push(if profiled { total } else { wall });
             t.wall_ms.push(wall);
-            for (name, ms) in stages {
-                match stage_samples[k].iter_mut().find(|(n, _)| n == name) {
-                    Some((_, v)) => v.push(ms),
-                    None => stage_samples[k].push((name.to_string(), vec![ms])),
-                }
-            }
+            stage_samples[k].add(&stages);
         }
     }
     for (t, samples) in timings.iter_mut().zip(stage_samples) {
-        t.stages = samples.into_iter().map(|(n, v)| (n, median(&v))).collect();
+        t.stages = samples.medians();
     }
     Ok(timings)
 }
@@ -133,7 +129,7 @@ pub fn time_interleaved(
 /// CPU adapters, whose timestamps miss work: lavapipe's leave out most of the setup pass.
 pub fn time_stages(r: &mut Renderer, gpu: &Gpu, scene: &Scene, frames: usize) -> Result<Vec<(String, f64)>, GpuError> {
     let mut frame = frame_for(&scene.mesh, scene.camera(), 0.0);
-    let mut samples: Vec<(String, Vec<f64>)> = Vec::new();
+    let mut samples = StageSamples::default();
     r.set_staged(true);
     let mut run = || -> Result<(), GpuError> {
         for i in 0..frames + 1 {
@@ -143,19 +139,33 @@ pub fn time_stages(r: &mut Renderer, gpu: &Gpu, scene: &Scene, frames: usize) ->
             if i == 0 {
                 continue;
             }
-            for &(name, ms) in r.staged_times() {
-                match samples.iter_mut().find(|(n, _)| n == name) {
-                    Some((_, v)) => v.push(ms),
-                    None => samples.push((name.to_string(), vec![ms])),
-                }
-            }
+            samples.add(r.staged_times());
         }
         Ok(())
     };
     let out = run();
     r.set_staged(false);
     out?;
-    Ok(samples.into_iter().map(|(n, v)| (n, median(&v))).collect())
+    Ok(samples.medians())
+}
+
+/// Each stage's times over several frames, in the order the stages first came.
+#[derive(Clone, Default)]
+struct StageSamples(Vec<(String, Vec<f64>)>);
+
+impl StageSamples {
+    fn add(&mut self, frame: &[(&'static str, f64)]) {
+        for &(name, ms) in frame {
+            match self.0.iter_mut().find(|(n, _)| n == name) {
+                Some((_, v)) => v.push(ms),
+                None => self.0.push((name.to_string(), vec![ms])),
+            }
+        }
+    }
+
+    fn medians(self) -> Vec<(String, f64)> {
+        self.0.into_iter().map(|(n, v)| (n, median(&v))).collect()
+    }
 }
 
 /// The memory floor of a scene: clear, then read the visibility buffer and write every
@@ -214,7 +224,8 @@ impl Clock {
     /// Timestamps where the adapter has them, except on a CPU adapter (lavapipe): there
     /// the device is this CPU, submit + wait is the device's time, and its timestamps
     /// miss work (on lavapipe 22.3 the setup dispatch, where the small triangles are
-    /// drawn, falls outside every pass's timestamps; the bench prints what they miss).
+    /// drawn, falls outside every pass's timestamps; the stage times then come from
+    /// time_stages).
     pub fn auto(gpu: &Gpu, timestamps: bool) -> Clock {
         if timestamps && gpu.info.device_type != wgpu::DeviceType::Cpu {
             Clock::Timestamps
