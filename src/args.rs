@@ -148,7 +148,7 @@ impl SessionArgs {
             filter: i.filter,
             time: self.time,
             panel: i.panel.clone(),
-            tiling: Default::default(),
+            posters: Default::default(),
             reset_every: s.reset_every,
         }
     }

@@ -4,7 +4,7 @@
 //! the window, `bench` and the tests all start here.
 
 use crate::gpu::{Atomics, Gpu, GpuError};
-use crate::raster::poster::TilePlan;
+use crate::raster::poster::PosterPlan;
 use crate::raster::{
     self, Cull, DrawOptions, HardwareBuildError, HardwarePipelines, Raster, Renderer, ShadingPipelines, View,
     Visibility,
@@ -57,7 +57,7 @@ pub struct SessionSpec {
     /// `--panel`: one of the shader's `// @panels`, by name or number, alone
     pub panel: Option<String>,
     /// whether an image too large for one render is drawn in tiles (`render`)
-    pub tiling: Tiling,
+    pub posters: Posters,
     /// clear the screen passes' buffers before every frame that is a multiple of this
     pub reset_every: Option<u32>,
 }
@@ -65,7 +65,7 @@ pub struct SessionSpec {
 /// Images larger than one render: refused (the window scales instead), or drawn in
 /// tiles, of at most the given size or the largest the adapter renders.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Tiling {
+pub enum Posters {
     #[default]
     Off,
     /// tiles when the image does not fit, or is larger than the given tile
@@ -91,7 +91,7 @@ impl Default for SessionSpec {
             filter: Filter::Bilinear,
             time: 0.0,
             panel: None,
-            tiling: Tiling::Off,
+            posters: Posters::Off,
             reset_every: None,
         }
     }
@@ -234,8 +234,8 @@ pub struct Session {
     pub params: Vec<[f32; 4]>,
     /// the camera of the first frame, for one panel's aspect
     pub camera: Camera,
-    /// a poster drawn in tiles (`render_image` puts them together)
-    pub tiles: Option<TilePlan>,
+    /// a poster drawn in pieces (`render_image` puts them together)
+    pub poster: Option<PosterPlan>,
 }
 
 impl Session {
@@ -272,7 +272,7 @@ impl Session {
             ))
             .into());
         }
-        let tiles = poster_plan(&gpu, spec, pane, panels.len())?;
+        let poster = poster_plan(&gpu, spec, pane, panels.len())?;
         let camera = spec.camera.resolve(&mesh, pane.0 as f32 / pane.1 as f32);
         check_camera(&camera)?;
         if !spec.time.is_finite() {
@@ -309,8 +309,8 @@ impl Session {
         }
         renderer.set_param_bytes(&module.params.bytes(&params))?;
         renderer.set_mesh(&mesh)?;
-        match &tiles {
-            Some(plan) => renderer.resize(plan.tile.0, plan.tile.1)?,
+        match &poster {
+            Some(plan) => renderer.resize(plan.piece.0, plan.piece.1)?,
             None => renderer.resize(spec.size.0, spec.size.1)?,
         }
         Ok(Session {
@@ -321,7 +321,7 @@ impl Session {
             mesh,
             params,
             camera,
-            tiles,
+            poster,
         })
     }
 
@@ -335,13 +335,13 @@ impl Session {
     }
 
     /// How a poster is tiled, in words; None: one render.
-    pub fn tile_plan(&self) -> Option<String> {
-        self.tiles.as_ref().filter(|p| p.count() > 1).map(|p| p.describe())
+    pub fn poster_plan(&self) -> Option<String> {
+        self.poster.as_ref().filter(|p| p.count() > 1).map(|p| p.describe())
     }
 
     /// Renders `frame` (every panel) into the renderer's output.
     pub fn render(&mut self, frame: &Frame) -> Result<(), GpuError> {
-        if self.tiles.is_some() {
+        if self.poster.is_some() {
             return Err(GpuError::Unsupported(
                 "a poster in tiles is put together in memory: use render_image".into(),
             ));
@@ -368,12 +368,12 @@ impl Session {
 
     /// Renders `frame` and reads it back (a poster tile by tile).
     pub fn render_image(&mut self, frame: &Frame) -> Result<image::RgbaImage, GpuError> {
-        if let Some(plan) = self.tiles {
+        if let Some(plan) = self.poster {
             let panels = self
                 .spec
                 .panels(&self.module.panels)
                 .map_err(|e| GpuError::Unsupported(e.to_string()))?;
-            return raster::poster::render_tiled(&mut self.renderer, frame, &panels[0], &plan);
+            return raster::poster::render_in_pieces(&mut self.renderer, frame, &panels[0], &plan);
         }
         self.render(frame)?;
         self.renderer.read_rgba()
@@ -387,14 +387,14 @@ fn poster_plan(
     spec: &SessionSpec,
     pane: (u32, u32),
     panels: usize,
-) -> Result<Option<TilePlan>, SessionError> {
+) -> Result<Option<PosterPlan>, SessionError> {
     let limits = gpu.device.limits();
     let whole = raster::target_fits(&limits, pane.0, pane.1);
-    let Tiling::Auto(max) = spec.tiling else {
+    let Posters::Auto(max) = spec.posters else {
         return whole.map(|()| None).map_err(Into::into);
     };
-    let tile = max.unwrap_or_else(|| TilePlan::largest_tile(&limits));
-    if (whole.is_ok() && max.is_none()) || (pane.0 <= tile.0 && pane.1 <= tile.1 && whole.is_ok()) {
+    let piece = max.unwrap_or_else(|| PosterPlan::largest_piece(&limits));
+    if (whole.is_ok() && max.is_none()) || (pane.0 <= piece.0 && pane.1 <= piece.1 && whole.is_ok()) {
         return Ok(None);
     }
     let (w, h) = spec.size;
@@ -413,9 +413,9 @@ fn poster_plan(
             "{why}, and the hardware path draws whole images only: use --raster compute for posters"
         )));
     }
-    let plan = TilePlan::new(pane, tile);
-    raster::target_fits(&limits, plan.tile.0, plan.tile.1)
-        .map_err(|e| SessionError::Options(format!("a tile of {}×{} does not fit: {e}", plan.tile.0, plan.tile.1)))?;
+    let plan = PosterPlan::new(pane, piece);
+    raster::target_fits(&limits, plan.piece.0, plan.piece.1)
+        .map_err(|e| SessionError::Options(format!("a tile of {}×{} does not fit: {e}", plan.piece.0, plan.piece.1)))?;
     // the image, the one before it being written, and an encoding
     let needed = plan.image_bytes() * 3;
     if let Some(free) = raster::poster::available_memory() {

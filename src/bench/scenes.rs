@@ -3,7 +3,8 @@
 
 use super::BenchError;
 use crate::scene::texture::TextureData;
-use crate::{Camera, CameraSpec, Mesh, UserShader};
+use crate::scene::{Camera, CameraSpec, Mesh};
+use crate::UserShader;
 use glam::{Vec2, Vec3, Vec4};
 use std::path::Path;
 

@@ -262,7 +262,7 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
         }
     }
     let mut spec = args.session.spec();
-    spec.tiling = rastertoy::session::Tiling::Auto(args.tile_size);
+    spec.posters = rastertoy::session::Posters::Auto(args.tile_size);
     let stage = Arc::new(std::sync::Mutex::new(Stage {
         what: "reading the inputs".into(),
         since: std::time::Instant::now(),
@@ -291,13 +291,13 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
     if session.renderer.gpu().info.name.contains("llvmpipe") {
         rastertoy::shader::diagnostics::eprint_all(&session.module.warnings);
     }
-    if let Some(plan) = session.tile_plan() {
+    if let Some(plan) = session.poster_plan() {
         eprintln!("{plan}");
     }
     let pipeline = match &format {
         // three: one may wait on a file system's sync while the others encode
         // a poster's frames are large: one is written while the next renders
-        Format::Images if session.tiles.is_some() => Pipeline::files(1, 0),
+        Format::Images if session.poster.is_some() => Pipeline::files(1, 0),
         Format::Images => Pipeline::files(3, 6),
         f => Pipeline::stream(
             encode::open(f, &args.output, spec.size, args.fps, frames.len()).map_err(anyhow::Error::msg)?,
@@ -332,7 +332,7 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
     // when the first frame was handed over: the rate after it leaves out the driver's compile
     let mut first_sent = None;
     let gpu = session.renderer.gpu().clone();
-    let overlap = session.tiles.is_none();
+    let overlap = session.poster.is_none();
     let mut pending = None;
     let output = args.output.clone();
     let mut deliver = |k: usize, f: u32, image: image::RgbaImage| -> Result<(), String> {
@@ -532,7 +532,7 @@ impl Replay {
             // each frame run is a stage of its own for --timeout
             set_stage(format!("running frame {g} (not written) before frame {f}"));
             let frame = session.frame(g, fps);
-            if session.tiles.is_some() {
+            if session.poster.is_some() {
                 // (refused by the passes, with their reason)
                 session.render_image(&frame)?;
             } else {

@@ -3,7 +3,7 @@
 //! submission made while the queue is still busy waits for it in the caller, and the
 //! caller here is the window's thread. The steps of a panel: its visibility (the
 //! raster passes; the whole draw on the hardware path), then on the compute path its
-//! covered tiles shaded in chunks, each sized to take about 60 ms, then (side by side)
+//! covered blocks shaded in chunks, each sized to take about 60 ms, then (side by side)
 //! its copy into the picture; the last step reads the picture back. So a fragment() that
 //! takes seconds shows its progress, and a newer shader (or going back to the last good
 //! one) takes effect at the next chunk boundary. The window's thread only polls:
@@ -20,7 +20,7 @@ use std::time::{Duration, Instant};
 pub const SLOW_FRAME: Duration = Duration::from_secs(2);
 /// What one chunk should take.
 const CHUNK_TARGET: Duration = Duration::from_millis(60);
-/// The tiles (8×8 pixels) of a new shader's first chunk.
+/// The resolve blocks (8×8 pixels) of a new shader's first chunk.
 const FIRST_CHUNK: u32 = 4;
 /// A frame running longer than this shows its progress (a quicker one is shown whole).
 const PROGRESS_AFTER: Duration = Duration::from_millis(250);
@@ -33,7 +33,7 @@ pub struct Flight {
     pub last_frame: Option<Duration>,
     /// the shader generation of that frame
     last_generation: u64,
-    /// tiles per chunk, adapted to the shader's speed
+    /// blocks per chunk, adapted to the shader's speed
     chunk: u32,
     /// the shader generation the chunk size was adapted to
     chunk_generation: u64,
@@ -49,6 +49,8 @@ struct InFlight {
     frame: Frame,
     /// the panel being drawn
     k: usize,
+    /// its blocks to shade (Renderer::draw_deferred)
+    blocks: u32,
     step: Step,
     /// the submission of the step, and when it was made
     wait: Wait,
@@ -66,7 +68,7 @@ struct InFlight {
 enum Step {
     /// the panel's visibility (compute), or the whole panel (hardware)
     Visibility,
-    /// the panel's tiles `..next` of `total` shaded
+    /// the panel's blocks `..next` of `total` shaded
     Chunks { next: u32, total: u32 },
     /// the panel copied into the side-by-side picture
     Copy,
@@ -212,11 +214,12 @@ impl Playground {
             self.flight.chunk_generation = self.generation();
         }
         self.session.renderer.begin_panels(panels.len())?;
-        let wait = self.draw_panel(&frame, &panels[0])?;
+        let (wait, blocks) = self.draw_panel(&frame, &panels[0])?;
         self.flight.frame = Some(InFlight {
             panels,
             frame,
             k: 0,
+            blocks,
             step: Step::Visibility,
             wait,
             since: Instant::now(),
@@ -228,11 +231,12 @@ impl Playground {
         Ok(())
     }
 
-    /// Submits panel `opts`'s visibility (or, on the hardware path, the whole panel).
-    fn draw_panel(&mut self, frame: &Frame, opts: &DrawOptions) -> Result<Wait, GpuError> {
+    /// Submits panel `opts`'s visibility (or, on the hardware path, the whole panel),
+    /// and says how many blocks it has to shade.
+    fn draw_panel(&mut self, frame: &Frame, opts: &DrawOptions) -> Result<(Wait, u32), GpuError> {
         let r = &mut self.session.renderer;
-        r.draw_deferred(frame, opts)?;
-        Ok(Wait::Fence(r.gpu().fence()))
+        let blocks = r.draw_deferred(frame, opts)?;
+        Ok((Wait::Fence(r.gpu().fence()), blocks))
     }
 
     /// Submits the step after `f.step`, which `took` that long. Returns false when the
@@ -242,16 +246,12 @@ impl Playground {
         let last_panel = f.k + 1 == f.panels.len();
         let compute = f.panels[f.k].raster == Raster::Compute;
         let (step, wait) = match f.step {
-            Step::Visibility if compute => {
-                let (w, h) = self.session.renderer.panel_size(f.panels.len());
-                let total = w.div_ceil(8) * h.div_ceil(8);
-                self.chunk(f, 0, total)?
-            }
+            Step::Visibility if compute => self.chunk(f, 0, f.blocks)?,
             Step::Chunks { next, total } => {
                 let c = &mut self.flight.chunk;
                 if !f.reads {
                     // sized by the last chunk's time: a new shader starts at FIRST_CHUNK
-                    // tiles and reaches the target in a few steps (growing at most 64× a
+                    // blocks and reaches the target in a few steps (growing at most 64× a
                     // step, since small chunks are mostly overhead), a slow one halves
                     let rate = CHUNK_TARGET.as_secs_f64() / took.as_secs_f64().max(1e-6);
                     *c = ((*c as f64) * rate.clamp(0.5, 64.0)) as u32;
@@ -274,7 +274,9 @@ impl Playground {
             Step::Copy if !last_panel => {
                 f.k += 1;
                 let (frame, opts) = (f.frame.clone(), f.panels[f.k]);
-                (Step::Visibility, self.draw_panel(&frame, &opts)?)
+                let (wait, blocks) = self.draw_panel(&frame, &opts)?;
+                f.blocks = blocks;
+                (Step::Visibility, wait)
             }
             Step::Copy | Step::Read => return Ok(false),
         };
@@ -284,7 +286,7 @@ impl Playground {
         Ok(true)
     }
 
-    /// Submits the next chunk of tiles from `next`; a single panel is read back with its
+    /// Submits the next chunk of blocks from `next`; a single panel is read back with its
     /// last chunk, and a slow frame's progress every PROGRESS_AFTER.
     fn chunk(&mut self, f: &mut InFlight, next: u32, total: u32) -> Result<(Step, Wait), GpuError> {
         let count = self.flight.chunk.min(total - next);

@@ -1,7 +1,7 @@
 //! The window's camera: orbit around a target, pan, zoom.
 
-use crate::scene::camera::depth_range;
-use crate::Camera;
+use crate::scene::camera::clip_planes_for;
+use crate::scene::Camera;
 use glam::{Vec2, Vec3};
 
 /// Spherical coordinates around `target`.
@@ -55,7 +55,7 @@ impl Orbit {
         let eye = self.eye();
         let (near, far) = self
             .near_far
-            .unwrap_or_else(|| depth_range(eye, self.centre, self.radius));
+            .unwrap_or_else(|| clip_planes_for(eye, self.centre, self.radius));
         Camera {
             eye,
             target: self.target,

@@ -455,7 +455,7 @@ impl Playground {
     /// Mid-frame (`mid_frame`), only with one panel: another panel would be drawn again
     /// over the frame in flight.
     pub(super) fn serve_inspect(&mut self, mid_frame: bool) {
-        // mid-frame, the output still holds the last frame's colours where tiles are
+        // mid-frame, the output still holds the last frame's colours where blocks are
         // not shaded yet: the inspector waits for the frame's end
         if mid_frame {
             return;

@@ -2,8 +2,8 @@
 //! are derived from these lists, and a test checks each against the WGSL that uses it
 //! (name, group, binding and kind, from naga's reflection).
 
+use super::renderer::Renderer;
 use super::resources::GpuTexture;
-use super::Renderer;
 use crate::gpu::GpuError;
 
 /// What a binding holds.
@@ -76,7 +76,7 @@ pub const UTIL: Group = Group {
     entries: &[
         e("params", U),
         e("counts", RO),
-        e("tile_dispatch", RW),
+        e("dispatch_args", RW),
         e("visibility", RW),
         e("output", Kind::StorageTexture),
         e("resolve_count", RO),
@@ -111,8 +111,8 @@ pub const SHADING: Group = Group {
         e("rt_indices", RO),
         e("rt_visibility", RO),
         e("rt_output", RW),
-        e("rt_tiles", RW),
-        e("rt_tile_count", RW),
+        e("rt_blocks", RW),
+        e("rt_block_count", RW),
     ],
 };
 
@@ -223,6 +223,46 @@ impl Group {
     }
 }
 
+/// The bind group layouts of every module, and the pipeline layouts made of them.
+pub(super) struct Layouts {
+    pub raster: wgpu::BindGroupLayout,
+    pub util: wgpu::BindGroupLayout,
+    pub globals: wgpu::BindGroupLayout,
+    pub shading: wgpu::BindGroupLayout,
+    pub hardware: wgpu::BindGroupLayout,
+    /// None where the adapter allows fewer storage buffers a stage than the passes need
+    pub passes: Option<wgpu::BindGroupLayout>,
+    pub raster_pipeline: wgpu::PipelineLayout,
+    pub util_pipeline: wgpu::PipelineLayout,
+    pub shading_pipeline: wgpu::PipelineLayout,
+    pub hardware_pipeline: wgpu::PipelineLayout,
+    pub passes_pipeline: Option<wgpu::PipelineLayout>,
+}
+
+impl Layouts {
+    pub fn new(device: &wgpu::Device) -> Layouts {
+        let (raster, util, globals) = (RASTER.layout(device), UTIL.layout(device), GLOBALS.layout(device));
+        let (shading, hardware) = (SHADING.layout(device), HARDWARE.layout(device));
+        let passes = (device.limits().max_storage_buffers_per_shader_stage >= super::passes::STORAGE_BUFFERS)
+            .then(|| PASSES.layout(device));
+        Layouts {
+            raster_pipeline: pipeline_layout(device, "raster.layout", &[&raster]),
+            util_pipeline: pipeline_layout(device, "raster.util.layout", &[&util]),
+            shading_pipeline: pipeline_layout(device, "shading.layout", &[&globals, &shading]),
+            hardware_pipeline: pipeline_layout(device, "hardware.layout", &[&globals, &hardware]),
+            passes_pipeline: passes
+                .as_ref()
+                .map(|p| pipeline_layout(device, "passes.layout", &[&globals, &shading, p])),
+            raster,
+            util,
+            globals,
+            shading,
+            hardware,
+            passes,
+        }
+    }
+}
+
 /// The bind groups of one part of the mesh (its buffers and its `RtParams`).
 pub(super) struct PartBound {
     pub raster: wgpu::BindGroup,
@@ -281,7 +321,7 @@ impl Renderer {
                     &[
                         ("params", buf(&part.params)),
                         ("counts", buf(&b.counts)),
-                        ("tile_dispatch", buf(&b.tile_dispatch)),
+                        ("dispatch_args", buf(&b.dispatch_args)),
                         ("visibility", buf(&target.visibility)),
                         ("output", output.clone()),
                         ("resolve_count", buf(&target.resolve_count)),
@@ -298,8 +338,8 @@ impl Renderer {
                         ("rt_indices", buf(&part.indices)),
                         ("rt_visibility", buf(&target.visibility)),
                         ("rt_output", buf(&target.output_words)),
-                        ("rt_tiles", buf(&target.resolve_tiles)),
-                        ("rt_tile_count", buf(&target.resolve_count)),
+                        ("rt_blocks", buf(&target.resolve_blocks)),
+                        ("rt_block_count", buf(&target.resolve_count)),
                     ],
                 )?,
             });

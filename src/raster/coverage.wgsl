@@ -2,8 +2,7 @@
 // the triangle record, exact edge functions with the top-left rule, the depth a
 // fragment writes, and how a triangle meets a tile. cpu.rs is the reference port.
 
-const SUBPIXEL: f32 = 256.0;
-// Largest edge extent (in 1/256 px) for which the 32-bit edge functions are exact.
+// Largest edge extent (in 1/RT_SUBPIXEL px) for which the 32-bit edge functions are exact.
 const SMALL_EXTENT: i32 = 16384;
 
 struct Tri {
@@ -37,7 +36,7 @@ fn edge_wide(a: vec2<i32>, b: vec2<i32>, p: vec2<i32>) -> Wide {
 }
 
 fn pixel_centre(x: u32, y: u32) -> vec2<i32> {
-    return vec2<i32>(i32(x) * 256 + 128, i32(y) * 256 + 128);
+    return vec2<i32>(i32(x), i32(y)) * RT_SUBPIXEL + vec2<i32>(RT_SUBPIXEL / 2);
 }
 
 // Depth is NDC z interpolated linearly in screen space:
@@ -74,7 +73,7 @@ fn raster_pixel_wide(t: Tri, x: u32, y: u32) {
 
 // Marks 16×16 tile `tile` as drawn into (see resolve.wgsl, rt_resolve_classify).
 fn mark_tile(tile: vec2<u32>) {
-    touched[tile.y * ((params.width + TILE - 1u) / TILE) + tile.x] = 1u;
+    touched[tile_index(tile)] = 1u;
 }
 
 // Marks the 16×16 tiles of the pixels lo..hi as drawn into.
@@ -153,11 +152,11 @@ fn load_record(r: u32) -> Tri {
     return t;
 }
 
-// The depth range of the triangle's plane over the pixel centres of the rectangle
+// The depth bounds of the triangle's plane over the pixel centres of the rectangle
 // lo..hi: (min, max), each widened by a bound of the rounding in emit(). z is linear
 // in the pixel, so its extremes lie at corners; emit() evaluates the same formula
 // on the same exact edge values, so its z at any pixel inside lies in the range.
-fn depth_range(t: Tri, rect: Rect) -> vec2<f32> {
+fn depth_bounds(t: Tri, rect: Rect) -> vec2<f32> {
     let corners = corners_of(rect);
     var r = vec2<f32>(3.0e38, -3.0e38);
     var err = 0.0;
@@ -190,7 +189,7 @@ fn item_rect(t: Tri, tile: vec2<u32>) -> Rect {
     return Rect(max(lo, t.lo), min(lo + vec2<u32>(TILE - 1u), t.hi));
 }
 
-// The pixel centres at a rectangle's corners, in 1/256 px.
+// The pixel centres at a rectangle's corners, in sub-pixel units.
 fn corners_of(r: Rect) -> array<vec2<i32>, 4> {
     let c0 = pixel_centre(r.lo.x, r.lo.y);
     let c1 = pixel_centre(r.hi.x, r.hi.y);
@@ -198,7 +197,7 @@ fn corners_of(r: Rect) -> array<vec2<i32>, 4> {
 }
 
 fn tile_index(tile: vec2<u32>) -> u32 {
-    return tile.y * ((params.width + TILE - 1u) / TILE) + tile.x;
+    return tile.y * params.tile_columns + tile.x;
 }
 
 const TILE: u32 = RT_TILE;

@@ -5,16 +5,13 @@
 //! | here | WGSL |
 //! |---|---|
 //! | `CpuRaster::setup_triangle` (reject, clip, fan) | setup.wgsl `setup_triangle` |
-//! | `CpuRaster::project` (snap to 1/256 px) | setup.wgsl `project` |
+//! | `CpuRaster::project` (snap to 1/`SUBPIXEL` px) | setup.wgsl `project` |
 //! | `CpuRaster::raster_triangle` (area, cull, top-left walk) | setup.wgsl `triangle_of` + coverage.wgsl `walk_small` / tiles.wgsl `raster_tiles` |
 //! | `CpuRaster::emit` (depth, quantisation, key) | coverage.wgsl `emit` + visibility_*.wgsl `vis_write` |
 //! | `perspective_barycentrics` | fragment_input.wgsl `rt_fragment` |
 
-use super::Cull;
+use super::options::{Cull, GUARD, SUBPIXEL, SUBPIXEL_BITS};
 use glam::{Mat4, Vec4};
-
-const SUBPIXEL: f32 = 256.0;
-const GUARD: f32 = 32.0;
 
 /// What a covered fragment does to its pixel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -114,8 +111,8 @@ impl CpuRaster {
         let sx = (ndc.x * 0.5 + 0.5) * self.width as f32;
         let sy = (0.5 - ndc.y * 0.5) * self.height as f32;
         Screen {
-            x: (sx * SUBPIXEL + 0.5).floor() as i32,
-            y: (sy * SUBPIXEL + 0.5).floor() as i32,
+            x: (sx * SUBPIXEL as f32 + 0.5).floor() as i32,
+            y: (sy * SUBPIXEL as f32 + 0.5).floor() as i32,
             z: ndc.z,
         }
     }
@@ -158,10 +155,12 @@ impl CpuRaster {
         let mny = v0.y.min(v1.y).min(v2.y);
         let mxx = v0.x.max(v1.x).max(v2.x);
         let mxy = v0.y.max(v1.y).max(v2.y);
-        let x0 = ((mnx + 127) >> 8).max(0);
-        let y0 = ((mny + 127) >> 8).max(0);
-        let x1 = ((mxx - 128) >> 8).min(self.width as i32 - 1);
-        let y1 = ((mxy - 128) >> 8).min(self.height as i32 - 1);
+        // pixels whose centre X·S + S/2 lies in [mn, mx] (S = SUBPIXEL)
+        let half = SUBPIXEL / 2;
+        let x0 = ((mnx + half - 1) >> SUBPIXEL_BITS).max(0);
+        let y0 = ((mny + half - 1) >> SUBPIXEL_BITS).max(0);
+        let x1 = ((mxx - half) >> SUBPIXEL_BITS).min(self.width as i32 - 1);
+        let y1 = ((mxy - half) >> SUBPIXEL_BITS).min(self.height as i32 - 1);
         let tl = [
             is_top_left(v1.x, v1.y, v2.x, v2.y),
             is_top_left(v2.x, v2.y, v0.x, v0.y),
@@ -170,7 +169,7 @@ impl CpuRaster {
         let z = [v0.z, v1.z, v2.z];
         for y in y0..=y1 {
             for x in x0..=x1 {
-                let (px, py) = (x * 256 + 128, y * 256 + 128);
+                let (px, py) = (x * SUBPIXEL + half, y * SUBPIXEL + half);
                 let e = [edge(v1, v2, px, py), edge(v2, v0, px, py), edge(v0, v1, px, py)];
                 if (0..3).all(|k| e[k] > 0 || (e[k] == 0 && tl[k])) {
                     self.emit(x as u32, y as u32, z, inv_area, e[1], e[2], id, order);

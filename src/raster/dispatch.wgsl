@@ -9,9 +9,9 @@ fn rows_of(n: u32) -> vec3<u32> {
 
 fn groups_of(n: u32, at: u32) {
     let g = rows_of(n);
-    tile_dispatch[at] = g.x;
-    tile_dispatch[at + 1u] = g.y;
-    tile_dispatch[at + 2u] = g.z;
+    dispatch_args[at] = g.x;
+    dispatch_args[at + 1u] = g.y;
+    dispatch_args[at + 2u] = g.z;
 }
 
 // The deferred setup: one thread per listed triangle, 64 to a workgroup.
@@ -33,7 +33,7 @@ fn tile_args() {
     groups_of(min(items, params.item_capacity), RT_INDIRECT_TILES);
 }
 
-// The resolve: one workgroup per listed 8×8 tile.
+// The resolve: one workgroup per listed block.
 @compute @workgroup_size(1)
 fn resolve_args() {
     let g = rows_of(resolve_count[0]);

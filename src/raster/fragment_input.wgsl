@@ -5,7 +5,7 @@ const RT_EMPTY: u32 = 0xffffffffu;
 
 // A target pixel's centre in the whole image: the same unless a poster renders in tiles.
 fn rt_image_pixel(target_pixel: vec2<f32>) -> vec2<f32> {
-    return target_pixel + vec2<f32>(f32(rt_params.tile_x), f32(rt_params.tile_y));
+    return target_pixel + vec2<f32>(f32(rt_params.crop_x), f32(rt_params.crop_y));
 }
 
 // Perspective-correct barycentrics from clip space (homogeneous rasterization):

@@ -1,8 +1,9 @@
 //! The hardware reference path (hardware.wgsl): the GPU's own rasterizer and depth test
 //! run the same composed fragment() as the resolve pass, for comparison.
 
+use super::commands::black_attachment;
 use super::options::{Cull, DrawOptions, View, Visibility};
-use super::profiler::Passes;
+use super::profiler::StageTimer;
 use super::resources::Target;
 use crate::gpu::{Gpu, GpuError};
 use crate::shader::ShadingModule;
@@ -129,26 +130,32 @@ pub fn check_options(opts: &DrawOptions) -> Result<(), GpuError> {
     Ok(())
 }
 
+/// What the hardware path's render pass draws.
+pub(super) struct Draw {
+    pub cull: Cull,
+    /// the view calls fragment() (else the debug views' pipelines)
+    pub shades: bool,
+    pub triangles: u32,
+}
+
 /// A render pass: the background at the far plane, then the mesh with a depth test.
 pub(super) fn record(
     enc: &mut wgpu::CommandEncoder,
-    passes: &mut Passes,
+    timer: &mut StageTimer,
     pipelines: &HardwarePipelines,
     target: &Target,
     groups: [&wgpu::BindGroup; 2],
-    cull: Cull,
-    shades: bool,
-    triangles: u32,
+    draw: &Draw,
 ) {
-    let mesh = match (&pipelines.debug, shades) {
+    let mesh = match (&pipelines.debug, draw.shades) {
         (Some(debug), false) => debug,
         _ => &pipelines.mesh,
     };
-    let timestamp_writes = passes.render_writes(enc, "raster+shade");
+    let timestamp_writes = timer.render_writes(enc, "raster+shade");
     let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
         label: Some("hardware"),
         timestamp_writes,
-        color_attachments: &[super::black_attachment(&target.output_view)],
+        color_attachments: &[black_attachment(&target.output_view)],
         depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
             view: &target.depth_view,
             depth_ops: Some(wgpu::Operations {
@@ -163,6 +170,6 @@ pub(super) fn record(
     pass.set_bind_group(1, groups[1], &[]);
     pass.set_pipeline(&pipelines.background);
     pass.draw(0..3, 0..1);
-    pass.set_pipeline(&mesh[cull as usize]);
-    pass.draw(0..triangles * 3, 0..1);
+    pass.set_pipeline(&mesh[draw.cull as usize]);
+    pass.draw(0..draw.triangles * 3, 0..1);
 }

@@ -5,7 +5,7 @@
 // A triangle that covers all of a tile's pixels, at depths within [0, 1], bounds the
 // depth each of them ends with by its own maximum there, whatever else is drawn.
 fn hiz_register(t: Tri, tile: vec2<u32>) {
-    let range = depth_range(t, tile_rect(tile));
+    let range = depth_bounds(t, tile_rect(tile));
     if range.x >= 0.0 && range.y <= 1.0 {
         atomicMax(&hiz[tile_index(tile)], ~bitcast<u32>(range.y));
     }
@@ -25,7 +25,7 @@ fn hiz_cull(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) group
     let t = load_record(item.x);
     let tile = vec2<u32>(item.y & 0xffffu, item.y >> 16u);
     let bound = atomicLoad(&hiz[tile_index(tile)]);
-    if bound != 0u && depth_range(t, item_rect(t, tile)).x > bitcast<f32>(~bound) {
+    if bound != 0u && depth_bounds(t, item_rect(t, tile)).x > bitcast<f32>(~bound) {
         atomicAdd(&counts[RT_COUNT_HIZ_SKIPPED], 1u);
     } else {
         live_items[atomicAdd(&counts[RT_COUNT_HIZ_KEPT], 1u)] = item;

@@ -1,8 +1,10 @@
 //! The pixel inspector: what one pixel holds, read back from the GPU alone (a few
 //! bytes, not the frame), with its fragment recomputed as the resolve pass does.
 
+use super::cpu;
+use super::options::{View, Visibility};
+use super::renderer::Renderer;
 use super::types::{RtVertexIn, RtVertexRecord};
-use super::{cpu, Renderer};
 use crate::gpu::GpuError;
 
 /// One pixel, as the inspector shows it.
@@ -71,9 +73,9 @@ impl Renderer {
         let output = [color[0], color[1], color[2], color[3]];
         // what an empty pixel holds: u32::MAX ids on the z-buffer, a zero order word with
         // the painter; in the overdraw view the id word is a count, not a triangle
-        let empty = match self.last_params {
-            Some(p) if p.view == super::View::Overdraw.code() => true,
-            Some(p) if p.visibility == super::Visibility::Painter.code() => depth_bits == 0,
+        let empty = match self.plan.as_ref().map(|p| p.opts) {
+            Some(o) if o.view == View::Overdraw => true,
+            Some(o) if o.visibility == Visibility::Painter => depth_bits == 0,
             _ => id == u32::MAX,
         };
         let Some((part, local)) = mesh.part_of(id).filter(|_| !empty) else {

@@ -284,7 +284,7 @@ impl Counter {
 }
 
 /// The indirect dispatches whose arguments the GPU writes (three words each, in
-/// `tile_dispatch`).
+/// `dispatch_args`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Indirect {
     /// the tile pass: one workgroup per tile item
@@ -315,8 +315,20 @@ pub const RECORD_CAPACITY: u32 = 1 << 18;
 pub const ITEM_CAPACITY: u32 = 1 << 21;
 /// Words per large-triangle record.
 pub const RECORD_WORDS: u32 = 16;
-/// Side of a binning tile in pixels.
+/// Side of a binning tile in pixels: the 16×16 tiles large triangles are binned to, that
+/// hierarchical z bounds and the touched marks cover.
 pub const TILE: u32 = 16;
+/// Side of a resolve block in pixels: the 8×8 blocks the resolve classifies and shades
+/// (one workgroup of BLOCK×BLOCK threads each), and the workgroups of the pixel passes.
+pub const BLOCK: u32 = 8;
+/// Sub-pixel bits of snapped screen positions (1/256 pixel, as Direct3D and most Vulkan
+/// drivers).
+pub const SUBPIXEL_BITS: u32 = 8;
+/// Sub-pixel steps a pixel.
+pub const SUBPIXEL: i32 = 1 << SUBPIXEL_BITS;
+/// Guard band in NDC units: geometry beyond |x|,|y| > GUARD·w is clipped, which keeps
+/// snapped coordinates below 2^27 for targets up to 16384 pixels wide.
+pub const GUARD: f32 = 32.0;
 /// Visibility keys one thread of the clear writes, one after the other.
 pub const CLEAR_RUN: u32 = 16;
 /// Threads in one row of a 2-D dispatch: 1024 groups of 64 (the limit per dimension is
@@ -324,6 +336,11 @@ pub const CLEAR_RUN: u32 = 16;
 pub const DISPATCH_ROW: u32 = 65536;
 /// The largest render target side.
 pub const MAX_SIZE: u32 = 16384;
+
+/// The resolve blocks of a `width`×`height` target, whole or cut at the edges.
+pub fn blocks(width: u32, height: u32) -> u32 {
+    width.div_ceil(BLOCK) * height.div_ceil(BLOCK)
+}
 
 /// A value's name as the command line spells it (`zbuffer`, `triangle-id`).
 pub fn cli_name<T: ValueEnum>(v: T) -> String {
@@ -369,8 +386,12 @@ pub fn wgsl_constants() -> String {
     constant("RT_INDIRECT_WORDS".into(), 3 * Indirect::ALL.len() as u32);
     constant("RT_DISPATCH_ROW".into(), DISPATCH_ROW);
     constant("RT_TILE".into(), TILE);
+    constant("RT_BLOCK".into(), BLOCK);
+    constant("RT_SUBPIXEL_BITS".into(), SUBPIXEL_BITS);
     constant("RT_CLEAR_RUN".into(), CLEAR_RUN);
     constant("RT_RECORD_WORDS".into(), RECORD_WORDS);
+    s.push_str(&format!("const RT_SUBPIXEL: i32 = {SUBPIXEL};\n"));
+    s.push_str(&format!("const RT_GUARD: f32 = {GUARD:?};\n"));
     s
 }
 

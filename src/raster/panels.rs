@@ -2,7 +2,13 @@
 //! (each drawn into the one target, then copied to its place), and a window may draw a
 //! panel's resolve in chunks, one submission each (see live/frames.rs).
 
-use super::*;
+use super::commands::black_attachment;
+use super::frame::Span;
+use super::options::{blocks, DrawOptions, Raster};
+use super::renderer::Renderer;
+use super::resources;
+use crate::gpu::{GpuError, PendingRead};
+use crate::scene::Frame;
 
 impl Renderer {
     /// Renders `panels` side by side, left to right, each in its share of the output's
@@ -98,66 +104,16 @@ impl Renderer {
     }
 
     /// Draws one panel (after [`Renderer::begin_panels`]) as [`Renderer::render`] does,
-    /// except that on the compute path the shading of the covered tiles is left to
+    /// except that on the compute path the shading of the covered blocks is left to
     /// [`Renderer::resolve_chunk`] calls: a fragment() that takes seconds is then spread
     /// over several submissions, between which a window can show progress, or drop the
-    /// frame for a newer shader. Returns how many 8×8 tiles there are to shade (an upper
+    /// frame for a newer shader. Returns how many blocks there are to shade (an upper
     /// bound of the listed ones; 0 on the hardware path, which draws the whole panel).
     pub fn draw_deferred(&mut self, frame: &Frame, opts: &DrawOptions) -> Result<u32, GpuError> {
         let compute = opts.raster == Raster::Compute;
-        self.draw_panel(frame, opts, compute)?;
+        self.draw_panel(frame, opts, if compute { Span::Visibility } else { Span::Whole })?;
         let (w, h) = self.panel_size(self.panels);
-        Ok(if compute { w.div_ceil(8) * h.div_ceil(8) } else { 0 })
-    }
-
-    /// Shades `count` of the covered tiles, from the `base`-th, of the panel begun with
-    /// [`Renderer::draw_deferred`], in one submission (not waited for); with `read_back`,
-    /// the panel is read back in the same submission.
-    pub fn resolve_chunk(&mut self, base: u32, count: u32, read_back: bool) -> Result<Option<PendingRead>, GpuError> {
-        let (Some(bound), Some(shading), Some((mut params, with_passes)), Some(target), Some(mesh)) =
-            (&self.bound, &self.shading, self.deferred, &self.target, &self.mesh)
-        else {
-            return Err(GpuError::NotReady("no deferred frame"));
-        };
-        let Some(pipeline) = shading.resolve_for(View::from_code(params.view).is_none_or(View::shades)) else {
-            return Err(GpuError::Internal("the resolve pipeline was not prepared".into()));
-        };
-        params.resolve_base = base;
-        // the screen passes (when draw_panel readied them) follow the last chunk, in its submission
-        let last = base + count >= params.width.div_ceil(8) * params.height.div_ceil(8);
-        let run_passes = last && with_passes;
-        let pass_state = self.passes.as_ref().filter(|_| run_passes);
-        let gpu = &self.gpu;
-        write_part_params(gpu, mesh, &params);
-        let read = gpu.scoped("shading a chunk of the frame", || {
-            let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("resolve.chunk"),
-            });
-            let mut passes = Passes::new(None);
-            for part in &bound.parts {
-                resolve::record_chunk(
-                    &mut passes.compute(&mut enc, "resolve"),
-                    pipeline,
-                    [&bound.globals, &part.shading],
-                    count,
-                );
-            }
-            // the output texture is read only after the last chunk, or by a read-back
-            // (a chunk's copy of the whole picture would cost more than the chunk at 4096²)
-            if last || read_back {
-                target.copy_output(&mut enc);
-            }
-            if let Some(state) = pass_state {
-                state.record(&mut enc, &mut passes, shading, bound, target);
-            }
-            let read = read_back.then(|| gpu.record_texture_read(&mut enc, &target.output));
-            gpu.queue.submit([enc.finish()]);
-            read.map(|r| r.map())
-        })?;
-        if let (Some(state), true) = (&mut self.passes, run_passes) {
-            state.advance();
-        }
-        Ok(read)
+        Ok(if compute { blocks(w, h) } else { 0 })
     }
 
     /// Copies the panel just drawn into the side-by-side picture as the `k`-th, in one

@@ -9,10 +9,12 @@
 //! the passes, cleared on a new size, another set of passes, or a reset.
 
 use super::bindings::{Bound, PASSES};
-use super::profiler::Passes;
+use super::commands::pixel_groups;
+use super::options::{DrawOptions, Raster};
+use super::profiler::StageTimer;
+use super::renderer::Renderer;
 use super::resources::{buffer, texture, Target, STORAGE};
 use super::shading::ShadingPipelines;
-use super::{DrawOptions, Raster, Renderer};
 use crate::gpu::{Gpu, GpuError};
 use crate::shader::passes::{PassSet, IMAGE};
 
@@ -130,7 +132,7 @@ impl PassState {
     pub fn record(
         &self,
         enc: &mut wgpu::CommandEncoder,
-        passes: &mut Passes,
+        timer: &mut StageTimer,
         shading: &ShadingPipelines,
         bound: &Bound,
         target: &Target,
@@ -140,8 +142,8 @@ impl PassState {
             self.scene.as_image_copy(),
             self.scene.size(),
         );
-        let mut p = passes.compute(enc, "passes");
-        let groups = (self.size.0.div_ceil(8), self.size.1.div_ceil(8));
+        let mut p = timer.compute(enc, "passes");
+        let groups = pixel_groups(self.size);
         for (pass, pipeline) in &shading.passes {
             let group = if *pass == IMAGE {
                 &self.reads[1 - self.latest]
@@ -231,7 +233,7 @@ impl Renderer {
         if opts.raster == Raster::Hardware {
             return refuse("run on the compute path only: draw it with --raster compute".into());
         }
-        if self.tile.is_some() {
+        if self.crop.is_some() {
             return refuse("need the whole screen in one render: a poster in tiles cannot run them".into());
         }
         if self.panels > 1 {

@@ -2,7 +2,9 @@
 //! adapter each stage submitted and waited for alone (lavapipe's timestamps miss work);
 //! and the bench's memory floor.
 
-use super::{util, Renderer};
+use super::commands::pixel_groups;
+use super::renderer::Renderer;
+use super::util;
 use crate::gpu::{Gpu, GpuError};
 use std::time::Instant;
 
@@ -101,9 +103,9 @@ impl Staged<'_> {
     }
 }
 
-/// The passes of one command encoder, each timed when a profiler is given, or each
-/// run alone and timed by the wall clock when staged.
-pub(super) struct Passes<'p> {
+/// Times the stages of one command encoder: each pass by GPU timestamps when a profiler
+/// is given, or each stage run alone and timed by the wall clock when staged.
+pub(super) struct StageTimer<'p> {
     profiler: Option<&'p Profiler>,
     staged: Option<Staged<'p>>,
     /// the first failure of a staged submit (reported by finish)
@@ -111,16 +113,16 @@ pub(super) struct Passes<'p> {
     pub labels: Vec<&'static str>,
 }
 
-/// What a frame's passes measured: the pass names (timestamps, in order) and, when
+/// What a frame's timer measured: the pass names (timestamps, in order) and, when
 /// staged, each stage's wall time.
-pub(super) struct Finished {
+pub(super) struct StageTimes {
     pub labels: Vec<&'static str>,
     pub walls: Vec<(&'static str, f64)>,
 }
 
-impl<'p> Passes<'p> {
+impl<'p> StageTimer<'p> {
     pub fn new(profiler: Option<&'p Profiler>) -> Self {
-        Passes {
+        StageTimer {
             profiler,
             staged: None,
             failed: None,
@@ -130,7 +132,7 @@ impl<'p> Passes<'p> {
 
     /// Passes timed by the wall clock, each stage alone (see Staged).
     pub fn staged(gpu: &'p Gpu) -> Self {
-        Passes {
+        StageTimer {
             profiler: None,
             staged: Some(Staged {
                 gpu,
@@ -193,7 +195,7 @@ impl<'p> Passes<'p> {
 
     /// Copies the timestamps for readback (after the frame's last pass); staged, runs
     /// the last stage.
-    pub fn finish(mut self, enc: &mut wgpu::CommandEncoder) -> Result<Finished, GpuError> {
+    pub fn finish(mut self, enc: &mut wgpu::CommandEncoder) -> Result<StageTimes, GpuError> {
         if let Some(p) = self.profiler {
             let n = 2 * self.labels.len() as u32;
             if n > 0 {
@@ -205,7 +207,7 @@ impl<'p> Passes<'p> {
         if let Some(e) = self.failed {
             return Err(e);
         }
-        Ok(Finished {
+        Ok(StageTimes {
             labels: self.labels,
             walls: self.staged.map(|s| s.times).unwrap_or_default(),
         })
@@ -227,20 +229,20 @@ impl Renderer {
                 .gpu
                 .device
                 .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("floor") });
-            let mut passes = Passes::new(self.profiler.as_ref());
+            let mut timer = StageTimer::new(self.profiler.as_ref());
             util::record_clear(
-                &mut passes.compute(&mut enc, "clear"),
+                &mut timer.compute(&mut enc, "clear"),
                 &self.util,
                 &bound.parts[0].util,
                 size,
             );
-            let (x, y) = util::pixel_groups(size);
-            let mut p = passes.compute(&mut enc, "floor");
+            let (x, y) = pixel_groups(size);
+            let mut p = timer.compute(&mut enc, "floor");
             p.set_pipeline(&self.util.floor);
             p.set_bind_group(0, &bound.parts[0].util, &[]);
             p.dispatch_workgroups(x, y, 1);
             drop(p);
-            let done = passes.finish(&mut enc);
+            let done = timer.finish(&mut enc);
             self.gpu.queue.submit([enc.finish()]);
             done
         })??;

@@ -3,40 +3,41 @@
 // lavapipe runs every branch of a shader for each SIMD batch of lanes, masked, even
 // when no lane takes it, so a dispatch over the whole screen pays for fragment() at
 // every background pixel. The resolve therefore runs in two steps: rt_resolve_classify
-// writes the background of the 8×8 tiles that hold no covered pixel and lists the
-// others, and rt_resolve_main shades only the listed tiles.
+// writes the background of the blocks (RT_BLOCK×RT_BLOCK pixels) that hold no covered
+// pixel and lists the others, and rt_resolve_main shades only the listed blocks.
 
 fn rt_is_empty(key: vec2<u32>) -> bool {
     return select(key.x == RT_EMPTY, key.y == 0u, rt_params.visibility == RT_VISIBILITY_PAINTER);
 }
 
-// One thread per 8×8 tile.
-@compute @workgroup_size(8, 8)
+// One thread per block, in workgroups of RT_BLOCK×RT_BLOCK threads.
+@compute @workgroup_size(RT_BLOCK, RT_BLOCK)
 fn rt_resolve_classify(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let origin = gid.xy * 8u;
+    let origin = gid.xy * RT_BLOCK;
     if origin.x >= rt_params.width || origin.y >= rt_params.height {
         return;
     }
-    let size = min(vec2<u32>(8u), vec2<u32>(rt_params.width, rt_params.height) - origin);
-    // the overdraw view colours every pixel from its count: all tiles go to the resolve
+    let size = min(vec2<u32>(RT_BLOCK), vec2<u32>(rt_params.width, rt_params.height) - origin);
+    // the overdraw view colours every pixel from its count: all blocks go to the resolve
     // (as they all do with the skip switched off)
     var covered = rt_params.view == RT_VIEW_OVERDRAW || !rt_tuned(RT_TUNE_RESOLVE_SKIP);
     // a 16×16 tile that no triangle drew into holds no key: its keys go unread
-    let t16 = gid.xy * 8u / RT_TILE;
-    let marks = rt_touched_base() + t16.y * ((rt_params.width + RT_TILE - 1u) / RT_TILE) + t16.x;
-    let touched = !rt_tuned(RT_TUNE_TOUCHED_TILES) || rt_tiles[marks] != 0u;
-    // 64 steps and a mask, not a division by the tile's width (lavapipe divides lane by lane)
-    for (var i = 0u; i < 64u && touched; i++) {
-        let q = vec2<u32>(i & 7u, i >> 3u);
+    let tile = origin / RT_TILE;
+    let marks = rt_params.touched_base + tile.y * rt_params.tile_columns + tile.x;
+    let touched = !rt_tuned(RT_TUNE_TOUCHED_TILES) || rt_blocks[marks] != 0u;
+    // a step a pixel and a mask, not a division by the block's width (lavapipe divides
+    // lane by lane; RT_BLOCK is a power of two, so % and / are a mask and a shift)
+    for (var i = 0u; i < RT_BLOCK * RT_BLOCK && touched; i++) {
+        let q = vec2<u32>(i % RT_BLOCK, i / RT_BLOCK);
         let p = origin + q;
         covered = covered || (all(q < size) && !rt_is_empty(rt_visibility[p.y * rt_params.width + p.x]));
     }
     if covered {
-        let slot = atomicAdd(&rt_tile_count[0], 1u);
-        rt_tiles[slot] = gid.x | (gid.y << 16u);
+        let slot = atomicAdd(&rt_block_count[0], 1u);
+        rt_blocks[slot] = gid.x | (gid.y << 16u);
     } else {
-        for (var i = 0u; i < 64u; i++) {
-            let q = vec2<u32>(i & 7u, i >> 3u);
+        for (var i = 0u; i < RT_BLOCK * RT_BLOCK; i++) {
+            let q = vec2<u32>(i % RT_BLOCK, i / RT_BLOCK);
             let p = origin + q;
             if all(q < size) {
                 let pixel = vec2<f32>(p) + vec2<f32>(0.5);
@@ -56,7 +57,7 @@ fn rt_in_part(key: vec2<u32>) -> bool {
     return key.x >= rt_params.tri_base && key.x - rt_params.tri_base < rt_params.triangle_count;
 }
 
-// The pixel of a listed tile that this invocation resolves (`ok` false: none).
+// The pixel of a listed block that this invocation resolves (`ok` false: none).
 struct RtResolvePixel {
     ok: bool,
     gid: vec2<u32>,
@@ -67,9 +68,9 @@ struct RtResolvePixel {
 fn rt_resolve_pixel(wg: vec3<u32>, groups: vec3<u32>, lid: vec3<u32>) -> RtResolvePixel {
     var r: RtResolvePixel;
     let index = rt_params.resolve_base + wg.y * groups.x + wg.x;
-    let tile = rt_tiles[min(index, arrayLength(&rt_tiles) - 1u)];
-    r.gid = vec2<u32>(tile & 0xffffu, tile >> 16u) * 8u + lid.xy;
-    r.ok = index < atomicLoad(&rt_tile_count[0]) && r.gid.x < rt_params.width && r.gid.y < rt_params.height;
+    let block = rt_blocks[min(index, arrayLength(&rt_blocks) - 1u)];
+    r.gid = vec2<u32>(block & 0xffffu, block >> 16u) * RT_BLOCK + lid.xy;
+    r.ok = index < atomicLoad(&rt_block_count[0]) && r.gid.x < rt_params.width && r.gid.y < rt_params.height;
     if r.ok {
         r.key = rt_visibility[r.gid.y * rt_params.width + r.gid.x];
     }
@@ -77,8 +78,8 @@ fn rt_resolve_pixel(wg: vec3<u32>, groups: vec3<u32>, lid: vec3<u32>) -> RtResol
     return r;
 }
 
-// The views that call fragment() (shaded, wireframe).
-@compute @workgroup_size(8, 8)
+// The views that call fragment() (shaded, wireframe, nan).
+@compute @workgroup_size(RT_BLOCK, RT_BLOCK)
 fn rt_resolve_main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>,
                    @builtin(local_invocation_id) lid: vec3<u32>) {
     let r = rt_resolve_pixel(wg, groups, lid);
@@ -96,7 +97,7 @@ fn rt_resolve_main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups
 
 // The debug views, which never call fragment() (a pipeline of their own: see
 // wgsl_view_switch in options.rs).
-@compute @workgroup_size(8, 8)
+@compute @workgroup_size(RT_BLOCK, RT_BLOCK)
 fn rt_resolve_debug(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>,
                     @builtin(local_invocation_id) lid: vec3<u32>) {
     let r = rt_resolve_pixel(wg, groups, lid);

@@ -2,7 +2,7 @@
 //! the user's textures. Each is allocated inside an error scope, and sizes past the
 //! device's limits are refused before anything is allocated.
 
-use super::options::{Counter, Indirect, ITEM_CAPACITY, MAX_SIZE, RECORD_CAPACITY, RECORD_WORDS, TILE};
+use super::options::{blocks, Counter, Indirect, ITEM_CAPACITY, MAX_SIZE, RECORD_CAPACITY, RECORD_WORDS, TILE};
 use super::types::{Globals, RtParams, RtVertexIn, RtVertexRecord};
 use crate::gpu::{Gpu, GpuError};
 use crate::scene::texture::TextureData;
@@ -36,7 +36,7 @@ pub(super) struct FrameBuffers {
     /// one word per [`Counter`]
     pub counts: wgpu::Buffer,
     /// the arguments of the indirect dispatches ([`Indirect`])
-    pub tile_dispatch: wgpu::Buffer,
+    pub dispatch_args: wgpu::Buffer,
 }
 
 impl FrameBuffers {
@@ -59,9 +59,9 @@ impl FrameBuffers {
             items: buffer(device, "raster.items", ITEM_CAPACITY as u64 * 8, STORAGE),
             live_items: buffer(device, "raster.live_items", ITEM_CAPACITY as u64 * 8, STORAGE),
             counts: buffer(device, "raster.counts", Counter::WORDS as u64 * 4, STORAGE),
-            tile_dispatch: buffer(
+            dispatch_args: buffer(
                 device,
-                "raster.tile_dispatch",
+                "raster.dispatch_args",
                 Indirect::ALL.len() as u64 * 12,
                 wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::INDIRECT,
             ),
@@ -329,9 +329,9 @@ pub(super) struct Target {
     pub visibility: wgpu::Buffer,
     /// hierarchical z: one word per 16×16 tile (see `Switch::Hiz`)
     pub hiz: wgpu::Buffer,
-    /// the resolve's list of 8×8 tiles with covered pixels, then (from word
+    /// the resolve's list of blocks with covered pixels, then (from word
     /// `touched_base`) the raster's marks, one word per 16×16 tile; its count, its dispatch
-    pub resolve_tiles: wgpu::Buffer,
+    pub resolve_blocks: wgpu::Buffer,
     pub resolve_count: wgpu::Buffer,
     pub resolve_dispatch: wgpu::Buffer,
     pub output: wgpu::Texture,
@@ -379,23 +379,28 @@ pub(super) fn check_size(width: u32, height: u32) -> Result<(), GpuError> {
 }
 
 impl Target {
-    /// The word of `resolve_tiles` where the touched marks start: past one slot per 8×8
-    /// tile, rounded up to 256 bytes (the largest storage offset alignment an adapter
-    /// may ask for). `rt_touched_base` in WGSL.
+    /// The word of `resolve_blocks` where the touched marks start: past one slot per
+    /// resolve block, rounded up to 256 bytes (the largest storage offset alignment an
+    /// adapter may ask for). `RtParams.touched_base` carries it to WGSL.
     pub fn touched_base(width: u32, height: u32) -> u32 {
-        (width.div_ceil(8) * height.div_ceil(8)).div_ceil(64) * 64
+        blocks(width, height).div_ceil(64) * 64
+    }
+
+    /// The 16×16 tiles a row (`RtParams.tile_columns`).
+    pub fn tile_columns(width: u32) -> u32 {
+        width.div_ceil(TILE)
     }
 
     fn touched_bytes(&self) -> (u64, u64) {
         let offset = Target::touched_base(self.width, self.height) as u64 * 4;
-        (offset, self.resolve_tiles.size() - offset)
+        (offset, self.resolve_blocks.size() - offset)
     }
 
     /// The raster's view of the touched marks.
     pub fn touched_binding(&self) -> wgpu::BindingResource<'_> {
         let (offset, size) = self.touched_bytes();
         wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-            buffer: &self.resolve_tiles,
+            buffer: &self.resolve_blocks,
             offset,
             size: wgpu::BufferSize::new(size),
         })
@@ -404,11 +409,11 @@ impl Target {
     /// Records the clearing of the touched marks (once a frame, before the raster).
     pub fn clear_touched(&self, enc: &mut wgpu::CommandEncoder) {
         let (offset, size) = self.touched_bytes();
-        enc.clear_buffer(&self.resolve_tiles, offset, Some(size));
+        enc.clear_buffer(&self.resolve_blocks, offset, Some(size));
     }
 
     /// Words a row of `output_words` takes: the width rounded up to 64, so that a row is
-    /// a multiple of the 256 bytes a buffer-to-texture copy needs (`rt_output_pitch`).
+    /// a multiple of the 256 bytes a buffer-to-texture copy needs (`RtParams.output_pitch`).
     pub fn output_pitch(width: u32) -> u32 {
         width.div_ceil(64) * 64
     }
@@ -452,16 +457,16 @@ impl Target {
                 wgpu::TextureFormat::Depth32Float,
                 wgpu::TextureUsages::RENDER_ATTACHMENT,
             );
-            let tiles16 = width.div_ceil(TILE) as u64 * height.div_ceil(TILE) as u64;
+            let tiles16 = Target::tile_columns(width) as u64 * height.div_ceil(TILE) as u64;
             let rw = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
             Target {
                 width,
                 height,
                 visibility: buffer(device, "raster.visibility", width as u64 * height as u64 * 8, STORAGE),
                 hiz: buffer(device, "raster.hiz", tiles16 * 4, rw),
-                resolve_tiles: buffer(
+                resolve_blocks: buffer(
                     device,
-                    "resolve.tiles",
+                    "resolve.blocks",
                     (Target::touched_base(width, height) as u64 + tiles16) * 4,
                     rw,
                 ),

@@ -4,10 +4,11 @@
 //! rest. The raster module also holds the hi-z and tile entry points, whose stages
 //! (hiz.rs, tiles.rs) record them.
 
+use super::commands::compute_pipeline;
 use super::options::Indirect;
 use super::util::{args, UtilPipelines};
 use super::visibility::KeyMode;
-use super::{compute_pipeline, hiz, tiles, wgsl};
+use super::{hiz, tiles, wgsl};
 
 /// The pipelines of one raster module (a visibility mode and wide arithmetic).
 pub(super) struct RasterPipelines {

@@ -1,10 +1,6 @@
 // The setup pass: clip, cull and snap each triangle, walk the small ones in their own
 // thread and bin the large ones to 16×16 tiles for the tile pass (tiles.wgsl).
 
-// Guard band in NDC units: geometry beyond |x|,|y| > GUARD·w is clipped, which
-// keeps snapped coordinates below 2^27 for targets up to 16384 pixels wide.
-const GUARD: f32 = 32.0;
-
 // Large triangles go to a record and one work item per touched 16×16 tile. If the
 // buffers are full, the thread walks the triangle itself: slower, never wrong.
 fn bin_large(t: Tri) {
@@ -50,7 +46,7 @@ struct Screen {
     z: f32,
 }
 
-// Screen x = (ndc.x·0.5 + 0.5)·W, screen y = (0.5 − ndc.y·0.5)·H, snapped to 1/256 px,
+// Screen x = (ndc.x·0.5 + 0.5)·W, screen y = (0.5 − ndc.y·0.5)·H, snapped to 1/RT_SUBPIXEL px,
 // of the whole image (W×H); a tile of a poster then moves it by its origin, in whole
 // pixels, so that a tile's pixels are exactly those of the whole image.
 fn project(c: vec4<f32>) -> Screen {
@@ -59,8 +55,9 @@ fn project(c: vec4<f32>) -> Screen {
     let sx = (ndc.x * 0.5 + 0.5) * f32(full.x);
     let sy = (0.5 - ndc.y * 0.5) * f32(full.y);
     var s: Screen;
-    let origin = vec2<i32>(i32(params.tile_x), i32(params.tile_y)) * i32(SUBPIXEL);
-    s.xy = vec2<i32>(i32(floor(sx * SUBPIXEL + 0.5)), i32(floor(sy * SUBPIXEL + 0.5))) - origin;
+    let origin = vec2<i32>(i32(params.crop_x), i32(params.crop_y)) * RT_SUBPIXEL;
+    let steps = f32(RT_SUBPIXEL);
+    s.xy = vec2<i32>(i32(floor(sx * steps + 0.5)), i32(floor(sy * steps + 0.5))) - origin;
     s.z = ndc.z;
     return s;
 }
@@ -104,9 +101,10 @@ fn triangle_of(s0: Screen, s1: Screen, s2: Screen, id: u32, order: u32) -> Setup
     t.inv_area = 1.0 / wide_to_f32(abs_area);
     let mn = min(min(t.v0, t.v1), t.v2);
     let mx = max(max(t.v0, t.v1), t.v2);
-    // pixels whose centre X·256+128 lies in [mn, mx]
-    let plo = max((mn + vec2<i32>(127)) >> vec2<u32>(8u), vec2<i32>(0));
-    let phi = min((mx - vec2<i32>(128)) >> vec2<u32>(8u), vec2<i32>(i32(params.width) - 1, i32(params.height) - 1));
+    // pixels whose centre X·S + S/2 lies in [mn, mx] (S = RT_SUBPIXEL)
+    let half = vec2<i32>(RT_SUBPIXEL / 2);
+    let plo = max((mn + half - vec2<i32>(1)) >> vec2<u32>(RT_SUBPIXEL_BITS), vec2<i32>(0));
+    let phi = min((mx - half) >> vec2<u32>(RT_SUBPIXEL_BITS), vec2<i32>(i32(params.width) - 1, i32(params.height) - 1));
     if plo.x > phi.x || plo.y > phi.y {
         return s;
     }
@@ -135,10 +133,10 @@ fn raster_triangle(s0: Screen, s1: Screen, s2: Screen, id: u32, order: u32) {
 fn plane_distance(plane: u32, c: vec4<f32>) -> f32 {
     switch plane {
         case 0u: { return c.z; }
-        case 1u: { return GUARD * c.w - c.x; }
-        case 2u: { return GUARD * c.w + c.x; }
-        case 3u: { return GUARD * c.w - c.y; }
-        default: { return GUARD * c.w + c.y; }
+        case 1u: { return RT_GUARD * c.w - c.x; }
+        case 2u: { return RT_GUARD * c.w + c.x; }
+        case 3u: { return RT_GUARD * c.w - c.y; }
+        default: { return RT_GUARD * c.w + c.y; }
     }
 }
 

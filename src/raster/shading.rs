@@ -2,9 +2,10 @@
 //! path, and the builds, which run on any thread (the hot-reload worker) in their own
 //! error scope, so that the frame loop only swaps finished pipelines in.
 
+use super::commands::compute_pipeline;
 use super::hardware::HardwarePipelines;
 use super::options::Raster;
-use super::{compute_pipeline, wgsl};
+use super::wgsl;
 use crate::gpu::{Gpu, GpuError};
 use crate::shader::passes::{entry_point, PassSet, PASS_FUNCTIONS};
 use crate::shader::{Diagnostic, ShadingModule, UserShader};

@@ -7,28 +7,18 @@
 @group(1) @binding(3) var<storage, read> rt_indices: array<u32>;
 // the visibility key as [id word, depth word] (little-endian u64)
 @group(1) @binding(4) var<storage, read> rt_visibility: array<vec2<u32>>;
-// The picture as packed RGBA8 words, in rows of rt_output_pitch() words (256 bytes
+// The picture as packed RGBA8 words, in rows of rt_params.output_pitch words (256 bytes
 // aligned, for the copy into the output texture that follows: Target::copy_output).
 // lavapipe writes a storage buffer word for less than a storage texture texel.
 @group(1) @binding(5) var<storage, read_write> rt_output: array<u32>;
-// The resolve's 8×8 tiles that hold a covered pixel (x | y << 16), and their count
-// in [0] (see resolve.wgsl; dispatch.wgsl makes the resolve's dispatch from it).
-@group(1) @binding(6) var<storage, read_write> rt_tiles: array<u32>;
-@group(1) @binding(7) var<storage, read_write> rt_tile_count: array<atomic<u32>, 4>;
+// The resolve blocks (RT_BLOCK×RT_BLOCK pixels) that hold a covered pixel (x | y << 16),
+// then, from word rt_params.touched_base, the raster's touched marks; the blocks' count
+// in rt_block_count[0] (see resolve.wgsl; dispatch.wgsl makes the resolve's dispatch from it).
+@group(1) @binding(6) var<storage, read_write> rt_blocks: array<u32>;
+@group(1) @binding(7) var<storage, read_write> rt_block_count: array<atomic<u32>, 4>;
 
 fn rt_tuned(s: u32) -> bool {
     return (rt_params.tuning & s) != 0u;
-}
-
-// The word of rt_tiles where the raster's touched marks start (Target::touched_base).
-fn rt_touched_base() -> u32 {
-    let tiles8 = ((rt_params.width + 7u) / 8u) * ((rt_params.height + 7u) / 8u);
-    return (tiles8 + 63u) & ~63u;
-}
-
-// Words a row of rt_output takes: the width rounded up to 64 (Target::output_pitch).
-fn rt_output_pitch() -> u32 {
-    return (rt_params.width + 63u) & ~63u;
 }
 
 // Writes pixel `p` of the picture: `c` is a colour rt_written has made (0..1), rounded
@@ -36,7 +26,7 @@ fn rt_output_pitch() -> u32 {
 // lavapipe runs pack4x8unorm one lane at a time).
 fn rt_store(p: vec2<u32>, c: vec4<f32>) {
     let b = vec4<u32>(round(clamp(c, vec4<f32>(0.0), vec4<f32>(1.0)) * 255.0));
-    rt_output[p.y * rt_output_pitch() + p.x] = b.x | (b.y << 8u) | (b.z << 16u) | (b.w << 24u);
+    rt_output[p.y * rt_params.output_pitch + p.x] = b.x | (b.y << 8u) | (b.z << 16u) | (b.w << 24u);
 }
 
 // The visibility key of pixel `i` (row-major), for the screen passes' scene_at.

@@ -1,10 +1,10 @@
 // The tile pass: the binned large triangles, one workgroup per (triangle, tile) item.
 
 // One thread per row of a 16×16 tile. With row stepping the edge functions are
-// evaluated once at the row's first pixel and then stepped by dE/dx = −(b.y − a.y)·256,
+// evaluated once at the row's first pixel and then stepped by dE/dx = −(b.y − a.y)·RT_SUBPIXEL,
 // an exact 64-bit add per pixel, instead of two emulated multiplies per edge and pixel;
 // the values, and so the picture, are the same.
-@compute @workgroup_size(16)
+@compute @workgroup_size(RT_TILE)
 fn raster_tiles(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>,
                 @builtin(local_invocation_id) lid: vec3<u32>) {
     let index = wg.y * groups.x + wg.x;
@@ -35,9 +35,9 @@ fn raster_tiles(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) g
     var e0 = edge_wide(t.v1, t.v2, p);
     var e1 = edge_wide(t.v2, t.v0, p);
     var e2 = edge_wide(t.v0, t.v1, p);
-    let s0 = wide_mul(t.v1.y - t.v2.y, 256);
-    let s1 = wide_mul(t.v2.y - t.v0.y, 256);
-    let s2 = wide_mul(t.v0.y - t.v1.y, 256);
+    let s0 = wide_mul(t.v1.y - t.v2.y, RT_SUBPIXEL);
+    let s1 = wide_mul(t.v2.y - t.v0.y, RT_SUBPIXEL);
+    let s2 = wide_mul(t.v0.y - t.v1.y, RT_SUBPIXEL);
     let tl0 = is_top_left(t.v1, t.v2);
     let tl1 = is_top_left(t.v2, t.v0);
     let tl2 = is_top_left(t.v0, t.v1);

@@ -23,10 +23,14 @@ pub struct RtParams {
     pub depth_near: f32,
     pub depth_far: f32,
     pub tri_base: u32,
-    pub tile_x: u32,
-    pub tile_y: u32,
+    pub crop_x: u32,
+    pub crop_y: u32,
     pub full_width: u32,
     pub full_height: u32,
+    pub tile_columns: u32,
+    pub touched_base: u32,
+    pub output_pitch: u32,
+    pub _pad0: u32,
 }
 
 /// `RtVertexIn`: one mesh vertex as uploaded.
@@ -165,10 +169,14 @@ mod tests {
                 depth_near,
                 depth_far,
                 tri_base,
-                tile_x,
-                tile_y,
+                crop_x,
+                crop_y,
                 full_width,
-                full_height
+                full_height,
+                tile_columns,
+                touched_base,
+                output_pitch,
+                _pad0
             ]
         );
         check!(types, RtVertexIn, "RtVertexIn", [position, normal, uv, color]);

@@ -22,7 +22,7 @@ struct RtParams {
     depth_bits: u32,
     // the optimisations that are on: RT_TUNE_* bits (options.rs, Switch)
     tuning: u32,
-    // the first listed 8×8 tile a resolve dispatch shades (a frame resolved in chunks)
+    // the first listed resolve block a resolve dispatch shades (a frame resolved in chunks)
     resolve_base: u32,
     // the mesh's range of distance along the view (its bounding sphere, within near and
     // far), for the depth view
@@ -31,12 +31,19 @@ struct RtParams {
     // the mesh's id of this part's first triangle (a mesh past one storage binding is
     // drawn in parts); triangle_count and vertex_count are the part's
     tri_base: u32,
-    // a poster in tiles: this target's first pixel in the whole image, and the whole
-    // image's size (0: the target is the whole image)
-    tile_x: u32,
-    tile_y: u32,
+    // a poster in pieces: this target's first pixel in the whole image (its crop), and
+    // the whole image's size (0: the target is the whole image)
+    crop_x: u32,
+    crop_y: u32,
     full_width: u32,
     full_height: u32,
+    // the target's 16×16 tiles a row (the index of a tile's hi-z bound and touched mark)
+    tile_columns: u32,
+    // the word of the resolve's block list where the touched marks start (Target::touched_base)
+    touched_base: u32,
+    // words a row of the output words take (Target::output_pitch)
+    output_pitch: u32,
+    _pad0: u32,
 }
 
 // The whole image's size: the target's, or a tiled poster's.

@@ -2,7 +2,7 @@
 //! clear (clear.wgsl), the indirect arguments of the stages whose size the GPU decides
 //! (dispatch.wgsl) and the bench's memory floor (floor.wgsl).
 
-use super::compute_pipeline;
+use super::commands::{compute_pipeline, linear_groups};
 
 pub(super) struct UtilPipelines {
     pub clear: wgpu::ComputePipeline,
@@ -39,15 +39,10 @@ pub(super) fn args(pass: &mut wgpu::ComputePass, pipeline: &wgpu::ComputePipelin
     pass.dispatch_workgroups(1, 1, 1);
 }
 
-/// Workgroups of 8×8 over `size` pixels.
-pub(super) fn pixel_groups(size: (u32, u32)) -> (u32, u32) {
-    (size.0.div_ceil(8), size.1.div_ceil(8))
-}
-
 /// u64::MAX in every key (modes that start at zero clear the buffer instead).
 pub(super) fn record_clear(pass: &mut wgpu::ComputePass, p: &UtilPipelines, util: &wgpu::BindGroup, size: (u32, u32)) {
     let threads = (size.0 as u64 * size.1 as u64).div_ceil(super::options::CLEAR_RUN as u64) as u32;
-    let (x, y) = super::linear_groups(threads);
+    let (x, y) = linear_groups(threads);
     pass.set_pipeline(&p.clear);
     pass.set_bind_group(0, util, &[]);
     pass.dispatch_workgroups(x, y, 1);

@@ -6,7 +6,8 @@
 //! pipelines then start at once on the window's device; and a warm-up that never ends
 //! holds only its own device, which a newer save simply stops waiting for.
 
-use super::{DrawOptions, Renderer};
+use super::options::DrawOptions;
+use super::renderer::Renderer;
 use crate::gpu::{Atomics, Gpu, GpuError};
 use crate::scene::{frame_for, Camera, Mesh};
 use crate::shader::ShadingModule;

@@ -27,7 +27,7 @@ impl Camera {
         let half = half_v.min(half_h);
         let distance = radius / half.sin() * 1.2;
         let eye = centre + FRAMING_DIRECTION.normalize() * distance;
-        let (near, far) = depth_range(eye, centre, radius);
+        let (near, far) = clip_planes_for(eye, centre, radius);
         Camera {
             eye,
             target: centre,
@@ -49,7 +49,7 @@ impl Camera {
 
 /// Near and far planes that hold a sphere seen from `eye`:
 /// near = max((d − r)/2, r/1000), far = 2(d + r), with d the distance to the centre.
-pub fn depth_range(eye: Vec3, centre: Vec3, radius: f32) -> (f32, f32) {
+pub fn clip_planes_for(eye: Vec3, centre: Vec3, radius: f32) -> (f32, f32) {
     let d = eye.distance(centre);
     let near = ((d - radius) * 0.5).max(radius * 1e-3);
     (near, (d + radius) * 2.0)
@@ -80,7 +80,7 @@ impl CameraSpec {
             (eye, target) => {
                 let target = target.unwrap_or(centre);
                 let eye = eye.unwrap_or(target + (framed.eye - framed.target));
-                let (near, far) = depth_range(eye, centre, radius);
+                let (near, far) = clip_planes_for(eye, centre, radius);
                 Camera {
                     eye,
                     target,

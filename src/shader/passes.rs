@@ -75,7 +75,7 @@ pub fn entry_points(set: PassSet) -> String {
             )
         };
         code.push_str(&format!(
-            "@compute @workgroup_size(8, 8)\nfn {}(@builtin(global_invocation_id) gid: vec3<u32>) {{\n    \
+            "@compute @workgroup_size(RT_BLOCK, RT_BLOCK)\nfn {}(@builtin(global_invocation_id) gid: vec3<u32>) {{\n    \
              if rt_pass_inside(gid) {{\n        {store}\n    }}\n}}\n",
             entry_point(pass)
         ));
