@@ -211,9 +211,23 @@ pub const FILE_OPTIONS: &[&str] = &[
     "--reset-every",
 ];
 
+/// A `// rastertoy:` line that sets what it may not, or an option without its value.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum FileOptionError {
+    #[error(
+        "{file}:{line}: a `// rastertoy:` line may set the scene only ({}), and `{word}` is not one of \
+         those: output paths and anything else that writes come from your command line, never \
+         from a shader file",
+        FILE_OPTIONS.join(" ")
+    )]
+    NotAScene { file: String, line: usize, word: String },
+    #[error("{file}:{line}: `{word}` in the `// rastertoy:` line needs a value")]
+    NoValue { file: String, line: usize, word: String },
+}
+
 /// Checks the words of a `// rastertoy:` line (line `n` of `file`): only
 /// [`FILE_OPTIONS`], each with its value.
-pub fn check_file_options(file: &str, n: usize, words: &[String]) -> Result<(), String> {
+pub fn check_file_options(file: &str, n: usize, words: &[String]) -> Result<(), FileOptionError> {
     let mut i = 0;
     while i < words.len() {
         let w = &words[i];
@@ -221,16 +235,14 @@ pub fn check_file_options(file: &str, n: usize, words: &[String]) -> Result<(), 
             Some((o, _)) => (o, true),
             None => (w.as_str(), false),
         };
+        let at = || (file.to_string(), n, w.clone());
         if !FILE_OPTIONS.contains(&opt) {
-            return Err(format!(
-                "{file}:{n}: a `// rastertoy:` line may set the scene only ({}), and `{w}` is not one of \
-                 those: output paths and anything else that writes come from your command line, never \
-                 from a shader file",
-                FILE_OPTIONS.join(" ")
-            ));
+            let (file, line, word) = at();
+            return Err(FileOptionError::NotAScene { file, line, word });
         }
         if !inline && words.get(i + 1).is_none() {
-            return Err(format!("{file}:{n}: `{w}` in the `// rastertoy:` line needs a value"));
+            let (file, line, word) = at();
+            return Err(FileOptionError::NoValue { file, line, word });
         }
         i += if inline { 1 } else { 2 };
     }

@@ -4,7 +4,7 @@
 //! an error, not the machine's memory.
 
 use std::io::Read;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Shader files and includes.
 pub const MAX_SHADER_BYTES: u64 = 4 << 20;
@@ -13,27 +13,51 @@ pub const MAX_MESH_BYTES: u64 = 2 << 30;
 /// Image files (PNG, JPEG).
 pub const MAX_IMAGE_BYTES: u64 = 512 << 20;
 
+/// Why a user's file could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    /// It does not exist, or cannot be opened or read.
+    #[error("cannot read {}: {source}", path.display())]
+    Io { path: PathBuf, source: std::io::Error },
+    /// A folder, a FIFO, a device or a socket.
+    #[error("{} is not a regular file ({kind}): a {what} must be a file", path.display())]
+    NotAFile {
+        path: PathBuf,
+        kind: &'static str,
+        what: String,
+    },
+    /// Past its kind's cap.
+    #[error("{} is more than {cap} bytes ({}): {what} files are limited to that", path.display(), human(*cap))]
+    TooLarge { path: PathBuf, cap: u64, what: String },
+    /// A text file that is not UTF-8.
+    #[error("{} is not valid UTF-8", path.display())]
+    NotUtf8 { path: PathBuf },
+}
+
 /// Reads `path`, a `what` ("shader", "mesh", "texture") of at most `cap` bytes.
-/// The message names the file and what is wrong.
-pub fn read_capped(path: &Path, what: &str, cap: u64) -> Result<Vec<u8>, String> {
-    let name = path.display();
-    let meta = std::fs::metadata(path).map_err(|e| format!("cannot read {name}: {e}"))?;
+/// The error names the file and what is wrong.
+pub fn read_capped(path: &Path, what: &str, cap: u64) -> Result<Vec<u8>, ReadError> {
+    let io = |source| ReadError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let meta = std::fs::metadata(path).map_err(io)?;
     if !meta.is_file() {
-        return Err(format!(
-            "{name} is not a regular file ({}): a {what} must be a file",
-            kind(&meta)
-        ));
+        return Err(ReadError::NotAFile {
+            path: path.to_path_buf(),
+            kind: kind(&meta),
+            what: what.to_string(),
+        });
     }
-    let file = std::fs::File::open(path).map_err(|e| format!("cannot read {name}: {e}"))?;
+    let file = std::fs::File::open(path).map_err(io)?;
     let mut bytes = Vec::with_capacity(meta.len().min(cap) as usize);
-    file.take(cap + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| format!("cannot read {name}: {e}"))?;
+    file.take(cap + 1).read_to_end(&mut bytes).map_err(io)?;
     if bytes.len() as u64 > cap {
-        return Err(format!(
-            "{name} is more than {cap} bytes ({}): {what} files are limited to that",
-            human(cap)
-        ));
+        return Err(ReadError::TooLarge {
+            path: path.to_path_buf(),
+            cap,
+            what: what.to_string(),
+        });
     }
     Ok(bytes)
 }
@@ -69,73 +93,70 @@ pub fn human(bytes: u64) -> String {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
+/// Why an image could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum WriteError {
+    /// The extension is not one rastertoy writes.
+    #[error("cannot write {}: rastertoy writes .png (or .jpg) images, not {}", path.display(), extension_words(extension))]
+    Format { path: PathBuf, extension: Option<String> },
+    /// The folder is missing, or is a file.
+    #[error("cannot write {}: {}", path.display(), folder_words(folder))]
+    Folder { path: PathBuf, folder: PathBuf },
+    /// The temporary file could not be made in the folder.
+    #[error("cannot write into {}: {source}", folder.display())]
+    Create { folder: PathBuf, source: std::io::Error },
+    /// Writing, syncing or renaming failed.
+    #[error("cannot write {}: {source}", path.display())]
+    Io { path: PathBuf, source: std::io::Error },
+    /// The encoder failed.
+    #[error("cannot write {}: {source}", path.display())]
+    Encode { path: PathBuf, source: image::ImageError },
+}
 
-    #[test]
-    fn devices_fifos_folders_and_big_files_are_refused() {
-        let e = read_capped(Path::new("/dev/zero"), "shader", 16).unwrap_err();
-        assert!(e.contains("not a regular file (a device)"), "{e}");
-        let e = read_capped(Path::new("/tmp"), "mesh", 16).unwrap_err();
-        assert!(e.contains("a folder"), "{e}");
-        let dir = std::env::temp_dir().join(format!("rastertoy-input-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let fifo = dir.join("fifo");
-        let _ = std::fs::remove_file(&fifo);
-        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
-        if made.is_ok_and(|s| s.success()) {
-            let e = read_capped(&fifo, "shader", 16).unwrap_err();
-            assert!(e.contains("a FIFO"), "{e}");
-        }
-        let big = dir.join("big");
-        std::fs::write(&big, [b'x'; 17]).unwrap();
-        let e = read_capped(&big, "shader", 16).unwrap_err();
-        assert!(e.contains("more than 16 bytes"), "{e}");
-        std::fs::write(&big, [b'x'; 16]).unwrap();
-        assert_eq!(read_capped(&big, "shader", 16).unwrap().len(), 16);
-        let _ = std::fs::remove_dir_all(&dir);
+fn extension_words(extension: &Option<String>) -> String {
+    extension
+        .as_ref()
+        .map_or("a file without an extension".to_string(), |e| format!(".{e}"))
+}
+
+fn folder_words(folder: &Path) -> String {
+    if folder.exists() {
+        format!("{} is a file, not a folder", folder.display())
+    } else {
+        format!("the folder {} does not exist", folder.display())
     }
 }
 
 /// The format `path` asks for (PNG or JPEG, by its extension) and its folder, which
 /// must exist: checked before any work, so that a typo costs nothing.
-pub fn check_image_path(path: &Path) -> Result<(image::ImageFormat, std::path::PathBuf), String> {
-    let name = path.display();
-    let format = match path
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase())
-        .as_deref()
-    {
+pub fn check_image_path(path: &Path) -> Result<(image::ImageFormat, PathBuf), WriteError> {
+    let extension = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+    let format = match extension.as_deref() {
         Some("png") => image::ImageFormat::Png,
         Some("jpg") | Some("jpeg") => image::ImageFormat::Jpeg,
-        other => {
-            return Err(format!(
-                "cannot write {name}: rastertoy writes .png (or .jpg) images, not {}",
-                other.map_or("a file without an extension".to_string(), |e| format!(".{e}"))
-            ))
+        _ => {
+            return Err(WriteError::Format {
+                path: path.to_path_buf(),
+                extension,
+            })
         }
     };
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
+        _ => PathBuf::from("."),
     };
     if !dir.is_dir() {
-        return Err(format!(
-            "cannot write {name}: {}",
-            if dir.exists() {
-                format!("{} is a file, not a folder", dir.display())
-            } else {
-                format!("the folder {} does not exist", dir.display())
-            }
-        ));
+        return Err(WriteError::Folder {
+            path: path.to_path_buf(),
+            folder: dir,
+        });
     }
     Ok((format, dir))
 }
 
 /// The temporary name a file is written under before it is renamed to `path`: hidden,
 /// in the same folder (so the rename is atomic), unique to this process.
-pub fn temporary_path(path: &Path) -> std::path::PathBuf {
+pub fn temporary_path(path: &Path) -> PathBuf {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -147,23 +168,29 @@ pub fn temporary_path(path: &Path) -> std::path::PathBuf {
 /// partial file under that name or touching an existing file before the new one is
 /// complete: the format is checked first, the image is encoded into a temporary file
 /// in the same folder, and the temporary file is renamed over `path`.
-pub fn write_image(path: &Path, img: &image::RgbaImage) -> Result<(), String> {
+pub fn write_image(path: &Path, img: &image::RgbaImage) -> Result<(), WriteError> {
     write_image_with(path, img, false)
 }
 
 /// As [`write_image`]; `fast`: PNG with fast compression and the Sub filter (a
 /// sequence's frames, where encoding would otherwise hold the renderer back; files
 /// about a seventh larger).
-pub fn write_image_with(path: &Path, img: &image::RgbaImage, fast: bool) -> Result<(), String> {
-    let name = path.display();
+pub fn write_image_with(path: &Path, img: &image::RgbaImage, fast: bool) -> Result<(), WriteError> {
     let (format, dir) = check_image_path(path)?;
     let file_name = path
         .file_name()
         .map(|f| f.to_string_lossy().into_owned())
         .unwrap_or_default();
     let tmp = temporary_path(&dir.join(&file_name));
+    let io = |source| WriteError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     let written = (|| {
-        let file = std::fs::File::create(&tmp).map_err(|e| format!("cannot write into {}: {e}", dir.display()))?;
+        let file = std::fs::File::create(&tmp).map_err(|source| WriteError::Create {
+            folder: dir.clone(),
+            source,
+        })?;
         let mut out = std::io::BufWriter::new(file);
         let encoded = match format {
             // JPEG has no alpha
@@ -180,15 +207,47 @@ pub fn write_image_with(path: &Path, img: &image::RgbaImage, fast: bool) -> Resu
             }
             _ => img.write_to(&mut out, format),
         };
-        encoded.map_err(|e| format!("cannot write {name}: {e}"))?;
-        let file = out
-            .into_inner()
-            .map_err(|e| format!("cannot write {name}: {}", e.error()))?;
-        file.sync_all().map_err(|e| format!("cannot write {name}: {e}"))?;
-        std::fs::rename(&tmp, path).map_err(|e| format!("cannot write {name}: {e}"))
+        encoded.map_err(|source| WriteError::Encode {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let file = out.into_inner().map_err(|e| io(e.into_error()))?;
+        file.sync_all().map_err(io)?;
+        std::fs::rename(&tmp, path).map_err(io)
     })();
     if written.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
     written
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn devices_fifos_folders_and_big_files_are_refused() {
+        let e = read_capped(Path::new("/dev/zero"), "shader", 16)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not a regular file (a device)"), "{e}");
+        let e = read_capped(Path::new("/tmp"), "mesh", 16).unwrap_err().to_string();
+        assert!(e.contains("a folder"), "{e}");
+        let dir = std::env::temp_dir().join(format!("rastertoy-input-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let fifo = dir.join("fifo");
+        let _ = std::fs::remove_file(&fifo);
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        if made.is_ok_and(|s| s.success()) {
+            let e = read_capped(&fifo, "shader", 16).unwrap_err().to_string();
+            assert!(e.contains("a FIFO"), "{e}");
+        }
+        let big = dir.join("big");
+        std::fs::write(&big, [b'x'; 17]).unwrap();
+        let e = read_capped(&big, "shader", 16).unwrap_err().to_string();
+        assert!(e.contains("more than 16 bytes"), "{e}");
+        std::fs::write(&big, [b'x'; 16]).unwrap();
+        assert_eq!(read_capped(&big, "shader", 16).unwrap().len(), 16);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

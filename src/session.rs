@@ -117,6 +117,9 @@ pub enum SessionError {
     /// Options that do not go together, or do not fit the shader.
     #[error("{0}")]
     Options(String),
+    /// `--panel` names none of the shader's panels.
+    #[error(transparent)]
+    Panel(#[from] crate::shader::panels::PanelError),
 }
 
 impl From<HardwareBuildError> for SessionError {
@@ -151,8 +154,7 @@ impl SessionSpec {
             .panel
             .as_deref()
             .map(|c| crate::shader::panels::find_panel(shader_panels, c))
-            .transpose()
-            .map_err(SessionError::Options)?;
+            .transpose()?;
         Ok(panels(
             self.draw_options(),
             self.visibility == VisibilityChoice::Both,

@@ -65,6 +65,25 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     })
 }
 
+/// A job array's environment that names no shard of this process.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ShardError {
+    #[error("{name}={value:?} is not a whole number")]
+    NotANumber { name: String, value: String },
+    #[error("SLURM_ARRAY_TASK_ID is set but SLURM_ARRAY_TASK_COUNT is not: give --shard-count N")]
+    NoTaskCount,
+    #[error(
+        "SLURM_ARRAY_TASK_ID {id} is not within the array ({min} to {}): use --array=0-{} or give --shard",
+        min + count.saturating_sub(1),
+        count.saturating_sub(1)
+    )]
+    OutsideArray { id: u64, min: u64, count: u64 },
+    #[error("JOB_COMPLETION_INDEX is set (a Kubernetes Indexed Job): give --shard-count N, the Job's completions")]
+    NoShardCount,
+    #[error("JOB_COMPLETION_INDEX {index} is not below --shard-count {count}")]
+    IndexPastCount { index: u64, count: u32 },
+}
+
 /// The shard a job array gives this process, and where it came from: Slurm's
 /// `SLURM_ARRAY_TASK_ID` (with `SLURM_ARRAY_TASK_COUNT` and `SLURM_ARRAY_TASK_MIN`),
 /// or Kubernetes' `JOB_COMPLETION_INDEX` (from 0) with `shard_count` (`--shard-count`).
@@ -72,13 +91,14 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 pub fn from_env(
     env: impl Fn(&str) -> Option<String>,
     shard_count: Option<u32>,
-) -> Result<Option<(Shard, String)>, String> {
-    let number = |name: &str| -> Result<Option<u64>, String> {
+) -> Result<Option<(Shard, String)>, ShardError> {
+    let number = |name: &str| -> Result<Option<u64>, ShardError> {
         env(name)
             .map(|v| {
-                v.trim()
-                    .parse::<u64>()
-                    .map_err(|_| format!("{name}={v:?} is not a whole number"))
+                v.trim().parse::<u64>().map_err(|_| ShardError::NotANumber {
+                    name: name.to_string(),
+                    value: v.clone(),
+                })
             })
             .transpose()
     };
@@ -88,17 +108,12 @@ pub fn from_env(
         let count = match (shard_count, count) {
             (Some(n), _) => n as u64,
             (None, Some(c)) => c,
-            (None, None) => {
-                return Err("SLURM_ARRAY_TASK_ID is set but SLURM_ARRAY_TASK_COUNT is not: give --shard-count N".into())
-            }
+            (None, None) => return Err(ShardError::NoTaskCount),
         };
-        let index = id.checked_sub(min).filter(|&i| i < count).ok_or_else(|| {
-            format!(
-                "SLURM_ARRAY_TASK_ID {id} is not within the array ({min} to {}): use --array=0-{} or give --shard",
-                min + count.saturating_sub(1),
-                count.saturating_sub(1)
-            )
-        })?;
+        let index = id
+            .checked_sub(min)
+            .filter(|&i| i < count)
+            .ok_or(ShardError::OutsideArray { id, min, count })?;
         let shard = Shard {
             index: index as u32,
             count: count as u32,
@@ -110,13 +125,10 @@ pub fn from_env(
     }
     if let Some(i) = number("JOB_COMPLETION_INDEX")? {
         let Some(n) = shard_count else {
-            return Err(
-                "JOB_COMPLETION_INDEX is set (a Kubernetes Indexed Job): give --shard-count N, the Job's completions"
-                    .into(),
-            );
+            return Err(ShardError::NoShardCount);
         };
         if n == 0 || i >= n as u64 {
-            return Err(format!("JOB_COMPLETION_INDEX {i} is not below --shard-count {n}"));
+            return Err(ShardError::IndexPastCount { index: i, count: n });
         }
         return Ok(Some((
             Shard {

@@ -74,6 +74,60 @@ fn a_counter_holds_f_at_frame_f() {
     }
 }
 
+/// The library's sequence run (what `render` drives, in process) replays a stateful
+/// shader's frames before and between the requested ones: frames 2 and 5 show the
+/// counter after 3 and 6 frames, read back while the next renders; a stop asked for
+/// after the first frame ends the run there, and the reset every 4 frames restarts
+/// frame 5 from frame 4.
+#[test]
+fn the_library_runs_a_stateful_sequence_without_a_subprocess() {
+    use rastertoy::sequence::Run;
+    let Some(gpu) = gpu() else { return };
+    let shown = "fn image(p: Pass) -> vec4<f32> {\n\
+                     return vec4<f32>(load_channel(BUFFER_A, vec2<i32>(p.pixel), ADDRESS_CLAMP).x / 255.0, 0.0, 0.0, 1.0);\n\
+                 }\n";
+    let user = counter("1.0", shown);
+    let reds = |s: &mut Session, run: &Run, frames: &[u32]| {
+        let mut got = Vec::new();
+        let report = run.render(s, frames, &mut |k, f, img: image::RgbaImage| {
+            assert!(img.pixels().all(|p| p.0[0] == img.get_pixel(0, 0).0[0]), "frame {f}");
+            got.push((k, f, img.get_pixel(0, 0).0[0]));
+            Ok(())
+        });
+        assert!(report.failure.is_none(), "{:?}", report.failure);
+        (got, report)
+    };
+    let mut s = pass_session(&gpu, &user, (16, 12));
+    let (got, report) = reds(&mut s, &Run::new(30.0), &[2, 5]);
+    assert_eq!(got, [(0, 2, 3), (1, 5, 6)]);
+    assert_eq!(
+        (report.done, report.stopped, report.render_seconds.len()),
+        (2, false, 2)
+    );
+
+    let delivered = std::cell::Cell::new(0);
+    let stop = || delivered.get() > 0;
+    let run = Run {
+        fps: 30.0,
+        on_stage: &|_| {},
+        stop: &stop,
+    };
+    let mut s = pass_session(&gpu, &user, (16, 12));
+    let mut first = Vec::new();
+    let report = run.render(&mut s, &[0, 1, 2], &mut |_, f, _| {
+        first.push(f);
+        delivered.set(delivered.get() + 1);
+        Ok(())
+    });
+    // frame 1 was in flight when frame 0 was handed over: it completes, frame 2 does not start
+    assert_eq!((first, report.done, report.stopped), (vec![0, 1], 2, true));
+
+    let mut spec_every = pass_session(&gpu, &user, (16, 12));
+    spec_every.spec.reset_every = Some(4);
+    let (got, _) = reds(&mut spec_every, &Run::new(30.0), &[5]);
+    assert_eq!(got, [(0, 5, 2)]);
+}
+
 /// A reload with the same passes keeps the buffers; one that adds a pass clears them;
 /// a new size clears them too.
 #[test]

@@ -82,7 +82,7 @@ pub fn check_default_lines(file: &std::path::Path) -> Result<(), String> {
     };
     let name = file.display().to_string();
     for (n, words) in file_default_lines(&text) {
-        check_file_options(&name, n, &words)?;
+        check_file_options(&name, n, &words).map_err(|e| e.to_string())?;
         let mut argv = vec!["rastertoy".to_string(), "render".to_string(), name.clone()];
         argv.extend(words);
         if let Err(e) = Cli::try_parse_from(&argv) {
@@ -123,7 +123,7 @@ pub fn with_file_defaults(mut args: Vec<std::ffi::OsString>) -> Result<Vec<std::
         .unwrap_or_default()
         .to_string();
     for (n, words) in &lines {
-        check_file_options(&name, *n, words)?;
+        check_file_options(&name, *n, words).map_err(|e| e.to_string())?;
     }
     let _ = FILE_DEFAULTS.set((name, lines));
     let tail = args.split_off(insert_at.min(args.len()));

@@ -2,13 +2,13 @@
 
 use super::SessionArgs;
 use anyhow::{bail, Result};
-use rastertoy::sequence::{self, encode, Format, Pipeline};
+use rastertoy::sequence::run::{catch_stop_signals, stop_requested};
+use rastertoy::sequence::{self, encode, Format, Pipeline, Replay, Run};
 use rastertoy::shard::{self, Shard};
 use rastertoy::{Gpu, Session};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicI32, Ordering};
 use std::sync::Arc;
 
 #[derive(clap::Args)]
@@ -92,28 +92,6 @@ fn watchdog(stage: Arc<std::sync::Mutex<Stage>>, timeout: f64) {
             }
         }
     });
-}
-
-/// The signal that asked the run to stop (0: none).
-static STOP: AtomicI32 = AtomicI32::new(0);
-
-extern "C" fn on_signal(sig: libc::c_int) {
-    if STOP.swap(sig, Ordering::SeqCst) != 0 {
-        // the second time: at once (files under their final names are complete)
-        // SAFETY: _exit is async-signal-safe
-        unsafe { libc::_exit(128 + sig) }
-    }
-}
-
-/// Ctrl-C and SIGTERM stop the sequence after the frame in flight; a second Ctrl-C ends
-/// the process at once.
-fn catch_stop_signals() {
-    #[cfg(unix)]
-    // SAFETY: the handler only stores to an atomic
-    unsafe {
-        libc::signal(libc::SIGINT, on_signal as *const () as libc::sighandler_t);
-        libc::signal(libc::SIGTERM, on_signal as *const () as libc::sighandler_t);
-    }
 }
 
 /// "1-12", "1,5,9-12": the frames, short.
@@ -309,13 +287,8 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
     }
     // a shader whose buffers carry state draws frame f after frames 0..f: the frames
     // before the range, and those between its steps, are run and not written
-    let stateful = session.renderer.pass_set().keeps_state();
-    let mut replay = Replay {
-        next: 0,
-        every: spec.reset_every,
-    };
-    if stateful {
-        let extra = replay.count(&frames);
+    if session.renderer.pass_set().keeps_state() {
+        let extra = Replay::new(spec.reset_every).count(&frames);
         if extra > 0 {
             eprintln!(
                 "the shader's buffers carry state from frame to frame ({}): {extra} frames before and between \
@@ -326,92 +299,34 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
     }
     let mut progress = Progress::new(frames.len());
     let start = std::time::Instant::now();
-    let mut render_seconds = Vec::with_capacity(frames.len());
-    let mut done = 0usize;
-    let mut failure = None;
-    // when the first frame was handed over: the rate after it leaves out the driver's compile
-    let mut first_sent = None;
-    let gpu = session.renderer.gpu().clone();
-    let overlap = session.poster.is_none();
-    let mut pending = None;
+    let stop = || stop_requested().is_some();
+    let run = Run {
+        fps: args.fps,
+        on_stage: &set_stage,
+        stop: &stop,
+    };
     let output = args.output.clone();
-    let mut deliver = |k: usize, f: u32, image: image::RgbaImage| -> Result<(), String> {
+    let report = run.render(&mut session, &frames, &mut |k, f, image| {
         let path = matches!(format, Format::Images).then(|| sequence::frame_path(&output, f, several));
         pipeline.send(path, image)?;
-        done = k + 1;
-        first_sent.get_or_insert_with(std::time::Instant::now);
-        progress.step(done, f);
+        progress.step(k + 1, f);
         Ok(())
-    };
-    for (k, &f) in frames.iter().enumerate() {
-        if STOP.load(Ordering::SeqCst) != 0 {
-            break;
-        }
-        set_stage(if k == 0 {
-            // llvmpipe (lavapipe) compiles a pipeline's shader at its first dispatch
-            format!("rendering frame {f} (the first frame also builds the shader's pipelines in the driver)")
-        } else {
-            format!("rendering frame {f}")
-        });
-        let t = std::time::Instant::now();
-        if stateful {
-            match replay.run_to(&mut session, f, args.fps, &set_stage) {
-                Ok(true) => {}
-                // stopped
-                Ok(false) => break,
-                Err(e) => {
-                    failure = Some(e.to_string());
-                    break;
-                }
-            }
-        }
-        let frame = session.frame(f, args.fps);
-        let finished = if overlap {
-            // frame f is read back while frame f+1 renders
-            match session.start_image(&frame) {
-                Ok(read) => pending
-                    .replace((k, f, read))
-                    .map(|(pk, pf, prev)| (pk, pf, prev.wait_for(&gpu))),
-                Err(e) => Some((k, f, Err(e))),
-            }
-        } else {
-            Some((k, f, session.render_image(&frame)))
-        };
-        if let Some((pk, pf, image)) = finished {
-            if let Err(e) = image.map_err(|e| e.to_string()).and_then(|i| deliver(pk, pf, i)) {
-                failure = Some(e);
-                break;
-            }
-        }
-        render_seconds.push(t.elapsed().as_secs_f64());
-    }
-    // the frame in flight, when the loop ended (its last frame, or a stop)
-    if let Some((pk, pf, read)) = pending.take() {
-        if failure.is_none() {
-            if let Err(e) = read
-                .wait_for(&gpu)
-                .map_err(|e| e.to_string())
-                .and_then(|i| deliver(pk, pf, i))
-            {
-                failure = Some(e);
-            }
-        }
-    }
-    drop(deliver);
+    });
     set_stage("writing the last frames".into());
     progress.finish();
-    // a stop that came during the last frame stopped nothing
-    let stopped = if done < frames.len() {
-        STOP.load(Ordering::SeqCst)
+    let done = report.done;
+    let stopped = if report.stopped {
+        stop_requested().unwrap_or(libc::SIGINT)
     } else {
         0
     };
+    let mut failure = report.failure.map(|e| e.to_string());
     let complete = failure.is_none() && (stopped == 0 || format != Format::Apng);
     let finished = pipeline.finish(complete);
     let elapsed = start.elapsed().as_secs_f64();
     let written = match finished {
         Err(e) => {
-            eprintln!("error: {}", failure.take().unwrap_or(e));
+            eprintln!("error: {}", failure.take().unwrap_or(e.to_string()));
             return Ok(ExitCode::from(1));
         }
         Ok(w) => w,
@@ -458,10 +373,10 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
             }
         );
     } else {
-        let mut sorted = render_seconds.clone();
+        let mut sorted = report.render_seconds.clone();
         sorted.sort_by(f64::total_cmp);
         let median = sorted.get(sorted.len() / 2).copied().unwrap_or(0.0);
-        let steady = first_sent.map_or(0.0, |t| {
+        let steady = report.first_delivered.map_or(0.0, |t| {
             done.saturating_sub(1) as f64 / t.elapsed().as_secs_f64().max(1e-9)
         });
         // the loop's time per frame is the slowest of rendering, reading back and (when
@@ -474,74 +389,6 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// The frames a stateful shader has run: the next one to run, and `--reset-every`.
-struct Replay {
-    next: u32,
-    every: Option<u32>,
-}
-
-impl Replay {
-    /// The first frame of the stretch `f` is in: the buffers are cleared before it.
-    fn start_of(&self, f: u32) -> u32 {
-        self.every.map_or(0, |n| f - f % n)
-    }
-
-    /// Where the frames run before `f` begin, after frame `next - 1`: on from `next`,
-    /// or from the start of `f`'s stretch, cleared (`f` is back, or past that start).
-    fn from(&self, next: u32, f: u32) -> (u32, bool) {
-        let start = self.start_of(f);
-        if f < next || next <= start {
-            (start, true)
-        } else {
-            (next, false)
-        }
-    }
-
-    /// How many frames a run of `frames` (in this order) runs without writing them.
-    fn count(&self, frames: &[u32]) -> u64 {
-        let mut next = 0u32;
-        let mut extra = 0u64;
-        for &f in frames {
-            next = self.from(next, f).0;
-            extra += (f - next) as u64;
-            next = f + 1;
-        }
-        extra
-    }
-
-    /// Runs the frames from the next to be run up to `f` (not included), starting afresh
-    /// from frame 0 when `f` was passed. False: a stop came first.
-    fn run_to(
-        &mut self,
-        session: &mut Session,
-        f: u32,
-        fps: f32,
-        set_stage: &dyn Fn(String),
-    ) -> Result<bool, rastertoy::gpu::GpuError> {
-        let (from, clear) = self.from(self.next, f);
-        if clear {
-            session.renderer.reset_passes();
-        }
-        self.next = from;
-        for g in self.next..f {
-            if STOP.load(Ordering::SeqCst) != 0 {
-                return Ok(false);
-            }
-            // each frame run is a stage of its own for --timeout
-            set_stage(format!("running frame {g} (not written) before frame {f}"));
-            let frame = session.frame(g, fps);
-            if session.poster.is_some() {
-                // (refused by the passes, with their reason)
-                session.render_image(&frame)?;
-            } else {
-                session.render(&frame)?;
-            }
-        }
-        self.next = f + 1;
-        Ok(true)
-    }
 }
 
 /// A progress bar with frames/s and the time left on a terminal; a plain line every

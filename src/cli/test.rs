@@ -108,7 +108,7 @@ fn select(args: &TestArgs, cases: Vec<Case>) -> Result<(Vec<Case>, String, usize
     let filtered = cases.len();
     let shard = match args.shard {
         Some(s) => Some((s, "--shard".to_string())),
-        None => shard::from_env(|k| std::env::var(k).ok(), args.shard_count)?,
+        None => shard::from_env(|k| std::env::var(k).ok(), args.shard_count).map_err(|e| e.to_string())?,
     };
     let mut selection = String::new();
     if let Some((s, from)) = shard {

@@ -24,7 +24,8 @@ pub(super) fn load_gltf(path: &Path) -> Result<Mesh, MeshError> {
         path: name.clone(),
         message,
     };
-    let bytes = crate::input::read_capped(path, "mesh", crate::input::MAX_MESH_BYTES).map_err(err)?;
+    let bytes =
+        crate::input::read_capped(path, "mesh", crate::input::MAX_MESH_BYTES).map_err(|e| err(e.to_string()))?;
     let gltf = ::gltf::Gltf::from_slice(&bytes).map_err(|e| {
         // an extension the file requires fails validation: say which, and what to do
         let required = ::gltf::Gltf::from_slice_without_validation(&bytes)
@@ -91,7 +92,8 @@ pub(super) fn load_gltf(path: &Path) -> Result<Mesh, MeshError> {
             // a file beside it: through the guarded reader
             ::gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => {
                 let path = base.join(percent_decoded(uri));
-                let bytes = crate::input::read_capped(&path, "texture", crate::input::MAX_IMAGE_BYTES).map_err(err)?;
+                let bytes = crate::input::read_capped(&path, "texture", crate::input::MAX_IMAGE_BYTES)
+                    .map_err(|e| err(e.to_string()))?;
                 TextureData::decode(&path.display().to_string(), bytes).map_err(|e| err(e.to_string()))?
             }
             source => {
@@ -119,11 +121,10 @@ fn read_buffers(gltf: &::gltf::Gltf, base: &Path) -> Result<Vec<::gltf::buffer::
         let data = match buffer.source() {
             ::gltf::buffer::Source::Uri(uri) if !uri.starts_with("data:") => {
                 let path = base.join(percent_decoded(uri));
-                ::gltf::buffer::Data(crate::input::read_capped(
-                    &path,
-                    "mesh buffer",
-                    crate::input::MAX_MESH_BYTES,
-                )?)
+                ::gltf::buffer::Data(
+                    crate::input::read_capped(&path, "mesh buffer", crate::input::MAX_MESH_BYTES)
+                        .map_err(|e| e.to_string())?,
+                )
             }
             source => ::gltf::buffer::Data::from_source_and_blob(source, Some(base), &mut blob)
                 .map_err(|e| format!("buffer {}: {e}", buffer.index()))?,

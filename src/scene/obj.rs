@@ -25,11 +25,10 @@ pub(super) fn load_obj(path: &Path) -> Result<Mesh, MeshError> {
     }
     // through the guarded reader: a regular file, capped; the operating system's
     // reason when it cannot be read (tobj's error says only "open file failed")
-    let bytes =
-        crate::input::read_capped(path, "mesh", crate::input::MAX_MESH_BYTES).map_err(|message| MeshError::Load {
-            path: name.clone(),
-            message,
-        })?;
+    let bytes = crate::input::read_capped(path, "mesh", crate::input::MAX_MESH_BYTES).map_err(|e| MeshError::Load {
+        path: name.clone(),
+        message: e.to_string(),
+    })?;
     load_obj_bytes(&name, &bytes)
 }
 

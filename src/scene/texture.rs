@@ -51,7 +51,7 @@ impl TextureData {
             message,
         };
         let bytes = crate::input::read_capped(std::path::Path::new(spec), "texture", crate::input::MAX_IMAGE_BYTES)
-            .map_err(fail)?;
+            .map_err(|e| fail(e.to_string()))?;
         TextureData::decode(spec, bytes)
     }
 

@@ -7,6 +7,73 @@ use image::RgbaImage;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+/// Why a sequence's frames could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum EncodeError {
+    /// `-o`'s extension names no format rastertoy writes.
+    #[error(
+        "{}: the output's extension says what to write: .png or .jpg (one file per frame), .gif, \
+         .apng (an animated PNG), .mp4, .webm, .mkv or .mov (a video, by ffmpeg), or - for raw RGBA on stdout",
+        .0.display()
+    )]
+    UnknownFormat(PathBuf),
+    /// A GIF's sides are 16-bit.
+    #[error("a GIF is at most 65535 pixels a side, not {0}x{1}")]
+    GifTooLarge(u32, u32),
+    /// An APNG counts its frames in 32 bits.
+    #[error("too many frames for one APNG")]
+    TooManyFrames,
+    /// The file could not be made, written or renamed.
+    #[error("could not write {}: {source}", path.display())]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("could not write {}: {source}", path.display())]
+    Gif { path: PathBuf, source: gif::EncodingError },
+    #[error("could not write {}: {source}", path.display())]
+    Png { path: PathBuf, source: png::EncodingError },
+    /// A video needs ffmpeg on PATH.
+    #[error(
+        "{} needs ffmpeg, and there is none on PATH: install it (apt-get install ffmpeg), or write PNG \
+         frames (-o frames/frame_####.png) and assemble them later with ffmpeg -framerate {fps} -i \
+         frames/frame_%04d.png out.{extension}",
+        path.display()
+    )]
+    NoFfmpeg { path: PathBuf, fps: f32, extension: String },
+    #[error("could not start ffmpeg: {0}")]
+    FfmpegStart(std::io::Error),
+    /// ffmpeg closed its input.
+    #[error("ffmpeg stopped taking frames for {} ({source}); its messages are above", path.display())]
+    FfmpegStopped { path: PathBuf, source: std::io::Error },
+    #[error("ffmpeg: {0}")]
+    FfmpegWait(std::io::Error),
+    /// ffmpeg ended with an error.
+    #[error("ffmpeg failed ({status}) writing {}; its messages are above", path.display())]
+    FfmpegFailed {
+        path: PathBuf,
+        status: std::process::ExitStatus,
+    },
+    /// The program reading the raw frames went away.
+    #[error("stdout: {0} (the program reading the frames stopped?)")]
+    Stdout(std::io::Error),
+    /// A frame after the sink was finished or abandoned.
+    #[error("the {0} is closed")]
+    Closed(&'static str),
+    /// A GIF's indexed frame given to a sink of RGBA frames.
+    #[error("an indexed frame where RGBA was expected")]
+    Indexed,
+    /// Image files are not a sink.
+    #[error("image files are written one per frame, not by a sink")]
+    NotASink,
+    /// An image file of a sequence.
+    #[error(transparent)]
+    Image(#[from] crate::input::WriteError),
+    /// The writers ended before the frames did.
+    #[error("the writer stopped")]
+    WriterStopped,
+    /// A worker's error, as the other frames report it.
+    #[error(transparent)]
+    Worker(std::sync::Arc<EncodeError>),
+}
+
 /// What `-o` asks for.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Format {
@@ -22,7 +89,7 @@ pub enum Format {
 }
 
 impl Format {
-    pub fn of(output: &Path) -> Result<Format, String> {
+    pub fn of(output: &Path) -> Result<Format, EncodeError> {
         if output == Path::new("-") {
             return Ok(Format::Raw);
         }
@@ -35,13 +102,7 @@ impl Format {
             "gif" => Format::Gif,
             "apng" => Format::Apng,
             "mp4" | "webm" | "mkv" | "mov" => Format::Video(ext),
-            _ => {
-                return Err(format!(
-                    "{}: the output's extension says what to write: .png or .jpg (one file per frame), .gif, \
-                     .apng (an animated PNG), .mp4, .webm, .mkv or .mov (a video, by ffmpeg), or - for raw RGBA on stdout",
-                    output.display()
-                ))
-            }
+            _ => return Err(EncodeError::UnknownFormat(output.to_path_buf())),
         })
     }
 
@@ -51,8 +112,25 @@ impl Format {
     }
 }
 
-fn io_error(path: &Path, e: impl std::fmt::Display) -> String {
-    format!("could not write {}: {e}", path.display())
+fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> EncodeError + '_ {
+    |source| EncodeError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+fn gif_error(path: &Path) -> impl FnOnce(gif::EncodingError) -> EncodeError + '_ {
+    |source| EncodeError::Gif {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+fn png_error(path: &Path) -> impl FnOnce(png::EncodingError) -> EncodeError + '_ {
+    |source| EncodeError::Png {
+        path: path.to_path_buf(),
+        source,
+    }
 }
 
 /// A frame on its way into a sink: as rendered, or already as a GIF's palette and indices.
@@ -69,30 +147,36 @@ pub trait Sink: Send {
         Prepared::Rgba
     }
     /// Adds the next frame.
-    fn frame(&mut self, frame: Prepared) -> Result<(), String>;
+    fn frame(&mut self, frame: Prepared) -> Result<(), EncodeError>;
     /// Completes the file (`frames` were given). Ok: what was written, for the user.
-    fn finish(self: Box<Self>, frames: usize) -> Result<String, String>;
+    fn finish(self: Box<Self>, frames: usize) -> Result<String, EncodeError>;
     /// Gives up: nothing is left under the final name.
     fn abandon(self: Box<Self>);
 }
 
 /// Opens the sink of a single-file `format` at `output`: `size` and `fps` of its frames,
 /// `count` frames in all.
-pub fn open(format: &Format, output: &Path, size: (u32, u32), fps: f32, count: usize) -> Result<Box<dyn Sink>, String> {
+pub fn open(
+    format: &Format,
+    output: &Path,
+    size: (u32, u32),
+    fps: f32,
+    count: usize,
+) -> Result<Box<dyn Sink>, EncodeError> {
     match format {
         Format::Gif => Ok(Box::new(GifSink::new(output, size, fps)?)),
         Format::Apng => Ok(Box::new(ApngSink::new(output, size, fps, count)?)),
         Format::Video(ext) => Ok(Box::new(VideoSink::new(output, ext, size, fps)?)),
         Format::Raw => Ok(Box::new(RawSink { out: std::io::stdout() })),
-        Format::Images => Err("image files are written one per frame, not by a sink".into()),
+        Format::Images => Err(EncodeError::NotASink),
     }
 }
 
 /// Moves `tmp` to `path`, or says why not (and removes `tmp`).
-fn commit(tmp: &Path, path: &Path) -> Result<(), String> {
+fn commit(tmp: &Path, path: &Path) -> Result<(), EncodeError> {
     std::fs::rename(tmp, path).map_err(|e| {
         let _ = std::fs::remove_file(tmp);
-        io_error(path, e)
+        io_error(path)(e)
     })
 }
 
@@ -106,17 +190,15 @@ struct GifSink {
 }
 
 impl GifSink {
-    fn new(path: &Path, (w, h): (u32, u32), fps: f32) -> Result<GifSink, String> {
+    fn new(path: &Path, (w, h): (u32, u32), fps: f32) -> Result<GifSink, EncodeError> {
         if w > u16::MAX as u32 || h > u16::MAX as u32 {
-            return Err(format!("a GIF is at most 65535 pixels a side, not {w}x{h}"));
+            return Err(EncodeError::GifTooLarge(w, h));
         }
         let tmp = crate::input::temporary_path(path);
-        let file = std::fs::File::create(&tmp).map_err(|e| io_error(path, e))?;
+        let file = std::fs::File::create(&tmp).map_err(io_error(path))?;
         let mut encoder =
-            gif::Encoder::new(std::io::BufWriter::new(file), w as u16, h as u16, &[]).map_err(|e| io_error(path, e))?;
-        encoder
-            .set_repeat(gif::Repeat::Infinite)
-            .map_err(|e| io_error(path, e))?;
+            gif::Encoder::new(std::io::BufWriter::new(file), w as u16, h as u16, &[]).map_err(gif_error(path))?;
+        encoder.set_repeat(gif::Repeat::Infinite).map_err(gif_error(path))?;
         Ok(GifSink {
             path: path.to_path_buf(),
             tmp,
@@ -174,7 +256,7 @@ impl Sink for GifSink {
         quantized
     }
 
-    fn frame(&mut self, frame: Prepared) -> Result<(), String> {
+    fn frame(&mut self, frame: Prepared) -> Result<(), EncodeError> {
         let (palette, indices) = match frame {
             Prepared::Indexed { palette, indices } => (palette, indices),
             Prepared::Rgba(image) => quantize(&image),
@@ -187,14 +269,14 @@ impl Sink for GifSink {
             buffer: std::borrow::Cow::Owned(indices),
             ..Default::default()
         };
-        let encoder = self.encoder.as_mut().ok_or("the GIF is closed")?;
-        encoder.write_frame(&frame).map_err(|e| io_error(&self.path, e))
+        let encoder = self.encoder.as_mut().ok_or(EncodeError::Closed("GIF"))?;
+        encoder.write_frame(&frame).map_err(gif_error(&self.path))
     }
 
-    fn finish(mut self: Box<Self>, frames: usize) -> Result<String, String> {
-        let encoder = self.encoder.take().ok_or("the GIF is closed")?;
-        let mut file = encoder.into_inner().map_err(|e| io_error(&self.path, e))?;
-        file.flush().map_err(|e| io_error(&self.path, e))?;
+    fn finish(mut self: Box<Self>, frames: usize) -> Result<String, EncodeError> {
+        let encoder = self.encoder.take().ok_or(EncodeError::Closed("GIF"))?;
+        let mut file = encoder.into_inner().map_err(gif_error(&self.path))?;
+        file.flush().map_err(io_error(&self.path))?;
         drop(file);
         commit(&self.tmp, &self.path)?;
         Ok(format!(
@@ -218,17 +300,17 @@ struct ApngSink {
 }
 
 impl ApngSink {
-    fn new(path: &Path, (w, h): (u32, u32), fps: f32, count: usize) -> Result<ApngSink, String> {
+    fn new(path: &Path, (w, h): (u32, u32), fps: f32, count: usize) -> Result<ApngSink, EncodeError> {
         let tmp = crate::input::temporary_path(path);
-        let file = std::fs::File::create(&tmp).map_err(|e| io_error(path, e))?;
+        let file = std::fs::File::create(&tmp).map_err(io_error(path))?;
         let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w, h);
         enc.set_color(png::ColorType::Rgba);
         enc.set_depth(png::BitDepth::Eight);
-        let frames = u32::try_from(count).map_err(|_| "too many frames for one APNG".to_string())?;
-        enc.set_animated(frames, 0).map_err(|e| io_error(path, e))?;
+        let frames = u32::try_from(count).map_err(|_| EncodeError::TooManyFrames)?;
+        enc.set_animated(frames, 0).map_err(png_error(path))?;
         let (num, den) = frame_delay(fps);
-        enc.set_frame_delay(num, den).map_err(|e| io_error(path, e))?;
-        let writer = enc.write_header().map_err(|e| io_error(path, e))?;
+        enc.set_frame_delay(num, den).map_err(png_error(path))?;
+        let writer = enc.write_header().map_err(png_error(path))?;
         Ok(ApngSink {
             path: path.to_path_buf(),
             tmp,
@@ -250,23 +332,23 @@ pub fn frame_delay(fps: f32) -> (u16, u16) {
 }
 
 /// The RGBA bytes of a frame that was not quantized.
-fn rgba(frame: &Prepared) -> Result<&[u8], String> {
+fn rgba(frame: &Prepared) -> Result<&[u8], EncodeError> {
     match frame {
         Prepared::Rgba(image) => Ok(image.as_raw()),
-        Prepared::Indexed { .. } => Err("an indexed frame where RGBA was expected".into()),
+        Prepared::Indexed { .. } => Err(EncodeError::Indexed),
     }
 }
 
 impl Sink for ApngSink {
-    fn frame(&mut self, frame: Prepared) -> Result<(), String> {
+    fn frame(&mut self, frame: Prepared) -> Result<(), EncodeError> {
         let data = rgba(&frame)?;
-        let writer = self.writer.as_mut().ok_or("the APNG is closed")?;
-        writer.write_image_data(data).map_err(|e| io_error(&self.path, e))
+        let writer = self.writer.as_mut().ok_or(EncodeError::Closed("APNG"))?;
+        writer.write_image_data(data).map_err(png_error(&self.path))
     }
 
-    fn finish(mut self: Box<Self>, frames: usize) -> Result<String, String> {
-        let writer = self.writer.take().ok_or("the APNG is closed")?;
-        writer.finish().map_err(|e| io_error(&self.path, e))?;
+    fn finish(mut self: Box<Self>, frames: usize) -> Result<String, EncodeError> {
+        let writer = self.writer.take().ok_or(EncodeError::Closed("APNG"))?;
+        writer.finish().map_err(png_error(&self.path))?;
         commit(&self.tmp, &self.path)?;
         Ok(format!("{} ({frames} frames, an animated PNG)", self.path.display()))
     }
@@ -293,14 +375,11 @@ struct VideoSink {
 }
 
 impl VideoSink {
-    fn new(path: &Path, ext: &str, (w, h): (u32, u32), fps: f32) -> Result<VideoSink, String> {
-        let ffmpeg = find_ffmpeg().ok_or_else(|| {
-            format!(
-                "{} needs ffmpeg, and there is none on PATH: install it (apt-get install ffmpeg), or write PNG \
-                 frames (-o frames/frame_####.png) and assemble them later with ffmpeg -framerate {fps} -i \
-                 frames/frame_%04d.png out.{ext}",
-                path.display()
-            )
+    fn new(path: &Path, ext: &str, (w, h): (u32, u32), fps: f32) -> Result<VideoSink, EncodeError> {
+        let ffmpeg = find_ffmpeg().ok_or_else(|| EncodeError::NoFfmpeg {
+            path: path.to_path_buf(),
+            fps,
+            extension: ext.to_string(),
         })?;
         // ffmpeg picks the container by the extension: it stays last
         let tmp = PathBuf::from(format!("{}.{ext}", crate::input::temporary_path(path).display()));
@@ -328,7 +407,7 @@ impl VideoSink {
         // its own process group: Ctrl-C stops rastertoy, which then ends the video itself
         #[cfg(unix)]
         std::os::unix::process::CommandExt::process_group(&mut cmd, 0);
-        let mut child = cmd.spawn().map_err(|e| format!("could not start ffmpeg: {e}"))?;
+        let mut child = cmd.spawn().map_err(EncodeError::FfmpegStart)?;
         let stdin = child.stdin.take();
         Ok(VideoSink {
             path: path.to_path_buf(),
@@ -340,26 +419,24 @@ impl VideoSink {
 }
 
 impl Sink for VideoSink {
-    fn frame(&mut self, frame: Prepared) -> Result<(), String> {
+    fn frame(&mut self, frame: Prepared) -> Result<(), EncodeError> {
         let data = rgba(&frame)?;
-        let stdin = self.stdin.as_mut().ok_or("the video is closed")?;
-        stdin.write_all(data).map_err(|e| {
-            format!(
-                "ffmpeg stopped taking frames for {} ({e}); its messages are above",
-                self.path.display()
-            )
+        let stdin = self.stdin.as_mut().ok_or(EncodeError::Closed("video"))?;
+        stdin.write_all(data).map_err(|source| EncodeError::FfmpegStopped {
+            path: self.path.clone(),
+            source,
         })
     }
 
-    fn finish(mut self: Box<Self>, frames: usize) -> Result<String, String> {
+    fn finish(mut self: Box<Self>, frames: usize) -> Result<String, EncodeError> {
         drop(self.stdin.take());
-        let status = self.child.wait().map_err(|e| format!("ffmpeg: {e}"))?;
+        let status = self.child.wait().map_err(EncodeError::FfmpegWait)?;
         if !status.success() {
             let _ = std::fs::remove_file(&self.tmp);
-            return Err(format!(
-                "ffmpeg failed ({status}) writing {}; its messages are above",
-                self.path.display()
-            ));
+            return Err(EncodeError::FfmpegFailed {
+                path: self.path.clone(),
+                status,
+            });
         }
         commit(&self.tmp, &self.path)?;
         Ok(format!("{} ({frames} frames, by ffmpeg)", self.path.display()))
@@ -378,15 +455,15 @@ struct RawSink {
 }
 
 impl Sink for RawSink {
-    fn frame(&mut self, frame: Prepared) -> Result<(), String> {
+    fn frame(&mut self, frame: Prepared) -> Result<(), EncodeError> {
         let data = rgba(&frame)?;
         let mut lock = self.out.lock();
         lock.write_all(data)
             .and_then(|()| lock.flush())
-            .map_err(|e| format!("stdout: {e} (the program reading the frames stopped?)"))
+            .map_err(EncodeError::Stdout)
     }
 
-    fn finish(self: Box<Self>, frames: usize) -> Result<String, String> {
+    fn finish(self: Box<Self>, frames: usize) -> Result<String, EncodeError> {
         Ok(format!("{frames} raw RGBA8 frames to stdout"))
     }
 
@@ -399,12 +476,13 @@ mod tests {
 
     #[test]
     fn formats_by_extension() {
-        assert_eq!(Format::of(Path::new("a/b.PNG")), Ok(Format::Images));
-        assert_eq!(Format::of(Path::new("x.gif")), Ok(Format::Gif));
-        assert_eq!(Format::of(Path::new("x.apng")), Ok(Format::Apng));
-        assert_eq!(Format::of(Path::new("x.webm")), Ok(Format::Video("webm".into())));
-        assert_eq!(Format::of(Path::new("-")), Ok(Format::Raw));
-        assert!(Format::of(Path::new("x.bmp")).unwrap_err().contains(".gif"));
+        let of = |p: &str| Format::of(Path::new(p)).ok();
+        assert_eq!(of("a/b.PNG"), Some(Format::Images));
+        assert_eq!(of("x.gif"), Some(Format::Gif));
+        assert_eq!(of("x.apng"), Some(Format::Apng));
+        assert_eq!(of("x.webm"), Some(Format::Video("webm".into())));
+        assert_eq!(of("-"), Some(Format::Raw));
+        assert!(Format::of(Path::new("x.bmp")).unwrap_err().to_string().contains(".gif"));
     }
 
     #[test]

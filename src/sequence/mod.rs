@@ -1,11 +1,15 @@
-//! Frame sequences: ranges (`range`), where frames go (`encode`), and the pipeline
-//! that writes them on worker threads while the next frame renders.
+//! Frame sequences: ranges (`range`), where frames go (`encode`), the run that renders
+//! them (`run`: a stateful shader's replay, the read-back overlapped with the next
+//! frame, the stop flag) and the pipeline that writes them on worker threads while the
+//! next frame renders.
 
 pub mod encode;
 pub mod range;
+pub mod run;
 
-pub use encode::{Format, Prepared, Sink};
-pub use range::{frame_path, has_pattern, parse_frames};
+pub use encode::{EncodeError, Format, Prepared, Sink};
+pub use range::{frame_path, has_pattern, parse_frames, RangeError};
+pub use run::{Replay, Run, RunError, RunReport};
 
 use image::RgbaImage;
 use std::path::PathBuf;
@@ -34,24 +38,35 @@ pub struct Pipeline {
 /// What the workers did: the first error, and the frames written.
 #[derive(Default)]
 struct Outcome {
-    error: Mutex<Option<String>>,
+    error: Mutex<Option<Arc<EncodeError>>>,
     written: AtomicUsize,
 }
 
 impl Outcome {
-    fn record(&self, result: Result<(), String>) {
+    fn record(&self, result: Result<(), EncodeError>) {
         match result {
             Ok(()) => {
                 self.written.fetch_add(1, Ordering::SeqCst);
             }
             Err(e) => {
-                self.error.lock().unwrap_or_else(|p| p.into_inner()).get_or_insert(e);
+                self.lock().get_or_insert(Arc::new(e));
             }
         }
     }
 
-    fn error(&self) -> Option<String> {
-        self.error.lock().unwrap_or_else(|p| p.into_inner()).clone()
+    fn lock(&self) -> std::sync::MutexGuard<'_, Option<Arc<EncodeError>>> {
+        self.error.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    fn error(&self) -> Option<EncodeError> {
+        self.lock().clone().map(EncodeError::Worker)
+    }
+
+    /// The first error, itself when no one else holds it.
+    fn take_error(&self) -> Option<EncodeError> {
+        self.lock()
+            .take()
+            .map(|e| Arc::try_unwrap(e).unwrap_or_else(EncodeError::Worker))
     }
 }
 
@@ -71,7 +86,7 @@ impl Pipeline {
                             if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty() && !d.exists()) {
                                 let _ = std::fs::create_dir_all(dir);
                             }
-                            outcome.record(crate::input::write_image_with(&path, &image, true));
+                            outcome.record(crate::input::write_image_with(&path, &image, true).map_err(Into::into));
                         }
                     }
                     None
@@ -136,12 +151,12 @@ impl Pipeline {
     }
 
     /// The first error of a worker, if any.
-    pub fn error(&self) -> Option<String> {
+    pub fn error(&self) -> Option<EncodeError> {
         self.outcome.error()
     }
 
     /// Hands over frame `image` (to `path`, for image files); Err: a worker failed.
-    pub fn send(&self, path: Option<PathBuf>, image: RgbaImage) -> Result<(), String> {
+    pub fn send(&self, path: Option<PathBuf>, image: RgbaImage) -> Result<(), EncodeError> {
         if let Some(e) = self.error() {
             return Err(e);
         }
@@ -149,9 +164,9 @@ impl Pipeline {
             Some(p) => Job::File(p, image),
             None => Job::Frame(self.sent.fetch_add(1, Ordering::SeqCst), image),
         };
-        let tx = self.tx.as_ref().ok_or("the pipeline is closed")?;
+        let tx = self.tx.as_ref().ok_or(EncodeError::Closed("pipeline"))?;
         tx.send(job)
-            .map_err(|_| self.error().unwrap_or_else(|| "the writer stopped".into()))
+            .map_err(|_| self.error().unwrap_or(EncodeError::WriterStopped))
     }
 
     /// Frames written so far.
@@ -161,7 +176,7 @@ impl Pipeline {
 
     /// Waits for every frame handed over. With a sink: completes it when `complete`
     /// (its `frames` given), else abandons it. Ok: what the sink says it wrote.
-    pub fn finish(mut self, complete: bool) -> Result<Option<String>, String> {
+    pub fn finish(mut self, complete: bool) -> Result<Option<String>, EncodeError> {
         drop(self.tx.take());
         let mut sink = None;
         for w in self.workers.drain(..) {
@@ -169,7 +184,7 @@ impl Pipeline {
                 sink = Some(s);
             }
         }
-        let error = self.error();
+        let error = self.outcome.take_error();
         let written = self.written();
         match (sink, error) {
             (Some(s), Some(e)) => {

@@ -8,29 +8,64 @@ pub const MAX_FRAMES: usize = 1_000_000;
 /// The largest frame number.
 pub const MAX_FRAME: u32 = 99_999_999;
 
+/// What is wrong with a `--frames` value; `spec` is the value, `item` the part of a
+/// list at fault.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum RangeError {
+    #[error(
+        "{token:?} in --frames {spec:?} is not a frame number: --frames takes N (frames 0 to N-1), A-B, A-B:STEP \
+         or a list like 1,5,9-12"
+    )]
+    NotANumber { token: String, spec: String },
+    #[error("frame {token} in --frames {spec:?} is past the largest, {MAX_FRAME}")]
+    PastLargest { token: String, spec: String },
+    #[error("--frames 0 renders nothing: give at least 1 (or a range such as 0-11)")]
+    Nothing,
+    #[error("--frames {0} is more than {MAX_FRAMES} frames in one run")]
+    TooMany(u32),
+    #[error("{item:?} in --frames {spec:?}: a step needs a range, A-B:STEP")]
+    StepWithoutRange { item: String, spec: String },
+    #[error("{item:?} in --frames {spec:?} goes down from {first} to {last}: write the smaller frame first ({last}-{first})")]
+    Descending {
+        item: String,
+        spec: String,
+        first: u32,
+        last: u32,
+    },
+    #[error("{item:?} in --frames {spec:?}: the step must be at least 1")]
+    ZeroStep { item: String, spec: String },
+    #[error("--frames {spec:?} lists more than {MAX_FRAMES} frames")]
+    ListTooLong { spec: String },
+}
+
 /// `--frames`: `N` (frames 0..N−1), `A-B` (both included), `A-B:STEP`, or a list of
 /// those and single frames, `1,5,9-12`. Sorted, each frame once.
-pub fn parse_frames(s: &str) -> Result<Vec<u32>, String> {
+pub fn parse_frames(s: &str) -> Result<Vec<u32>, RangeError> {
     let s = s.trim();
-    let number = |t: &str| -> Result<u32, String> {
+    let spec = || s.to_string();
+    let number = |t: &str| -> Result<u32, RangeError> {
         let t = t.trim();
         if t.is_empty() || !t.bytes().all(|b| b.is_ascii_digit()) {
-            return Err(format!(
-                "{t:?} in --frames {s:?} is not a frame number: --frames takes N (frames 0 to N-1), A-B, A-B:STEP or a list like 1,5,9-12"
-            ));
+            return Err(RangeError::NotANumber {
+                token: t.to_string(),
+                spec: spec(),
+            });
         }
         t.parse::<u32>()
             .ok()
             .filter(|&n| n <= MAX_FRAME)
-            .ok_or_else(|| format!("frame {t} in --frames {s:?} is past the largest, {MAX_FRAME}"))
+            .ok_or_else(|| RangeError::PastLargest {
+                token: t.to_string(),
+                spec: spec(),
+            })
     };
     if !s.contains([',', '-', ':']) {
         let n = number(s)?;
         if n == 0 {
-            return Err("--frames 0 renders nothing: give at least 1 (or a range such as 0-11)".into());
+            return Err(RangeError::Nothing);
         }
         if n as usize > MAX_FRAMES {
-            return Err(format!("--frames {n} is more than {MAX_FRAMES} frames in one run"));
+            return Err(RangeError::TooMany(n));
         }
         return Ok((0..n).collect());
     }
@@ -47,18 +82,29 @@ pub fn parse_frames(s: &str) -> Result<Vec<u32>, String> {
                 let f = number(span)?;
                 (f, f)
             }
-            None => return Err(format!("{item:?} in --frames {s:?}: a step needs a range, A-B:STEP")),
+            None => {
+                return Err(RangeError::StepWithoutRange {
+                    item: item.to_string(),
+                    spec: spec(),
+                })
+            }
         };
         if first > last {
-            return Err(format!(
-                "{item:?} in --frames {s:?} goes down from {first} to {last}: write the smaller frame first ({last}-{first})"
-            ));
+            return Err(RangeError::Descending {
+                item: item.to_string(),
+                spec: spec(),
+                first,
+                last,
+            });
         }
         let step = match step {
             Some(t) => {
                 let k = number(t)?;
                 if k == 0 {
-                    return Err(format!("{item:?} in --frames {s:?}: the step must be at least 1"));
+                    return Err(RangeError::ZeroStep {
+                        item: item.to_string(),
+                        spec: spec(),
+                    });
                 }
                 k
             }
@@ -66,7 +112,7 @@ pub fn parse_frames(s: &str) -> Result<Vec<u32>, String> {
         };
         let count = (last - first) / step + 1;
         if frames.len() + count as usize > MAX_FRAMES {
-            return Err(format!("--frames {s:?} lists more than {MAX_FRAMES} frames"));
+            return Err(RangeError::ListTooLong { spec: spec() });
         }
         frames.extend((first..=last).step_by(step as usize));
     }
@@ -139,7 +185,7 @@ mod tests {
             ("0-2000000", "more than"),
             ("1.5", "is not a frame number"),
         ] {
-            let e = parse_frames(bad).unwrap_err();
+            let e = parse_frames(bad).unwrap_err().to_string();
             assert!(e.contains(says), "{bad:?}: {e}");
         }
     }

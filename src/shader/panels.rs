@@ -34,8 +34,21 @@ pub fn parse_panels(file: &str, text: &str, out: &mut Vec<String>, errors: &mut 
     }
 }
 
+/// A `--panel` that names none of the shader's panels.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum PanelError {
+    #[error("--panel {0:?}: this shader has no // @panels line")]
+    NoPanels(String),
+    #[error(
+        "--panel {choice:?}: the shader's panels are {} (or 1 to {})",
+        names.iter().map(|n| format!("{n:?}")).collect::<Vec<_>>().join(", "),
+        names.len()
+    )]
+    Unknown { choice: String, names: Vec<String> },
+}
+
 /// The panel `choice` names: one of `names` (any case) or its number from 1.
-pub fn find_panel(names: &[String], choice: &str) -> Result<u32, String> {
+pub fn find_panel(names: &[String], choice: &str) -> Result<u32, PanelError> {
     let c = choice.trim();
     if let Some(k) = names.iter().position(|n| n.eq_ignore_ascii_case(c)) {
         return Ok(k as u32);
@@ -46,13 +59,12 @@ pub fn find_panel(names: &[String], choice: &str) -> Result<u32, String> {
         }
     }
     if names.is_empty() {
-        return Err(format!("--panel {c:?}: this shader has no // @panels line"));
+        return Err(PanelError::NoPanels(c.to_string()));
     }
-    Err(format!(
-        "--panel {c:?}: the shader's panels are {} (or 1 to {})",
-        names.iter().map(|n| format!("{n:?}")).collect::<Vec<_>>().join(", "),
-        names.len()
-    ))
+    Err(PanelError::Unknown {
+        choice: c.to_string(),
+        names: names.to_vec(),
+    })
 }
 
 #[cfg(test)]
@@ -74,6 +86,7 @@ mod tests {
         assert_eq!(find_panel(&p, "3"), Ok(2));
         assert!(find_panel(&p, "4")
             .unwrap_err()
+            .to_string()
             .contains("\"flat\", \"Gouraud\", \"Phong\""));
     }
 

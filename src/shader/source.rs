@@ -7,9 +7,11 @@ pub const MAX_SOURCE_BYTES: usize = crate::input::MAX_SHADER_BYTES as usize;
 
 /// A shader file's text, read through the guarded reader (for the `// rastertoy:` lines,
 /// before any diagnostics).
-pub fn read_text_file(path: &std::path::Path) -> Result<String, String> {
+pub fn read_text_file(path: &std::path::Path) -> Result<String, crate::input::ReadError> {
     let bytes = crate::input::read_capped(path, "shader", crate::input::MAX_SHADER_BYTES)?;
-    String::from_utf8(bytes).map_err(|_| format!("{} is not valid UTF-8", path.display()))
+    String::from_utf8(bytes).map_err(|_| crate::input::ReadError::NotUtf8 {
+        path: path.to_path_buf(),
+    })
 }
 
 /// A user's shader file as read from disk.
@@ -37,7 +39,8 @@ impl UserShader {
     pub fn load(path: &std::path::Path) -> Result<UserShader, Diagnostic> {
         let name = path.display().to_string();
         let err = |m: String| Diagnostic::file_level(Severity::Error, m, &name);
-        let bytes = crate::input::read_capped(path, "shader", crate::input::MAX_SHADER_BYTES).map_err(err)?;
+        let bytes = crate::input::read_capped(path, "shader", crate::input::MAX_SHADER_BYTES)
+            .map_err(|e| err(e.to_string()))?;
         UserShader::from_bytes(&name, &bytes)
     }
 

@@ -83,16 +83,26 @@ pub struct Comparison {
     pub hints: Vec<String>,
 }
 
+/// A golden and a render of different sizes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("the sizes differ: the golden is {}x{}, the render {}x{}", .golden.0, .golden.1, .render.0, .render.1)]
+pub struct SizeMismatch {
+    pub golden: (u32, u32),
+    pub render: (u32, u32),
+}
+
+/// A comparison past its tolerance: why, in one sentence with its numbers.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct OverTolerance(pub String);
+
 /// Compares `actual` with `expected` under `tol`. Err: the sizes differ (both named).
-pub fn compare(expected: &RgbaImage, actual: &RgbaImage, tol: &Tolerance) -> Result<Comparison, String> {
+pub fn compare(expected: &RgbaImage, actual: &RgbaImage, tol: &Tolerance) -> Result<Comparison, SizeMismatch> {
     if expected.dimensions() != actual.dimensions() {
-        return Err(format!(
-            "the sizes differ: the golden is {}x{}, the render {}x{}",
-            expected.width(),
-            expected.height(),
-            actual.width(),
-            actual.height()
-        ));
+        return Err(SizeMismatch {
+            golden: expected.dimensions(),
+            render: actual.dimensions(),
+        });
     }
     let (w, h) = expected.dimensions();
     let mut c = Comparison {
@@ -146,7 +156,7 @@ pub fn compare(expected: &RgbaImage, actual: &RgbaImage, tol: &Tolerance) -> Res
 }
 
 /// Whether `c` passes under `tol`: Err says why not, in one sentence with its numbers.
-pub fn judge(c: &Comparison, tol: &Tolerance) -> Result<(), String> {
+pub fn judge(c: &Comparison, tol: &Tolerance) -> Result<(), OverTolerance> {
     if tol.uses_flip() {
         let mut why = Vec::new();
         if let Some(m) = tol.flip_mean {
@@ -159,11 +169,15 @@ pub fn judge(c: &Comparison, tol: &Tolerance) -> Result<(), String> {
                 why.push(format!("FLIP p{p} {:.4} is over {v}", c.flip_percentile.1));
             }
         }
-        return if why.is_empty() { Ok(()) } else { Err(why.join("; ")) };
+        return if why.is_empty() {
+            Ok(())
+        } else {
+            Err(OverTolerance(why.join("; ")))
+        };
     }
     if c.over > tol.max_pixels {
         let total = c.width as u64 * c.height as u64;
-        return Err(format!(
+        return Err(OverTolerance(format!(
             "{} of {total} ({:.2}%) differ by more than {} in a channel (allowed: {}); the largest difference is {} (R {} G {} B {} A {}); FLIP mean {:.4}, p{} {:.4}",
             crate::plural(c.over, "pixel"),
             100.0 * c.over as f64 / total.max(1) as f64,
@@ -177,7 +191,7 @@ pub fn judge(c: &Comparison, tol: &Tolerance) -> Result<(), String> {
             c.flip_mean,
             c.flip_percentile.0,
             c.flip_percentile.1,
-        ));
+        )));
     }
     Ok(())
 }
@@ -331,7 +345,7 @@ mod tests {
     fn sizes_that_differ_name_both() {
         let e = grey(4, 3);
         let a = grey(3, 4);
-        let err = compare(&e, &a, &Tolerance::EXACT).unwrap_err();
+        let err = compare(&e, &a, &Tolerance::EXACT).unwrap_err().to_string();
         assert!(err.contains("4x3") && err.contains("3x4"), "{err}");
     }
 

@@ -22,9 +22,59 @@ pub mod suite;
 pub use compare::{Comparison, Tolerance};
 
 use crate::session::PipelineCache;
-use crate::{Gpu, GpuError, Session};
+use crate::{Gpu, GpuError, Session, SessionError};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
+
+/// Why a case could not be run, or a run begun.
+#[derive(Debug, thiserror::Error)]
+pub enum TestError {
+    /// The case's shader file could not be read.
+    #[error(transparent)]
+    Shader(#[from] crate::input::ReadError),
+    /// A `// rastertoy:` line of the shader is refused.
+    #[error(transparent)]
+    FileOption(#[from] crate::args::FileOptionError),
+    /// The case's arguments are not render's scene flags.
+    #[error("the arguments of case {case:?}: {source}")]
+    Arguments { case: String, source: ArgsError },
+    /// The session did not open, or the frame did not render.
+    #[error(transparent)]
+    Session(#[from] SessionError),
+    /// No adapter to render on.
+    #[error("no adapter for render tests: {0}")]
+    NoAdapter(GpuError),
+    /// `RASTERTOY_BLESS` is not one of its values.
+    #[error("RASTERTOY_BLESS={0:?}: use 1 (write the missing and failing goldens) or all (rewrite every golden)")]
+    Bless(String),
+    /// A golden or a failure file could not be written.
+    #[error(transparent)]
+    Write(#[from] crate::input::WriteError),
+    /// A folder for them could not be made.
+    #[error("{}: {source}", path.display())]
+    Folder { path: PathBuf, source: std::io::Error },
+}
+
+impl From<GpuError> for TestError {
+    fn from(e: GpuError) -> Self {
+        TestError::Session(e.into())
+    }
+}
+
+/// Words that are not render's scene flags: clap's first line, naming the flag.
+#[derive(Debug, thiserror::Error)]
+#[error("{first} (a case's arguments are render's scene flags: {})", crate::args::FILE_OPTIONS.join(" "))]
+pub struct ArgsError {
+    pub first: String,
+    pub source: clap::Error,
+}
+
+fn make_folder(path: &Path) -> Result<(), TestError> {
+    std::fs::create_dir_all(path).map_err(|source| TestError::Folder {
+        path: path.to_path_buf(),
+        source,
+    })
+}
 
 /// Tolerance settings that replace some of another's (a manifest's defaults, a case's,
 /// an adapter's, the command line's).
@@ -153,14 +203,12 @@ pub enum Bless {
 impl Bless {
     /// `RASTERTOY_BLESS`: unset, empty or 0 compares; 1 (or `failing`) blesses the missing
     /// and failing; `all` rewrites every golden.
-    pub fn from_env() -> Result<Bless, String> {
+    pub fn from_env() -> Result<Bless, TestError> {
         match std::env::var("RASTERTOY_BLESS").as_deref() {
             Err(_) | Ok("") | Ok("0") => Ok(Bless::None),
             Ok("1") | Ok("failing") => Ok(Bless::Failing),
             Ok("all") => Ok(Bless::All),
-            Ok(other) => Err(format!(
-                "RASTERTOY_BLESS={other:?}: use 1 (write the missing and failing goldens) or all (rewrite every golden)"
-            )),
+            Ok(other) => Err(TestError::Bless(other.to_string())),
         }
     }
 }
@@ -271,14 +319,13 @@ impl Runner {
     }
 
     /// Renders `case` as `rastertoy render` would (frame 0).
-    pub fn render(&mut self, case: &Case) -> Result<image::RgbaImage, String> {
+    pub fn render(&mut self, case: &Case) -> Result<image::RgbaImage, TestError> {
         let spec = case_spec(case)?;
-        let loaded = spec.load().map_err(|e| e.to_string())?;
-        let mut session = Session::from_loaded_cached(self.gpu.clone(), &spec, loaded, Some(&mut self.cache))
-            .map_err(|e| e.to_string())?;
-        let image = session.render_image(&session.frame(0, 30.0)).map_err(|e| e.to_string());
+        let loaded = spec.load()?;
+        let mut session = Session::from_loaded_cached(self.gpu.clone(), &spec, loaded, Some(&mut self.cache))?;
+        let image = session.render_image(&session.frame(0, 30.0));
         self.cache.give_back(session.into_renderer());
-        image
+        Ok(image?)
     }
 
     /// Runs `case`: render, compare, bless if asked, and write the failure files.
@@ -308,6 +355,7 @@ impl Runner {
             Ok(a) => a,
             Err(e) => {
                 r.verdict = Verdict::Failed(Failure::Render);
+                let e = e.to_string();
                 r.message = format!("did not render: {}", e.trim_end().trim_start_matches("error: "));
                 if let Some(o) = &case.origin {
                     r.message.push_str(&format!("\n(the case is declared at {o})"));
@@ -331,7 +379,7 @@ impl Runner {
                     let verdict = compare::judge(&c, &tolerance);
                     r.comparison = Some(c);
                     verdict.err().map(|why| {
-                        r.message = why;
+                        r.message = why.to_string();
                         Failure::Differs
                     })
                 }
@@ -344,12 +392,10 @@ impl Runner {
         };
         if bless {
             let written = match case.golden.parent() {
-                Some(p) if !p.as_os_str().is_empty() => {
-                    std::fs::create_dir_all(p).map_err(|e| format!("{}: {e}", p.display()))
-                }
+                Some(p) if !p.as_os_str().is_empty() => make_folder(p),
                 _ => Ok(()),
             }
-            .and_then(|()| crate::input::write_image(&case.golden, &actual));
+            .and_then(|()| Ok(crate::input::write_image(&case.golden, &actual)?));
             match written {
                 Ok(()) => {
                     r.verdict = Verdict::Blessed(failure);
@@ -390,10 +436,10 @@ impl Runner {
         expected: Option<&image::RgbaImage>,
         actual: &image::RgbaImage,
         r: &mut CaseResult,
-    ) -> Result<(), String> {
+    ) -> Result<(), TestError> {
         let actual_path = self.failure_path(case, "actual");
         if let Some(parent) = actual_path.parent() {
-            std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+            make_folder(parent)?;
         }
         crate::input::write_image(&actual_path, actual)?;
         r.actual_file = Some(actual_path);
@@ -420,7 +466,7 @@ impl Runner {
 
 /// Parses `words` as `render`'s scene flags (the first word the shader file): Err is
 /// clap's first line, naming the flag.
-pub fn parse_session_args(words: &[String]) -> Result<crate::args::SessionArgs, String> {
+pub fn parse_session_args(words: &[String]) -> Result<crate::args::SessionArgs, ArgsError> {
     use clap::Parser;
     #[derive(Parser)]
     #[command(
@@ -433,23 +479,20 @@ pub fn parse_session_args(words: &[String]) -> Result<crate::args::SessionArgs, 
         #[command(flatten)]
         session: crate::args::SessionArgs,
     }
-    CaseArgs::try_parse_from(words).map(|a| a.session).map_err(|e| {
-        let text = e.to_string();
+    CaseArgs::try_parse_from(words).map(|a| a.session).map_err(|source| {
+        let text = source.to_string();
         let first = text
             .lines()
             .next()
             .unwrap_or_default()
             .trim_start_matches("error: ")
             .to_string();
-        format!(
-            "{first} (a case's arguments are render's scene flags: {})",
-            crate::args::FILE_OPTIONS.join(" ")
-        )
+        ArgsError { first, source }
     })
 }
 
 /// The session a case asks for: the shader's `// rastertoy:` lines, then its arguments.
-pub fn case_spec(case: &Case) -> Result<crate::SessionSpec, String> {
+pub fn case_spec(case: &Case) -> Result<crate::SessionSpec, TestError> {
     let shader_name = case.shader.display().to_string();
     let text = crate::shader::source::read_text_file(&case.shader)?;
     let mut words = vec![shader_name.clone()];
@@ -458,7 +501,10 @@ pub fn case_spec(case: &Case) -> Result<crate::SessionSpec, String> {
         words.extend(line);
     }
     words.extend(case.args.iter().cloned());
-    let args = parse_session_args(&words).map_err(|e| format!("the arguments of case {:?}: {e}", case.name))?;
+    let args = parse_session_args(&words).map_err(|source| TestError::Arguments {
+        case: case.name.clone(),
+        source,
+    })?;
     Ok(args.spec())
 }
 
@@ -471,7 +517,7 @@ fn read_golden(path: &Path) -> Result<image::RgbaImage, (Failure, String)> {
         ));
     }
     let bytes = crate::input::read_capped(path, "golden image", crate::input::MAX_IMAGE_BYTES)
-        .map_err(|e| (Failure::Corrupt, e))?;
+        .map_err(|e| (Failure::Corrupt, e.to_string()))?;
     image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
         .map(|i| i.to_rgba8())
         .map_err(|e| {
@@ -491,10 +537,10 @@ static SHARED: Mutex<Option<Runner>> = Mutex::new(None);
 /// Runs `case` on the process's shared runner (opened on first use, blessing as
 /// `RASTERTOY_BLESS` says), and returns its result; Err: no adapter, or a bad
 /// `RASTERTOY_BLESS`.
-pub fn check(case: &Case) -> Result<CaseResult, String> {
+pub fn check(case: &Case) -> Result<CaseResult, TestError> {
     let mut shared = SHARED.lock().unwrap_or_else(|e| e.into_inner());
     if shared.is_none() {
-        let mut runner = Runner::new(PathBuf::new()).map_err(|e| format!("no adapter for render tests: {e}"))?;
+        let mut runner = Runner::new(PathBuf::new()).map_err(TestError::NoAdapter)?;
         runner.bless = Bless::from_env()?;
         *shared = Some(runner);
     }

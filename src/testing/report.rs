@@ -4,7 +4,7 @@
 
 use super::{AdapterSummary, CaseResult, Failure, Verdict};
 use std::fmt::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// A finished run.
 pub struct Run<'a> {
@@ -122,7 +122,7 @@ fn numbers(r: &CaseResult) -> Vec<(String, String)> {
 }
 
 /// Writes `out/report.html`.
-pub fn write_html(run: &Run, out: &Path) -> Result<std::path::PathBuf, String> {
+pub fn write_html(run: &Run, out: &Path) -> Result<std::path::PathBuf, ReportError> {
     let failing: Vec<&CaseResult> = run.results.iter().filter(|r| r.failed()).collect();
     let mut h = String::new();
     let title = if failing.is_empty() {
@@ -257,20 +257,37 @@ ul.hints li {{ margin: .2em 0; }}
         h.push_str("</ul>\n");
     }
     h.push_str("</body></html>\n");
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    std::fs::create_dir_all(out).map_err(|source| ReportError::Folder {
+        path: out.to_path_buf(),
+        source,
+    })?;
     let path = out.join("report.html");
     write_text(&path, &h)?;
     Ok(path)
 }
 
+/// A report that could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// Its folder could not be made.
+    #[error("{}: {source}", path.display())]
+    Folder { path: PathBuf, source: std::io::Error },
+    /// The file could not be written or renamed into place.
+    #[error("could not write {}: {source}", path.display())]
+    Write { path: PathBuf, source: std::io::Error },
+}
+
 /// Writes `text` to `path` through a temporary file and a rename.
-pub fn write_text(path: &Path, text: &str) -> Result<(), String> {
+pub fn write_text(path: &Path, text: &str) -> Result<(), ReportError> {
     let tmp = crate::input::temporary_path(path);
     std::fs::write(&tmp, text)
         .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(|e| {
+        .map_err(|source| {
             let _ = std::fs::remove_file(&tmp);
-            format!("could not write {}: {e}", path.display())
+            ReportError::Write {
+                path: path.to_path_buf(),
+                source,
+            }
         })
 }
 

@@ -191,17 +191,22 @@ impl Reader<'_> {
     }
 }
 
+/// A name that is not a case name.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "{0:?} is not a case name: use words separated by '/', like \"lights/phong\" (the golden is golden/<name>.png)"
+)]
+pub struct NameError(pub String);
+
 /// A case name: path components of printable characters, none empty, `.` or `..`.
-pub fn check_name(name: &str) -> Result<(), String> {
+pub fn check_name(name: &str) -> Result<(), NameError> {
     let bad = name.is_empty()
         || name.chars().any(|c| c.is_control() || c == '\\' || c == ':')
         || name
             .split('/')
             .any(|p| p.is_empty() || p == "." || p == ".." || p.trim() != p);
     if bad {
-        return Err(format!(
-            "{name:?} is not a case name: use words separated by '/', like \"lights/phong\" (the golden is golden/<name>.png)"
-        ));
+        return Err(NameError(name.to_string()));
     }
     Ok(())
 }
@@ -219,7 +224,8 @@ pub fn load(dir: &Path, out: &Path) -> Result<Vec<Case>, SuiteError> {
     let mut discover = true;
     let mut defaults = (Vec::new(), TolerancePatch::default(), Vec::new());
     if manifest_path.exists() {
-        let bytes = crate::input::read_capped(&manifest_path, "test manifest", 1 << 20).map_err(SuiteError)?;
+        let bytes = crate::input::read_capped(&manifest_path, "test manifest", 1 << 20)
+            .map_err(|e| SuiteError(e.to_string()))?;
         let text = String::from_utf8(bytes)
             .map_err(|_| SuiteError(format!("{} is not UTF-8 text", manifest_path.display())))?;
         let r = Reader {

@@ -50,7 +50,7 @@ impl Playground {
                     let full = std::path::absolute(&path).unwrap_or(path);
                     self.say(format!("screenshot written to {}", full.display()))
                 }
-                Err(e) => self.say(e),
+                Err(e) => self.say(e.to_string()),
             },
             Err(e) => self.say(format!("screenshot failed: {e}")),
         }

@@ -124,5 +124,5 @@ pub(super) fn read_input(path: &Path, kind: Kind) -> Result<Vec<u8>, String> {
         Kind::Mesh => ("mesh", crate::input::MAX_MESH_BYTES),
         Kind::Texture(_) => ("texture", crate::input::MAX_IMAGE_BYTES),
     };
-    crate::input::read_capped(path, what, cap)
+    crate::input::read_capped(path, what, cap).map_err(|e| e.to_string())
 }
