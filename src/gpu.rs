@@ -422,35 +422,6 @@ impl Gpu {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn info() -> wgpu::AdapterInfo {
-        let mut i = wgpu::AdapterInfo::new(wgpu::DeviceType::Cpu, wgpu::Backend::Gl);
-        i.name = "test adapter".into();
-        i
-    }
-
-    /// A bug once said "--atomics 64 needs SHADER_INT64" for every missing feature,
-    /// PRIMITIVE_INDEX (the hardware path) included.
-    #[test]
-    fn missing_features_name_what_is_missing_and_for_what() {
-        let e = missing_features(&info(), ATOMICS64, wgpu::Features::PRIMITIVE_INDEX, "--raster hardware")
-            .expect("missing");
-        let m = e.to_string();
-        assert!(m.contains("PRIMITIVE_INDEX") && m.contains("--raster hardware"), "{m}");
-        assert!(!m.contains("atomics") && !m.contains("INT64"), "{m}");
-        let e = missing_features(&info(), wgpu::Features::SHADER_INT64, ATOMICS64, "--atomics 64").expect("missing");
-        let m = e.to_string();
-        assert!(
-            m.contains("SHADER_INT64_ATOMIC_MIN_MAX") && m.contains("--atomics 64"),
-            "{m}"
-        );
-        assert!(missing_features(&info(), ATOMICS64, ATOMICS64, "x").is_none());
-    }
-}
-
 /// The work submitted before it, done or not (see [`Gpu::fence`]).
 pub struct Fence(Arc<AtomicBool>);
 
@@ -536,5 +507,34 @@ impl PendingRead {
             }
             image::RgbaImage::from_raw(w, h, pixels).ok_or_else(|| GpuError::Readback("image size mismatch".into()))
         }))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn info() -> wgpu::AdapterInfo {
+        let mut i = wgpu::AdapterInfo::new(wgpu::DeviceType::Cpu, wgpu::Backend::Gl);
+        i.name = "test adapter".into();
+        i
+    }
+
+    /// A bug once said "--atomics 64 needs SHADER_INT64" for every missing feature,
+    /// PRIMITIVE_INDEX (the hardware path) included.
+    #[test]
+    fn missing_features_name_what_is_missing_and_for_what() {
+        let e = missing_features(&info(), ATOMICS64, wgpu::Features::PRIMITIVE_INDEX, "--raster hardware")
+            .expect("missing");
+        let m = e.to_string();
+        assert!(m.contains("PRIMITIVE_INDEX") && m.contains("--raster hardware"), "{m}");
+        assert!(!m.contains("atomics") && !m.contains("INT64"), "{m}");
+        let e = missing_features(&info(), wgpu::Features::SHADER_INT64, ATOMICS64, "--atomics 64").expect("missing");
+        let m = e.to_string();
+        assert!(
+            m.contains("SHADER_INT64_ATOMIC_MIN_MAX") && m.contains("--atomics 64"),
+            "{m}"
+        );
+        assert!(missing_features(&info(), ATOMICS64, ATOMICS64, "x").is_none());
     }
 }

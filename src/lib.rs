@@ -12,13 +12,15 @@
 //! - [`args`]: the session arguments `run`, `render` and test cases share;
 //! - [`testing`]: render tests of your own shaders against golden images;
 //! - [`sequence`]: frame ranges, output names and the encoders of `render`;
-//! - [`shard`]: one machine's part of a job array.
+//! - [`shard`]: one machine's part of a job array;
+//! - [`process`]: ending the process at once, and a watchdog over a command's stages.
 
 pub mod args;
 pub mod bench;
 pub mod gpu;
 pub mod input;
 pub mod live;
+pub mod process;
 pub mod raster;
 pub mod scene;
 pub mod sequence;

@@ -7,14 +7,6 @@ use common::*;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
-fn rastertoy(args: &[&str]) -> Output {
-    rastertoy_root(args, &[])
-}
-
-fn rastertoy_env(args: &[&str], env: &[(&str, &str)]) -> Output {
-    rastertoy_root(args, env)
-}
-
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).to_string()
 }
@@ -52,7 +44,7 @@ fn bad_ranges_are_clear_errors() {
         ("abc", "is not a frame number"),
         ("0", "renders nothing"),
     ] {
-        let o = rastertoy(&["render", "--frames", range, "-o", "/tmp/never-written-####.png"]);
+        let o = render_cmd("").frames(range).out("/tmp/never-written-####.png").run();
         assert_eq!(o.status.code(), Some(1), "{range}: {}", stderr(&o));
         assert!(stderr(&o).contains(says), "{range}: {}", stderr(&o));
     }
@@ -68,18 +60,8 @@ fn ranges_name_their_frames_and_shards_write_the_same_bytes() {
     for range in ["0-6", "3-20:4"] {
         let whole = dir.join(format!("whole-{range}"));
         let pattern = whole.join("f_####.png");
-        let o = rastertoy(&[
-            "render",
-            &shader,
-            "--size",
-            "40x30",
-            "--frames",
-            range,
-            "--fps",
-            "12",
-            "-o",
-            pattern.to_str().unwrap(),
-        ]);
+        let small = render_cmd(&shader).size("40x30").frames(range).fps("12");
+        let o = small.clone().out(&pattern).run();
         assert!(o.status.success(), "{}", stderr(&o));
         let expected = files(&whole);
         let want: Vec<String> = rastertoy::sequence::parse_frames(range)
@@ -92,20 +74,11 @@ fn ranges_name_their_frames_and_shards_write_the_same_bytes() {
             let sharded = dir.join(format!("shards-{range}-{n}"));
             let pattern = sharded.join("f_####.png");
             for m in 1..=n {
-                let o = rastertoy(&[
-                    "render",
-                    &shader,
-                    "--size",
-                    "40x30",
-                    "--frames",
-                    range,
-                    "--fps",
-                    "12",
-                    "--shard",
-                    &format!("{m}/{n}"),
-                    "-o",
-                    pattern.to_str().unwrap(),
-                ]);
+                let o = small
+                    .clone()
+                    .args(&["--shard", &format!("{m}/{n}")])
+                    .out(&pattern)
+                    .run();
                 assert!(o.status.success(), "{}", stderr(&o));
                 assert!(
                     stderr(&o).contains(&format!("shard {m}/{n} (from --shard): frames")),
@@ -125,25 +98,15 @@ fn ranges_name_their_frames_and_shards_write_the_same_bytes() {
     }
     // a job array picks the shard: Slurm's task id from its minimum
     let slurm = dir.join("slurm");
-    let o = rastertoy_env(
-        &[
-            "render",
-            &shader,
-            "--size",
-            "40x30",
-            "--frames",
-            "0-6",
-            "--fps",
-            "12",
-            "-o",
-            slurm.join("f_####.png").to_str().unwrap(),
-        ],
-        &[
-            ("SLURM_ARRAY_TASK_ID", "11"),
-            ("SLURM_ARRAY_TASK_COUNT", "3"),
-            ("SLURM_ARRAY_TASK_MIN", "10"),
-        ],
-    );
+    let o = render_cmd(&shader)
+        .size("40x30")
+        .frames("0-6")
+        .fps("12")
+        .out(slurm.join("f_####.png"))
+        .env("SLURM_ARRAY_TASK_ID", "11")
+        .env("SLURM_ARRAY_TASK_COUNT", "3")
+        .env("SLURM_ARRAY_TASK_MIN", "10")
+        .run();
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("shard 2/3 (from SLURM_ARRAY_TASK_ID=11"),
@@ -153,14 +116,13 @@ fn ranges_name_their_frames_and_shards_write_the_same_bytes() {
     assert_eq!(files(&slurm), ["f_0003.png", "f_0004.png"]);
     // a single image in an array task renders whole: the environment shards sequences only
     let single = dir.join("single.png");
-    let o = rastertoy_env(
-        &["render", &shader, "--size", "40x30", "-o", single.to_str().unwrap()],
-        &[
-            ("SLURM_ARRAY_TASK_ID", "2"),
-            ("SLURM_ARRAY_TASK_COUNT", "3"),
-            ("JOB_COMPLETION_INDEX", "1"),
-        ],
-    );
+    let o = render_cmd(&shader)
+        .size("40x30")
+        .out(&single)
+        .env("SLURM_ARRAY_TASK_ID", "2")
+        .env("SLURM_ARRAY_TASK_COUNT", "3")
+        .env("JOB_COMPLETION_INDEX", "1")
+        .run();
     assert!(o.status.success() && single.is_file(), "{}", stderr(&o));
     for f in files(&slurm) {
         assert_eq!(
@@ -206,19 +168,16 @@ fn a_killed_run_leaves_only_complete_frames_and_ctrl_c_stops_then_resumes() {
     }
     let dir = fresh("killed");
     let shader = moving(&dir);
-    let run = |out: &Path, extra: &[&str]| {
-        let mut c = Command::new(env!("CARGO_BIN_EXE_rastertoy"));
-        c.args(["render", &shader, "--size", "160x120", "--frames", "0-399", "-o"])
-            .arg(out.join("f_####.png"))
-            .args(extra)
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped());
+    let long = render_cmd(&shader).size("160x120").frames("0-399");
+    let run = |out: &Path| {
+        let mut c = long.clone().out(out.join("f_####.png")).command();
+        c.stdout(Stdio::null()).stderr(Stdio::piped());
         c.spawn().unwrap()
     };
     // SIGKILL: nothing can be finished; what is there under a final name is whole
     let killed = dir.join("sigkill");
     std::fs::create_dir_all(&killed).unwrap();
-    let mut child = run(&killed, &[]);
+    let mut child = run(&killed);
     wait_for_frames(&killed, 5, &mut child);
     child.kill().unwrap();
     child.wait().unwrap();
@@ -228,7 +187,7 @@ fn a_killed_run_leaves_only_complete_frames_and_ctrl_c_stops_then_resumes() {
     // Ctrl-C (SIGINT): stops after the frame in flight, says how far it got
     let stopped = dir.join("sigint");
     std::fs::create_dir_all(&stopped).unwrap();
-    let mut child = run(&stopped, &[]);
+    let mut child = run(&stopped);
     wait_for_frames(&stopped, 5, &mut child);
     // SAFETY: signals a child of this test
     unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
@@ -246,17 +205,7 @@ fn a_killed_run_leaves_only_complete_frames_and_ctrl_c_stops_then_resumes() {
     );
 
     // --skip-existing renders the rest, and only the rest
-    let o = rastertoy(&[
-        "render",
-        &shader,
-        "--size",
-        "160x120",
-        "--frames",
-        "0-399",
-        "--skip-existing",
-        "-o",
-        stopped.join("f_####.png").to_str().unwrap(),
-    ]);
+    let o = long.args(&["--skip-existing"]).out(stopped.join("f_####.png")).run();
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
         stderr(&o).contains(&format!("skipping {done} frames that exist")),
@@ -268,9 +217,7 @@ fn a_killed_run_leaves_only_complete_frames_and_ctrl_c_stops_then_resumes() {
 
 /// `frames` of `shader` at 12 fps and 48×36 into `out`.
 fn twelve(shader: &str, out: &str, frames: &str) -> Output {
-    let o = rastertoy(&[
-        "render", shader, "--size", "48x36", "--frames", frames, "--fps", "12", "-o", out,
-    ]);
+    let o = render_cmd(shader).size("48x36").frames(frames).fps("12").out(out).run();
     assert!(o.status.success(), "{}", stderr(&o));
     o
 }
@@ -337,10 +284,11 @@ fn video_goes_through_ffmpeg_and_says_so_without_it() {
     // without ffmpeg on PATH: refused before any work, with what to do instead
     let empty = dir.join("empty-path");
     std::fs::create_dir_all(&empty).unwrap();
-    let o = rastertoy_env(
-        &["render", &shader, "--frames", "0-5", "-o", mp4.to_str().unwrap()],
-        &[("PATH", empty.to_str().unwrap())],
-    );
+    let o = render_cmd(&shader)
+        .frames("0-5")
+        .out(&mp4)
+        .env("PATH", empty.to_str().unwrap())
+        .run();
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("needs ffmpeg") && stderr(&o).contains("frame_####.png"),
@@ -352,18 +300,12 @@ fn video_goes_through_ffmpeg_and_says_so_without_it() {
         skip("no ffmpeg on PATH: the .mp4 encode is not checked (it never fails CI)");
         return;
     }
-    let o = rastertoy(&[
-        "render",
-        &shader,
-        "--size",
-        "64x48",
-        "--frames",
-        "0-23",
-        "--fps",
-        "24",
-        "-o",
-        mp4.to_str().unwrap(),
-    ]);
+    let o = render_cmd(&shader)
+        .size("64x48")
+        .frames("0-23")
+        .fps("24")
+        .out(&mp4)
+        .run();
     assert!(o.status.success(), "{}", stderr(&o));
     let probe = Command::new("ffmpeg")
         .args(["-v", "error", "-i"])
@@ -408,21 +350,10 @@ fn a_tiled_poster_equals_the_whole_render() {
     for (k, args) in cases.iter().enumerate() {
         let whole = dir.join(format!("{k}-whole.png"));
         let tiled = dir.join(format!("{k}-tiled.png"));
-        let mut a = vec!["render", "--size", "203x141", "-o", whole.to_str().unwrap()];
-        a.extend_from_slice(args);
-        let o = rastertoy(&a);
+        let poster = render_cmd("").size("203x141");
+        let o = poster.clone().out(&whole).args(args).run();
         assert!(o.status.success(), "{args:?}: {}", stderr(&o));
-        let mut b = vec![
-            "render",
-            "--size",
-            "203x141",
-            "--tile-size",
-            "64x50",
-            "-o",
-            tiled.to_str().unwrap(),
-        ];
-        b.extend_from_slice(args);
-        let o = rastertoy(&b);
+        let o = poster.args(&["--tile-size", "64x50"]).out(&tiled).args(args).run();
         assert!(o.status.success(), "{args:?}: {}", stderr(&o));
         assert!(stderr(&o).contains("in 4×3 tiles of at most 64×50"), "{}", stderr(&o));
         let (w, t) = (
@@ -437,29 +368,19 @@ fn a_tiled_poster_equals_the_whole_render() {
     }
     // a --tile-size past the adapter is clamped to the image before it is checked
     let tall = dir.join("tall.png");
-    let o = rastertoy(&[
-        "render",
-        "--size",
-        "96x5000",
-        "--tile-size",
-        "16384x4096",
-        "-o",
-        tall.to_str().unwrap(),
-    ]);
+    let o = render_cmd("")
+        .size("96x5000")
+        .args(&["--tile-size", "16384x4096"])
+        .out(&tall)
+        .run();
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("in 1×2 tiles of at most 96×4096"), "{}", stderr(&o));
     // what cannot be tiled says why
-    let o = rastertoy(&[
-        "render",
-        "--size",
-        "203x141",
-        "--tile-size",
-        "64x50",
-        "--raster",
-        "hardware",
-        "-o",
-        dir.join("hw.png").to_str().unwrap(),
-    ]);
+    let o = render_cmd("")
+        .size("203x141")
+        .args(&["--tile-size", "64x50", "--raster", "hardware"])
+        .out(dir.join("hw.png"))
+        .run();
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("larger than --tile-size 64x50, and the hardware path draws whole images only"),
@@ -480,15 +401,11 @@ fn an_8k_poster_of_spot_renders() {
     };
     let dir = fresh("8k");
     let out = dir.join("spot-8k.png");
-    let o = rastertoy(&[
-        "render",
-        "--mesh",
-        spot.to_str().unwrap(),
-        "--size",
-        "7680x4320",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let o = render_cmd("")
+        .args(&["--mesh", spot.to_str().unwrap()])
+        .size("7680x4320")
+        .out(&out)
+        .run();
     assert!(o.status.success(), "{}", stderr(&o));
     let img = image::open(&out).unwrap().to_rgba8();
     assert_eq!(img.dimensions(), (7680, 4320));

@@ -3,28 +3,10 @@
 mod common;
 
 use common::*;
-use glam::{Vec2, Vec3, Vec4};
-use rastertoy::{Camera, DrawOptions, Mesh, View};
+use glam::{Vec2, Vec3};
+use rastertoy::{Camera, DrawOptions, View};
 
 const SIZE: u32 = 32;
-
-/// A plane through the origin facing +z, larger than the view.
-fn wall() -> Mesh {
-    Mesh {
-        positions: vec![
-            Vec3::new(-50.0, -50.0, 0.0),
-            Vec3::new(50.0, -50.0, 0.0),
-            Vec3::new(0.0, 50.0, 0.0),
-        ],
-        normals: vec![Vec3::Z; 3],
-        uvs: vec![Vec2::ZERO; 3],
-        colors: vec![Vec4::ONE; 3],
-        indices: vec![[0, 1, 2]],
-        normals_from_file: true,
-        has_uv: false,
-        ..Default::default()
-    }
-}
 
 /// Where the ray through pixel centre (x, y) meets the plane z = 0.
 fn hit(cam: &Camera, x: u32, y: u32) -> Vec3 {
@@ -43,7 +25,7 @@ fn hit(cam: &Camera, x: u32, y: u32) -> Vec3 {
 #[test]
 fn light_view_shows_the_light_without_the_albedo() {
     let Some(gpu) = gpu() else { return };
-    let mesh = wall();
+    let mesh = screen_triangle();
     let cam = Camera {
         eye: Vec3::new(0.3, 0.4, 3.0),
         target: Vec3::ZERO,
@@ -129,7 +111,7 @@ fn flat_camera() -> Camera {
 #[test]
 fn nan_and_infinity_are_written_the_same_on_both_paths() {
     let Some(gpu) = gpu() else { return };
-    let mesh = wall();
+    let mesh = screen_triangle();
     let user = shader(NON_FINITE);
     let mut s = session(&gpu, gpu.has_atomics64, &mesh, &user, (SIZE, SIZE), true);
     let frame = rastertoy::frame_for(&mesh, flat_camera(), 0.0);
@@ -207,7 +189,7 @@ fn colours_round_to_the_nearest_level() {
         ..flat_camera()
     };
     for (what, camera) in [("covered", flat_camera()), ("background", behind)] {
-        let mesh = wall();
+        let mesh = screen_triangle();
         let mut s = session(&gpu, gpu.has_atomics64, &mesh, &user, size, true);
         let frame = rastertoy::frame_for(&mesh, camera, 0.0);
         for raster in [rastertoy::Raster::Compute, rastertoy::Raster::Hardware] {
@@ -237,7 +219,7 @@ fn colours_round_to_the_nearest_level() {
 #[test]
 fn the_nan_view_marks_where_the_shader_is_not_finite() {
     let Some(gpu) = gpu() else { return };
-    let mesh = wall();
+    let mesh = screen_triangle();
     let opts = DrawOptions {
         view: View::Nan,
         ..Default::default()

@@ -57,7 +57,6 @@ pub enum Command {
     Test(test::TestArgs),
 }
 
-/// What `run` and `render` both take: the shader, the scene, its inputs.
 /// The shader file's `// rastertoy:` lines (line number, words), for errors about them.
 static FILE_DEFAULTS: std::sync::OnceLock<(String, Vec<(usize, Vec<String>)>)> = std::sync::OnceLock::new();
 

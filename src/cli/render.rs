@@ -2,6 +2,7 @@
 
 use super::SessionArgs;
 use anyhow::{bail, Result};
+use rastertoy::process::{Alarm, Watchdog};
 use rastertoy::sequence::run::{catch_stop_signals, stop_requested};
 use rastertoy::sequence::{self, encode, Format, Pipeline, Replay, Run};
 use rastertoy::shard::{self, Shard};
@@ -56,42 +57,23 @@ pub struct RenderArgs {
     pub tile_size: Option<(u32, u32)>,
 }
 
-/// What `render` is doing, for its watchdog.
-struct Stage {
-    what: String,
-    since: std::time::Instant,
-}
-
-/// Watches `stage`: says "still …" every 5 s after the first 3 s of a stage, and ends
-/// the process when one stage (the pipelines' build, a frame) has taken `timeout`
-/// seconds (0: never). The GPU may be stuck in the driver: the process leaves without waiting for it.
-fn watchdog(stage: Arc<std::sync::Mutex<Stage>>, timeout: f64) {
-    std::thread::spawn(move || {
-        let mut said = std::time::Instant::now();
-        loop {
-            std::thread::sleep(std::time::Duration::from_millis(250));
-            let (what, t) = {
-                let s = stage.lock().unwrap_or_else(|e| e.into_inner());
-                (s.what.clone(), s.since.elapsed())
-            };
-            if t.as_secs_f64() > 3.0 && said.elapsed().as_secs_f64() > 5.0 {
-                eprintln!("still {what} ({:.0} s)…", t.as_secs_f64());
-                said = std::time::Instant::now();
-            }
-            if timeout > 0.0 && t.as_secs_f64() > timeout {
-                eprintln!(
-                    "error: --timeout {timeout} s ran out while {what} ({:.0} s in it); a shader's pipelines can take \
-                     minutes to build on a software driver (large private arrays, long unrolled loops), and a \
-                     frame as long as its fragment() takes per pixel: --timeout 0 waits for ever",
-                    t.as_secs_f64()
-                );
-                use std::io::Write;
-                let _ = std::io::stderr().flush();
-                // SAFETY: ends the process; nothing after it runs
-                unsafe { libc::_exit(124) }
-            }
+/// Watches `render`'s stages: says "still …" every 5 s after the first 3 s of a stage,
+/// and ends the process when one stage (the pipelines' build, a frame) has taken
+/// `timeout` seconds (0: never). The GPU may be stuck in the driver: the process leaves
+/// without waiting for it.
+fn watchdog(timeout: f64) -> Watchdog<String> {
+    Watchdog::start(timeout, move |alarm| match alarm {
+        Alarm::Still(what, t) => eprintln!("still {what} ({:.0} s)…", t.as_secs_f64()),
+        Alarm::Timeout(what, t) => {
+            eprintln!(
+                "error: --timeout {timeout} s ran out while {what} ({:.0} s in it); a shader's pipelines can take \
+                 minutes to build on a software driver (large private arrays, long unrolled loops), and a \
+                 frame as long as its fragment() takes per pixel: --timeout 0 waits for ever",
+                t.as_secs_f64()
+            );
+            rastertoy::process::exit_now(124)
         }
-    });
+    })
 }
 
 /// "1-12", "1,5,9-12": the frames, short.
@@ -241,18 +223,9 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
     }
     let mut spec = args.session.spec();
     spec.posters = rastertoy::session::Posters::Auto(args.tile_size);
-    let stage = Arc::new(std::sync::Mutex::new(Stage {
-        what: "reading the inputs".into(),
-        since: std::time::Instant::now(),
-    }));
-    let set_stage = |what: String| {
-        let mut s = stage.lock().unwrap_or_else(|e| e.into_inner());
-        *s = Stage {
-            what,
-            since: std::time::Instant::now(),
-        };
-    };
-    watchdog(stage.clone(), args.timeout);
+    let watchdog = watchdog(args.timeout);
+    let set_stage = |what: String| watchdog.set(what);
+    set_stage("reading the inputs".into());
     // the inputs first: a bad path fails before a device opens
     let opened = spec.load().and_then(|loaded| {
         set_stage("building the shader's pipelines".into());

@@ -46,27 +46,7 @@ pub fn run(args: RunArgs) -> ExitCode {
             1
         }
     };
-    exit_without_handlers(code)
-}
-
-/// Ends the process without running C exit handlers. Mesa's window-system code can leave
-/// an exit handler of an unloaded library behind, and after a window closed exit()
-/// sometimes calls it and crashes (seen on lavapipe with X11: signal 11 in
-/// __run_exit_handlers, after all of rastertoy's work was done). Everything of ours is
-/// flushed and dropped before this.
-#[cfg(unix)]
-fn exit_without_handlers(code: i32) -> ExitCode {
-    use std::io::Write;
-    let _ = std::io::stdout().flush();
-    let _ = std::io::stderr().flush();
-    extern "C" {
-        fn _exit(status: i32) -> !;
-    }
-    // SAFETY: _exit takes any status and never returns; nothing is left to clean up.
-    unsafe { _exit(code) }
-}
-
-#[cfg(not(unix))]
-fn exit_without_handlers(code: i32) -> ExitCode {
-    ExitCode::from(code as u8)
+    // after a window closed, exit() can crash in an exit handler Mesa left behind
+    // (seen on lavapipe with X11: signal 11 in __run_exit_handlers)
+    rastertoy::process::exit_now(code)
 }

@@ -2,6 +2,7 @@
 //! with bless, report.html, JUnit XML, filters and shards (the library's
 //! `rastertoy::testing` does the work).
 
+use rastertoy::process::{Alarm, Watchdog};
 use rastertoy::shard::{self, Shard};
 use rastertoy::testing::report::{self, Run};
 use rastertoy::testing::{suite, Bless, Case, CaseResult, Runner, TolerancePatch, Verdict};
@@ -200,7 +201,6 @@ pub fn test(args: TestArgs) -> ExitCode {
     );
     let start = std::time::Instant::now();
     let results: Arc<Mutex<Vec<CaseResult>>> = Arc::default();
-    let current: Arc<Mutex<Option<(String, PathBuf, std::time::Instant)>>> = Arc::default();
     let finish = {
         let (results, adapter, dir, out, junit, selection) = (
             results.clone(),
@@ -225,9 +225,7 @@ pub fn test(args: TestArgs) -> ExitCode {
         }
     };
     let finish = Arc::new(finish);
-    if args.timeout > 0.0 {
-        watchdog(current.clone(), args.timeout, finish.clone());
-    }
+    let current = watchdog(args.timeout, finish.clone());
     let bar = std::io::stderr().is_terminal().then(|| {
         let b = indicatif::ProgressBar::new(cases.len() as u64);
         b.set_style(
@@ -237,8 +235,7 @@ pub fn test(args: TestArgs) -> ExitCode {
         b
     });
     for case in &cases {
-        *current.lock().unwrap_or_else(|e| e.into_inner()) =
-            Some((case.name.clone(), case.shader.clone(), std::time::Instant::now()));
+        current.set((case.name.clone(), case.shader.clone()));
         if let Some(b) = &bar {
             b.set_message(case.name.clone());
         }
@@ -255,7 +252,7 @@ pub fn test(args: TestArgs) -> ExitCode {
         }
         results.lock().unwrap_or_else(|e| e.into_inner()).push(r);
     }
-    *current.lock().unwrap_or_else(|e| e.into_inner()) = None;
+    current.clear();
     if let Some(b) = bar {
         b.finish_and_clear();
     }
@@ -355,46 +352,37 @@ fn write_outputs(run: &Run, out: &Path, junit: Option<&Path>) {
     }
 }
 
-/// Ends the run when one case has rendered for `timeout` seconds: the case fails with
-/// a message that names it, the report and JUnit are written, and the process exits 1
-/// without waiting for the GPU (a driver may be stuck in the shader).
-fn watchdog<F>(current: Arc<Mutex<Option<(String, PathBuf, std::time::Instant)>>>, timeout: f64, finish: Arc<F>)
+/// Ends the run when one case has rendered for `timeout` seconds (0: never): the case
+/// fails with a message that names it, the report and JUnit are written, and the
+/// process exits 1 without waiting for the GPU (a driver may be stuck in the shader).
+fn watchdog<F>(timeout: f64, finish: Arc<F>) -> Watchdog<(String, PathBuf)>
 where
     F: Fn(Option<CaseResult>) -> (usize, usize) + Send + Sync + 'static,
 {
-    std::thread::spawn(move || loop {
-        std::thread::sleep(std::time::Duration::from_millis(200));
-        let stuck = current
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .as_ref()
-            .filter(|(_, _, since)| since.elapsed().as_secs_f64() > timeout)
-            .cloned();
-        if let Some((name, shader, since)) = stuck {
-            let message = format!(
-                "the case ran past --timeout {timeout} s and was stopped; the cases after it did not run (a software \
-                 driver can take minutes over a long loop or a large private array: --timeout 0 waits for ever)"
-            );
-            eprintln!("FAILED   {name}: {message}");
-            let r = CaseResult {
-                name,
-                golden: PathBuf::new(),
-                shader,
-                verdict: Verdict::Failed(rastertoy::testing::Failure::Render),
-                message,
-                tolerance: Default::default(),
-                comparison: None,
-                expected_file: None,
-                actual_file: None,
-                diff_file: None,
-                bless_command: String::new(),
-                seconds: since.elapsed().as_secs_f64(),
-            };
-            finish(Some(r));
-            use std::io::Write;
-            let _ = std::io::stderr().flush();
-            // SAFETY: ends the process; nothing after it runs
-            unsafe { libc::_exit(1) }
-        }
-    });
+    Watchdog::start(timeout, move |alarm: Alarm<'_, (String, PathBuf)>| {
+        let Alarm::Timeout((name, shader), took) = alarm else {
+            return;
+        };
+        let message = format!(
+            "the case ran past --timeout {timeout} s and was stopped; the cases after it did not run (a software \
+             driver can take minutes over a long loop or a large private array: --timeout 0 waits for ever)"
+        );
+        eprintln!("FAILED   {name}: {message}");
+        let r = CaseResult {
+            name: name.clone(),
+            golden: PathBuf::new(),
+            shader: shader.clone(),
+            verdict: Verdict::Failed(rastertoy::testing::Failure::Render),
+            message,
+            tolerance: Default::default(),
+            comparison: None,
+            expected_file: None,
+            actual_file: None,
+            diff_file: None,
+            bless_command: String::new(),
+            seconds: took.as_secs_f64(),
+        };
+        finish(Some(r));
+        rastertoy::process::exit_now(1)
+    })
 }

@@ -8,8 +8,9 @@
 //! compiles for minutes, never holds the event loop: keys, the overlay and new saves
 //! are handled whatever the rendering device is doing.
 
+mod keys;
+
 use super::frames::Shown;
-use super::input;
 use super::overlay;
 use super::playground::{Action, Playground, RunOptions};
 use crate::raster::bindings;
@@ -148,7 +149,9 @@ pub fn run(opts: RunOptions) -> Result<(), WindowError> {
     // The rendering device may be busy for minutes (a dispatch, or a compile in a
     // warm-up thread): leave without waiting for it, as a closed window should.
     if app.playground.as_ref().is_some_and(|p| !p.is_quiet()) {
-        leave_now(fatal.is_some() || result.is_err());
+        // at once, without the GPU driver's teardown (which waits for work in flight, and
+        // whose exit handlers must not run while a compile does)
+        crate::process::exit_now(if fatal.is_some() || result.is_err() { 1 } else { 0 });
     }
     drop(app);
     result.map_err(|e| WindowError::Window(e.to_string()))?;
@@ -156,16 +159,6 @@ pub fn run(opts: RunOptions) -> Result<(), WindowError> {
         Some(e) => Err(WindowError::Window(e)),
         None => Ok(()),
     }
-}
-
-/// Ends the process at once, without the GPU driver's teardown (which waits for work
-/// in flight, and whose exit handlers must not run while a compile does).
-fn leave_now(failed: bool) -> ! {
-    use std::io::Write;
-    let _ = std::io::stdout().flush();
-    let _ = std::io::stderr().flush();
-    // SAFETY: _exit ends the process; nothing after it runs
-    unsafe { libc::_exit(if failed { 1 } else { 0 }) }
 }
 
 impl App {
@@ -345,7 +338,7 @@ impl ApplicationHandler for App {
             // every key reaches the shader's keyboard (key_down, …), unless a text field
             // is being typed in; the documented ones also do what they do
             if let (PhysicalKey::Code(code), false) = (k.physical_key, typing(&self.egui)) {
-                if let (Some(js), Some(p)) = (input::js_key_code(code), self.playground.as_mut()) {
+                if let (Some(js), Some(p)) = (keys::js_key_code(code), self.playground.as_mut()) {
                     p.handle(Action::Key(js, k.state == ElementState::Pressed));
                 }
             }

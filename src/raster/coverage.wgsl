@@ -218,7 +218,7 @@ fn tile_coverage(t: Tri, tile: vec2<u32>) -> u32 {
     let a = array<vec2<i32>, 3>(t.v1, t.v2, t.v0);
     let b = array<vec2<i32>, 3>(t.v2, t.v0, t.v1);
     // No early return from inside the loops: lavapipe (Mesa 22.3) then loses lanes of
-    // the caller's loop (tests/raster.rs, full_screen_triangle_covers_every_pixel).
+    // the caller's loop (tests/raster/reference.rs, full_screen_triangle_covers_every_pixel).
     var touches = true;
     var inside = true;
     for (var k = 0; k < 3; k++) {

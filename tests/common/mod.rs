@@ -7,18 +7,22 @@ use rastertoy::session::{Loaded, Session, SessionSpec};
 use rastertoy::{Atomics, Camera, Cull, DrawOptions, Gpu, Mesh, Raster, UserShader, View};
 use std::sync::{Arc, OnceLock};
 
-/// Runs the built `rastertoy` in `dir` with `args` and `env`, without the variables of
-/// the caller's environment that would change what it does (blessing goldens, job arrays).
+/// Runs the built `rastertoy` in `dir` with `args` and `env` ([`rastertoy_command`]).
 pub fn rastertoy_in(dir: &std::path::Path, args: &[&str], env: &[(&str, &str)]) -> std::process::Output {
+    let mut c = rastertoy_command(dir);
+    c.args(args).envs(env.iter().copied());
+    c.output().expect("run rastertoy")
+}
+
+/// The built `rastertoy` in `dir`, without the variables of the caller's environment
+/// that would change what it does (blessing goldens, job arrays).
+pub fn rastertoy_command(dir: &std::path::Path) -> std::process::Command {
     let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_rastertoy"));
-    c.current_dir(dir).args(args);
+    c.current_dir(dir);
     for var in ["RASTERTOY_BLESS", "SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"] {
         c.env_remove(var);
     }
-    for (k, v) in env {
-        c.env(k, v);
-    }
-    c.output().expect("run rastertoy")
+    c
 }
 
 /// [`rastertoy_in`] in the repository root.
@@ -289,5 +293,86 @@ extern "C" fn summary() {
     );
     for l in all.iter() {
         let _ = writeln!(std::io::stderr(), "  {l}");
+    }
+}
+
+/// A `rastertoy render` command line, built flag by flag and run in the repository
+/// root: `render_cmd(shader).size("40x30").frames("0-6").out(p).run()`.
+#[derive(Clone, Debug, Default)]
+pub struct RenderCmd {
+    args: Vec<String>,
+    env: Vec<(String, String)>,
+}
+
+/// `rastertoy render SHADER` (an empty `shader`: the embedded default).
+pub fn render_cmd(shader: &str) -> RenderCmd {
+    let mut args = vec!["render".to_string()];
+    if !shader.is_empty() {
+        args.push(shader.to_string());
+    }
+    RenderCmd { args, env: Vec::new() }
+}
+
+impl RenderCmd {
+    /// More words on the command line.
+    pub fn args(mut self, words: &[&str]) -> RenderCmd {
+        self.args.extend(words.iter().map(|w| w.to_string()));
+        self
+    }
+
+    pub fn size(self, size: &str) -> RenderCmd {
+        self.args(&["--size", size])
+    }
+
+    pub fn frames(self, range: &str) -> RenderCmd {
+        self.args(&["--frames", range])
+    }
+
+    pub fn fps(self, fps: &str) -> RenderCmd {
+        self.args(&["--fps", fps])
+    }
+
+    pub fn out(self, path: impl AsRef<std::path::Path>) -> RenderCmd {
+        let p = path.as_ref().to_string_lossy().to_string();
+        self.args(&["-o", &p])
+    }
+
+    /// A variable of the run's environment.
+    pub fn env(mut self, key: &str, value: &str) -> RenderCmd {
+        self.env.push((key.to_string(), value.to_string()));
+        self
+    }
+
+    /// Runs it to the end ([`rastertoy_root`]).
+    pub fn run(&self) -> std::process::Output {
+        let args: Vec<&str> = self.args.iter().map(String::as_str).collect();
+        let env: Vec<(&str, &str)> = self.env.iter().map(|(k, v)| (k.as_str(), v.as_str())).collect();
+        rastertoy_root(&args, &env)
+    }
+
+    /// The command, to spawn (its output not captured).
+    pub fn command(&self) -> std::process::Command {
+        let mut c = rastertoy_command(std::path::Path::new(env!("CARGO_MANIFEST_DIR")));
+        c.args(&self.args).envs(self.env.iter().map(|(k, v)| (k, v)));
+        c
+    }
+}
+
+/// A triangle at z = 0 far larger than the view, facing +z: every pixel of a camera
+/// looking at the origin sees it.
+pub fn screen_triangle() -> Mesh {
+    Mesh {
+        positions: vec![
+            Vec3::new(-50.0, -50.0, 0.0),
+            Vec3::new(50.0, -50.0, 0.0),
+            Vec3::new(0.0, 50.0, 0.0),
+        ],
+        normals: vec![Vec3::Z; 3],
+        uvs: vec![glam::Vec2::ZERO; 3],
+        colors: vec![Vec4::ONE; 3],
+        indices: vec![[0, 1, 2]],
+        normals_from_file: true,
+        has_uv: false,
+        ..Default::default()
     }
 }

@@ -1,0 +1,292 @@
+//! What `render`, `info` and `--help` give: pictures, ids against the reference, frame
+//! numbers, `--set` and textures, outputs that never clobber, timeouts, the largest sizes.
+
+use super::*;
+
+#[test]
+fn render_default_writes_a_shaded_sphere() {
+    if gpu().is_none() {
+        return;
+    }
+    let out = tmp("default.png");
+    let o = rastertoy(&["render", "--size", "160x120", "-o", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(&out).unwrap().to_rgba8();
+    assert_eq!(img.dimensions(), (160, 120));
+    let centre = img.get_pixel(80, 60);
+    let corner = img.get_pixel(0, 0);
+    assert_ne!(centre, corner, "the sphere is missing");
+    assert!(centre[0] > centre[2], "the default material is warm: {centre:?}");
+}
+
+#[test]
+fn help_documents_the_defaults() {
+    let o = rastertoy(&["render", "--help"]);
+    let h = String::from_utf8_lossy(&o.stdout);
+    for s in [
+        "--mesh",
+        "builtin:sphere",
+        "800x600",
+        "--view",
+        "triangle-id",
+        "--atomics",
+        "--cull",
+        "--eye",
+        "re-framed",
+    ] {
+        assert!(h.contains(s), "render --help lacks {s}");
+    }
+}
+
+#[test]
+fn info_names_adapter_and_atomics() {
+    if gpu().is_none() {
+        return;
+    }
+    let o = rastertoy(&["info"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        s.contains("adapter:") && s.contains("backend:") && s.contains("atomics:"),
+        "{s}"
+    );
+}
+
+/// The acceptance check: --view triangle-id of corpus meshes at 320×240 with an
+/// explicit camera matches the CPU reference on ≥ 99.9% of pixels, and
+/// --atomics 32 writes the same bytes as --atomics 64.
+#[test]
+fn triangle_id_images_match_cpu_reference_and_atomics_agree() {
+    if gpu().is_none() {
+        return;
+    }
+    let Some(files) = corpus() else { return };
+    for f in files {
+        let mesh = Mesh::load(f.to_str().unwrap()).unwrap();
+        let (c, r) = mesh.bounding_sphere();
+        let eye = c + glam::Vec3::new(1.5 * r, 0.8 * r, 2.2 * r);
+        let eye_s = format!("{},{},{}", eye.x, eye.y, eye.z);
+        let target_s = format!("{},{},{}", c.x, c.y, c.z);
+        let stem = f.file_stem().unwrap().to_string_lossy().to_string();
+        let mut bytes = Vec::new();
+        for atomics in ["64", "32"] {
+            let out = tmp(&format!("{stem}-{atomics}.png"));
+            let o = rastertoy(&[
+                "render",
+                "--mesh",
+                f.to_str().unwrap(),
+                "--size",
+                "320x240",
+                "--view",
+                "triangle-id",
+                "--eye",
+                &eye_s,
+                "--target",
+                &target_s,
+                "--atomics",
+                atomics,
+                "-o",
+                out.to_str().unwrap(),
+            ]);
+            assert!(o.status.success(), "{}", stderr(&o));
+            bytes.push(std::fs::read(&out).unwrap());
+        }
+        assert!(
+            bytes[0] == bytes[1],
+            "{stem}: --atomics 32 and 64 wrote different files"
+        );
+        let img = image::load_from_memory(&bytes[0]).unwrap().to_rgba8();
+        let ids = ids_from_image(&img);
+        // the CLI's camera: explicit eye and target, default near/far and fov
+        let spec = rastertoy::CameraSpec {
+            eye: Some(eye),
+            target: Some(c),
+            ..Default::default()
+        };
+        let cam = spec.resolve(&mesh, 320.0 / 240.0);
+        let cpu = cpu_reference(&mesh, cam, (320, 240), Cull::None, Accumulate::MinKey).ids();
+        let a = agreement(&ids, &cpu);
+        eprintln!("{stem}: CLI triangle-id vs CPU reference {a:.5}");
+        assert!(a >= 0.999, "{stem}: agreement {a}");
+        assert!(covered(&ids) > 5000, "{stem}: too little covered");
+    }
+}
+
+#[test]
+fn frame_sequences_are_numbered() {
+    if gpu().is_none() {
+        return;
+    }
+    let pattern = tmp("seq-{frame}.png");
+    let o = rastertoy(&[
+        "render",
+        "--size",
+        "32x24",
+        "--frames",
+        "3",
+        "-o",
+        pattern.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for i in 0..3 {
+        assert!(tmp(&format!("seq-{i:04}.png")).exists(), "frame {i} missing");
+    }
+}
+
+#[test]
+fn set_and_textures_from_the_command_line() {
+    if gpu().is_none() {
+        return;
+    }
+    let shader = tmp("param.wgsl");
+    std::fs::write(&shader, "// @param level: f32 = 0.5 range(0, 1)\nfn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(params.level, sample_nearest(tex1, vec2<f32>(0.1, 0.1)).r, 0.0, 1.0); }\n").unwrap();
+    let out = tmp("param.png");
+    let s = shader.to_str().unwrap();
+    let o = rastertoy(&[
+        "render",
+        s,
+        "--size",
+        "16x16",
+        "--mesh",
+        "builtin:cube",
+        "--set",
+        "level=1",
+        "--tex1",
+        "builtin:white",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let px = image::open(&out).unwrap().to_rgba8().get_pixel(8, 8).0;
+    assert_eq!(&px[..2], &[255, 255], "--set and --tex1 did not arrive: {px:?}");
+    for (args, msg) in [
+        (vec!["--set", "levl=1"], "this shader has: level"),
+        (vec!["--set", "level=2"], "outside range(0, 1)"),
+        (vec!["--tex0", "/no/such.png"], "cannot load texture"),
+    ] {
+        let mut a = vec!["render", s, "--size", "8x8", "-o", out.to_str().unwrap()];
+        a.extend(args);
+        let o = rastertoy(&a);
+        assert_eq!(o.status.code(), Some(1));
+        assert!(stderr(&o).contains(msg), "{}", stderr(&o));
+    }
+}
+
+/// Output files: a format rastertoy cannot write is refused before the existing file is
+/// touched; a .jpg is written as JPEG; a missing folder is named; a failed write leaves
+/// neither a partial file nor a temporary one.
+#[test]
+fn outputs_never_clobber_or_leave_partial_files() {
+    let dir = tmp("outputs");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let keep = dir.join("keep.bmp");
+    std::fs::write(&keep, "precious").unwrap();
+    let o = rastertoy(&["render", "-o", keep.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("the output's extension says what to write: .png or .jpg"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(std::fs::read_to_string(&keep).unwrap(), "precious");
+    // the window's --screenshot too, before any window opens
+    let o = rastertoy(&["run", "--screenshot", keep.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("not .bmp"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&keep).unwrap(), "precious");
+    let o = rastertoy(&["render", "-o", dir.join("no/such/folder/x.png").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("does not exist"), "{}", stderr(&o));
+    if gpu().is_none() {
+        return;
+    }
+    let jpg = dir.join("shot.jpg");
+    std::fs::write(&jpg, "precious").unwrap();
+    let o = rastertoy(&["render", "--size", "64x48", "-o", jpg.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(&jpg).expect("a JPEG");
+    assert_eq!((img.width(), img.height()), (64, 48));
+    // the name is a folder: the write fails, the folder stays, no temporary file is left
+    let taken = dir.join("taken.png");
+    std::fs::create_dir_all(taken.join("inside")).unwrap();
+    let o = rastertoy(&["render", "--size", "64x48", "-o", taken.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(taken.join("inside").is_dir());
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "temporary files left: {left:?}");
+}
+
+/// A shader that takes minutes (lavapipe compiles this private array for over 5
+/// minutes) says it is still at it, and `--timeout` ends `render` with the stage named
+/// and status 124.
+#[test]
+fn render_says_what_takes_long_and_times_out() {
+    if gpu().is_none() {
+        return;
+    }
+    let slow = tmp("slow-compile.wgsl");
+    std::fs::write(
+        &slow,
+        "var<private> big: array<vec4<f32>, 1024>;\n\
+         fn fragment(in: Fragment) -> vec4<f32> { big[u32(in.pixel.x)] = vec4<f32>(1.0); return big[u32(in.pixel.y)]; }\n",
+    )
+    .unwrap();
+    let t0 = std::time::Instant::now();
+    let o = rastertoy(&[
+        "render",
+        slow.to_str().unwrap(),
+        "--size",
+        "8x8",
+        "--timeout",
+        "6",
+        "-o",
+        tmp("slow.png").to_str().unwrap(),
+    ]);
+    let took = t0.elapsed();
+    assert_eq!(o.status.code(), Some(124), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("still rendering frame 0"), "{e}");
+    assert!(e.contains("--timeout 6 s ran out while rendering frame 0"), "{e}");
+    assert!(took < std::time::Duration::from_secs(15), "took {took:?}");
+}
+
+/// The built-ins' caps in --help are what renders: each largest N renders (meshes past
+/// a binding in parts) and N + 1 is refused with the range.
+#[test]
+fn every_builtins_largest_size_renders_and_one_more_is_refused() {
+    if gpu().is_none() {
+        return;
+    }
+    let out = tmp("largest.png");
+    for (name, max) in [("sphere", 4096), ("plane", 2048), ("torus", 2048), ("icosphere", 8)] {
+        let mesh = format!("builtin:{name}:{max}");
+        let o = rastertoy(&[
+            "render",
+            "--mesh",
+            &mesh,
+            "--size",
+            "32x24",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{mesh}: {}", stderr(&o));
+        let past = format!("builtin:{name}:{}", max + 1);
+        let o = rastertoy(&[
+            "render",
+            "--mesh",
+            &past,
+            "--size",
+            "32x24",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(1), "{past}: {}", stderr(&o));
+        assert!(stderr(&o).contains(&format!("1..={max}")), "{past}: {}", stderr(&o));
+    }
+}
