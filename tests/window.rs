@@ -1,5 +1,9 @@
 //! A real window under Xvfb on lavapipe: its pixels against a headless render, and the
 //! edit-save loop as a user sees it (screenshots of the X display).
+//!
+//! Over 600 lines, and whole: each test starts one window on a display of its own, and
+//! they share the helpers of tests/x11; the faults (slow builds, huge windows) are in
+//! tests/faults.rs.
 
 mod common;
 mod x11;

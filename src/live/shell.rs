@@ -7,6 +7,9 @@
 //! presenting device, so that a fragment() that takes seconds a frame, or a driver that
 //! compiles for minutes, never holds the event loop: keys, the overlay and new saves
 //! are handled whatever the rendering device is doing.
+//!
+//! Over 600 lines, and whole: one winit `ApplicationHandler` and the surface it
+//! presents to; the logic is in the playground, the keys' codes in shell/keys.rs.
 
 mod keys;
 

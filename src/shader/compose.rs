@@ -10,6 +10,10 @@
 //! names, fragment-shader calls), blanks entry attributes on the hooks, and renames the
 //! user's declarations of WGSL's predeclared names (`fn max`), which would otherwise
 //! hide the built-ins from rastertoy's own code too.
+//!
+//! Over 600 lines, and whole: the composition and its source map are one data
+//! structure built in one pass; the token scan (lex.rs), the includes (gather.rs), the
+//! passes (passes.rs) and the messages (validate.rs, syntax.rs) are files of their own.
 
 use super::diagnostics::{Diagnostic, Severity};
 use super::gather::{gather, Gathered};
