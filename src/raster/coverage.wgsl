@@ -197,7 +197,7 @@ fn corners_of(r: Rect) -> array<vec2<i32>, 4> {
 }
 
 fn tile_index(tile: vec2<u32>) -> u32 {
-    return tile.y * params.tile_columns + tile.x;
+    return tile.y * rt_tile_columns(params.width) + tile.x;
 }
 
 const TILE: u32 = RT_TILE;

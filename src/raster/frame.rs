@@ -107,7 +107,6 @@ impl Renderer {
             crop_y: crop.origin.1,
             full_width: crop.full.0,
             full_height: crop.full.1,
-            tile_columns: Target::tile_columns(w),
             touched_base: Target::touched_base(w, h),
             output_pitch: Target::output_pitch(w),
             triangle_count: mesh.triangle_count,

@@ -320,7 +320,9 @@ pub const RECORD_WORDS: u32 = 16;
 pub const TILE: u32 = 16;
 /// Side of a resolve block in pixels: the 8×8 blocks the resolve classifies and shades
 /// (one workgroup of BLOCK×BLOCK threads each), and the workgroups of the pixel passes.
-pub const BLOCK: u32 = 8;
+/// A power of two: WGSL steps through a block with a mask and a shift.
+pub const BLOCK_BITS: u32 = 3;
+pub const BLOCK: u32 = 1 << BLOCK_BITS;
 /// Sub-pixel bits of snapped screen positions (1/256 pixel, as Direct3D and most Vulkan
 /// drivers).
 pub const SUBPIXEL_BITS: u32 = 8;
@@ -387,10 +389,16 @@ pub fn wgsl_constants() -> String {
     constant("RT_DISPATCH_ROW".into(), DISPATCH_ROW);
     constant("RT_TILE".into(), TILE);
     constant("RT_BLOCK".into(), BLOCK);
+    constant("RT_BLOCK_BITS".into(), BLOCK_BITS);
+    constant("RT_BLOCK_PIXELS".into(), BLOCK * BLOCK);
     constant("RT_SUBPIXEL_BITS".into(), SUBPIXEL_BITS);
     constant("RT_CLEAR_RUN".into(), CLEAR_RUN);
     constant("RT_RECORD_WORDS".into(), RECORD_WORDS);
     s.push_str(&format!("const RT_SUBPIXEL: i32 = {SUBPIXEL};\n"));
+    // the twin of Target::tile_columns; computed where it is used, not read from
+    // RtParams: in the setup's walk of small triangles, a uniform read here made
+    // 99k triangles at 512×512 1.6× slower on lavapipe (alternating runs)
+    s.push_str("fn rt_tile_columns(width: u32) -> u32 {\n    return (width + RT_TILE - 1u) / RT_TILE;\n}\n");
     s.push_str(&format!("const RT_GUARD: f32 = {GUARD:?};\n"));
     s
 }

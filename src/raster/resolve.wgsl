@@ -23,12 +23,12 @@ fn rt_resolve_classify(@builtin(global_invocation_id) gid: vec3<u32>) {
     var covered = rt_params.view == RT_VIEW_OVERDRAW || !rt_tuned(RT_TUNE_RESOLVE_SKIP);
     // a 16×16 tile that no triangle drew into holds no key: its keys go unread
     let tile = origin / RT_TILE;
-    let marks = rt_params.touched_base + tile.y * rt_params.tile_columns + tile.x;
+    let marks = rt_params.touched_base + tile.y * rt_tile_columns(rt_params.width) + tile.x;
     let touched = !rt_tuned(RT_TUNE_TOUCHED_TILES) || rt_blocks[marks] != 0u;
-    // a step a pixel and a mask, not a division by the block's width (lavapipe divides
-    // lane by lane; RT_BLOCK is a power of two, so % and / are a mask and a shift)
-    for (var i = 0u; i < RT_BLOCK * RT_BLOCK && touched; i++) {
-        let q = vec2<u32>(i % RT_BLOCK, i / RT_BLOCK);
+    // a step a pixel, a mask and a shift, not a division by the block's width (lavapipe
+    // divides lane by lane)
+    for (var i = 0u; i < RT_BLOCK_PIXELS && touched; i++) {
+        let q = vec2<u32>(i & (RT_BLOCK - 1u), i >> RT_BLOCK_BITS);
         let p = origin + q;
         covered = covered || (all(q < size) && !rt_is_empty(rt_visibility[p.y * rt_params.width + p.x]));
     }
@@ -36,8 +36,8 @@ fn rt_resolve_classify(@builtin(global_invocation_id) gid: vec3<u32>) {
         let slot = atomicAdd(&rt_block_count[0], 1u);
         rt_blocks[slot] = gid.x | (gid.y << 16u);
     } else {
-        for (var i = 0u; i < RT_BLOCK * RT_BLOCK; i++) {
-            let q = vec2<u32>(i % RT_BLOCK, i / RT_BLOCK);
+        for (var i = 0u; i < RT_BLOCK_PIXELS; i++) {
+            let q = vec2<u32>(i & (RT_BLOCK - 1u), i >> RT_BLOCK_BITS);
             let p = origin + q;
             if all(q < size) {
                 let pixel = vec2<f32>(p) + vec2<f32>(0.5);

@@ -386,7 +386,7 @@ impl Target {
         blocks(width, height).div_ceil(64) * 64
     }
 
-    /// The 16×16 tiles a row (`RtParams.tile_columns`).
+    /// The 16×16 tiles a row (`rt_tile_columns` in WGSL, generated in options.rs).
     pub fn tile_columns(width: u32) -> u32 {
         width.div_ceil(TILE)
     }

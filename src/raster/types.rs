@@ -27,10 +27,10 @@ pub struct RtParams {
     pub crop_y: u32,
     pub full_width: u32,
     pub full_height: u32,
-    pub tile_columns: u32,
     pub touched_base: u32,
     pub output_pitch: u32,
     pub _pad0: u32,
+    pub _pad1: u32,
 }
 
 /// `RtVertexIn`: one mesh vertex as uploaded.
@@ -173,10 +173,10 @@ mod tests {
                 crop_y,
                 full_width,
                 full_height,
-                tile_columns,
                 touched_base,
                 output_pitch,
-                _pad0
+                _pad0,
+                _pad1
             ]
         );
         check!(types, RtVertexIn, "RtVertexIn", [position, normal, uv, color]);

@@ -37,13 +37,12 @@ struct RtParams {
     crop_y: u32,
     full_width: u32,
     full_height: u32,
-    // the target's 16×16 tiles a row (the index of a tile's hi-z bound and touched mark)
-    tile_columns: u32,
     // the word of the resolve's block list where the touched marks start (Target::touched_base)
     touched_base: u32,
     // words a row of the output words take (Target::output_pitch)
     output_pitch: u32,
     _pad0: u32,
+    _pad1: u32,
 }
 
 // The whole image's size: the target's, or a tiled poster's.
