@@ -13,13 +13,15 @@
 //! - [`testing`]: render tests of your own shaders against golden images;
 //! - [`sequence`]: frame ranges, output names and the encoders of `render`;
 //! - [`shard`]: one machine's part of a job array;
-//! - [`process`]: ending the process at once, and a watchdog over a command's stages.
+//! - [`process`]: ending the process at once, and a watchdog over a command's stages;
+//! - [`memory`]: how much more memory this process may take, under every limit.
 
 pub mod args;
 pub mod bench;
 pub mod gpu;
 pub mod input;
 pub mod live;
+pub mod memory;
 pub mod process;
 pub mod raster;
 pub mod scene;

@@ -176,6 +176,7 @@ impl SessionSpec {
     pub fn load(&self) -> Result<Loaded, SessionError> {
         let user = self.user_shader()?;
         let mut mesh = Mesh::load_with_normals(&self.mesh, self.normals)?;
+        say_once(&mesh.notes);
         let mut textures = self
             .textures
             .iter()
@@ -188,6 +189,19 @@ impl SessionSpec {
             }
         }
         Ok(Loaded { user, mesh, textures })
+    }
+}
+
+/// Says each of `notes` (a mesh's: what of the file is not drawn) on stderr, once a
+/// process: a test suite opens the same mesh for many cases.
+fn say_once(notes: &[String]) {
+    static SAID: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
+    let mut said = SAID.lock().unwrap_or_else(|e| e.into_inner());
+    for n in notes {
+        if !said.contains(n) {
+            eprintln!("note: {n}");
+            said.push(n.clone());
+        }
     }
 }
 
@@ -420,16 +434,12 @@ fn poster_plan(
         .map_err(|e| SessionError::Options(format!("a tile of {}×{} does not fit: {e}", plan.piece.0, plan.piece.1)))?;
     // the image, the one before it being written, and an encoding
     let needed = plan.image_bytes() * 3;
-    if let Some(free) = raster::poster::available_memory() {
-        if needed > free {
-            return Err(SessionError::Options(format!(
-                "a {w}×{h} poster needs about {} MiB of memory (the image, the one before it being written, and an \
-                 encoding), and this machine has {} MiB free",
-                needed >> 20,
-                free >> 20
-            )));
-        }
-    }
+    crate::memory::check(
+        &format!("a {w}×{h} poster (the image, the one before it being written, and an encoding)"),
+        needed,
+        1.0,
+    )
+    .map_err(SessionError::Options)?;
     Ok(Some(plan))
 }
 

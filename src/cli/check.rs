@@ -1,14 +1,19 @@
-//! `rastertoy check`: validate shader files, as `render` would, without rendering.
+//! `rastertoy check`: validate shader files and meshes, as `render` would, without
+//! rendering.
 
-use rastertoy::{Gpu, UserShader};
-use std::path::PathBuf;
+use rastertoy::shader::diagnostics::Severity;
+use rastertoy::{Diagnostic, Gpu, Mesh, UserShader};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
 pub struct CheckArgs {
-    /// Shader files to validate
-    #[arg(required = true)]
+    /// Shader files to validate (a .obj, .gltf or .glb is checked as a mesh)
+    #[arg(required_unless_present = "mesh")]
     pub files: Vec<PathBuf>,
+    /// A mesh to check as render would load it, without rendering (OBJ or glTF; repeatable)
+    #[arg(long, value_name = "FILE")]
+    pub mesh: Vec<PathBuf>,
     /// Output format: text (codespan-style, on stderr) or json (an array of diagnostics on stdout)
     #[arg(long, value_enum, default_value = "text")]
     pub format: Format,
@@ -28,15 +33,38 @@ pub fn check(args: CheckArgs) -> ExitCode {
     };
     let mut ok = true;
     let mut all = Vec::new();
-    for f in &args.files {
+    let is_mesh = |f: &Path| {
+        f.extension()
+            .is_some_and(|e| ["obj", "gltf", "glb"].iter().any(|m| e.eq_ignore_ascii_case(m)))
+    };
+    let (meshes, shaders): (Vec<&PathBuf>, Vec<&PathBuf>) = args.files.iter().partition(|f| is_mesh(f));
+    for f in args.mesh.iter().chain(meshes) {
+        let diagnostics = match check_mesh(f) {
+            Ok(said) => {
+                if args.format == Format::Text {
+                    println!("{said}");
+                }
+                Vec::new()
+            }
+            Err(d) => {
+                ok = false;
+                vec![d]
+            }
+        };
+        match args.format {
+            Format::Text => rastertoy::shader::diagnostics::eprint_all(&diagnostics),
+            Format::Json => all.extend(diagnostics.iter().map(|d| d.json())),
+        }
+    }
+    for f in shaders {
         let result = UserShader::load(f)
             .map_err(|d| vec![d])
             .and_then(|u| rastertoy::compose(&u, caps));
         // what render would refuse too: the file's `// rastertoy:` lines
         let result = result.and_then(|m| match super::check_default_lines(f) {
             Ok(()) => Ok(m),
-            Err(e) => Err(vec![rastertoy::Diagnostic::file_level(
-                rastertoy::shader::diagnostics::Severity::Error,
+            Err(e) => Err(vec![Diagnostic::file_level(
+                Severity::Error,
                 e,
                 &f.display().to_string(),
             )]),
@@ -66,4 +94,23 @@ pub fn check(args: CheckArgs) -> ExitCode {
     } else {
         ExitCode::from(1)
     }
+}
+
+/// A mesh as `render` would load it: "m.gltf: ok, 12 triangles and 24 vertices" and
+/// what the loader says of the file, or the error.
+fn check_mesh(f: &Path) -> Result<String, Diagnostic> {
+    let name = f.display().to_string();
+    let mesh = Mesh::load(&name).map_err(|e| Diagnostic::file_level(Severity::Error, e.to_string(), &name))?;
+    let mut said = format!(
+        "{name}: ok, {} and {}",
+        rastertoy::plural(mesh.triangle_count() as u64, "triangle"),
+        match mesh.positions.len() {
+            1 => "1 vertex".to_string(),
+            n => format!("{n} vertices"),
+        }
+    );
+    for n in &mesh.notes {
+        said.push_str(&format!("\nnote: {n}"));
+    }
+    Ok(said)
 }

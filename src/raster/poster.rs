@@ -70,20 +70,6 @@ impl PosterPlan {
     }
 }
 
-/// Memory the machine has free now (`MemAvailable`), if it says.
-pub fn available_memory() -> Option<u64> {
-    let meminfo = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let kb: u64 = meminfo
-        .lines()
-        .find_map(|l| l.strip_prefix("MemAvailable:"))?
-        .trim()
-        .trim_end_matches("kB")
-        .trim()
-        .parse()
-        .ok()?;
-    Some(kb << 10)
-}
-
 /// Renders `frame` (one panel, `opts`) as `plan`'s pieces and puts them together.
 pub fn render_in_pieces(
     renderer: &mut Renderer,

@@ -7,7 +7,6 @@ use super::types::{Globals, RtParams, RtVertexIn, RtVertexRecord};
 use crate::gpu::{Gpu, GpuError};
 use crate::scene::texture::TextureData;
 use crate::scene::Mesh;
-use wgpu::util::DeviceExt;
 
 pub(super) const STORAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE
     .union(wgpu::BufferUsages::COPY_DST)
@@ -78,21 +77,21 @@ pub fn mesh_memory(vertices: usize, triangles: usize) -> u64 {
 }
 
 /// The GPU memory a mesh may take, when it can be known: `RASTERTOY_GPU_MEMORY_MB`, or on
-/// a CPU adapter (lavapipe, whose memory is the machine's) half the memory available.
-pub fn mesh_memory_budget(gpu: &Gpu) -> Option<(u64, &'static str)> {
+/// a CPU adapter (lavapipe, whose memory is the process's) half of what this process may
+/// still allocate (the machine's memory, `ulimit -v` and the cgroup's limit:
+/// [`crate::memory::available`]).
+pub fn mesh_memory_budget(gpu: &Gpu) -> Option<(u64, String)> {
     if let Some(mb) = std::env::var("RASTERTOY_GPU_MEMORY_MB")
         .ok()
         .and_then(|v| v.trim().parse::<u64>().ok())
     {
-        return Some((mb << 20, "RASTERTOY_GPU_MEMORY_MB"));
+        return Some((mb << 20, "RASTERTOY_GPU_MEMORY_MB".into()));
     }
     if gpu.info.device_type != wgpu::DeviceType::Cpu {
         return None;
     }
-    Some((
-        super::poster::available_memory()? / 2,
-        "half the memory this machine has available (a CPU adapter's is the machine's)",
-    ))
+    let (allowed, words) = crate::memory::allowance(0.5)?;
+    Some((allowed, format!("{words}, as a CPU adapter's memory is the process's")))
 }
 
 /// Whether a mesh of `vertices` and `triangles` fits this device: 32-bit triangle ids,
@@ -112,6 +111,15 @@ pub fn mesh_fits(gpu: &Gpu, vertices: usize, triangles: usize) -> Result<(), Gpu
         });
     }
     let needed = mesh_memory(vertices, triangles);
+    // the upload passes through this process's memory on every adapter
+    let upload = vertices as u64 * std::mem::size_of::<RtVertexIn>() as u64 + triangles as u64 * 12;
+    if let Some((_, words)) = crate::memory::allowance(0.5).filter(|(a, _)| upload > *a) {
+        return Err(GpuError::Limit {
+            what: mesh,
+            needed: format!("{} MiB of this process's memory to upload", upload.div_ceil(1 << 20)),
+            limit: words,
+        });
+    }
     if let Some((budget, why)) = mesh_memory_budget(gpu) {
         if needed > budget {
             return Err(GpuError::Limit {
@@ -276,18 +284,17 @@ impl MeshBuffers {
             }
             let out_size = verts.len() as u64 * std::mem::size_of::<RtVertexRecord>() as u64;
             let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
+            // created, then written through the queue: wgpu's create_buffer_init panics
+            // when the allocation fails (a process under `ulimit -v`), and this is an error
+            let filled = |label: &str, bytes: &[u8]| {
+                let b = buffer(device, label, bytes.len() as u64, STORAGE);
+                gpu.queue.write_buffer(&b, 0, bytes);
+                b
+            };
             let part = gpu.scoped("uploading the mesh", || MeshPart {
-                vertex_in: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("mesh.vertices"),
-                    contents: bytemuck::cast_slice(&verts),
-                    usage: STORAGE,
-                }),
+                vertex_in: filled("mesh.vertices", bytemuck::cast_slice(&verts)),
                 vertex_out: buffer(device, "mesh.vertex_records", out_size, STORAGE),
-                indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("mesh.indices"),
-                    contents: bytemuck::cast_slice(&indices),
-                    usage: STORAGE,
-                }),
+                indices: filled("mesh.indices", bytemuck::cast_slice(&indices)),
                 deferred: buffer(device, "mesh.deferred", (indices.len() / 3 * 4) as u64, STORAGE),
                 vertex_count: vertices.len() as u32,
                 triangle_count: triangles.len() as u32,

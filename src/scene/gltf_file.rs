@@ -3,19 +3,29 @@
 //! applied, in node and primitive order (the triangle ids), with positions, normals,
 //! uv0, vertex colours and the first base-colour texture.
 
+use super::gltf_check as check;
 use super::mesh::{Mesh, MeshError};
 use super::texture::TextureData;
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 struct Builder<'a> {
     buffers: &'a [::gltf::buffer::Data],
-    base: Option<&'a Path>,
     mesh: Mesh,
     /// some primitive had no NORMAL: the mesh's normals are averaged face normals
     missing_normals: bool,
     /// the first base-colour texture's image index
     texture: Option<usize>,
+    /// what to say once about the file (see `Mesh::notes`)
+    notes: Vec<String>,
+}
+
+impl Builder<'_> {
+    fn note(&mut self, note: String) {
+        if !self.notes.contains(&note) {
+            self.notes.push(note);
+        }
+    }
 }
 
 pub(super) fn load_gltf(path: &Path) -> Result<Mesh, MeshError> {
@@ -26,83 +36,88 @@ pub(super) fn load_gltf(path: &Path) -> Result<Mesh, MeshError> {
     };
     let bytes =
         crate::input::read_capped(path, "mesh", crate::input::MAX_MESH_BYTES).map_err(|e| err(e.to_string()))?;
-    let gltf = ::gltf::Gltf::from_slice(&bytes).map_err(|e| {
-        // an extension the file requires fails validation: say which, and what to do
-        let required = ::gltf::Gltf::from_slice_without_validation(&bytes)
-            .ok()
-            .and_then(|g| g.document.extensions_required().next().map(str::to_string));
-        match required {
-            Some(ext) if e.to_string().contains(&ext) => {
-                let why = match ext.as_str() {
-                    "KHR_draco_mesh_compression" => ": its meshes are Draco-compressed; export them without Draco",
-                    "EXT_meshopt_compression" => ": its buffers are meshopt-compressed; export them without it",
-                    _ => "",
-                };
-                err(format!(
-                    "it requires the extension {ext}, which rastertoy does not read{why} ({e})"
-                ))
-            }
-            _ => err(format!("not a readable glTF 2.0 file: {e}")),
-        }
-    })?;
+    let parts = check::split(&bytes).map_err(|e| err(format!("not a readable glTF 2.0 file: {e}")))?;
+    let (json, dropped) = check::prepare_json(parts.json).map_err(err)?;
+    let required: Vec<String> = json
+        .get("extensionsRequired")
+        .and_then(|e| e.as_array())
+        .map(|a| a.iter().filter_map(|v| v.as_str().map(str::to_string)).collect())
+        .unwrap_or_default();
+    let document = serde_json::from_value::<::gltf::json::Root>(json)
+        .map_err(|e| err(format!("not a readable glTF 2.0 file: {e}")))
+        .and_then(|root| {
+            ::gltf::Document::from_json(root).map_err(|e| {
+                // an extension the file requires fails validation: say which, and what to do
+                match required.iter().find(|ext| e.to_string().contains(ext.as_str())) {
+                    Some(ext) => {
+                        let why = match ext.as_str() {
+                            "KHR_draco_mesh_compression" => {
+                                ": its meshes are Draco-compressed; export them without Draco"
+                            }
+                            "EXT_meshopt_compression" => ": its buffers are meshopt-compressed; export them without it",
+                            _ => "",
+                        };
+                        err(format!(
+                            "it requires the extension {ext}, which rastertoy does not read{why} ({e})"
+                        ))
+                    }
+                    None => err(format!("not a readable glTF 2.0 file: {e}")),
+                }
+            })
+        })?;
     let base = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    let buffers = read_buffers(&gltf, base).map_err(err)?;
-    let scene = gltf
-        .document
+    let mut sources = vec![path.to_path_buf()];
+    let buffers = read_buffers(&document, parts.bin, base, &mut sources).map_err(err)?;
+    let scene = document
         .default_scene()
-        .or_else(|| gltf.document.scenes().next())
+        .or_else(|| document.scenes().next())
         .ok_or_else(|| err("it has no scene".into()))?;
+    let nodes = check::scene_nodes(&scene, document.nodes().len()).map_err(err)?;
+    check_size(&nodes).map_err(err)?;
     let mut b = Builder {
         buffers: &buffers,
-        base: Some(base),
         mesh: Mesh::default(),
         missing_normals: false,
         texture: None,
+        notes: dropped
+            .iter()
+            .map(|d| format!("its {d} are not played: the meshes are drawn at rest"))
+            .collect(),
     };
-    for node in scene.nodes() {
-        b.visit(&node, Mat4::IDENTITY).map_err(err)?;
+    for (node, world) in &nodes {
+        b.node(node, *world).map_err(err)?;
     }
     let mut mesh = b.mesh;
     if mesh.indices.is_empty() {
         return Err(MeshError::Empty { path: name });
     }
-    mesh.sources = vec![path.to_path_buf()];
-    for buffer in gltf.document.buffers() {
-        if let ::gltf::buffer::Source::Uri(uri) = buffer.source() {
-            if !uri.starts_with("data:") {
-                mesh.sources.push(base.join(percent_decoded(uri)));
-            }
-        }
-    }
     if let Some(index) = b.texture {
-        let image = gltf
-            .document
+        let image = document
             .images()
             .nth(index)
             .ok_or_else(|| err("a texture names no image".into()))?;
-        if let ::gltf::image::Source::Uri { uri, .. } = image.source() {
-            if !uri.starts_with("data:") {
-                mesh.sources.push(base.join(percent_decoded(uri)));
-            }
-        }
         mesh.texture = Some(match image.source() {
             // a file beside it: through the guarded reader
             ::gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => {
-                let path = base.join(percent_decoded(uri));
+                let path = check::local_file(base, uri, &format!("image {index}")).map_err(err)?;
+                sources.push(path.clone());
                 let bytes = crate::input::read_capped(&path, "texture", crate::input::MAX_IMAGE_BYTES)
                     .map_err(|e| err(e.to_string()))?;
                 TextureData::decode(&path.display().to_string(), bytes).map_err(|e| err(e.to_string()))?
             }
             source => {
-                let data = ::gltf::image::Data::from_source(source, b.base, &buffers)
+                // a data URI or a buffer view: no file is read (file URIs are the arm above)
+                let data = ::gltf::image::Data::from_source(source, Some(base), &buffers)
                     .map_err(|e| err(format!("its base-colour texture (image {index}): {e}")))?;
                 to_rgba(&format!("{name} image {index}"), &data).map_err(err)?
             }
         });
     }
+    mesh.sources = sources;
+    mesh.notes = b.notes.iter().map(|n| format!("{name}: {n}")).collect();
     if b.missing_normals {
         mesh.recompute_normals(Default::default());
         mesh.normals_from_file = false;
@@ -112,21 +127,58 @@ pub(super) fn load_gltf(path: &Path) -> Result<Mesh, MeshError> {
     Ok(mesh)
 }
 
-/// The file's buffers: files beside it through the guarded reader (a regular file, capped
-/// as a mesh is), data URIs and a .glb's binary chunk decoded in memory.
-fn read_buffers(gltf: &::gltf::Gltf, base: &Path) -> Result<Vec<::gltf::buffer::Data>, String> {
-    let mut blob = gltf.blob.clone();
+/// The scene's vertices and triangles, every instance of a mesh counted, within the
+/// triangle ids' 32 bits and the memory this process may still take, before anything
+/// is copied.
+fn check_size(nodes: &[(::gltf::Node, glam::Mat4)]) -> Result<(), String> {
+    let (mut vertices, mut triangles) = (0u64, 0u64);
+    for (node, _) in nodes {
+        for prim in node.mesh().iter().flat_map(|m| m.primitives()) {
+            let (v, t) = check::primitive_size(&prim);
+            vertices += v;
+            triangles += t;
+        }
+    }
+    if triangles >= (u32::MAX / 3) as u64 {
+        return Err(format!(
+            "its scene has {triangles} triangles (meshes counted once a node that draws them), past the {} that \
+             32-bit triangle ids allow",
+            u32::MAX / 3
+        ));
+    }
+    // the copy here, and the two the renderer makes of it on the way to the GPU
+    let bytes = vertices * (std::mem::size_of::<[f32; 12]>() as u64 + 2 * 64) + triangles * 3 * 12;
+    crate::memory::check(
+        &format!(
+            "its scene of {vertices} vertices and {triangles} triangles (meshes counted once a node that draws them)"
+        ),
+        bytes,
+        0.5,
+    )
+}
+
+/// The file's buffers: files beside it through the guarded reader (a regular file inside
+/// the model's folder, capped as a mesh is; each added to `sources`), data URIs and a
+/// .glb's binary chunk decoded in memory.
+fn read_buffers(
+    document: &::gltf::Document,
+    blob: Option<&[u8]>,
+    base: &Path,
+    sources: &mut Vec<PathBuf>,
+) -> Result<Vec<::gltf::buffer::Data>, String> {
+    let mut blob = blob.map(<[u8]>::to_vec);
     let mut out = Vec::new();
-    for buffer in gltf.document.buffers() {
+    for buffer in document.buffers() {
         let data = match buffer.source() {
             ::gltf::buffer::Source::Uri(uri) if !uri.starts_with("data:") => {
-                let path = base.join(percent_decoded(uri));
+                let path = check::local_file(base, uri, &format!("buffer {}", buffer.index()))?;
+                sources.push(path.clone());
                 ::gltf::buffer::Data(
                     crate::input::read_capped(&path, "mesh buffer", crate::input::MAX_MESH_BYTES)
                         .map_err(|e| e.to_string())?,
                 )
             }
-            source => ::gltf::buffer::Data::from_source_and_blob(source, Some(base), &mut blob)
+            source => ::gltf::buffer::Data::from_source_and_blob(source, None, &mut blob)
                 .map_err(|e| format!("buffer {}: {e}", buffer.index()))?,
         };
         if data.len() < buffer.length() {
@@ -142,42 +194,19 @@ fn read_buffers(gltf: &::gltf::Gltf, base: &Path) -> Result<Vec<::gltf::buffer::
     Ok(out)
 }
 
-/// A relative URI's path, its %XX escapes decoded.
-fn percent_decoded(uri: &str) -> String {
-    let bytes = uri.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        let hex = |b: u8| (b as char).to_digit(16);
-        match (
-            bytes[i],
-            bytes.get(i + 1).copied().and_then(hex),
-            bytes.get(i + 2).copied().and_then(hex),
-        ) {
-            (b'%', Some(h), Some(l)) => {
-                out.push((h * 16 + l) as u8);
-                i += 3;
-            }
-            (b, _, _) => {
-                out.push(b);
-                i += 1;
-            }
-        }
-    }
-    String::from_utf8_lossy(&out).into_owned()
-}
-
 impl Builder<'_> {
-    fn visit(&mut self, node: &::gltf::Node, parent: Mat4) -> Result<(), String> {
-        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
-        if let Some(m) = node.mesh() {
-            for prim in m.primitives() {
-                self.primitive(&prim, world)
-                    .map_err(|e| format!("mesh {} primitive {}: {e}", m.index(), prim.index()))?;
-            }
+    /// The primitives of `node`'s mesh at `world`; skins and morph targets are drawn at rest.
+    fn node(&mut self, node: &::gltf::Node, world: Mat4) -> Result<(), String> {
+        let Some(m) = node.mesh() else { return Ok(()) };
+        if node.skin().is_some() {
+            self.note("its skins are not applied: the meshes are drawn in their bind pose".into());
         }
-        for child in node.children() {
-            self.visit(&child, world)?;
+        for prim in m.primitives() {
+            if prim.morph_targets().next().is_some() {
+                self.note("its morph targets are not applied: the meshes are drawn at rest".into());
+            }
+            self.primitive(&prim, world)
+                .map_err(|e| format!("mesh {} primitive {}: {e}", m.index(), prim.index()))?;
         }
         Ok(())
     }
@@ -190,46 +219,78 @@ impl Builder<'_> {
                 "it is drawn as {mode:?}: rastertoy draws triangles, not points or lines"
             ));
         }
-        if prim.attributes().any(|(_, a)| a.sparse().is_some()) || prim.indices().is_some_and(|a| a.sparse().is_some())
-        {
-            return Err("it uses a sparse accessor, which rastertoy does not read".into());
-        }
         use ::gltf::Semantic;
+        // every accessor this reads is checked before the crate's readers touch it
+        let buffer_len = |b: usize| self.buffers.get(b).map_or(0, |d| d.len());
+        let Some(position) = prim.get(&Semantic::Positions) else {
+            return Err("it has no POSITION attribute".into());
+        };
+        check::check_accessor(&position, "POSITION", buffer_len)?;
+        let n = position.count();
+        // the uv set the base-colour texture reads (TEXCOORD_n, n its texCoord)
+        let texture = prim.material().pbr_metallic_roughness().base_color_texture();
+        let mut uv_set = texture.as_ref().map_or(0, |t| t.tex_coord());
+        if uv_set != 0 && prim.get(&Semantic::TexCoords(uv_set)).is_none() {
+            self.note(format!(
+                "its base-colour texture reads TEXCOORD_{uv_set}, which a primitive does not have: it gets \
+                 TEXCOORD_0"
+            ));
+            uv_set = 0;
+        }
+        let attributes = [
+            ("NORMAL", Semantic::Normals),
+            ("TEXCOORD", Semantic::TexCoords(uv_set)),
+            ("COLOR", Semantic::Colors(0)),
+        ];
+        for (what, semantic) in &attributes {
+            if let Some(acc) = prim.get(semantic) {
+                check::check_accessor(&acc, what, buffer_len)?;
+                // every attribute has one value a vertex
+                if acc.count() != n {
+                    return Err(format!("its {what} has {} values for {n} positions", acc.count()));
+                }
+            }
+        }
+        if let Some(indices) = prim.indices() {
+            check::check_accessor(&indices, "indices", buffer_len)?;
+        }
+        if n == 0 {
+            return Ok(());
+        }
         let reader = prim.reader(|b| self.buffers.get(b.index()).map(|d| &d.0[..]));
-        // an accessor the file names, which the reader cannot read: it does not fit its buffer
-        let unreadable = |what: &str| format!("its {what} accessor does not fit the buffer it points into");
-        let positions: Vec<Vec3> = match reader.read_positions() {
-            Some(p) => p.map(|p| world.transform_point3(Vec3::from(p))).collect(),
-            None if prim.get(&Semantic::Positions).is_some() => return Err(unreadable("POSITION")),
-            None => return Err("it has no POSITION attribute".into()),
-        };
-        let n = positions.len();
-        // every attribute has one value a vertex
-        let check = |what: &str, semantic: Semantic, len: Option<usize>| match len {
-            None if prim.get(&semantic).is_some() => Err(unreadable(what)),
-            Some(k) if k != n => Err(format!("its {what} has {k} values for {n} positions")),
-            _ => Ok(()),
-        };
+        let unreadable = |what: &str| format!("its {what} accessor could not be read");
+        let positions: Vec<Vec3> = reader
+            .read_positions()
+            .ok_or_else(|| unreadable("POSITION"))?
+            .map(|p| world.transform_point3(Vec3::from(p)))
+            .collect();
         let normal_matrix = Mat3::from_mat4(world).inverse().transpose();
         let normals: Option<Vec<Vec3>> = reader.read_normals().map(|it| {
             it.map(|v| (normal_matrix * Vec3::from(v)).normalize_or_zero())
                 .collect()
         });
         let uvs: Option<Vec<Vec2>> = reader
-            .read_tex_coords(0)
+            .read_tex_coords(uv_set)
             .map(|t| t.into_f32().map(Vec2::from).collect());
         let colors: Option<Vec<Vec4>> = reader
             .read_colors(0)
             .map(|c| c.into_rgba_f32().map(Vec4::from).collect());
-        check("NORMAL", Semantic::Normals, normals.as_ref().map(Vec::len))?;
-        check("TEXCOORD_0", Semantic::TexCoords(0), uvs.as_ref().map(Vec::len))?;
-        check("COLOR_0", Semantic::Colors(0), colors.as_ref().map(Vec::len))?;
         let factor = Vec4::from(prim.material().pbr_metallic_roughness().base_color_factor());
         let order: Vec<u32> = match reader.read_indices() {
             Some(i) => i.into_u32().collect(),
             None if prim.indices().is_some() => return Err(unreadable("index")),
             None => (0..n as u32).collect(),
         };
+        if [
+            &normals.as_ref().map(Vec::len),
+            &uvs.as_ref().map(Vec::len),
+            &colors.as_ref().map(Vec::len),
+        ]
+        .iter()
+        .any(|l| l.is_some_and(|l| l != n))
+        {
+            return Err(unreadable("attribute"));
+        }
         let mut triangles: Vec<[u32; 3]> = match mode {
             Mode::TriangleStrip => (2..order.len())
                 .map(|i| {
@@ -256,11 +317,7 @@ impl Builder<'_> {
             self.missing_normals = true;
         }
         if self.texture.is_none() {
-            self.texture = prim
-                .material()
-                .pbr_metallic_roughness()
-                .base_color_texture()
-                .map(|t| t.texture().source().index());
+            self.texture = texture.map(|t| t.texture().source().index());
         }
         let m = &mut self.mesh;
         let base = m.positions.len() as u32;

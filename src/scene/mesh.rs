@@ -20,6 +20,9 @@ pub struct Mesh {
     pub texture: Option<super::texture::TextureData>,
     /// the files it was read from (a glTF's buffers and images too), for hot reload
     pub sources: Vec<std::path::PathBuf>,
+    /// what the loader says once about the file: what of it is not drawn (a glTF's
+    /// skins, morph targets, animations), and what stands in
+    pub notes: Vec<String>,
 }
 
 /// How face normals are weighted when vertex normals are averaged.
@@ -93,7 +96,15 @@ pub enum MeshError {
     UnknownBuiltin(String),
     #[error("built-in mesh {name}: {message}")]
     BadBuiltin { name: String, message: String },
+    /// A vertex that no picture can hold: not a number, infinite, or so far out that
+    /// 32-bit floats cannot frame or project it.
+    #[error("{path}: {message}")]
+    Coordinates { path: String, message: String },
 }
+
+/// The largest coordinate a vertex may have: past it, the framing camera's distance and
+/// the projection overflow 32-bit floats.
+pub const MAX_COORDINATE: f32 = 1e18;
 
 impl Mesh {
     pub fn triangle_count(&self) -> usize {
@@ -125,15 +136,51 @@ impl Mesh {
 
     /// Loads `builtin:…`, a glTF 2.0 file (`.gltf`, `.glb`) or an OBJ file.
     pub fn load(spec: &str) -> Result<Mesh, MeshError> {
-        if let Some(name) = spec.strip_prefix("builtin:") {
-            super::builtin::builtin(name)
+        let mesh = if let Some(name) = spec.strip_prefix("builtin:") {
+            super::builtin::builtin(name)?
         } else if super::gltf_file::is_gltf(Path::new(spec)) {
-            super::gltf_file::load_gltf(Path::new(spec))
+            super::gltf_file::load_gltf(Path::new(spec))?
         } else {
             let mut mesh = super::obj::load_obj(Path::new(spec))?;
             mesh.sources = vec![Path::new(spec).to_path_buf()];
-            Ok(mesh)
-        }
+            mesh
+        };
+        mesh.check_coordinates(spec)?;
+        Ok(mesh)
+    }
+
+    /// Every vertex a triangle uses is a finite number within [`MAX_COORDINATE`]: the
+    /// error names the first that is not, and the mesh's bounds.
+    pub fn check_coordinates(&self, name: &str) -> Result<(), MeshError> {
+        let used = self.indices.iter().flatten().map(|&i| i as usize);
+        let Some(bad) = used.clone().find(|&i| {
+            self.positions
+                .get(i)
+                .is_some_and(|p| !p.is_finite() || p.abs().max_element() > MAX_COORDINATE)
+        }) else {
+            return Ok(());
+        };
+        let p = self.positions[bad];
+        let message = if !p.is_finite() {
+            format!(
+                "vertex {bad} is at ({}, {}, {}): a vertex must be a finite number",
+                p.x, p.y, p.z
+            )
+        } else {
+            let (lo, hi) = used.fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), i| {
+                let q = self.positions[i];
+                (lo.min(q), hi.max(q))
+            });
+            format!(
+                "its bounds run from ({}, {}, {}) to ({}, {}, {}): vertex {bad} is past ±{MAX_COORDINATE:e}, too far \
+                 out for 32-bit floats to frame or project (scale the mesh down)",
+                lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
+            )
+        };
+        Err(MeshError::Coordinates {
+            path: name.to_string(),
+            message,
+        })
     }
 
     /// Centre and radius of the bounding sphere: the box centre and the farthest vertex.

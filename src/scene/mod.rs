@@ -2,6 +2,7 @@
 
 mod builtin;
 pub mod camera;
+mod gltf_check;
 mod gltf_file;
 pub use gltf_file::is_gltf;
 pub mod mesh;
