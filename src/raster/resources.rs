@@ -80,7 +80,7 @@ pub fn mesh_memory(vertices: usize, triangles: usize) -> u64 {
 /// a CPU adapter (lavapipe, whose memory is the process's) half of what this process may
 /// still allocate (the machine's memory, `ulimit -v` and the cgroup's limit:
 /// [`crate::memory::available`]).
-pub fn mesh_memory_budget(gpu: &Gpu) -> Option<(u64, String)> {
+pub fn gpu_memory_budget(gpu: &Gpu) -> Option<(u64, String)> {
     if let Some(mb) = std::env::var("RASTERTOY_GPU_MEMORY_MB")
         .ok()
         .and_then(|v| v.trim().parse::<u64>().ok())
@@ -95,7 +95,7 @@ pub fn mesh_memory_budget(gpu: &Gpu) -> Option<(u64, String)> {
 }
 
 /// Whether a mesh of `vertices` and `triangles` fits this device: 32-bit triangle ids,
-/// and the memory budget where there is one ([`mesh_memory_budget`]). A mesh past one
+/// and the memory budget where there is one ([`gpu_memory_budget`]). A mesh past one
 /// storage binding is drawn in parts. Checked before a reload replaces anything.
 pub fn mesh_fits(gpu: &Gpu, vertices: usize, triangles: usize) -> Result<(), GpuError> {
     let mesh = if vertices == 0 {
@@ -120,7 +120,7 @@ pub fn mesh_fits(gpu: &Gpu, vertices: usize, triangles: usize) -> Result<(), Gpu
             limit: words,
         });
     }
-    if let Some((budget, why)) = mesh_memory_budget(gpu) {
+    if let Some((budget, why)) = gpu_memory_budget(gpu) {
         if needed > budget {
             return Err(GpuError::Limit {
                 what: mesh,
@@ -524,6 +524,15 @@ impl GpuTexture {
                 what: format!("texture {} ({}×{})", data.name, data.width, data.height),
                 needed: "sides of 1 or more".into(),
                 limit: format!("{max} a side on this adapter"),
+            });
+        }
+        // the texture and its mip chain (a third more), within the GPU's memory where known
+        let bytes = data.width as u64 * data.height as u64 * 4 * 4 / 3;
+        if let Some((_, why)) = gpu_memory_budget(gpu).filter(|(b, _)| bytes > *b) {
+            return Err(GpuError::Limit {
+                what: format!("texture {} ({}×{})", data.name, data.width, data.height),
+                needed: format!("{} MiB of GPU memory with its mip chain", bytes.div_ceil(1 << 20)),
+                limit: why,
             });
         }
         let chain = data.mip_chain();

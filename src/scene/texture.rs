@@ -65,16 +65,22 @@ impl TextureData {
         let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
             .with_guessed_format()
             .map_err(|e| fail(e.to_string()))?;
-        // the decoder may take what the largest texture needs, and no more
+        // the decoder may take what the largest texture needs, and no more; and a
+        // quarter of what this process may still allocate (the decoded image, its RGBA
+        // copy and its mip chain follow)
         let mut limits = image::Limits::default();
         limits.max_image_width = Some(MAX_TEXTURE_SIDE);
         limits.max_image_height = Some(MAX_TEXTURE_SIDE);
-        limits.max_alloc = Some(MAX_TEXTURE_SIDE as u64 * MAX_TEXTURE_SIDE as u64 * 8);
+        let largest = MAX_TEXTURE_SIDE as u64 * MAX_TEXTURE_SIDE as u64 * 8;
+        let allowance = crate::memory::allowance(0.25);
+        limits.max_alloc = Some(allowance.as_ref().map_or(largest, |(a, _)| largest.min(*a)));
         reader.limits(limits);
         let img = reader.decode().map_err(|e| match e {
             image::ImageError::Limits(_) => fail(format!(
                 "images are read up to {MAX_TEXTURE_SIDE}×{MAX_TEXTURE_SIDE} pixels (the largest texture a GPU \
-                 takes), and this one is larger or would need more memory to decode"
+                 takes) and within a quarter of the memory this process may still take ({}), and this one is \
+                 larger or would need more to decode",
+                allowance.map_or("no limit known".into(), |(_, w)| w)
             )),
             other => fail(other.to_string()),
         })?;

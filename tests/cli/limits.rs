@@ -173,3 +173,33 @@ fn a_mesh_past_the_memory_budget_is_refused_with_what_it_needs() {
     let o = with_budget("100");
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+/// A texture that would take more memory to decode than an address-space limit leaves
+/// is refused with what it needs, not an abort in the allocator.
+#[test]
+fn a_texture_past_the_address_space_limit_is_refused() {
+    let dir = tmp("texture-ulimit");
+    std::fs::create_dir_all(&dir).unwrap();
+    let png = dir.join("huge.png");
+    // 12000×12000 of one colour: a small file, 550 MiB decoded, more with its mip chain
+    let img = image::RgbaImage::from_pixel(12000, 12000, image::Rgba([9, 99, 199, 255]));
+    img.save(&png).unwrap();
+    drop(img);
+    let o = Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -v 2500000 && exec {} render --tex0 {} -o {}",
+            env!("CARGO_BIN_EXE_rastertoy"),
+            png.display(),
+            dir.join("x.png").display()
+        ))
+        .output()
+        .unwrap();
+    let said = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{said}");
+    assert!(said.contains("huge.png") && said.contains("ulimit -v"), "{said}");
+    assert!(
+        !said.contains("memory allocation") && !said.contains("panicked"),
+        "{said}"
+    );
+}
