@@ -104,6 +104,10 @@ pub struct InputArgs {
     /// --panel Gouraud [default: all of them, side by side]
     #[arg(long, value_name = "NAME")]
     pub panel: Option<String>,
+    /// A folder the shader's `#include`s may read besides its own folder and those below
+    /// it (repeatable); an include elsewhere is refused, and never quoted
+    #[arg(long, value_name = "DIR")]
+    pub include_dir: Vec<PathBuf>,
 }
 
 /// `--mesh`'s long help: the formats, and every built-in with what it is.
@@ -148,6 +152,7 @@ impl SessionArgs {
             filter: i.filter,
             time: self.time,
             panel: i.panel.clone(),
+            include_dirs: i.include_dir.clone(),
             posters: Default::default(),
             reset_every: s.reset_every,
         }

@@ -60,6 +60,8 @@ pub struct SessionSpec {
     pub posters: Posters,
     /// clear the screen passes' buffers before every frame that is a multiple of this
     pub reset_every: Option<u32>,
+    /// folders the shader's `#include`s may read besides its own (`--include-dir`)
+    pub include_dirs: Vec<PathBuf>,
 }
 
 /// Images larger than one render: refused (the window scales instead), or drawn in
@@ -93,6 +95,7 @@ impl Default for SessionSpec {
             panel: None,
             posters: Posters::Off,
             reset_every: None,
+            include_dirs: Vec::new(),
         }
     }
 }
@@ -166,7 +169,12 @@ impl SessionSpec {
     /// The user's shader file, or the embedded default.
     pub fn user_shader(&self) -> Result<UserShader, SessionError> {
         match &self.shader {
-            Some(p) => UserShader::load(p).map_err(|d| SessionError::Shader(d.into())),
+            Some(p) => UserShader::load(p)
+                .map(|u| UserShader {
+                    include_dirs: self.include_dirs.clone(),
+                    ..u
+                })
+                .map_err(|d| SessionError::Shader(d.into())),
             None => Ok(UserShader::default_shader()),
         }
     }

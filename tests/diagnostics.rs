@@ -7,13 +7,7 @@ use rastertoy::{compose, UserShader};
 use std::path::Path;
 
 fn diagnose(name: &str, text: &str) -> Vec<Diagnostic> {
-    match compose(
-        &UserShader {
-            name: name.into(),
-            text: text.into(),
-        },
-        naga::valid::Capabilities::default(),
-    ) {
+    match compose(&UserShader::new(name, text), naga::valid::Capabilities::default()) {
         Ok(_) => panic!("{name} should not compose"),
         Err(d) => d,
     }
@@ -192,11 +186,10 @@ fn implicit_derivatives_get_a_plain_message() {
     assert!(d[0].notes.iter().any(|n| n.contains("sample_trilinear")));
     // a comment mentioning it is fine
     compose(
-        &UserShader {
-            name: "ok.wgsl".into(),
-            text: "// no textureSample( here\nfn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(1.0); }\n"
-                .into(),
-        },
+        &UserShader::new(
+            "ok.wgsl",
+            "// no textureSample( here\nfn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(1.0); }\n",
+        ),
         naga::valid::Capabilities::default(),
     )
     .unwrap();
@@ -240,4 +233,66 @@ fn hostile_inputs_give_errors() {
     let utf = UserShader::from_bytes("utf.wgsl", b"// ok\n// \xff\n").unwrap_err();
     assert!(utf.message.contains("UTF-8"));
     assert_eq!(utf.start.line, 2);
+}
+
+/// An `#include` reads shader sources in the shader's folder and below, and in the
+/// folders `--include-dir` names; anything else (an absolute path, a `..` out of the
+/// folder, a link out of it, a file that is not a shader source) is refused at the
+/// `#include` line, and no line of it is quoted.
+#[test]
+fn includes_stay_in_the_shader_folder() {
+    let root = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("includes-confined");
+    let _ = std::fs::remove_dir_all(&root);
+    let (shaders, lib) = (root.join("shaders"), root.join("lib"));
+    std::fs::create_dir_all(shaders.join("sub")).unwrap();
+    std::fs::create_dir_all(&lib).unwrap();
+    let helper = "fn helper() -> f32 { return 0.5; }\n";
+    std::fs::write(shaders.join("sub/inside.wgsl"), helper).unwrap();
+    std::fs::write(lib.join("outside.wgsl"), helper).unwrap();
+    std::fs::write(shaders.join("notes.txt"), "secret words, not wgsl\n").unwrap();
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(lib.join("outside.wgsl"), shaders.join("link.wgsl")).unwrap();
+    let body = "fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(helper()); }\n";
+    let shader = |include: &str| {
+        let p = shaders.join("s.wgsl");
+        std::fs::write(&p, format!("#include \"{include}\"\n{body}")).unwrap();
+        UserShader::load(&p).unwrap()
+    };
+    let caps = naga::valid::Capabilities::default;
+    assert!(compose(&shader("sub/inside.wgsl"), caps()).is_ok(), "a folder below");
+    for (include, says) in [
+        ("/etc/passwd", "outside the shader's folder"),
+        ("../lib/outside.wgsl", "outside the shader's folder"),
+        ("link.wgsl", "outside the shader's folder"),
+        ("notes.txt", "not a shader source"),
+    ] {
+        let d = compose(&shader(include), caps()).expect_err(include);
+        let text = render_all(&d);
+        assert_eq!(d[0].start.line, 1, "{include}: {text}");
+        assert!(d[0].message.contains(says), "{include}: {text}");
+        assert!(
+            !text.contains("root:") && !text.contains("secret words"),
+            "{include} is quoted: {text}"
+        );
+    }
+    // --include-dir lets it read the other folder
+    let mut user = shader("../lib/outside.wgsl");
+    user.include_dirs = vec![lib.clone()];
+    compose(&user, caps()).unwrap_or_else(|d| panic!("{}", render_all(&d)));
+    // and check says so on the command line
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_rastertoy"))
+        .args(["check", shaders.join("s.wgsl").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_rastertoy"))
+        .args([
+            "check",
+            "--include-dir",
+            lib.to_str().unwrap(),
+            shaders.join("s.wgsl").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }

@@ -162,10 +162,7 @@ fn every_predeclared_name_our_code_uses_can_be_shadowed() {
         }
         for decl in forms {
             let text = format!("{decl}fn fragment(in: Fragment) -> {ty} {{ return {ctor}(0.5); }}\n");
-            let user = UserShader {
-                name: "shadow.wgsl".into(),
-                text: text.clone(),
-            };
+            let user = UserShader::new("shadow.wgsl", text.clone());
             for raster in [rastertoy::Raster::Compute, rastertoy::Raster::Hardware] {
                 let caps = caps() | naga::valid::Capabilities::PRIMITIVE_INDEX;
                 if let Err(d) = rastertoy::raster::compose(&user, caps, raster) {
@@ -243,10 +240,7 @@ fn unfinished_playground_shaders_are_reported_in_the_users_file() {
             while !text.is_char_boundary(cut) {
                 cut -= 1;
             }
-            let user = UserShader {
-                name: path.display().to_string(),
-                text: text[..cut].to_string(),
-            };
+            let user = UserShader::new(path.display().to_string(), text[..cut].to_string());
             let t0 = Instant::now();
             let result = rastertoy::compose(&user, caps());
             assert!(
@@ -283,10 +277,7 @@ fn a_million_term_expression_is_refused_in_time() {
         vec!["1"; 1_000_000].join("+")
     );
     assert!(text.len() < rastertoy::shader::MAX_SOURCE_BYTES);
-    let user = UserShader {
-        name: "huge.wgsl".into(),
-        text,
-    };
+    let user = UserShader::new("huge.wgsl", text);
     let t0 = Instant::now();
     let d = rastertoy::compose(&user, caps()).expect_err("a million terms");
     assert!(t0.elapsed() < Duration::from_secs(5), "took {:?}", t0.elapsed());
@@ -328,10 +319,7 @@ fn large_scopes_are_refused_in_time() {
             (11, 1),
         ),
     ] {
-        let user = UserShader {
-            name: "big.wgsl".into(),
-            text,
-        };
+        let user = UserShader::new("big.wgsl", text);
         let t0 = Instant::now();
         let d = rastertoy::compose(&user, caps()).expect_err(what);
         assert!(t0.elapsed() < Duration::from_secs(5), "{what}: {:?}", t0.elapsed());

@@ -223,10 +223,7 @@ fn shader_cases(cases: u64) {
             rng_pick_string(&mut Rng::new(seed ^ 77), &seeds),
             SHADER_PIECES,
         );
-        let user = rastertoy::UserShader {
-            name: name.clone(),
-            text: text.clone(),
-        };
+        let user = rastertoy::UserShader::new(name.clone(), text.clone());
         let result = std::panic::catch_unwind(|| rastertoy::compose(&user, naga::valid::Capabilities::default()));
         match result {
             Err(_) => panic!("seed {seed}: compose panicked on {text:?}"),

@@ -424,10 +424,7 @@ fn passes_are_refused_where_they_cannot_run() {
 }
 
 fn compose_error(src: &str) -> Vec<rastertoy::Diagnostic> {
-    let user = UserShader {
-        name: "user.wgsl".into(),
-        text: src.into(),
-    };
+    let user = UserShader::new("user.wgsl", src);
     rastertoy::raster::compose(&user, Default::default(), Raster::Compute).expect_err("an error")
 }
 

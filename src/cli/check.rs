@@ -14,6 +14,10 @@ pub struct CheckArgs {
     /// A mesh to check as render would load it, without rendering (OBJ or glTF; repeatable)
     #[arg(long, value_name = "FILE")]
     pub mesh: Vec<PathBuf>,
+    /// A folder the shaders' `#include`s may read besides their own folder and those
+    /// below it (repeatable)
+    #[arg(long, value_name = "DIR")]
+    pub include_dir: Vec<PathBuf>,
     /// Output format: text (codespan-style, on stderr) or json (an array of diagnostics on stdout)
     #[arg(long, value_enum, default_value = "text")]
     pub format: Format,
@@ -58,6 +62,10 @@ pub fn check(args: CheckArgs) -> ExitCode {
     }
     for f in shaders {
         let result = UserShader::load(f)
+            .map(|u| UserShader {
+                include_dirs: args.include_dir.clone(),
+                ..u
+            })
             .map_err(|d| vec![d])
             .and_then(|u| rastertoy::compose(&u, caps));
         // what render would refuse too: the file's `// rastertoy:` lines

@@ -183,6 +183,7 @@ impl Playground {
                     .filter(|t| !t.starts_with("builtin:"))
                     .map(PathBuf::from)
             }),
+            include_dirs: spec.include_dirs.clone(),
             after_read: None,
             tuning: Default::default(),
         };

@@ -104,6 +104,8 @@ pub struct Inputs {
     /// the vertex normals a reloaded mesh gets (as `--normals`)
     pub normals: Normals,
     pub textures: [Option<PathBuf>; 4],
+    /// folders the shader's `#include`s may read besides its own (`--include-dir`)
+    pub include_dirs: Vec<PathBuf>,
     /// for tests: runs after the shader file is read
     pub after_read: Option<ReadHook>,
     /// the reload's optimisations (all on; `bench --ablation` turns each off)
@@ -480,7 +482,10 @@ impl Worker {
         }
         let written = std::fs::metadata(&root).and_then(|m| m.modified()).ok();
         let user = match UserShader::from_bytes(&root.display().to_string(), &bytes) {
-            Ok(u) => u,
+            Ok(u) => UserShader {
+                include_dirs: self.inputs.include_dirs.clone(),
+                ..u
+            },
             Err(d) => {
                 self.shader_state = None;
                 self.failed(vec![d]);

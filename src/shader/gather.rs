@@ -47,6 +47,8 @@ fn include_target(line: &str) -> Option<Result<&str, ()>> {
 
 struct Gather {
     out: Gathered,
+    /// the folders includes may read (canonical): the root file's, and `--include-dir`s
+    roots: Vec<PathBuf>,
     /// canonical paths of the include chain, for cycle detection
     stack: Vec<PathBuf>,
     /// files already spliced
@@ -55,8 +57,18 @@ struct Gather {
 
 /// Gathers `user` and everything it includes.
 pub fn gather(user: &UserShader) -> Gathered {
+    let folder = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| normalized(p));
+    let root_dir = Path::new(&user.name).parent().unwrap_or(Path::new(""));
+    let root_dir = if root_dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        root_dir
+    };
+    let mut roots = vec![folder(root_dir)];
+    roots.extend(user.include_dirs.iter().map(|d| folder(d)));
     let mut g = Gather {
         out: Gathered::default(),
+        roots,
         stack: Vec::new(),
         done: vec![canonical(&user.name)],
     };
@@ -64,7 +76,54 @@ pub fn gather(user: &UserShader) -> Gathered {
     g.out
 }
 
+/// File extensions of shader sources: what an `#include` may read (a diagnostic quotes
+/// the lines of what it reads).
+pub const SOURCE_EXTENSIONS: &[&str] = &["wgsl", "wgsli", "glsl", "frag", "vert", "inc"];
+
+/// `path` with `.` and `..` taken out, for a file that does not exist (yet).
+fn normalized(path: &Path) -> PathBuf {
+    let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+    let mut out = PathBuf::new();
+    for c in absolute.components() {
+        match c {
+            std::path::Component::ParentDir => {
+                out.pop();
+            }
+            std::path::Component::CurDir => {}
+            c => out.push(c),
+        }
+    }
+    out
+}
+
 impl Gather {
+    /// Whether an `#include` may read `path`: a shader source inside the root file's
+    /// folder tree or an `--include-dir`'s (links followed), never another file.
+    fn allowed(&self, path: &Path) -> Result<(), String> {
+        let real = std::fs::canonicalize(path).unwrap_or_else(|_| normalized(path));
+        if !self.roots.iter().any(|r| real.starts_with(r)) {
+            return Err(format!(
+                "it is outside the shader's folder {} (an #include reads files in the shader's folder and \
+                 below; --include-dir DIR lets it read another folder)",
+                self.roots[0].display()
+            ));
+        }
+        let source = real
+            .extension()
+            .is_some_and(|e| SOURCE_EXTENSIONS.iter().any(|x| e.eq_ignore_ascii_case(x)));
+        if !source {
+            return Err(format!(
+                "it is not a shader source (an #include reads a file ending in {})",
+                SOURCE_EXTENSIONS
+                    .iter()
+                    .map(|e| format!(".{e}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+        Ok(())
+    }
+
     fn file(&mut self, name: &str, text: &str) {
         let idx = self.out.files.len();
         self.out.files.push((name.to_string(), text.to_string()));
@@ -94,6 +153,10 @@ impl Gather {
             let base = Path::new(name).parent().unwrap_or(Path::new(""));
             let path = base.join(rel);
             let path_name = path.display().to_string();
+            if let Err(why) = self.allowed(&path) {
+                self.out.errors.push(error(format!("cannot include {rel}: {why}")));
+                continue;
+            }
             let key = canonical(&path_name);
             if let Some(i) = self.stack.iter().position(|p| *p == key) {
                 let mut chain: Vec<String> = self.stack[i..].iter().map(|p| p.display().to_string()).collect();

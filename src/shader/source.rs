@@ -15,22 +15,36 @@ pub fn read_text_file(path: &std::path::Path) -> Result<String, crate::input::Re
 }
 
 /// A user's shader file as read from disk.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct UserShader {
     /// The path as the user gave it (diagnostics print it as is).
     pub name: String,
     pub text: String,
+    /// Folders an `#include` may read besides the root file's own folder and those
+    /// below it (`--include-dir`)
+    pub include_dirs: Vec<std::path::PathBuf>,
 }
 
 /// The default shader, embedded so that rastertoy runs with no files at all.
 pub const DEFAULT_SHADER: &str = include_str!("../../playground/default.wgsl");
 
 impl UserShader {
+    /// A shader named `name` (as diagnostics print it) of `text`, its includes confined
+    /// to its own folder.
+    pub fn new(name: impl Into<String>, text: impl Into<String>) -> UserShader {
+        UserShader {
+            name: name.into(),
+            text: text.into(),
+            include_dirs: Vec::new(),
+        }
+    }
+
     /// The embedded default (`playground/default.wgsl`).
     pub fn default_shader() -> UserShader {
         UserShader {
             name: "playground/default.wgsl".to_string(),
             text: DEFAULT_SHADER.to_string(),
+            include_dirs: Vec::new(),
         }
     }
 
@@ -80,6 +94,7 @@ impl UserShader {
         Ok(UserShader {
             name: name.to_string(),
             text: text.to_string(),
+            include_dirs: Vec::new(),
         })
     }
 }

@@ -111,10 +111,7 @@ pub struct Rendered {
 
 /// A test's shader file (checked to compose, so that a typo fails here, plainly).
 pub fn shader(src: &str) -> UserShader {
-    let user = UserShader {
-        name: "test.wgsl".into(),
-        text: src.into(),
-    };
+    let user = UserShader::new("test.wgsl", src);
     if let Err(d) = rastertoy::compose(&user, naga::valid::Capabilities::default()) {
         panic!("{}", rastertoy::shader::diagnostics::render_all(&d));
     }

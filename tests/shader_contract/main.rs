@@ -102,10 +102,7 @@ struct Probe {
 fn probe(src: &str) -> Option<Probe> {
     let gpu = gpu()?;
     let (mesh, cam) = scene();
-    let user = UserShader {
-        name: "probe.wgsl".into(),
-        text: src.into(),
-    };
+    let user = UserShader::new("probe.wgsl", src);
     let renderer = session(&gpu, gpu.has_atomics64, &mesh, &user, (SIZE, SIZE), false).renderer;
     let frame = rastertoy::frame_for(&mesh, cam, 0.0);
     Some(Probe { renderer, frame })

@@ -163,6 +163,7 @@ impl Playground {
         c.files.iter().find(|f| f.name == root).map(|f| UserShader {
             name: f.name.clone(),
             text: f.text.clone(),
+            include_dirs: self.session.spec.include_dirs.clone(),
         })
     }
 }
