@@ -48,6 +48,10 @@ pub enum GpuError {
     /// rastertoy's own wiring is wrong (a bug: the tests catch these).
     #[error("internal error (please report it): {0}")]
     Internal(String),
+    /// A signal asked the work to stop, and it stopped where it could (between a
+    /// poster's pieces).
+    #[error("stopped by a signal")]
+    Interrupted,
 }
 
 /// The error for `required` features that `available` lacks (None when it has them all).

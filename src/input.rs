@@ -111,6 +111,22 @@ pub enum WriteError {
     /// The encoder failed.
     #[error("cannot write {}: {source}", path.display())]
     Encode { path: PathBuf, source: image::ImageError },
+    /// A file name longer than a file system takes (255 bytes).
+    #[error("cannot write {}: its file name is {bytes} bytes, and file systems take at most 255", path.display())]
+    NameTooLong { path: PathBuf, bytes: usize },
+}
+
+/// Whether a file system takes `path`'s file name (at most 255 bytes), checked before
+/// any work rather than when the file is written.
+pub fn check_name_length(path: &Path) -> Result<(), WriteError> {
+    let bytes = path.file_name().map_or(0, |n| n.as_encoded_bytes().len());
+    if bytes > 255 {
+        return Err(WriteError::NameTooLong {
+            path: path.to_path_buf(),
+            bytes,
+        });
+    }
+    Ok(())
 }
 
 fn extension_words(extension: &Option<String>) -> String {
@@ -130,6 +146,7 @@ fn folder_words(folder: &Path) -> String {
 /// The format `path` asks for (PNG or JPEG, by its extension) and its folder, which
 /// must exist: checked before any work, so that a typo costs nothing.
 pub fn check_image_path(path: &Path) -> Result<(image::ImageFormat, PathBuf), WriteError> {
+    check_name_length(path)?;
     let extension = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
     let format = match extension.as_deref() {
         Some("png") => image::ImageFormat::Png,
@@ -154,14 +171,48 @@ pub fn check_image_path(path: &Path) -> Result<(image::ImageFormat, PathBuf), Wr
     Ok((format, dir))
 }
 
-/// The temporary name a file is written under before it is renamed to `path`: hidden,
-/// in the same folder (so the rename is atomic), unique to this process.
-pub fn temporary_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+/// A new file to write `path`'s content into before it is renamed to `path`: hidden, in
+/// the same folder (so the rename is atomic), named `.rt-<64 random bits>.tmp` (ending
+/// in `.ext` when `ext` is given: ffmpeg picks the container by it) and created
+/// exclusively, so that two writers of one output (two processes on a shared folder,
+/// each pid 1 of its own container or on two hosts) never write the same temporary
+/// file. Short: a final name of 255 bytes still has a temporary one.
+/// The file is removed when the [`crate::process::Temporary`] is dropped unless it was
+/// committed, and when the process ends at once (a `--timeout`).
+pub fn create_temporary(path: &Path, ext: Option<&str>) -> std::io::Result<(crate::process::Temporary, std::fs::File)> {
+    use std::hash::{BuildHasher, Hasher};
+    static COUNT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    loop {
+        // RandomState is seeded from the operating system's randomness, per process
+        let mut h = std::collections::hash_map::RandomState::new().build_hasher();
+        h.write_u64(COUNT.fetch_add(1, std::sync::atomic::Ordering::Relaxed));
+        h.write_u128(
+            std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_nanos()),
+        );
+        h.write_u32(std::process::id());
+        let name = match ext {
+            Some(e) => format!(".rt-{:016x}.tmp.{e}", h.finish()),
+            None => format!(".rt-{:016x}.tmp", h.finish()),
+        };
+        let tmp = dir.join(name);
+        match std::fs::OpenOptions::new().write(true).create_new(true).open(&tmp) {
+            Ok(f) => return Ok((crate::process::Temporary::new(tmp), f)),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(e),
+        }
+    }
+}
+
+/// Whether a temporary name ([`create_temporary`]) belongs to rastertoy: what an
+/// interrupted run may leave behind.
+pub fn is_temporary(name: &str) -> bool {
+    name.starts_with(".rt-") && name.contains(".tmp")
 }
 
 /// Writes `img` to `path` as PNG or JPEG (by its extension), without ever leaving a
@@ -181,44 +232,55 @@ pub fn write_image_with(path: &Path, img: &image::RgbaImage, fast: bool) -> Resu
         .file_name()
         .map(|f| f.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let tmp = temporary_path(&dir.join(&file_name));
+    let (tmp, file) = create_temporary(&dir.join(&file_name), None).map_err(|source| WriteError::Create {
+        folder: dir.clone(),
+        source,
+    })?;
     let io = |source| WriteError::Io {
         path: path.to_path_buf(),
         source,
     };
-    let written = (|| {
-        let file = std::fs::File::create(&tmp).map_err(|source| WriteError::Create {
-            folder: dir.clone(),
-            source,
-        })?;
-        let mut out = std::io::BufWriter::new(file);
-        let encoded = match format {
-            // JPEG has no alpha
-            image::ImageFormat::Jpeg => image::DynamicImage::ImageRgba8(img.clone())
-                .to_rgb8()
-                .write_to(&mut out, format),
-            image::ImageFormat::Png if fast => {
-                use image::codecs::png::{CompressionType, FilterType, PngEncoder};
-                img.write_with_encoder(PngEncoder::new_with_quality(
-                    &mut out,
-                    CompressionType::Fast,
-                    FilterType::Sub,
-                ))
-            }
-            _ => img.write_to(&mut out, format),
-        };
-        encoded.map_err(|source| WriteError::Encode {
+    let file = out_file(file, format, img, fast).map_err(|e| match e {
+        Failed::Encode(source) => WriteError::Encode {
             path: path.to_path_buf(),
             source,
-        })?;
-        let file = out.into_inner().map_err(|e| io(e.into_error()))?;
-        file.sync_all().map_err(io)?;
-        std::fs::rename(&tmp, path).map_err(io)
-    })();
-    if written.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    written
+        },
+        Failed::Io(e) => io(e),
+    })?;
+    file.sync_all().map_err(io)?;
+    tmp.commit(path).map_err(io)
+}
+
+enum Failed {
+    Encode(image::ImageError),
+    Io(std::io::Error),
+}
+
+/// `img` encoded as `format` into `file`.
+fn out_file(
+    file: std::fs::File,
+    format: image::ImageFormat,
+    img: &image::RgbaImage,
+    fast: bool,
+) -> Result<std::fs::File, Failed> {
+    let mut out = std::io::BufWriter::new(file);
+    let encoded = match format {
+        // JPEG has no alpha
+        image::ImageFormat::Jpeg => image::DynamicImage::ImageRgba8(img.clone())
+            .to_rgb8()
+            .write_to(&mut out, format),
+        image::ImageFormat::Png if fast => {
+            use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+            img.write_with_encoder(PngEncoder::new_with_quality(
+                &mut out,
+                CompressionType::Fast,
+                FilterType::Sub,
+            ))
+        }
+        _ => img.write_to(&mut out, format),
+    };
+    encoded.map_err(Failed::Encode)?;
+    out.into_inner().map_err(|e| Failed::Io(e.into_error()))
 }
 
 #[cfg(test)]

@@ -16,6 +16,9 @@
 //! - [`process`]: ending the process at once, and a watchdog over a command's stages;
 //! - [`memory`]: how much more memory this process may take, under every limit.
 
+#[macro_use]
+mod print_macros;
+
 pub mod args;
 pub mod bench;
 pub mod gpu;

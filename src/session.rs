@@ -200,6 +200,11 @@ impl SessionSpec {
     }
 }
 
+/// The shader time of frame `index` of a sequence at `fps` starting at `time`.
+pub fn frame_time(time: f32, index: u32, fps: f32) -> f32 {
+    time + index as f32 / fps
+}
+
 /// Says each of `notes` (a mesh's: what of the file is not drawn) on stderr, once a
 /// process: a test suite opens the same mesh for many cases.
 fn say_once(notes: &[String]) {
@@ -351,7 +356,7 @@ impl Session {
 
     /// Frame `index` of a sequence at `fps` (time = spec.time + index / fps).
     pub fn frame(&self, index: u32, fps: f32) -> Frame {
-        let mut frame = frame_for(&self.mesh, self.camera, self.spec.time + index as f32 / fps);
+        let mut frame = frame_for(&self.mesh, self.camera, frame_time(self.spec.time, index, fps));
         frame.frame = index;
         frame.delta = if index == 0 { 0.0 } else { 1.0 / fps };
         frame.filter = self.spec.filter;
@@ -452,16 +457,20 @@ fn poster_plan(
 }
 
 /// What one process keeps between sessions (`rastertoy test`, [`crate::testing`]):
-/// idle renderers, one per visibility path, and the pipelines of every composed shader,
-/// keyed by its composed source, so that ten cases of one shader build its pipelines once.
+/// idle renderers, one per visibility path, and the pipelines of the composed shaders
+/// used last, keyed by their composed source, so that ten cases of one shader build its
+/// pipelines once. At most [`PipelineCache::CAPACITY`] shaders' pipelines are kept (about
+/// 3.4 MB each on lavapipe): a suite of a thousand shaders keeps the last ones.
 #[derive(Default)]
 pub struct PipelineCache {
     /// (64-bit atomics in use, an idle renderer)
     renderers: Vec<(bool, Renderer)>,
     /// keyed by (the renderer's 64-bit atomics, composed source): pipelines belong to
     /// the layouts of the renderer that built them
-    shading: std::collections::HashMap<(bool, String), ShadingPipelines>,
-    hardware: std::collections::HashMap<(bool, String), HardwarePipelines>,
+    shading: Recent<ShadingPipelines>,
+    hardware: Recent<HardwarePipelines>,
+    /// the most shaders kept (0: [`PipelineCache::CAPACITY`])
+    pub capacity: usize,
     /// the device all of it belongs to
     device: Option<Arc<Gpu>>,
     /// pipelines built, and pipelines found already built
@@ -505,21 +514,41 @@ impl PipelineCache {
         raster: Raster,
     ) -> Result<(), SessionError> {
         let key = (renderer.atomics64(), module.composition.source.clone());
+        let capacity = self.capacity();
         let counts = (&mut self.builds, &mut self.hits);
         let builder = renderer.pipeline_builder();
-        let shading = cached(&mut self.shading, &key, counts, || builder.build(module))?;
+        let shading = self
+            .shading
+            .get_or_build(&key, capacity, counts, || builder.build(module))?;
         renderer.install_shader(shading);
         renderer.set_param_bytes(&module.params.bytes(&module.params.defaults()))?;
         let hardware = if raster == Raster::Hardware {
             let counts = (&mut self.builds, &mut self.hits);
-            Some(cached(&mut self.hardware, &key, counts, || {
-                builder.compose_hardware(user)
-            })?)
+            Some(
+                self.hardware
+                    .get_or_build(&key, capacity, counts, || builder.compose_hardware(user))?,
+            )
         } else {
             None
         };
         renderer.install_hardware(hardware);
         Ok(())
+    }
+
+    /// The most shaders whose pipelines are kept, unless `capacity` says otherwise.
+    pub const CAPACITY: usize = 32;
+
+    fn capacity(&self) -> usize {
+        if self.capacity == 0 {
+            Self::CAPACITY
+        } else {
+            self.capacity
+        }
+    }
+
+    /// How many shaders' pipelines are kept now (compute and hardware path).
+    pub fn kept(&self) -> usize {
+        self.shading.len() + self.hardware.len()
     }
 
     /// Keeps `renderer` for the next session.
@@ -531,21 +560,47 @@ impl PipelineCache {
     }
 }
 
-/// `map[key]`, or what `build` makes (kept there), counting builds and hits.
-fn cached<T: Clone, E>(
-    map: &mut std::collections::HashMap<(bool, String), T>,
-    key: &(bool, String),
-    (builds, hits): (&mut usize, &mut usize),
-    build: impl FnOnce() -> Result<T, E>,
-) -> Result<T, E> {
-    if let Some(p) = map.get(key) {
-        *hits += 1;
-        return Ok(p.clone());
+/// The values of the keys used last, the most recent at the end.
+struct Recent<T>(Vec<((bool, String), T)>);
+
+impl<T> Default for Recent<T> {
+    fn default() -> Self {
+        Recent(Vec::new())
     }
-    *builds += 1;
-    let p = build()?;
-    map.insert(key.clone(), p.clone());
-    Ok(p)
+}
+
+impl<T: Clone> Recent<T> {
+    /// `key`'s value, or what `build` makes (kept, the oldest past `capacity` dropped),
+    /// counting builds and hits.
+    fn get_or_build<E>(
+        &mut self,
+        key: &(bool, String),
+        capacity: usize,
+        (builds, hits): (&mut usize, &mut usize),
+        build: impl FnOnce() -> Result<T, E>,
+    ) -> Result<T, E> {
+        if let Some(i) = self.0.iter().position(|(k, _)| k == key) {
+            *hits += 1;
+            let entry = self.0.remove(i);
+            let value = entry.1.clone();
+            self.0.push(entry);
+            return Ok(value);
+        }
+        *builds += 1;
+        let value = build()?;
+        self.0.push((key.clone(), value.clone()));
+        let excess = self.0.len().saturating_sub(capacity.max(1));
+        self.0.drain(..excess);
+        Ok(value)
+    }
+
+    fn clear(&mut self) {
+        self.0.clear();
+    }
+
+    fn len(&self) -> usize {
+        self.0.len()
+    }
 }
 
 /// Near and far planes that make a picture.

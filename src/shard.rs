@@ -73,11 +73,22 @@ pub enum ShardError {
     #[error("SLURM_ARRAY_TASK_ID is set but SLURM_ARRAY_TASK_COUNT is not: give --shard-count N")]
     NoTaskCount,
     #[error(
-        "SLURM_ARRAY_TASK_ID {id} is not within the array ({min} to {}): use --array=0-{} or give --shard",
-        min + count.saturating_sub(1),
+        "SLURM_ARRAY_TASK_ID {id} is not one of the array's {count} ids (from {min}, by steps of {step}): use \
+         --array=0-{} or give --shard",
         count.saturating_sub(1)
     )]
-    OutsideArray { id: u64, min: u64, count: u64 },
+    OutsideArray { id: u64, min: u64, step: u64, count: u64 },
+    #[error(
+        "the job array's ids have gaps (SLURM_ARRAY_TASK_MIN {min}, _MAX {max}, _STEP {step}, {count} tasks, as \
+         --array=0,1,3,4 gives): rastertoy maps a task to its part by its place in the array, which a list with \
+         gaps does not give; submit a range (--array=0-{}, or A-B:STEP), or give each task --shard M/N",
+        count.saturating_sub(1)
+    )]
+    Gaps { min: u64, max: u64, step: u64, count: u64 },
+    #[error("{name}={count} is more tasks than rastertoy shards a job into (1 to {})", u32::MAX)]
+    TaskCount { name: &'static str, count: u64 },
+    #[error("SLURM_ARRAY_TASK_STEP=0: a job array steps by 1 or more")]
+    ZeroStep,
     #[error("JOB_COMPLETION_INDEX is set (a Kubernetes Indexed Job): give --shard-count N, the Job's completions")]
     NoShardCount,
     #[error("JOB_COMPLETION_INDEX {index} is not below --shard-count {count}")]
@@ -85,9 +96,11 @@ pub enum ShardError {
 }
 
 /// The shard a job array gives this process, and where it came from: Slurm's
-/// `SLURM_ARRAY_TASK_ID` (with `SLURM_ARRAY_TASK_COUNT` and `SLURM_ARRAY_TASK_MIN`),
-/// or Kubernetes' `JOB_COMPLETION_INDEX` (from 0) with `shard_count` (`--shard-count`).
-/// Ok(None): neither is set. `env` reads a variable.
+/// `SLURM_ARRAY_TASK_ID` (its place in the array from `SLURM_ARRAY_TASK_MIN`, `_MAX`,
+/// `_STEP` and `_COUNT`, which Slurm sets in every task: `--array=0-6:2` has 4 tasks,
+/// and id 4 is the third), or Kubernetes' `JOB_COMPLETION_INDEX` (from 0) with
+/// `shard_count` (`--shard-count`). An array with gaps (`--array=0,1,3,4`) is refused: its
+/// ids do not say their places. Ok(None): neither is set. `env` reads a variable.
 pub fn from_env(
     env: impl Fn(&str) -> Option<String>,
     shard_count: Option<u32>,
@@ -103,24 +116,54 @@ pub fn from_env(
             .transpose()
     };
     if let Some(id) = number("SLURM_ARRAY_TASK_ID")? {
-        let count = number("SLURM_ARRAY_TASK_COUNT")?;
+        let tasks = number("SLURM_ARRAY_TASK_COUNT")?;
         let min = number("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
-        let count = match (shard_count, count) {
+        let max = number("SLURM_ARRAY_TASK_MAX")?;
+        let step = number("SLURM_ARRAY_TASK_STEP")?.unwrap_or(1);
+        if step == 0 {
+            return Err(ShardError::ZeroStep);
+        }
+        let count = match (shard_count, tasks) {
             (Some(n), _) => n as u64,
             (None, Some(c)) => c,
             (None, None) => return Err(ShardError::NoTaskCount),
         };
+        if count == 0 || count > u32::MAX as u64 {
+            return Err(ShardError::TaskCount {
+                name: "SLURM_ARRAY_TASK_COUNT",
+                count,
+            });
+        }
+        // the ids min, min + step, …, max are the tasks' places, when they are all the tasks
+        if let (Some(max), Some(tasks)) = (max, tasks) {
+            let regular = max >= min && (max - min) % step == 0 && (max - min) / step + 1 == tasks;
+            if !regular {
+                return Err(ShardError::Gaps {
+                    min,
+                    max,
+                    step,
+                    count: tasks,
+                });
+            }
+        }
         let index = id
             .checked_sub(min)
+            .filter(|&o| o % step == 0)
+            .map(|o| o / step)
             .filter(|&i| i < count)
-            .ok_or(ShardError::OutsideArray { id, min, count })?;
+            .ok_or(ShardError::OutsideArray { id, min, step, count })?;
         let shard = Shard {
             index: index as u32,
             count: count as u32,
         };
+        let stepped = if step == 1 {
+            String::new()
+        } else {
+            format!(" by steps of {step}")
+        };
         return Ok(Some((
             shard,
-            format!("SLURM_ARRAY_TASK_ID={id} (from {min}, {count} tasks)"),
+            format!("SLURM_ARRAY_TASK_ID={id} (from {min}{stepped}, {count} tasks)"),
         )));
     }
     if let Some(i) = number("JOB_COMPLETION_INDEX")? {
@@ -226,6 +269,52 @@ mod tests {
         let k8s = from_env(env(&[("JOB_COMPLETION_INDEX", "0")]), Some(3));
         assert_eq!(k8s.unwrap().unwrap().0, Shard { index: 0, count: 3 });
         assert!(from_env(env(&[("JOB_COMPLETION_INDEX", "0")]), None).is_err());
+        // --array=0-6:2: ids 0, 2, 4, 6 are tasks 1 to 4 of 4
+        let stepped = |id: &'static str| {
+            from_env(
+                move |k: &str| {
+                    [
+                        ("SLURM_ARRAY_TASK_ID", id),
+                        ("SLURM_ARRAY_TASK_COUNT", "4"),
+                        ("SLURM_ARRAY_TASK_MIN", "0"),
+                        ("SLURM_ARRAY_TASK_MAX", "6"),
+                        ("SLURM_ARRAY_TASK_STEP", "2"),
+                    ]
+                    .iter()
+                    .find(|(n, _)| *n == k)
+                    .map(|(_, v)| v.to_string())
+                },
+                None,
+            )
+        };
+        for (id, index) in [("0", 0), ("2", 1), ("4", 2), ("6", 3)] {
+            assert_eq!(stepped(id).unwrap().unwrap().0, Shard { index, count: 4 }, "id {id}");
+        }
+        assert!(matches!(stepped("3"), Err(ShardError::OutsideArray { .. })));
+        // --array=0,1,3,4: four tasks between 0 and 4, a gap at 2
+        let gaps = from_env(
+            env(&[
+                ("SLURM_ARRAY_TASK_ID", "3"),
+                ("SLURM_ARRAY_TASK_COUNT", "4"),
+                ("SLURM_ARRAY_TASK_MIN", "0"),
+                ("SLURM_ARRAY_TASK_MAX", "4"),
+                ("SLURM_ARRAY_TASK_STEP", "1"),
+            ]),
+            None,
+        );
+        assert!(matches!(gaps, Err(ShardError::Gaps { .. })), "{gaps:?}");
+        // 2^32 and 2^32 + 1 tasks: refused, not divided by zero or wrapped to one task
+        for count in ["4294967296", "4294967297"] {
+            let e = from_env(
+                move |k: &str| match k {
+                    "SLURM_ARRAY_TASK_ID" => Some("0".into()),
+                    "SLURM_ARRAY_TASK_COUNT" => Some(count.into()),
+                    _ => None,
+                },
+                None,
+            );
+            assert!(matches!(e, Err(ShardError::TaskCount { .. })), "{count}: {e:?}");
+        }
         assert!(from_env(env(&[("JOB_COMPLETION_INDEX", "3")]), Some(3)).is_err());
         assert_eq!(from_env(env(&[]), Some(3)), Ok(None));
     }

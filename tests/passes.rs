@@ -105,18 +105,23 @@ fn the_library_runs_a_stateful_sequence_without_a_subprocess() {
         (2, false, 2)
     );
 
-    let delivered = std::cell::Cell::new(0);
-    let stop = || delivered.get() > 0;
+    /// Stops once a frame was handed over.
+    struct AfterOne(std::cell::Cell<u32>);
+    impl rastertoy::sequence::Hooks for AfterOne {
+        fn stop(&self) -> bool {
+            self.0.get() > 0
+        }
+    }
+    let hooks = AfterOne(std::cell::Cell::new(0));
     let run = Run {
         fps: 30.0,
-        on_stage: &|_| {},
-        stop: &stop,
+        hooks: &hooks,
     };
     let mut s = pass_session(&gpu, &user, (16, 12));
     let mut first = Vec::new();
     let report = run.render(&mut s, &[0, 1, 2], &mut |_, f, _| {
         first.push(f);
-        delivered.set(delivered.get() + 1);
+        hooks.0.set(hooks.0.get() + 1);
         Ok(())
     });
     // frame 1 was in flight when frame 0 was handed over: it completes, frame 2 does not start

@@ -2,9 +2,9 @@
 
 use super::SessionArgs;
 use anyhow::{bail, Result};
+use rastertoy::process::stop_requested;
 use rastertoy::process::{Alarm, Watchdog};
-use rastertoy::sequence::run::{catch_stop_signals, stop_requested};
-use rastertoy::sequence::{self, encode, Format, Pipeline, Replay, Run};
+use rastertoy::sequence::{self, encode, Format, Hooks, Pipeline, Replay, Run};
 use rastertoy::shard::{self, Shard};
 use rastertoy::{Gpu, Session};
 use std::io::IsTerminal;
@@ -125,6 +125,7 @@ fn plan_output(args: &RenderArgs, format: &Format, several: bool) -> Result<()> 
         }
         Format::Raw => {}
         single => {
+            rastertoy::input::check_name_length(out)?;
             if sequence::has_pattern(out) {
                 bail!(
                     "{}: an animation or a video is one file; {{frame}} and # number image files (.png, .jpg)",
@@ -167,6 +168,17 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
     if !(args.timeout >= 0.0) {
         bail!("--timeout is in seconds, 0 or more");
     }
+    // the shader time of the last frame (the largest): --fps 1e-38 makes it infinite
+    let last = frames.iter().copied().max().unwrap_or(0);
+    let t = rastertoy::session::frame_time(args.session.time, last, args.fps);
+    if !t.is_finite() {
+        bail!(
+            "frame {last} would be at shader time {t} (--time {} + {last}/--fps {}): give a larger --fps or an \
+             earlier frame",
+            args.session.time,
+            args.fps
+        );
+    }
     let format = Format::of(&args.output).map_err(anyhow::Error::msg)?;
     let several = frames.len() > 1;
     // a job array's environment shards a sequence of image files only: a single image,
@@ -200,7 +212,14 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
             frames.len()
         );
         if frames.is_empty() {
-            return Ok(ExitCode::SUCCESS);
+            // a task that renders nothing while there is work is a misconfigured array:
+            // it must not pass as done
+            bail!(
+                "shard {} selects no frames: the run has {all} frames for {} shards; give the job array at most \
+                 {all} tasks",
+                s.label(),
+                s.count
+            );
         }
     }
     plan_output(&args, &format, several)?;
@@ -255,13 +274,11 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
             2,
         ),
     };
-    if several {
-        catch_stop_signals();
-    }
     // a shader whose buffers carry state draws frame f after frames 0..f: the frames
     // before the range, and those between its steps, are run and not written
+    let mut extra = 0;
     if session.renderer.pass_set().keeps_state() {
-        let extra = Replay::new(spec.reset_every).count(&frames);
+        extra = Replay::new(spec.reset_every).count(&frames);
         if extra > 0 {
             eprintln!(
                 "the shader's buffers carry state from frame to frame ({}): {extra} frames before and between \
@@ -270,23 +287,34 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
             );
         }
     }
-    let mut progress = Progress::new(frames.len());
+    let progress = std::sync::Mutex::new(Progress::new(frames.len(), extra));
     let start = std::time::Instant::now();
-    let stop = || stop_requested().is_some();
+    let hooks = RenderHooks {
+        watchdog: &watchdog,
+        progress: &progress,
+        timeout: args.timeout,
+    };
     let run = Run {
         fps: args.fps,
-        on_stage: &set_stage,
-        stop: &stop,
+        hooks: &hooks,
     };
     let output = args.output.clone();
-    let report = run.render(&mut session, &frames, &mut |k, f, image| {
+    let writer = match &format {
+        Format::Images => "the file writers".to_string(),
+        Format::Video(_) => "ffmpeg".to_string(),
+        Format::Raw => "the program reading stdout".to_string(),
+        _ => "the encoder".to_string(),
+    };
+    let report = run.render(&mut session, &frames, &mut |_, f, image| {
         let path = matches!(format, Format::Images).then(|| sequence::frame_path(&output, f, several));
+        // a writer that stops taking frames holds this send: the watchdog names it
+        set_stage(format!("waiting for {writer} to take frame {f}"));
         pipeline.send(path, image)?;
-        progress.step(k + 1, f);
+        lock(&progress).delivered(f);
         Ok(())
     });
-    set_stage("writing the last frames".into());
-    progress.finish();
+    set_stage(format!("waiting for {writer} to finish the last frames"));
+    lock(&progress).finish();
     let done = report.done;
     let stopped = if report.stopped {
         stop_requested().unwrap_or(libc::SIGINT)
@@ -364,17 +392,52 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// What a render run tells and asks: its stages to the watchdog, its frames to the
+/// progress, and `--timeout` as the budget of a replay.
+struct RenderHooks<'a> {
+    watchdog: &'a Watchdog<String>,
+    progress: &'a std::sync::Mutex<Progress>,
+    timeout: f64,
+}
+
+impl Hooks for RenderHooks<'_> {
+    fn stage(&self, what: String) {
+        self.watchdog.set(what);
+    }
+
+    fn progress(&self, what: String) {
+        self.watchdog.update(what);
+    }
+
+    fn frame_run(&self, _frame: u32, _written: bool) {
+        lock(self.progress).ran();
+    }
+
+    fn budget(&self) -> Option<std::time::Duration> {
+        (self.timeout > 0.0).then(|| std::time::Duration::from_secs_f64(self.timeout))
+    }
+}
+
+fn lock<T>(m: &std::sync::Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 /// A progress bar with frames/s and the time left on a terminal; a plain line every
-/// 5 s otherwise.
+/// 5 s otherwise. The time left counts every frame still to run, the frames a stateful
+/// shader replays without writing them included.
 struct Progress {
     bar: Option<indicatif::ProgressBar>,
     total: usize,
+    /// frames to run in all (written and replayed), and run so far
+    work: u64,
+    ran: u64,
+    written: usize,
     start: std::time::Instant,
     said: std::time::Instant,
 }
 
 impl Progress {
-    fn new(total: usize) -> Progress {
+    fn new(total: usize, replayed: u64) -> Progress {
         let bar = (total > 1 && std::io::stderr().is_terminal()).then(|| {
             let b = indicatif::ProgressBar::new(total as u64);
             b.set_style(
@@ -389,22 +452,35 @@ impl Progress {
         Progress {
             bar,
             total,
+            work: total as u64 + replayed,
+            ran: 0,
+            written: 0,
             start: now,
             said: now,
         }
     }
 
-    fn step(&mut self, done: usize, frame: u32) {
+    /// A frame was run (written or replayed).
+    fn ran(&mut self) {
+        self.ran += 1;
+    }
+
+    /// Frame `frame` was handed to the writer.
+    fn delivered(&mut self, frame: u32) {
+        self.written += 1;
+        let done = self.written;
         if let Some(b) = &self.bar {
             b.set_position(done as u64);
             b.set_message(format!("frame {frame}"));
         } else if self.total > 1 && (self.said.elapsed().as_secs_f64() >= 5.0) {
             let t = self.start.elapsed().as_secs_f64();
-            let rate = done as f64 / t.max(1e-9);
+            // frames run a second, replayed ones too: the time left is the frames left to run
+            let rate = self.ran as f64 / t.max(1e-9);
             eprintln!(
-                "frame {frame}: {done} of {} done, {rate:.1} frames/s, about {:.0} s left",
+                "frame {frame}: {done} of {} done, {:.1} frames/s, about {:.0} s left",
                 self.total,
-                (self.total - done) as f64 / rate.max(1e-9)
+                done as f64 / t.max(1e-9),
+                self.work.saturating_sub(self.ran) as f64 / rate.max(1e-9)
             );
             self.said = std::time::Instant::now();
         }

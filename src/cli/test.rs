@@ -117,6 +117,14 @@ fn select(args: &TestArgs, cases: Vec<Case>) -> Result<(Vec<Case>, String, usize
         cases.retain(|c| s.holds(&c.name));
         selection = format!("shard {} (from {from})", s.label());
         eprintln!("{selection}: {} of {before} cases", cases.len());
+        if cases.is_empty() && before > 0 {
+            // a task that tests nothing while there are cases must not pass as done
+            return Err(format!(
+                "shard {} holds none of the {before} cases (a case's shard is a hash of its name, and with few cases \
+                 per shard one can hold none): use fewer shards",
+                s.label()
+            ));
+        }
     }
     if let Some(f) = &args.filter {
         selection = format!(
@@ -166,6 +174,9 @@ pub fn test(args: TestArgs) -> ExitCode {
     if !(args.timeout >= 0.0) {
         return usage("--timeout is in seconds, 0 or more");
     }
+    if let Err(e) = check_outputs(&dir, &out, args.junit.as_deref(), &cases) {
+        return usage(e);
+    }
     let bless = match args.bless {
         Some(b) => b,
         None => match Bless::from_env() {
@@ -210,7 +221,7 @@ pub fn test(args: TestArgs) -> ExitCode {
             args.junit.clone(),
             selection.clone(),
         );
-        move |extra: Option<CaseResult>| -> (usize, usize) {
+        move |extra: Option<CaseResult>| -> (usize, usize, bool) {
             let mut list = results.lock().unwrap_or_else(|e| e.into_inner()).clone();
             list.extend(extra);
             let run = Run {
@@ -220,8 +231,8 @@ pub fn test(args: TestArgs) -> ExitCode {
                 selection: selection.clone(),
                 seconds: start.elapsed().as_secs_f64(),
             };
-            write_outputs(&run, &out, junit.as_deref());
-            (run.failed(), list.len())
+            let written = write_outputs(&run, &out, junit.as_deref());
+            (run.failed(), list.len(), written)
         }
     };
     let finish = Arc::new(finish);
@@ -260,7 +271,7 @@ pub fn test(args: TestArgs) -> ExitCode {
     for r in list.iter().filter(|r| r.failed()) {
         eprintln!("\n---- {} ----\n{}", r.name, r.message);
     }
-    let (failed, ran) = finish(None);
+    let (failed, ran, written) = finish(None);
     let blessed = list.iter().filter(|r| matches!(r.verdict, Verdict::Blessed(_))).count();
     let (builds, hits) = runner.cache_counts();
     eprintln!(
@@ -279,6 +290,10 @@ pub fn test(args: TestArgs) -> ExitCode {
             suite::under(&dir, Path::new(suite::GOLDEN_DIR)).display(),
             orphans.join(", ")
         );
+    }
+    if !written {
+        eprintln!("the reports above could not be written: exit status 2");
+        return ExitCode::from(2);
     }
     if failed > 0 {
         eprintln!("report: {}", out.join("report.html").display());
@@ -341,15 +356,51 @@ fn case_line(r: &CaseResult) -> String {
     }
 }
 
-fn write_outputs(run: &Run, out: &Path, junit: Option<&Path>) {
+/// Where the run will write, checked before it renders: the output folder apart from
+/// every golden folder (a passing case deletes, a failing one writes, its
+/// `<name>.actual/.diff/.expected.png` there), made and writable, and the reports only
+/// where nothing else than an earlier report is.
+fn check_outputs(dir: &Path, out: &Path, junit: Option<&Path>, cases: &[Case]) -> Result<(), String> {
+    let place = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| std::path::absolute(p).unwrap_or(p.into()));
+    let golden = suite::under(dir, Path::new(suite::GOLDEN_DIR));
+    let mut roots: Vec<PathBuf> = cases.iter().map(|c| c.golden_root()).collect();
+    roots.push(golden);
+    roots.sort();
+    roots.dedup();
+    let o = place(out);
+    for g in &roots {
+        let g = place(g);
+        if o.starts_with(&g) || g.starts_with(&o) {
+            return Err(format!(
+                "--out {} overlaps the goldens' folder {}: its failure files would replace goldens, and a passing \
+                 case would delete them; give an output folder of its own",
+                out.display(),
+                g.display()
+            ));
+        }
+    }
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot make the output folder {}: {e}", out.display()))?;
+    report::replaceable(&out.join("report.html"), report::ReportKind::Html).map_err(|e| e.to_string())?;
+    if let Some(j) = junit {
+        report::replaceable(j, report::ReportKind::Junit).map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+/// Writes report.html and the JUnit XML; false when one could not be written (said).
+fn write_outputs(run: &Run, out: &Path, junit: Option<&Path>) -> bool {
+    let mut ok = true;
     if let Err(e) = report::write_html(run, out) {
         eprintln!("error: {e}");
+        ok = false;
     }
     if let Some(j) = junit {
         if let Err(e) = report::write_text(j, &report::junit(run)) {
             eprintln!("error: {e}");
+            ok = false;
         }
     }
+    ok
 }
 
 /// Ends the run when one case has rendered for `timeout` seconds (0: never): the case
@@ -357,7 +408,7 @@ fn write_outputs(run: &Run, out: &Path, junit: Option<&Path>) {
 /// process exits 1 without waiting for the GPU (a driver may be stuck in the shader).
 fn watchdog<F>(timeout: f64, finish: Arc<F>) -> Watchdog<(String, PathBuf)>
 where
-    F: Fn(Option<CaseResult>) -> (usize, usize) + Send + Sync + 'static,
+    F: Fn(Option<CaseResult>) -> (usize, usize, bool) + Send + Sync + 'static,
 {
     Watchdog::start(timeout, move |alarm: Alarm<'_, (String, PathBuf)>| {
         let Alarm::Timeout((name, shader), took) = alarm else {

@@ -80,6 +80,10 @@ pub fn render_in_pieces(
     let mut image = image::RgbaImage::new(plan.full.0, plan.full.1);
     renderer.resize(plan.piece.0, plan.piece.1)?;
     for origin in plan.origins() {
+        // a poster takes long: Ctrl-C or SIGTERM stop it between pieces, nothing written
+        if crate::process::stop_requested().is_some() {
+            return Err(GpuError::Interrupted);
+        }
         renderer.set_crop(Some(Crop {
             origin,
             full: plan.full,

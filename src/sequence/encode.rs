@@ -3,6 +3,7 @@
 //! file is written under a temporary name in its folder and renamed when complete, so
 //! an interrupted run never leaves a partial file under the final name.
 
+use crate::process::Temporary;
 use image::RgbaImage;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -51,6 +52,9 @@ pub enum EncodeError {
         path: PathBuf,
         status: std::process::ExitStatus,
     },
+    /// Stdout was closed when rastertoy began (`>&-`).
+    #[error("-o - writes the frames to stdout, and stdout is closed")]
+    StdoutClosed,
     /// The program reading the raw frames went away.
     #[error("stdout: {0} (the program reading the frames stopped?)")]
     Stdout(std::io::Error),
@@ -167,22 +171,25 @@ pub fn open(
         Format::Gif => Ok(Box::new(GifSink::new(output, size, fps)?)),
         Format::Apng => Ok(Box::new(ApngSink::new(output, size, fps, count)?)),
         Format::Video(ext) => Ok(Box::new(VideoSink::new(output, ext, size, fps)?)),
-        Format::Raw => Ok(Box::new(RawSink { out: std::io::stdout() })),
+        Format::Raw => {
+            // a closed stdout takes the frames into nothing: say so before any work
+            if crate::process::stdout_closed() {
+                return Err(EncodeError::StdoutClosed);
+            }
+            Ok(Box::new(RawSink { out: std::io::stdout() }))
+        }
         Format::Images => Err(EncodeError::NotASink),
     }
 }
 
 /// Moves `tmp` to `path`, or says why not (and removes `tmp`).
-fn commit(tmp: &Path, path: &Path) -> Result<(), EncodeError> {
-    std::fs::rename(tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(tmp);
-        io_error(path)(e)
-    })
+fn commit(tmp: Temporary, path: &Path) -> Result<(), EncodeError> {
+    tmp.commit(path).map_err(io_error(path))
 }
 
 struct GifSink {
     path: PathBuf,
-    tmp: PathBuf,
+    tmp: Option<Temporary>,
     encoder: Option<gif::Encoder<std::io::BufWriter<std::fs::File>>>,
     size: (u16, u16),
     /// hundredths of a second per frame
@@ -194,8 +201,8 @@ impl GifSink {
         if w > u16::MAX as u32 || h > u16::MAX as u32 {
             return Err(EncodeError::GifTooLarge(w, h));
         }
-        let tmp = crate::input::temporary_path(path);
-        let file = std::fs::File::create(&tmp).map_err(io_error(path))?;
+        let (tmp, file) = crate::input::create_temporary(path, None).map_err(io_error(path))?;
+        let tmp = Some(tmp);
         let mut encoder =
             gif::Encoder::new(std::io::BufWriter::new(file), w as u16, h as u16, &[]).map_err(gif_error(path))?;
         encoder.set_repeat(gif::Repeat::Infinite).map_err(gif_error(path))?;
@@ -278,7 +285,7 @@ impl Sink for GifSink {
         let mut file = encoder.into_inner().map_err(gif_error(&self.path))?;
         file.flush().map_err(io_error(&self.path))?;
         drop(file);
-        commit(&self.tmp, &self.path)?;
+        commit(self.tmp.take().ok_or(EncodeError::Closed("file"))?, &self.path)?;
         Ok(format!(
             "{} ({} frames, {} ms each: GIF counts in hundredths of a second)",
             self.path.display(),
@@ -289,20 +296,20 @@ impl Sink for GifSink {
 
     fn abandon(mut self: Box<Self>) {
         self.encoder = None;
-        let _ = std::fs::remove_file(&self.tmp);
+        self.tmp = None;
     }
 }
 
 struct ApngSink {
     path: PathBuf,
-    tmp: PathBuf,
+    tmp: Option<Temporary>,
     writer: Option<png::Writer<std::io::BufWriter<std::fs::File>>>,
 }
 
 impl ApngSink {
     fn new(path: &Path, (w, h): (u32, u32), fps: f32, count: usize) -> Result<ApngSink, EncodeError> {
-        let tmp = crate::input::temporary_path(path);
-        let file = std::fs::File::create(&tmp).map_err(io_error(path))?;
+        let (tmp, file) = crate::input::create_temporary(path, None).map_err(io_error(path))?;
+        let tmp = Some(tmp);
         let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w, h);
         enc.set_color(png::ColorType::Rgba);
         enc.set_depth(png::BitDepth::Eight);
@@ -349,13 +356,13 @@ impl Sink for ApngSink {
     fn finish(mut self: Box<Self>, frames: usize) -> Result<String, EncodeError> {
         let writer = self.writer.take().ok_or(EncodeError::Closed("APNG"))?;
         writer.finish().map_err(png_error(&self.path))?;
-        commit(&self.tmp, &self.path)?;
+        commit(self.tmp.take().ok_or(EncodeError::Closed("file"))?, &self.path)?;
         Ok(format!("{} ({frames} frames, an animated PNG)", self.path.display()))
     }
 
     fn abandon(mut self: Box<Self>) {
         self.writer = None;
-        let _ = std::fs::remove_file(&self.tmp);
+        self.tmp = None;
     }
 }
 
@@ -369,7 +376,7 @@ pub fn find_ffmpeg() -> Option<PathBuf> {
 
 struct VideoSink {
     path: PathBuf,
-    tmp: PathBuf,
+    tmp: Option<Temporary>,
     child: std::process::Child,
     stdin: Option<std::process::ChildStdin>,
 }
@@ -382,7 +389,7 @@ impl VideoSink {
             extension: ext.to_string(),
         })?;
         // ffmpeg picks the container by the extension: it stays last
-        let tmp = PathBuf::from(format!("{}.{ext}", crate::input::temporary_path(path).display()));
+        let (tmp, _) = crate::input::create_temporary(path, Some(ext)).map_err(io_error(path))?;
         let codec: &[&str] = match ext {
             "webm" => &["-c:v", "libvpx-vp9", "-b:v", "0", "-crf", "30", "-pix_fmt", "yuv420p"],
             _ => &["-c:v", "libx264", "-crf", "18", "-pix_fmt", "yuv420p"],
@@ -402,16 +409,18 @@ impl VideoSink {
         // 4:2:0 needs even sides
         .args(["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"])
         .args(codec)
-        .arg(&tmp)
+        .arg(tmp.path())
         .stdin(std::process::Stdio::piped());
         // its own process group: Ctrl-C stops rastertoy, which then ends the video itself
         #[cfg(unix)]
         std::os::unix::process::CommandExt::process_group(&mut cmd, 0);
         let mut child = cmd.spawn().map_err(EncodeError::FfmpegStart)?;
+        // a --timeout ends rastertoy at once: ffmpeg, in its own group, must end with it
+        crate::process::register_child(child.id());
         let stdin = child.stdin.take();
         Ok(VideoSink {
             path: path.to_path_buf(),
-            tmp,
+            tmp: Some(tmp),
             child,
             stdin,
         })
@@ -431,14 +440,15 @@ impl Sink for VideoSink {
     fn finish(mut self: Box<Self>, frames: usize) -> Result<String, EncodeError> {
         drop(self.stdin.take());
         let status = self.child.wait().map_err(EncodeError::FfmpegWait)?;
+        crate::process::forget_child(self.child.id());
         if !status.success() {
-            let _ = std::fs::remove_file(&self.tmp);
+            self.tmp = None;
             return Err(EncodeError::FfmpegFailed {
                 path: self.path.clone(),
                 status,
             });
         }
-        commit(&self.tmp, &self.path)?;
+        commit(self.tmp.take().ok_or(EncodeError::Closed("file"))?, &self.path)?;
         Ok(format!("{} ({frames} frames, by ffmpeg)", self.path.display()))
     }
 
@@ -446,7 +456,8 @@ impl Sink for VideoSink {
         drop(self.stdin.take());
         let _ = self.child.kill();
         let _ = self.child.wait();
-        let _ = std::fs::remove_file(&self.tmp);
+        crate::process::forget_child(self.child.id());
+        self.tmp = None;
     }
 }
 

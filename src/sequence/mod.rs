@@ -9,7 +9,7 @@ pub mod run;
 
 pub use encode::{EncodeError, Format, Prepared, Sink};
 pub use range::{frame_path, has_pattern, parse_frames, RangeError};
-pub use run::{Replay, Run, RunError, RunReport};
+pub use run::{Hooks, Quiet, Replay, Run, RunError, RunReport};
 
 use image::RgbaImage;
 use std::path::PathBuf;

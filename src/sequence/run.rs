@@ -8,35 +8,32 @@ use super::EncodeError;
 use crate::gpu::GpuError;
 use crate::session::Session;
 use image::RgbaImage;
-use std::sync::atomic::{AtomicI32, Ordering};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
-/// The signal that asked this process's runs to stop (0: none).
-static STOP: AtomicI32 = AtomicI32::new(0);
-
-/// The signal that asked this process's runs to stop, if one did.
-pub fn stop_requested() -> Option<i32> {
-    Some(STOP.load(Ordering::SeqCst)).filter(|&s| s != 0)
-}
-
-extern "C" fn on_signal(sig: libc::c_int) {
-    if STOP.swap(sig, Ordering::SeqCst) != 0 {
-        // the second time: at once (files under their final names are complete)
-        // SAFETY: _exit is async-signal-safe
-        unsafe { libc::_exit(128 + sig) }
+/// What a run tells its caller and asks it, between frames. Every method has a
+/// default: a run that tells nothing, stops on Ctrl-C or SIGTERM, and has no time limit.
+pub trait Hooks {
+    /// A new stage begins ("rendering frame 7"): a watchdog times each.
+    fn stage(&self, _what: String) {}
+    /// The stage in progress goes on, in these words (a long replay's progress).
+    fn progress(&self, _what: String) {}
+    /// A frame was run: `written` false for a frame replayed without being written.
+    fn frame_run(&self, _frame: u32, _written: bool) {}
+    /// Asked before each frame, replayed or not: true stops the run there.
+    fn stop(&self) -> bool {
+        crate::process::stop_requested().is_some()
+    }
+    /// The longest one stage may take (`--timeout`): a replay estimated far past it is
+    /// refused after its first frames instead of running for hours.
+    fn budget(&self) -> Option<Duration> {
+        None
     }
 }
 
-/// Ctrl-C and SIGTERM stop this process's runs after the frame in flight (see
-/// [`stop_requested`]); a second one ends the process at once.
-pub fn catch_stop_signals() {
-    #[cfg(unix)]
-    // SAFETY: the handler only stores to an atomic, or ends the process
-    unsafe {
-        libc::signal(libc::SIGINT, on_signal as *const () as libc::sighandler_t);
-        libc::signal(libc::SIGTERM, on_signal as *const () as libc::sighandler_t);
-    }
-}
+/// Hooks with every default.
+pub struct Quiet;
+
+impl Hooks for Quiet {}
 
 /// The frames a stateful shader has run: the next one to run, and `--reset-every`
 /// (its buffers are cleared before every multiple of it).
@@ -83,25 +80,56 @@ impl Replay {
     }
 
     /// Runs the frames from the next to be run up to `f` (not included), starting afresh
-    /// when `f` was passed or a reset lies between. False: `run` asked to stop first.
-    fn run_to(&mut self, session: &mut Session, f: u32, run: &Run) -> Result<bool, GpuError> {
+    /// when `f` was passed or a reset lies between: one stage for the hooks' watchdog,
+    /// with its progress and time left, refused after its first frames when it would take
+    /// more than twice the budget. False: the hooks asked to stop first.
+    fn run_to(&mut self, session: &mut Session, f: u32, run: &Run) -> Result<bool, RunError> {
         let (from, clear) = self.from(self.next, f);
         if clear {
             session.renderer.reset_passes();
         }
         self.next = from;
-        for g in self.next..f {
-            if (run.stop)() {
+        let count = f - from;
+        if count > 0 {
+            run.hooks.stage(format!(
+                "running frames {from} to {} (not written) before frame {f}",
+                f - 1
+            ));
+        }
+        let start = Instant::now();
+        let mut said = start;
+        for g in from..f {
+            if run.hooks.stop() {
                 return Ok(false);
             }
-            // each frame run is a stage of its own for a watchdog
-            (run.on_stage)(format!("running frame {g} (not written) before frame {f}"));
             let frame = session.frame(g, run.fps);
             if session.poster.is_some() {
                 // (refused by the passes, with their reason)
                 session.render_image(&frame)?;
             } else {
                 session.render(&frame)?;
+            }
+            run.hooks.frame_run(g, false);
+            let done = g - from + 1;
+            // after the first frames (the first also compiles the pipelines), the time left
+            if done >= 4 && done < count {
+                let took = start.elapsed().as_secs_f64();
+                let left = took / done as f64 * (count - done) as f64;
+                if let Some(budget) = run.hooks.budget().filter(|b| took + left > 2.0 * b.as_secs_f64()) {
+                    return Err(RunError::TooLong {
+                        frames: count,
+                        before: f,
+                        estimate: took + left,
+                        budget: budget.as_secs_f64(),
+                    });
+                }
+                if said.elapsed() > Duration::from_secs(2) {
+                    run.hooks.progress(format!(
+                        "running frames {from} to {} (not written) before frame {f}: {done} of {count}, about {left:.0} s left",
+                        f - 1
+                    ));
+                    said = Instant::now();
+                }
             }
         }
         self.next = f + 1;
@@ -118,6 +146,18 @@ pub enum RunError {
     /// A frame could not be written.
     #[error(transparent)]
     Write(#[from] EncodeError),
+    /// A replay would run far past the time a stage may take.
+    #[error(
+        "the {frames} frames before frame {before} (a shader whose buffers carry state draws frame f after \
+         frames 0..f) would take about {estimate:.0} s to run, and --timeout gives a stage {budget:.0} s: render \
+         an earlier frame, reset the buffers with --reset-every N, or give a longer --timeout (0: none)"
+    )]
+    TooLong {
+        frames: u32,
+        before: u32,
+        estimate: f64,
+        budget: f64,
+    },
 }
 
 /// What a run did.
@@ -125,7 +165,8 @@ pub enum RunError {
 pub struct RunReport {
     /// frames handed to the writer, in order
     pub done: usize,
-    /// seconds each requested frame took to render (its replayed frames included)
+    /// seconds each requested frame took to render and hand over (its replayed frames
+    /// not counted)
     pub render_seconds: Vec<f64>,
     /// when the first frame was handed over: the rate after it leaves out the driver's
     /// compile of the pipelines at their first dispatch
@@ -135,30 +176,17 @@ pub struct RunReport {
     pub failure: Option<RunError>,
 }
 
-fn no_stage(_: String) {}
-
-fn never() -> bool {
-    false
-}
-
 /// How a sequence runs: its frame rate, and what it tells and asks its caller.
 pub struct Run<'a> {
     /// frame f is at the session's time + f / fps
     pub fps: f32,
-    /// told what the run does next ("rendering frame 7"): a watchdog names what hangs
-    pub on_stage: &'a dyn Fn(String),
-    /// asked before each frame, replayed or not: true stops the run there
-    pub stop: &'a dyn Fn() -> bool,
+    pub hooks: &'a dyn Hooks,
 }
 
 impl Run<'static> {
-    /// A run at `fps` that tells nothing and never stops early.
+    /// A run at `fps` that tells nothing and stops only on Ctrl-C or SIGTERM.
     pub fn new(fps: f32) -> Run<'static> {
-        Run {
-            fps,
-            on_stage: &no_stage,
-            stop: &never,
-        }
+        Run { fps, hooks: &Quiet }
     }
 }
 
@@ -200,17 +228,10 @@ impl Run<'_> {
             }
         };
         for (k, &f) in frames.iter().enumerate() {
-            if (self.stop)() {
+            if self.hooks.stop() {
                 report.stopped = true;
                 break;
             }
-            (self.on_stage)(if k == 0 {
-                // llvmpipe (lavapipe) compiles a pipeline's shader at its first dispatch
-                format!("rendering frame {f} (the first frame also builds the shader's pipelines in the driver)")
-            } else {
-                format!("rendering frame {f}")
-            });
-            let t = Instant::now();
             if stateful {
                 match replay.run_to(session, f, self) {
                     Ok(true) => {}
@@ -219,11 +240,18 @@ impl Run<'_> {
                         break;
                     }
                     Err(e) => {
-                        report.failure = Some(e.into());
+                        report.failure = Some(e);
                         break;
                     }
                 }
             }
+            self.hooks.stage(if k == 0 {
+                // llvmpipe (lavapipe) compiles a pipeline's shader at its first dispatch
+                format!("rendering frame {f} (the first frame also builds the shader's pipelines in the driver)")
+            } else {
+                format!("rendering frame {f}")
+            });
+            let t = Instant::now();
             let frame = session.frame(f, self.fps);
             let finished = if overlap {
                 // frame f is read back while frame f+1 renders
@@ -236,9 +264,10 @@ impl Run<'_> {
             } else {
                 Some((k, f, session.render_image(&frame)))
             };
+            self.hooks.frame_run(f, true);
             if let Some((pk, pf, image)) = finished {
                 if !hand_over(&mut report, pk, pf, image) {
-                    return report;
+                    break;
                 }
             }
             report.render_seconds.push(t.elapsed().as_secs_f64());
@@ -246,6 +275,11 @@ impl Run<'_> {
         // the frame in flight, when the loop ended (its last frame, or a stop)
         if let (Some((pk, pf, read)), None) = (pending.take(), &report.failure) {
             hand_over(&mut report, pk, pf, read.wait_for(&gpu));
+        }
+        // a poster stopped between its pieces by a signal is a stop, not a failure
+        if matches!(report.failure, Some(RunError::Render(GpuError::Interrupted))) {
+            report.failure = None;
+            report.stopped = true;
         }
         // a stop that came during the last frame stopped nothing
         report.stopped &= report.done < frames.len();

@@ -53,6 +53,14 @@ pub enum TestError {
     /// A folder for them could not be made.
     #[error("{}: {source}", path.display())]
     Folder { path: PathBuf, source: std::io::Error },
+    /// A folder on the way is a symbolic link, which may lead out of the suite.
+    #[error(
+        "{} is a symbolic link on the way to {}: rastertoy test writes and deletes goldens and failure files \
+         only through real folders of the suite",
+        link.display(),
+        path.display()
+    )]
+    Link { link: PathBuf, path: PathBuf },
 }
 
 impl From<GpuError> for TestError {
@@ -67,6 +75,25 @@ impl From<GpuError> for TestError {
 pub struct ArgsError {
     pub first: String,
     pub source: clap::Error,
+}
+
+/// Whether `path` lies under `root` through folders that are not symbolic links: a
+/// link in a suite's golden or output folder would have `--bless` write, and a passing
+/// case delete, outside the suite.
+fn through_no_link(root: &Path, path: &Path) -> Result<(), TestError> {
+    let rel = path.strip_prefix(root).unwrap_or(path);
+    let mut at = root.to_path_buf();
+    let folders = rel.parent().map(|p| p.components().count()).unwrap_or(0);
+    for c in rel.components().take(folders) {
+        at.push(c);
+        if std::fs::symlink_metadata(&at).is_ok_and(|m| m.file_type().is_symlink()) {
+            return Err(TestError::Link {
+                link: at,
+                path: path.to_path_buf(),
+            });
+        }
+    }
+    Ok(())
 }
 
 fn make_folder(path: &Path) -> Result<(), TestError> {
@@ -391,11 +418,12 @@ impl Runner {
             Bless::None => false,
         };
         if bless {
-            let written = match case.golden.parent() {
-                Some(p) if !p.as_os_str().is_empty() => make_folder(p),
-                _ => Ok(()),
-            }
-            .and_then(|()| Ok(crate::input::write_image(&case.golden, &actual)?));
+            let written = through_no_link(&case.golden_root(), &case.golden)
+                .and_then(|()| match case.golden.parent() {
+                    Some(p) if !p.as_os_str().is_empty() => make_folder(p),
+                    _ => Ok(()),
+                })
+                .and_then(|()| Ok(crate::input::write_image(&case.golden, &actual)?));
             match written {
                 Ok(()) => {
                     r.verdict = Verdict::Blessed(failure);
@@ -438,6 +466,7 @@ impl Runner {
         r: &mut CaseResult,
     ) -> Result<(), TestError> {
         let actual_path = self.failure_path(case, "actual");
+        through_no_link(&self.out, &actual_path)?;
         if let Some(parent) = actual_path.parent() {
             make_folder(parent)?;
         }
@@ -459,7 +488,10 @@ impl Runner {
     /// A case that passes leaves no failure files of an earlier run behind.
     fn remove_failure_files(&self, case: &Case) {
         for kind in ["actual", "diff", "expected"] {
-            let _ = std::fs::remove_file(self.failure_path(case, kind));
+            let path = self.failure_path(case, kind);
+            if through_no_link(&self.out, &path).is_ok() {
+                let _ = std::fs::remove_file(path);
+            }
         }
     }
 }

@@ -269,6 +269,12 @@ ul.hints li {{ margin: .2em 0; }}
 /// A report that could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
+    /// The file there is something else than a report of this kind: it is not replaced.
+    #[error(
+        "{} exists and is not {kind} (rastertoy replaces only its own reports): remove it, or name another file",
+        path.display()
+    )]
+    NotAReport { path: PathBuf, kind: &'static str },
     /// Its folder could not be made.
     #[error("{}: {source}", path.display())]
     Folder { path: PathBuf, source: std::io::Error },
@@ -277,18 +283,67 @@ pub enum ReportError {
     Write { path: PathBuf, source: std::io::Error },
 }
 
+/// The reports `rastertoy test` writes, and how their text is known again.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ReportKind {
+    /// report.html
+    Html,
+    /// --junit
+    Junit,
+}
+
+impl ReportKind {
+    fn words(self) -> &'static str {
+        match self {
+            ReportKind::Html => "a report.html of rastertoy test",
+            ReportKind::Junit => "a JUnit report of rastertoy test",
+        }
+    }
+
+    /// Whether `text` (a file's first 64 KiB) is a report of this kind.
+    fn is(self, text: &str) -> bool {
+        match self {
+            ReportKind::Html => text.starts_with("<!doctype html>") && text.contains("<title>rastertoy test"),
+            ReportKind::Junit => text.starts_with("<?xml") && text.contains("<testsuites name=\"rastertoy test\""),
+        }
+    }
+}
+
+/// Whether a report of `kind` may be written at `path`: nothing is there, or a report of
+/// the same kind (an earlier run's) is. A shader, a golden or anything else is never
+/// replaced.
+pub fn replaceable(path: &Path, kind: ReportKind) -> Result<(), ReportError> {
+    let Ok(meta) = std::fs::symlink_metadata(path) else {
+        return Ok(());
+    };
+    let mut head = Vec::new();
+    if meta.is_file() {
+        use std::io::Read;
+        if let Ok(f) = std::fs::File::open(path) {
+            let _ = f.take(64 << 10).read_to_end(&mut head);
+        }
+    }
+    if meta.is_file() && kind.is(&String::from_utf8_lossy(&head)) {
+        return Ok(());
+    }
+    Err(ReportError::NotAReport {
+        path: path.to_path_buf(),
+        kind: kind.words(),
+    })
+}
+
 /// Writes `text` to `path` through a temporary file and a rename.
 pub fn write_text(path: &Path, text: &str) -> Result<(), ReportError> {
-    let tmp = crate::input::temporary_path(path);
-    std::fs::write(&tmp, text)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(|source| {
-            let _ = std::fs::remove_file(&tmp);
-            ReportError::Write {
-                path: path.to_path_buf(),
-                source,
-            }
-        })
+    let written = crate::input::create_temporary(path, None).and_then(|(tmp, mut file)| {
+        use std::io::Write;
+        file.write_all(text.as_bytes())
+            .and_then(|()| file.sync_all())
+            .and_then(|()| tmp.commit(path))
+    });
+    written.map_err(|source| ReportError::Write {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// JUnit XML of the run: a failure per case that differs, an error per case that did

@@ -93,22 +93,39 @@ fn yes() -> bool {
     true
 }
 
-/// "file:line:col" of byte `at` in `text`.
-fn location(file: &Path, text: &str, at: usize) -> String {
-    let before = &text[..at.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let col = before.rsplit('\n').next().map(|l| l.chars().count()).unwrap_or(0) + 1;
-    format!("{}:{line}:{col}", file.display())
+/// Where each line of a text starts, to name "file:line:col" of a byte without rescanning
+/// the text (a manifest of 20 000 cases names each case's place).
+struct Lines<'a> {
+    file: &'a Path,
+    text: &'a str,
+    starts: Vec<usize>,
+}
+
+impl<'a> Lines<'a> {
+    fn new(file: &'a Path, text: &'a str) -> Lines<'a> {
+        let starts = std::iter::once(0)
+            .chain(text.match_indices('\n').map(|(i, _)| i + 1))
+            .collect();
+        Lines { file, text, starts }
+    }
+
+    /// "file:line:col" of byte `at`.
+    fn location(&self, at: usize) -> String {
+        let at = at.min(self.text.len());
+        let line = self.starts.partition_point(|&s| s <= at);
+        let start = self.starts[line - 1];
+        let col = self.text.get(start..at).map_or(0, |l| l.chars().count()) + 1;
+        format!("{}:{line}:{col}", self.file.display())
+    }
 }
 
 struct Reader<'a> {
-    file: &'a Path,
-    text: &'a str,
+    lines: Lines<'a>,
 }
 
 impl Reader<'_> {
     fn err(&self, span: Range<usize>, message: impl std::fmt::Display) -> SuiteError {
-        SuiteError(format!("{}: {message}", location(self.file, self.text, span.start)))
+        SuiteError(format!("{}: {message}", self.lines.location(span.start)))
     }
 
     fn flip_mean(&self, v: &Option<Spanned<f32>>) -> Result<Option<f32>, SuiteError> {
@@ -229,16 +246,11 @@ pub fn load(dir: &Path, out: &Path) -> Result<Vec<Case>, SuiteError> {
         let text = String::from_utf8(bytes)
             .map_err(|_| SuiteError(format!("{} is not UTF-8 text", manifest_path.display())))?;
         let r = Reader {
-            file: &manifest_path,
-            text: &text,
+            lines: Lines::new(&manifest_path, &text),
         };
         let m: ManifestToml = toml::from_str(&text).map_err(|e| {
             let at = e.span().map(|s| s.start).unwrap_or(0);
-            SuiteError(format!(
-                "{}: {}",
-                location(&manifest_path, &text, at),
-                e.message().trim()
-            ))
+            SuiteError(format!("{}: {}", r.lines.location(at), e.message().trim()))
         })?;
         discover = m.discover;
         let d = &m.defaults;
@@ -247,20 +259,20 @@ pub fn load(dir: &Path, out: &Path) -> Result<Vec<Case>, SuiteError> {
             r.patch(&d.tolerance, d.max_pixels, &d.flip_mean, &d.flip_percentile)?,
             r.adapters(&m.adapter)?,
         );
-        let mut seen: Vec<(String, Range<usize>)> = Vec::new();
+        let mut seen: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
         for c in &m.case {
             let name = c.name.get_ref().clone();
             check_name(&name).map_err(|e| r.err(c.name.span(), e))?;
-            if let Some((_, first)) = seen.iter().find(|(n, _)| *n == name) {
+            if let Some(first) = seen.get(&name) {
                 return Err(r.err(
                     c.name.span(),
                     format!(
                         "a second case named {name:?} (the first is at {}); names must be unique, they name the goldens",
-                        location(&manifest_path, &text, first.start)
+                        r.lines.location(*first)
                     ),
                 ));
             }
-            seen.push((name.clone(), c.name.span()));
+            seen.insert(name.clone(), c.name.span().start);
             let shader = under(dir, Path::new(c.shader.get_ref()));
             if !shader.is_file() {
                 return Err(r.err(
@@ -281,7 +293,7 @@ pub fn load(dir: &Path, out: &Path) -> Result<Vec<Case>, SuiteError> {
                 tolerance: own.over(defaults.1.over(Tolerance::EXACT)),
                 adapters,
                 args,
-                origin: Some(location(&manifest_path, &text, c.name.span().start)),
+                origin: Some(r.lines.location(c.name.span().start)),
                 golden: golden.join(format!("{name}.png")),
                 name,
                 shader,
@@ -289,15 +301,31 @@ pub fn load(dir: &Path, out: &Path) -> Result<Vec<Case>, SuiteError> {
         }
     }
     if discover {
+        let manifest_cases = cases.len();
         for (name, shader) in discover_files(dir, out)? {
             if named_shaders.contains(&canonical(&shader)) {
                 continue;
             }
-            if cases.iter().any(|c: &Case| c.name == name) {
+            if let Err(e) = check_name(&name) {
                 return Err(SuiteError(format!(
-                    "the manifest's case {name:?} has the name of the shader file {}; rename one (or set discover = false)",
+                    "{} defines fn fragment, so it is a case, and {e}: rename the file, or give it a case of its \
+                     own in {MANIFEST}",
                     shader.display()
                 )));
+            }
+            if let Some(c) = cases.iter().position(|c: &Case| c.name == name) {
+                return Err(SuiteError(if c < manifest_cases {
+                    format!(
+                        "the manifest's case {name:?} has the name of the shader file {}; rename one (or set discover = false)",
+                        shader.display()
+                    )
+                } else {
+                    format!(
+                        "the shader files {} and {} both give the case name {name:?}; rename one",
+                        cases[c].shader.display(),
+                        shader.display()
+                    )
+                }));
             }
             cases.push(Case {
                 tolerance: defaults.1.over(Tolerance::EXACT),
@@ -382,9 +410,10 @@ fn strip_comments(text: &str) -> String {
     out
 }
 
-/// The shader files of `dir` that are cases: (name, path). Hidden folders, `target/`,
-/// `golden/` and the output folder are skipped; symlinked folders are not followed;
-/// files another file `#include`s are helpers, not cases.
+/// The shader files of `dir` that are cases: (name, path; the name may not be one
+/// [`check_name`] accepts). Hidden folders, `target/`, `golden/` and the output folder are
+/// skipped; symlinked folders are not followed; files another file `#include`s are
+/// helpers, not cases; a file name that is not UTF-8 is an error.
 pub fn discover_files(dir: &Path, out: &Path) -> Result<Vec<(String, PathBuf)>, SuiteError> {
     let out = canonical(out);
     let mut files = Vec::new();
@@ -402,6 +431,12 @@ pub fn discover_files(dir: &Path, out: &Path) -> Result<Vec<(String, PathBuf)>, 
                     stack.push(path);
                 }
             } else if name.ends_with(".wgsl") && !name.starts_with('.') {
+                if entry.file_name().to_str().is_none() {
+                    return Err(SuiteError(format!(
+                        "{} is not a UTF-8 file name, and a case is named by its path: rename it",
+                        path.display()
+                    )));
+                }
                 files.push(path);
             }
         }
@@ -430,9 +465,7 @@ pub fn discover_files(dir: &Path, out: &Path) -> Result<Vec<(String, PathBuf)>, 
             .map(|c| c.as_os_str().to_string_lossy().to_string())
             .collect::<Vec<_>>()
             .join("/");
-        if check_name(&name).is_ok() {
-            cases.push((name, under(dir, &rel)));
-        }
+        cases.push((name, under(dir, &rel)));
     }
     Ok(cases)
 }

@@ -290,3 +290,65 @@ fn every_builtins_largest_size_renders_and_one_more_is_refused() {
         assert!(stderr(&o).contains(&format!("1..={max}")), "{past}: {}", stderr(&o));
     }
 }
+
+/// A closed stderr or stdout (`2>&1 | head -1`, a log collector that died) loses the
+/// messages, never the work: the frames are written, and the run exits as it would.
+#[test]
+fn a_closed_stderr_or_stdout_never_stops_the_work() {
+    let dir = tmp("closed-pipes");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    // "made the folder …" is the first message, before any frame
+    let pattern = dir.join("new-folder").join("f_####.png");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rastertoy"))
+        .args([
+            "render",
+            "--frames",
+            "0-2",
+            "--size",
+            "32x24",
+            "-o",
+            pattern.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // the reader goes away at once
+    drop(child.stderr.take());
+    let status = child.wait().unwrap();
+    assert!(status.success(), "{status}");
+    for f in 0..3 {
+        let p = dir.join("new-folder").join(format!("f_{f:04}.png"));
+        assert!(p.is_file(), "{} was not written", p.display());
+    }
+    // stdout too: check prints its verdicts there
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rastertoy"))
+        .args(["check", "playground/default.wgsl", "playground/zbuffer.wgsl"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"));
+}
+
+/// `-o -` with stdout closed (`>&-`) says so, and writes nothing, before any work.
+#[test]
+fn raw_frames_to_a_closed_stdout_are_refused() {
+    let o = Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "exec {} render --frames 3 -o - >&-",
+            env!("CARGO_BIN_EXE_rastertoy")
+        ))
+        .output()
+        .unwrap();
+    let said = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{said}");
+    assert!(said.contains("stdout is closed"), "{said}");
+    assert!(!said.contains("wrote"), "{said}");
+}
