@@ -312,4 +312,35 @@ mod tests {
         assert_eq!(read_capped(&big, "shader", 16).unwrap().len(), 16);
         let _ = std::fs::remove_dir_all(&dir);
     }
+
+    /// Two writers of one output get two temporary files (created exclusively), named
+    /// short and hidden, and a dropped one is removed.
+    #[test]
+    fn temporaries_are_unique_short_and_removed_when_dropped() {
+        let dir = std::env::temp_dir().join(format!("rastertoy-tmp-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let out = dir.join(format!("{}.png", "n".repeat(251)));
+        let (a, _) = create_temporary(&out, None).unwrap();
+        let (b, _) = create_temporary(&out, None).unwrap();
+        assert_ne!(a.path(), b.path());
+        for t in [&a, &b] {
+            let name = t.path().file_name().unwrap().to_string_lossy().to_string();
+            assert!(is_temporary(&name) && name.len() < 30, "{name}");
+            assert!(t.path().is_file());
+        }
+        let (video, _) = create_temporary(&out, Some("mp4")).unwrap();
+        assert!(video.path().to_string_lossy().ends_with(".mp4"));
+        let kept = a.path().to_path_buf();
+        drop(b);
+        a.commit(&out).unwrap();
+        assert!(out.is_file() && !kept.exists());
+        drop(video);
+        let left: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name())
+            .collect();
+        assert_eq!(left.len(), 1, "{left:?}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

@@ -523,6 +523,9 @@ fn a_stop_during_the_replay_says_nothing_was_written() {
             "64x48",
             "--frames",
             "20000-20001",
+            // no time limit: a replay estimated past the timeout is refused early
+            "--timeout",
+            "0",
             "-o",
         ])
         .arg(dir.join("f_#####.png"))
@@ -579,4 +582,51 @@ fn reset_every_loops_and_bounds_the_replay() {
         let got = std::fs::read(shard.join(format!("f_{f:02}.png"))).unwrap();
         assert!(got == *want, "frame {f} differs from the whole run's");
     }
+}
+
+/// A constant that names no channel, filter or address mode is an error at that
+/// argument (it read zeros or fell back silently); `check` says so too.
+#[test]
+fn channel_constants_that_name_nothing_are_errors_at_the_call() {
+    let image = |call: &str| {
+        format!(
+            "fn fragment(in: Fragment) -> vec4<f32> {{ return vec4<f32>(1.0); }}\n\
+             fn image(p: Pass) -> vec4<f32> {{\n    return {call};\n}}\n"
+        )
+    };
+    for (call, column, says) in [
+        (
+            "load_channel(9u, vec2<i32>(p.pixel), ADDRESS_CLAMP)",
+            25,
+            "9 names no channel",
+        ),
+        (
+            "load_channel(BUFFER_B, vec2<i32>(p.pixel), 2u)",
+            55,
+            "2 names no address mode",
+        ),
+        (
+            "sample_channel(SCENE_UV, p.uv, 5u, ADDRESS_WRAP)",
+            43,
+            "5 names no filter",
+        ),
+        (
+            "sample_channel(BUFFER_A, p.uv, FILTER_NEAREST, 3u)",
+            59,
+            "3 names no address mode",
+        ),
+    ] {
+        let d = compose_error(&image(call));
+        assert_eq!(
+            (d[0].start.line, d[0].start.column),
+            (3, column),
+            "{call}: {}",
+            d[0].message
+        );
+        assert!(d[0].message.contains(says), "{call}: {}", d[0].message);
+    }
+    // every named constant composes
+    let ok = image("load_channel(SCENE_UV, vec2<i32>(p.pixel), ADDRESS_WRAP) + sample_channel(BUFFER_D, p.uv, FILTER_BILINEAR, ADDRESS_CLAMP)");
+    rastertoy::raster::compose(&UserShader::new("ok.wgsl", ok), Default::default(), Raster::Compute)
+        .unwrap_or_else(|d| panic!("{}", rastertoy::Diagnostics(d)));
 }

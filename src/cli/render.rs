@@ -171,7 +171,7 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
     // the shader time of the last frame (the largest): --fps 1e-38 makes it infinite
     let last = frames.iter().copied().max().unwrap_or(0);
     let t = rastertoy::session::frame_time(args.session.time, last, args.fps);
-    if !t.is_finite() {
+    if args.session.time.is_finite() && !t.is_finite() {
         bail!(
             "frame {last} would be at shader time {t} (--time {} + {last}/--fps {}): give a larger --fps or an \
              earlier frame",

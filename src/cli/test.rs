@@ -118,12 +118,14 @@ fn select(args: &TestArgs, cases: Vec<Case>) -> Result<(Vec<Case>, String, usize
         selection = format!("shard {} (from {from})", s.label());
         eprintln!("{selection}: {} of {before} cases", cases.len());
         if cases.is_empty() && before > 0 {
-            // a task that tests nothing while there are cases must not pass as done
-            return Err(format!(
-                "shard {} holds none of the {before} cases (a case's shard is a hash of its name, and with few cases \
-                 per shard one can hold none): use fewer shards",
+            // a case's shard is a hash of its name, so that a new case moves no other: with
+            // few cases a shard may hold none while the others hold them all, and a job
+            // array of correct tasks must not fail for it. Said, so that it is not silent.
+            eprintln!(
+                "note: shard {} holds none of the {before} cases (a case's shard is a hash of its name); the other \
+                 shards hold them all",
                 s.label()
-            ));
+            );
         }
     }
     if let Some(f) = &args.filter {

@@ -489,7 +489,8 @@ fn compose_inner(
     let info = validator
         .validate(&module)
         .map_err(|e| validation_errors(&full, &module, &e))?;
-    let hooks = check_hooks(&full, &module, &info);
+    let mut hooks = check_hooks(&full, &module, &info);
+    hooks.extend(super::passes::check_channel_calls(&full, &module));
     if !hooks.is_empty() {
         return Err(hooks);
     }

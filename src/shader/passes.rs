@@ -120,6 +120,121 @@ pub(super) fn check_hooks(c: &Composition, module: &naga::Module, info: &naga::v
     out
 }
 
+/// What an argument of `load_channel` or `sample_channel` may be: (its place, what it
+/// is, its largest value, the constants that name its values).
+const CHANNEL_ARGUMENTS: [(&str, &[(usize, &str, u32, &str)]); 2] = [
+    (
+        "load_channel",
+        &[
+            (
+                0,
+                "channel",
+                7,
+                "BUFFER_A … BUFFER_D, SCENE_COLOR, SCENE_DEPTH, SCENE_NORMAL or SCENE_UV",
+            ),
+            (2, "address mode", 1, "ADDRESS_CLAMP or ADDRESS_WRAP"),
+        ],
+    ),
+    (
+        "sample_channel",
+        &[
+            (
+                0,
+                "channel",
+                7,
+                "BUFFER_A … BUFFER_D, SCENE_COLOR, SCENE_DEPTH, SCENE_NORMAL or SCENE_UV",
+            ),
+            (2, "filter", 1, "FILTER_NEAREST or FILTER_BILINEAR"),
+            (3, "address mode", 1, "ADDRESS_CLAMP or ADDRESS_WRAP"),
+        ],
+    ),
+];
+
+/// A call of `load_channel` or `sample_channel` with a constant that names no channel,
+/// filter or address mode (`7u` where a channel goes, say) would read zeros or fall back
+/// at run time: an error at that argument instead. Arguments known only at run time are
+/// the shader's to keep in range.
+pub(super) fn check_channel_calls(c: &Composition, module: &naga::Module) -> Vec<Diagnostic> {
+    let rules: Vec<(naga::Handle<naga::Function>, &str, &[(usize, &str, u32, &str)])> = CHANNEL_ARGUMENTS
+        .iter()
+        .filter_map(|(name, args)| function_named(module, name).map(|(h, _)| (h, *name, *args)))
+        .collect();
+    let mut out = Vec::new();
+    let functions = module
+        .functions
+        .iter()
+        .map(|(_, f)| f)
+        .chain(module.entry_points.iter().map(|e| &e.function));
+    for f in functions {
+        let mut calls = Vec::new();
+        calls_in(&f.body, &mut calls);
+        for (callee, arguments) in calls {
+            let Some((_, name, args)) = rules.iter().find(|(h, _, _)| *h == callee) else {
+                continue;
+            };
+            for &(at, what, largest, names) in args.iter() {
+                let Some(&arg) = arguments.get(at) else { continue };
+                let Some(value) = constant_u32(module, f, arg) else {
+                    continue;
+                };
+                if value <= largest {
+                    continue;
+                }
+                let mut d = c.diagnostic(
+                    Severity::Error,
+                    &format!("{value} names no {what} of `{name}`"),
+                    f.expressions.get_span(arg).to_range(),
+                );
+                d.label = format!("no {what} is {value}");
+                d.notes.push(format!("the {what} is one of {names}"));
+                out.push(d);
+            }
+        }
+    }
+    out
+}
+
+/// The calls in `block` and the blocks inside it: (the function called, its arguments).
+fn calls_in(block: &naga::Block, out: &mut Vec<(naga::Handle<naga::Function>, Vec<naga::Handle<naga::Expression>>)>) {
+    use naga::Statement as S;
+    for s in block.iter() {
+        match s {
+            S::Call {
+                function, arguments, ..
+            } => out.push((*function, arguments.clone())),
+            S::Block(b) => calls_in(b, out),
+            S::If { accept, reject, .. } => {
+                calls_in(accept, out);
+                calls_in(reject, out);
+            }
+            S::Switch { cases, .. } => cases.iter().for_each(|case| calls_in(&case.body, out)),
+            S::Loop { body, continuing, .. } => {
+                calls_in(body, out);
+                calls_in(continuing, out);
+            }
+            _ => {}
+        }
+    }
+}
+
+/// The value of `e` when it is a constant integer (a literal, or a `const`).
+fn constant_u32(module: &naga::Module, f: &naga::Function, e: naga::Handle<naga::Expression>) -> Option<u32> {
+    let literal = |l: &naga::Literal| match *l {
+        naga::Literal::U32(v) => Some(v),
+        naga::Literal::I32(v) => u32::try_from(v).ok().or(Some(u32::MAX)),
+        naga::Literal::AbstractInt(v) => u32::try_from(v).ok().or(Some(u32::MAX)),
+        _ => None,
+    };
+    match &f.expressions[e] {
+        naga::Expression::Literal(l) => literal(l),
+        naga::Expression::Constant(h) => match &module.global_expressions[module.constants[*h].init] {
+            naga::Expression::Literal(l) => literal(l),
+            _ => None,
+        },
+        _ => None,
+    }
+}
+
 /// Screen passes read and write the whole screen: a file with `// @panels` cannot have
 /// them (the error is at the first pass function).
 pub(super) fn check_panels(c: &Composition, module: &naga::Module, panels: &[String], set: PassSet) -> Vec<Diagnostic> {

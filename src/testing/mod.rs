@@ -147,6 +147,9 @@ pub struct Case {
     pub adapters: Vec<AdapterRule>,
     /// where the case was declared ("rastertoy-test.toml:12:8"), for messages
     pub origin: Option<String>,
+    /// folders the shader's `#include`s may read besides its own (a suite's folder:
+    /// `rastertoy test DIR` names it)
+    pub include_dirs: Vec<PathBuf>,
 }
 
 impl Case {
@@ -167,6 +170,7 @@ impl Case {
             tolerance: Tolerance::EXACT,
             adapters: Vec::new(),
             origin: None,
+            include_dirs: Vec::new(),
         }
     }
 
@@ -343,6 +347,16 @@ impl Runner {
     /// (pipelines built, pipelines reused) so far.
     pub fn cache_counts(&self) -> (usize, usize) {
         (self.cache.builds, self.cache.hits)
+    }
+
+    /// Keeps at most `n` shaders' pipelines ([`PipelineCache::CAPACITY`] unless set).
+    pub fn set_cache_capacity(&mut self, n: usize) {
+        self.cache.capacity = n;
+    }
+
+    /// How many shaders' pipelines are kept now.
+    pub fn cache_kept(&self) -> usize {
+        self.cache.kept()
     }
 
     /// Renders `case` as `rastertoy render` would (frame 0).
@@ -537,7 +551,9 @@ pub fn case_spec(case: &Case) -> Result<crate::SessionSpec, TestError> {
         case: case.name.clone(),
         source,
     })?;
-    Ok(args.spec())
+    let mut spec = args.spec();
+    spec.include_dirs.extend(case.include_dirs.iter().cloned());
+    Ok(spec)
 }
 
 /// The golden as RGBA: Err(Missing or Corrupt, a message naming the file).

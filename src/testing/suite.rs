@@ -18,6 +18,9 @@ pub const GOLDEN_DIR: &str = "golden";
 /// The default folder for failure files, in the suite's folder.
 pub const OUT_DIR: &str = ".rastertoy-test";
 
+/// The largest manifest read: some 300 000 cases.
+pub const MAX_MANIFEST_BYTES: u64 = 16 << 20;
+
 /// A suite that cannot be read: a bad manifest, a folder that is not there.
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
@@ -241,7 +244,7 @@ pub fn load(dir: &Path, out: &Path) -> Result<Vec<Case>, SuiteError> {
     let mut discover = true;
     let mut defaults = (Vec::new(), TolerancePatch::default(), Vec::new());
     if manifest_path.exists() {
-        let bytes = crate::input::read_capped(&manifest_path, "test manifest", 1 << 20)
+        let bytes = crate::input::read_capped(&manifest_path, "test manifest", MAX_MANIFEST_BYTES)
             .map_err(|e| SuiteError(e.to_string()))?;
         let text = String::from_utf8(bytes)
             .map_err(|_| SuiteError(format!("{} is not UTF-8 text", manifest_path.display())))?;
@@ -295,6 +298,7 @@ pub fn load(dir: &Path, out: &Path) -> Result<Vec<Case>, SuiteError> {
                 args,
                 origin: Some(r.lines.location(c.name.span().start)),
                 golden: golden.join(format!("{name}.png")),
+                include_dirs: vec![dir.to_path_buf()],
                 name,
                 shader,
             });
@@ -333,6 +337,7 @@ pub fn load(dir: &Path, out: &Path) -> Result<Vec<Case>, SuiteError> {
                 args: defaults.0.clone(),
                 origin: None,
                 golden: golden.join(format!("{name}.png")),
+                include_dirs: vec![dir.to_path_buf()],
                 name,
                 shader,
             });
