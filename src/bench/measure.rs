@@ -249,6 +249,7 @@ pub fn json_report(
         })
     };
     json!({
+        "generator": "rastertoy bench",
         "adapter": gpu.info.name,
         "backend": format!("{:?}", gpu.info.backend),
         "driver": format!("{} {}", gpu.info.driver, gpu.info.driver_info),

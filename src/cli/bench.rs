@@ -1,9 +1,9 @@
 //! `rastertoy bench`: prints what the library's bench measures, scene by scene.
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use rastertoy::bench::{self, BenchConfig, ClockChoice, SceneResult, Timing};
 use rastertoy::{Atomics, Gpu};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
 
@@ -113,8 +113,33 @@ fn print_scene(r: &SceneResult) {
     }
 }
 
+/// Whether `--json` may write `path`: nothing is there, or an earlier bench's JSON is
+/// (a shader, a golden or anything else is never replaced).
+fn check_json_path(path: &Path) -> Result<()> {
+    if path.as_os_str() == "-" || std::fs::symlink_metadata(path).is_err() {
+        return Ok(());
+    }
+    let earlier = std::fs::metadata(path).is_ok_and(|m| m.is_file() && m.len() < 64 << 20)
+        && std::fs::read(path)
+            .ok()
+            .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+            .is_some_and(|v| v.get("generator").and_then(|g| g.as_str()) == Some("rastertoy bench")
+                || (v.get("scenes").is_some() && v.get("adapter").is_some() && v.get("clock").is_some()));
+    if !earlier {
+        bail!(
+            "--json {} exists and is not a rastertoy bench report (rastertoy replaces only its own reports): \
+             remove it, or name another file",
+            path.display()
+        );
+    }
+    Ok(())
+}
+
 pub fn bench(args: BenchArgs) -> Result<ExitCode> {
     let started = std::time::Instant::now();
+    if let Some(p) = &args.json {
+        check_json_path(p)?;
+    }
     let corpus = args
         .corpus
         .clone()
@@ -231,7 +256,14 @@ pub fn bench(args: BenchArgs) -> Result<ExitCode> {
         if path.as_os_str() == "-" {
             println!("{text}");
         } else {
-            std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))?;
+            rastertoy::input::create_temporary(path, None)
+                .and_then(|(tmp, mut file)| {
+                    use std::io::Write;
+                    file.write_all(text.as_bytes())?;
+                    file.sync_all()?;
+                    tmp.commit(path)
+                })
+                .with_context(|| format!("cannot write {}", path.display()))?;
             println!("wrote {}", path.display());
         }
     }

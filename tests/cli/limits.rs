@@ -203,3 +203,17 @@ fn a_texture_past_the_address_space_limit_is_refused() {
         "{said}"
     );
 }
+
+/// `bench --json` never replaces a file that is not a bench report (checked before it
+/// benches anything).
+#[test]
+fn bench_json_never_replaces_another_file() {
+    let dir = tmp("bench-json");
+    std::fs::create_dir_all(&dir).unwrap();
+    let victim = dir.join("my.wgsl");
+    std::fs::write(&victim, "fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(1.0); }\n").unwrap();
+    let o = rastertoy(&["bench", "--json", victim.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("is not a rastertoy bench report"), "{}", stderr(&o));
+    assert!(std::fs::read_to_string(&victim).unwrap().starts_with("fn fragment"));
+}
