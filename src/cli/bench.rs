@@ -123,8 +123,10 @@ fn check_json_path(path: &Path) -> Result<()> {
         && std::fs::read(path)
             .ok()
             .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
-            .is_some_and(|v| v.get("generator").and_then(|g| g.as_str()) == Some("rastertoy bench")
-                || (v.get("scenes").is_some() && v.get("adapter").is_some() && v.get("clock").is_some()));
+            .is_some_and(|v| {
+                v.get("generator").and_then(|g| g.as_str()) == Some("rastertoy bench")
+                    || (v.get("scenes").is_some() && v.get("adapter").is_some() && v.get("clock").is_some())
+            });
     if !earlier {
         bail!(
             "--json {} exists and is not a rastertoy bench report (rastertoy replaces only its own reports): \

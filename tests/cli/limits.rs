@@ -211,7 +211,11 @@ fn bench_json_never_replaces_another_file() {
     let dir = tmp("bench-json");
     std::fs::create_dir_all(&dir).unwrap();
     let victim = dir.join("my.wgsl");
-    std::fs::write(&victim, "fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(1.0); }\n").unwrap();
+    std::fs::write(
+        &victim,
+        "fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(1.0); }\n",
+    )
+    .unwrap();
     let o = rastertoy(&["bench", "--json", victim.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(stderr(&o).contains("is not a rastertoy bench report"), "{}", stderr(&o));

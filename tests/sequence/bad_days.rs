@@ -218,7 +218,7 @@ fn signals_during_one_image_or_a_poster_leave_no_temporary_file() {
         if let Some(t) = tile {
             cmd = cmd.args(&["--tile-size", t]);
         }
-        let mut child = cmd
+        let child = cmd
             .command()
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
