@@ -395,6 +395,19 @@ impl Gpu {
         }
     }
 
+    /// Records the copy of the first `size` bytes of `buffer` (COPY_SRC) into a buffer to
+    /// read, in `enc`; once `enc` is submitted, [`BufferRead::map`] asks for it.
+    pub fn record_buffer_read(&self, enc: &mut wgpu::CommandEncoder, buffer: &wgpu::Buffer, size: u64) -> BufferRead {
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback.bytes"),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        enc.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
+        BufferRead(staging)
+    }
+
     /// A fence after everything submitted so far (nothing waits for it).
     pub fn fence(&self) -> Fence {
         let done = Arc::new(AtomicBool::new(false));
@@ -437,6 +450,63 @@ impl Fence {
     }
 }
 
+/// A buffer copy recorded, not yet submitted (see [`Gpu::record_buffer_read`]).
+pub struct BufferRead(wgpu::Buffer);
+
+impl BufferRead {
+    /// Asks for the bytes; call after submitting the encoder the copy was recorded in.
+    pub fn map(self) -> PendingBytes {
+        PendingBytes(Mapping::start(self.0))
+    }
+}
+
+/// A staging buffer being mapped for reading.
+struct Mapping {
+    staging: wgpu::Buffer,
+    state: Arc<Mutex<Option<Result<(), String>>>>,
+}
+
+impl Mapping {
+    fn start(staging: wgpu::Buffer) -> Mapping {
+        let state = Arc::new(Mutex::new(None));
+        let sink = state.clone();
+        staging.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+            if let Ok(mut s) = sink.lock() {
+                *s = Some(r.map_err(|e| e.to_string()));
+            }
+        });
+        Mapping { staging, state }
+    }
+
+    /// `read` of the mapped bytes, once the GPU has copied them (polls the device
+    /// without blocking); the buffer is unmapped after.
+    fn try_read<T>(&self, gpu: &Gpu, read: impl FnOnce(&[u8]) -> T) -> Option<Result<T, GpuError>> {
+        let _ = gpu.device.poll(wgpu::PollType::Poll);
+        let done = self.state.lock().ok()?.take()?;
+        Some(done.map_err(GpuError::Readback).and_then(|()| {
+            let data = self
+                .staging
+                .slice(..)
+                .get_mapped_range()
+                .map_err(|e| GpuError::Readback(e.to_string()))?;
+            let out = read(&data);
+            drop(data);
+            self.staging.unmap();
+            Ok(out)
+        }))
+    }
+}
+
+/// A few bytes on their way back (see [`BufferRead::map`]).
+pub struct PendingBytes(Mapping);
+
+impl PendingBytes {
+    /// The bytes, once the GPU has copied them (polls the device without blocking).
+    pub fn try_take(&self, gpu: &Gpu) -> Option<Result<Vec<u8>, GpuError>> {
+        self.0.try_read(gpu, <[u8]>::to_vec)
+    }
+}
+
 /// A texture copy recorded, not yet submitted (see [`Gpu::record_texture_read`]).
 pub struct TextureRead {
     staging: wgpu::Buffer,
@@ -448,16 +518,8 @@ pub struct TextureRead {
 impl TextureRead {
     /// Asks for the buffer; call after submitting the encoder the copy was recorded in.
     pub fn map(self) -> PendingRead {
-        let state = Arc::new(Mutex::new(None));
-        let sink = state.clone();
-        self.staging.slice(..).map_async(wgpu::MapMode::Read, move |r| {
-            if let Ok(mut s) = sink.lock() {
-                *s = Some(r.map_err(|e| e.to_string()));
-            }
-        });
         PendingRead {
-            staging: self.staging,
-            state,
+            mapping: Mapping::start(self.staging),
             size: self.size,
             row: self.row,
             spare: self.spare,
@@ -467,8 +529,7 @@ impl TextureRead {
 
 /// A texture readback in flight (see [`Gpu::start_texture_read`]).
 pub struct PendingRead {
-    staging: wgpu::Buffer,
-    state: Arc<Mutex<Option<Result<(), String>>>>,
+    mapping: Mapping,
     size: (u32, u32),
     row: u32,
     spare: Arc<Mutex<Vec<wgpu::Buffer>>>,
@@ -488,25 +549,20 @@ impl PendingRead {
 
     /// The image, once the GPU has finished (polls the device without blocking).
     pub fn try_take(&self, gpu: &Gpu) -> Option<Result<image::RgbaImage, GpuError>> {
-        let _ = gpu.device.poll(wgpu::PollType::Poll);
-        let done = self.state.lock().ok()?.take()?;
-        Some(done.map_err(GpuError::Readback).and_then(|()| {
-            let slice = self.staging.slice(..);
-            let data = slice
-                .get_mapped_range()
-                .map_err(|e| GpuError::Readback(e.to_string()))?;
-            let (w, h) = self.size;
+        let (w, h) = self.size;
+        let pixels = self.mapping.try_read(gpu, |data| {
             let mut pixels = Vec::with_capacity((w * h * 4) as usize);
             for y in 0..h as usize {
                 let at = y * self.row as usize;
                 pixels.extend_from_slice(&data[at..at + w as usize * 4]);
             }
-            drop(data);
-            self.staging.unmap();
+            pixels
+        })?;
+        Some(pixels.and_then(|pixels| {
             if let Ok(mut v) = self.spare.lock() {
                 // two: a window's frame and its progress
                 if v.len() < 2 {
-                    v.push(self.staging.clone());
+                    v.push(self.mapping.staging.clone());
                 }
             }
             image::RgbaImage::from_raw(w, h, pixels).ok_or_else(|| GpuError::Readback("image size mismatch".into()))

@@ -11,7 +11,7 @@
 //! `record_frame`.
 
 use super::commands::linear_groups;
-use super::options::{blocks, DrawOptions, Raster, Switch, Visibility, ITEM_CAPACITY, RECORD_CAPACITY};
+use super::options::{DrawOptions, Raster, Switch, Visibility, ITEM_CAPACITY, RECORD_CAPACITY};
 use super::profiler::StageTimer;
 use super::renderer::{Crop, Renderer};
 use super::resources::{MeshBuffers, Target};
@@ -28,8 +28,9 @@ pub(super) enum Span {
     Whole,
     /// up to the resolve's classify: the covered blocks are listed, none is shaded
     Visibility,
-    /// `count` of the listed blocks shaded, from the `base`-th
-    Chunk { base: u32, count: u32 },
+    /// `count` of the listed blocks shaded, from the `base`-th; `last`: the frame's last
+    /// chunk (the output and the screen passes follow it)
+    Chunk { base: u32, count: u32, last: bool },
 }
 
 /// A frame readied by [`Renderer::prepare_frame`]: what its recording needs beyond
@@ -43,8 +44,10 @@ pub(super) struct FramePlan {
     /// `Renderer::raster`
     pub phases: &'static [KeyMode],
     pub rasters: Vec<usize>,
-    /// whether the frame's last submission runs the screen passes
+    /// whether the frame's last submission runs the screen passes, and whether they
+    /// advance their state (not while it is held)
     pub run_passes: bool,
+    pub advance_passes: bool,
 }
 
 impl FramePlan {
@@ -53,7 +56,7 @@ impl FramePlan {
         match span {
             Span::Whole => true,
             Span::Visibility => false,
-            Span::Chunk { base, count } => base + count >= blocks(self.params.width, self.params.height),
+            Span::Chunk { last, .. } => last,
         }
     }
 }
@@ -143,6 +146,7 @@ impl Renderer {
             phases,
             rasters,
             run_passes,
+            advance_passes: !self.passes_held,
         })
     }
 
@@ -151,19 +155,48 @@ impl Renderer {
     pub(super) fn draw_panel(&mut self, frame: &Frame, opts: &DrawOptions, span: Span) -> Result<(), GpuError> {
         let plan = self.prepare_frame(frame, opts)?;
         self.plan = Some(plan);
-        self.submit(span, false).map(|_| ())
+        self.submit(span, Read::Nothing).map(|_| ())
+    }
+
+    /// A window's frame in steps: draws `opts`'s visibility and lists the blocks to shade,
+    /// in one submission with the read of their count ([`Listed`]). On the hardware path
+    /// the whole panel is drawn instead: None.
+    pub(super) fn draw_visibility(&mut self, frame: &Frame, opts: &DrawOptions) -> Result<Option<Listed>, GpuError> {
+        let compute = opts.raster == Raster::Compute;
+        let plan = self.prepare_frame(frame, opts)?;
+        self.plan = Some(plan);
+        if !compute {
+            self.submit(Span::Whole, Read::Nothing)?;
+            return Ok(None);
+        }
+        match self.submit(Span::Visibility, Read::Listed)? {
+            Some(Readback::Listed(l)) => Ok(Some(l)),
+            _ => Err(GpuError::Internal("the listed blocks were not read".into())),
+        }
     }
 
     /// Shades `count` of the listed blocks, from the `base`-th, of the panel begun with
-    /// [`Renderer::draw_deferred`], in one submission (not waited for); with `read_back`,
-    /// the panel is read back in the same submission.
-    pub fn resolve_chunk(&mut self, base: u32, count: u32, read_back: bool) -> Result<Option<PendingRead>, GpuError> {
-        self.submit(Span::Chunk { base, count }, read_back)
+    /// [`Renderer::draw_deferred`], in one submission (not waited for); `last`: the
+    /// panel's last chunk, after which its output is complete. With `read_back`, the
+    /// panel is read back in the same submission.
+    pub fn resolve_chunk(
+        &mut self,
+        base: u32,
+        count: u32,
+        last: bool,
+        read_back: bool,
+    ) -> Result<Option<PendingRead>, GpuError> {
+        let read = if read_back { Read::Output } else { Read::Nothing };
+        match self.submit(Span::Chunk { base, count, last }, read)? {
+            Some(Readback::Output(r)) => Ok(Some(r)),
+            _ => Ok(None),
+        }
     }
 
-    /// Records `span` of the frame planned last and submits it; with `read_back`, the
-    /// output is read back in the same submission.
-    fn submit(&mut self, span: Span, read_back: bool) -> Result<Option<PendingRead>, GpuError> {
+    /// Records `span` of the frame planned last and submits it, with `read` in the same
+    /// submission.
+    fn submit(&mut self, span: Span, read: Read) -> Result<Option<Readback>, GpuError> {
+        let read_back = read == Read::Output;
         let (Some(plan), Some(mesh), Some(target)) = (&self.plan, &self.mesh, &self.target) else {
             return Err(GpuError::NotReady("no frame planned"));
         };
@@ -192,12 +225,24 @@ impl Renderer {
             };
             let recorded = self.record_frame(&mut enc, &mut timer, plan, span, read_back);
             let times = timer.finish(&mut enc);
-            let read = read_back.then(|| gpu.record_texture_read(&mut enc, &target.output));
+            let pending = match read {
+                Read::Output => Some(Pending::Output(gpu.record_texture_read(&mut enc, &target.output))),
+                Read::Listed => Some(Pending::Listed(gpu.record_buffer_read(
+                    &mut enc,
+                    &target.resolve_count,
+                    4,
+                ))),
+                Read::Nothing => None,
+            };
             gpu.queue.submit([enc.finish()]);
             recorded?;
-            Ok::<_, GpuError>((read.map(|r| r.map()), times?))
+            let readback = pending.map(|p| match p {
+                Pending::Output(r) => Readback::Output(r.map()),
+                Pending::Listed(r) => Readback::Listed(Listed(r.map())),
+            });
+            Ok::<_, GpuError>((readback, times?))
         })??;
-        if plan.run_passes && plan.finishes(span) {
+        if plan.run_passes && plan.advance_passes && plan.finishes(span) {
             if let Some(state) = &mut self.passes {
                 state.advance();
             }
@@ -321,9 +366,42 @@ impl Renderer {
         }
         // screen passes: buffer_a … buffer_d, then image
         if let (true, true, Some(state)) = (finishes, plan.run_passes, &self.passes) {
-            state.record(enc, timer, shading, bound, target);
+            state.record(enc, timer, shading, bound, target, plan.advance_passes);
         }
         Ok(())
+    }
+}
+
+/// What a submission reads back beside the frame's work.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Read {
+    Nothing,
+    /// the output texture
+    Output,
+    /// the count of blocks the classify listed
+    Listed,
+}
+
+enum Pending {
+    Output(crate::gpu::TextureRead),
+    Listed(crate::gpu::BufferRead),
+}
+
+enum Readback {
+    Output(PendingRead),
+    Listed(Listed),
+}
+
+/// The count of blocks a deferred panel's classify listed: the blocks there are to
+/// shade (a window's progress is measured against it), read without waiting.
+pub struct Listed(crate::gpu::PendingBytes);
+
+impl Listed {
+    /// The count, once the GPU has listed them (polls without blocking).
+    pub fn try_take(&self, gpu: &Gpu) -> Option<Result<u32, GpuError>> {
+        self.0
+            .try_take(gpu)
+            .map(|r| r.map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]])))
     }
 }
 

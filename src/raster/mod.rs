@@ -36,6 +36,7 @@ mod warm;
 pub mod wgsl;
 
 pub use commands::black_attachment;
+pub use frame::Listed;
 pub use hardware::{check_options as check_hardware_options, HardwarePipelines};
 pub use inspect::{PixelInfo, TriangleInfo};
 pub use options::{

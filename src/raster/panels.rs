@@ -3,8 +3,8 @@
 //! panel's resolve in chunks, one submission each (see live/frames.rs).
 
 use super::commands::black_attachment;
-use super::frame::Span;
-use super::options::{blocks, DrawOptions, Raster};
+use super::frame::Listed;
+use super::options::DrawOptions;
 use super::renderer::Renderer;
 use super::resources;
 use crate::gpu::{GpuError, PendingRead};
@@ -107,13 +107,10 @@ impl Renderer {
     /// except that on the compute path the shading of the covered blocks is left to
     /// [`Renderer::resolve_chunk`] calls: a fragment() that takes seconds is then spread
     /// over several submissions, between which a window can show progress, or drop the
-    /// frame for a newer shader. Returns how many blocks there are to shade (an upper
-    /// bound of the listed ones; 0 on the hardware path, which draws the whole panel).
-    pub fn draw_deferred(&mut self, frame: &Frame, opts: &DrawOptions) -> Result<u32, GpuError> {
-        let compute = opts.raster == Raster::Compute;
-        self.draw_panel(frame, opts, if compute { Span::Visibility } else { Span::Whole })?;
-        let (w, h) = self.panel_size(self.panels);
-        Ok(if compute { blocks(w, h) } else { 0 })
+    /// frame for a newer shader. Gives the count of blocks to shade, read without waiting
+    /// (None on the hardware path, which draws the whole panel).
+    pub fn draw_deferred(&mut self, frame: &Frame, opts: &DrawOptions) -> Result<Option<Listed>, GpuError> {
+        self.draw_visibility(frame, opts)
     }
 
     /// Copies the panel just drawn into the side-by-side picture as the `k`-th, in one

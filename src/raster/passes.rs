@@ -128,7 +128,9 @@ impl PassState {
 
     /// Records one frame's passes after the resolve: the scene is copied, every buffer
     /// pass reads the latest set and writes the other, then the image pass reads the
-    /// new set and writes the output. Call [`PassState::advance`] once submitted.
+    /// new set and writes the output. Call [`PassState::advance`] once submitted. A frame
+    /// that does not `advance` (a paused window drawing a moved camera) runs the image
+    /// pass alone, over the latest set: the state stays as it was.
     pub fn record(
         &self,
         enc: &mut wgpu::CommandEncoder,
@@ -136,6 +138,7 @@ impl PassState {
         shading: &ShadingPipelines,
         bound: &Bound,
         target: &Target,
+        advance: bool,
     ) {
         enc.copy_texture_to_texture(
             target.output.as_image_copy(),
@@ -146,7 +149,9 @@ impl PassState {
         let groups = pixel_groups(self.size);
         for (pass, pipeline) in &shading.passes {
             let group = if *pass == IMAGE {
-                &self.reads[1 - self.latest]
+                &self.reads[if advance { 1 - self.latest } else { self.latest }]
+            } else if !advance {
+                continue;
             } else {
                 match &self.writes[self.latest][*pass] {
                     Some(g) => g,
@@ -198,6 +203,12 @@ impl Renderer {
     /// large for one storage binding cannot feed them; `render` refuses instead.
     pub fn set_passes_off(&mut self, off: bool) {
         self.passes_off = off;
+    }
+
+    /// Holds the screen passes' state still (true) or lets it advance again: a held
+    /// frame runs the image pass alone, over the buffers as they are (a paused window).
+    pub fn set_passes_held(&mut self, held: bool) {
+        self.passes_held = held;
     }
 
     /// The screen passes the current shader defines.

@@ -63,6 +63,8 @@ pub struct Renderer {
     pub(super) clear_passes: bool,
     /// the screen passes are switched off (a window whose mesh cannot feed them)
     pub(super) passes_off: bool,
+    /// the screen passes' state is held: frames run the image pass alone
+    pub(super) passes_held: bool,
 }
 
 /// One piece of a poster, an image too large for one render: the target covers the
@@ -132,6 +134,7 @@ impl Renderer {
             passes: None,
             clear_passes: false,
             passes_off: false,
+            passes_held: false,
         };
         // the raster pipelines are built when a frame first needs them: a renderer
         // starts quickly (the reload worker's warm-up makes its own)

@@ -477,7 +477,7 @@ impl Target {
                     (Target::touched_base(width, height) as u64 + tiles16) * 4,
                     rw,
                 ),
-                resolve_count: buffer(device, "resolve.count", 16, rw),
+                resolve_count: buffer(device, "resolve.count", 16, rw | wgpu::BufferUsages::COPY_SRC),
                 resolve_dispatch: buffer(device, "resolve.dispatch", 12, rw | wgpu::BufferUsages::INDIRECT),
                 output_view: output.create_view(&Default::default()),
                 output,

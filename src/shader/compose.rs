@@ -213,6 +213,9 @@ pub struct ShadingModule {
     /// The screen passes the file defines (`buffer_a` … `buffer_d`, `image`).
     pub passes: PassSet,
     pub warnings: Vec<Diagnostic>,
+    /// Whether the picture moves by itself (it reads the time, the frame, the time step
+    /// or the date, or its passes keep state): see [`super::motion`].
+    pub moves: bool,
 }
 
 /// naga capabilities that match the device features wgpu will enable.
@@ -497,7 +500,9 @@ fn compose_inner(
     if let Some(d) = check_inlined_size(&full, &module) {
         return Err(vec![d]);
     }
+    let moves = super::motion::moves_by_itself(&module, passes);
     Ok(ShadingModule {
+        moves,
         composition: full,
         module,
         params,

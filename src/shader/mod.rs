@@ -5,6 +5,7 @@ pub mod diagnostics;
 mod gather;
 pub mod lex;
 pub mod limits;
+pub mod motion;
 pub mod panels;
 pub mod params;
 pub mod passes;

@@ -195,7 +195,10 @@ pub(super) fn check_channel_calls(c: &Composition, module: &naga::Module) -> Vec
 }
 
 /// The calls in `block` and the blocks inside it: (the function called, its arguments).
-fn calls_in(block: &naga::Block, out: &mut Vec<(naga::Handle<naga::Function>, Vec<naga::Handle<naga::Expression>>)>) {
+pub(super) fn calls_in(
+    block: &naga::Block,
+    out: &mut Vec<(naga::Handle<naga::Function>, Vec<naga::Handle<naga::Expression>>)>,
+) {
     use naga::Statement as S;
     for s in block.iter() {
         match s {
