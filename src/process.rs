@@ -41,6 +41,37 @@ pub fn catch_signals() {
 /// Whether stdout was closed when the process began ([`mark_stdout_closed`]).
 static STDOUT_CLOSED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
+/// The calling thread's id (its name in /proc/self/task).
+pub fn thread_id() -> i64 {
+    // SAFETY: gettid has no arguments and cannot fail
+    unsafe { libc::syscall(libc::SYS_gettid) }
+}
+
+/// The ids of this process's threads now.
+pub fn thread_ids() -> Vec<i64> {
+    std::fs::read_dir("/proc/self/task")
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| e.file_name().to_str()?.parse().ok())
+        .collect()
+}
+
+/// Puts thread `tid` of this process at the lowest CPU priority (nice 19): work that goes
+/// on after nobody waits for it (a compile a newer save replaced, which a driver cannot
+/// stop) then takes only the CPU nothing else wants. Threads it starts afterwards inherit
+/// the priority; it cannot be raised again.
+pub fn lowest_priority(tid: i64) {
+    // SAFETY: a plain syscall; a failure (the thread has ended) leaves everything as it was
+    let ok = unsafe { libc::setpriority(libc::PRIO_PROCESS, tid as libc::id_t, 19) == 0 };
+    if !ok {
+        log::debug!(
+            "cannot lower thread {tid}'s priority: {}",
+            std::io::Error::last_os_error()
+        );
+    }
+}
+
 /// Records that stdout was closed when the process began (`>&-`). Rust's runtime opens
 /// /dev/null on a closed standard descriptor before `main`, so the binary asks from a
 /// constructor that runs before it (src/main.rs).

@@ -102,6 +102,25 @@ fn a_shader_that_takes_minutes_to_compile_never_holds_the_window() {
         saved.elapsed().as_secs_f64()
     );
     assert!(saved.elapsed() < Duration::from_secs(10));
+    // the slow compile goes on (a driver's compile cannot be stopped), at the lowest
+    // priority: the threads busy for it (the window is still) take only the CPU nothing
+    // else wants
+    let before = app.threads();
+    std::thread::sleep(Duration::from_secs(1));
+    let busy: Vec<_> = app
+        .threads()
+        .into_iter()
+        .filter(|t| {
+            let was = before.iter().find(|b| b.tid == t.tid).map_or(0.0, |b| b.cpu);
+            t.cpu - was > 0.3
+        })
+        .collect();
+    eprintln!("threads busy in the second after the good save: {busy:?}");
+    assert!(!busy.is_empty(), "nothing is compiling: {:?}", app.threads());
+    assert!(
+        busy.iter().all(|t| t.nice == 19),
+        "a replaced build runs above the lowest priority: {busy:?}"
+    );
     // the slow compile is still running on its own device: Esc does not wait for it
     esc_quits(&d, &mut app, "with a compile still running");
 

@@ -22,8 +22,9 @@ use crate::shader::{Diagnostic, Severity, ShadingModule, UserShader};
 use crate::{Gpu, GpuError, Mesh};
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant, SystemTime};
 
 /// How long the worker waits after the last file event before it reloads.
@@ -86,6 +87,32 @@ pub enum Reload {
 #[derive(Clone)]
 pub struct ReadHook(pub Arc<dyn Fn(&Path) + Send + Sync>);
 
+/// Wakes the frame loop (a window's event loop) when a reload event is waiting.
+#[derive(Clone)]
+pub struct Waker(pub Arc<dyn Fn() + Send + Sync>);
+
+impl std::fmt::Debug for Waker {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Waker")
+    }
+}
+
+/// The worker's way to the frame loop: each reload event, then the wake-up.
+struct Outbox {
+    tx: Sender<Reload>,
+    wake: Option<Waker>,
+}
+
+impl Outbox {
+    fn send(&self, r: Reload) -> Result<(), mpsc::SendError<Reload>> {
+        let sent = self.tx.send(r);
+        if let Some(w) = &self.wake {
+            (w.0)();
+        }
+        sent
+    }
+}
+
 impl std::fmt::Debug for ReadHook {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str("ReadHook")
@@ -106,6 +133,9 @@ pub struct Inputs {
     pub textures: [Option<PathBuf>; 4],
     /// folders the shader's `#include`s may read besides its own (`--include-dir`)
     pub include_dirs: Vec<PathBuf>,
+    /// called after each reload event is sent: wakes a window that sleeps until
+    /// something happens
+    pub waker: Option<Waker>,
     /// for tests: runs after the shader file is read
     pub after_read: Option<ReadHook>,
     /// the reload's optimisations (all on; `bench --ablation` turns each off)
@@ -165,7 +195,7 @@ enum Msg {
     Warmed {
         candidate: Candidate,
         outcome: Warmed,
-        renderer: Option<Box<crate::Renderer>>,
+        renderer: Option<Spare>,
         /// the window's pipelines, built while the warm-up ran (Vulkan)
         built: Option<Result<crate::raster::ShadingPipelines, GpuError>>,
         /// how long the warm-up took
@@ -248,7 +278,7 @@ struct Worker {
     inputs: Inputs,
     builder: PipelineBuilder,
     caps: naga::valid::Capabilities,
-    out: Sender<Reload>,
+    out: Outbox,
     msgs: Sender<Msg>,
     watcher: notify::RecommendedWatcher,
     /// watched folders and their identity when watched (None: missing then)
@@ -269,16 +299,21 @@ struct Worker {
     /// the newest candidate waiting for a warm-up slot
     queued: Option<Candidate>,
     /// the renderer of a finished warm-up (its device and the rasterizer's pipelines), for the next
-    spare: Option<Box<crate::Renderer>>,
+    spare: Option<Spare>,
     /// how long the last warm-up that finished took
     last_warm: Option<Duration>,
     pending: Vec<Pending>,
+    /// the threads of warm-ups and builds running, by shader version (their ids)
+    threads: Vec<(u64, Arc<Mutex<Vec<i64>>>)>,
+    /// the newest valid save's version, as the threads see it
+    newest: Arc<AtomicU64>,
 }
 
 mod folders;
 mod inputs;
 use inputs::read_input;
 mod warmup;
+use warmup::Spare;
 
 impl HotReload {
     /// Starts watching. `shader_files` are the files of the shader in use (the root
@@ -296,6 +331,10 @@ impl HotReload {
         let watcher = notify::recommended_watcher(move |e| {
             let _ = fs_tx.send(Msg::File(e));
         })?;
+        let out = Outbox {
+            tx: out,
+            wake: inputs.waker.clone(),
+        };
         let mut w = Worker {
             inputs,
             builder,
@@ -315,6 +354,8 @@ impl HotReload {
             spare: None,
             last_warm: None,
             pending: Vec::new(),
+            threads: Vec::new(),
+            newest: Arc::new(AtomicU64::new(0)),
         };
         if let Some(root) = w.inputs.shader.clone() {
             w.track(&root, Kind::Shader);
@@ -525,6 +566,7 @@ impl Worker {
             files.iter().map(|(k, t)| (k.clone(), t.as_bytes())).collect(),
         ));
         self.version += 1;
+        self.lower_superseded();
         let candidate = Candidate {
             version: self.version,
             module: Box::new(module),

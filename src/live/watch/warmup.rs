@@ -1,7 +1,10 @@
 //! Warm-up: each valid save is built first on a device of its own (an 8×8 frame), so
 //! that a shader the driver takes minutes to compile never holds the frame loop's
 //! device; a newer save supersedes one that waits. On Vulkan, when the last warm-up was
-//! quick, the window's pipelines are built beside the warm-up instead of after it.
+//! quick, the window's pipelines are built beside the warm-up instead of after it. A
+//! warm-up or build that a newer save replaced cannot be stopped (it is inside the
+//! driver's compile): its threads go to the lowest priority, nice 19, and end on their
+//! own.
 
 use super::*;
 
@@ -30,13 +33,35 @@ impl Worker {
         let vulkan = self.builder.gpu().info.backend == wgpu::Backend::Vulkan;
         let quick = self.last_warm.is_some_and(|t| t < QUICK_WARM_UP);
         let parallel = (vulkan && quick && tuning.parallel_build).then(|| self.builder.clone());
+        // the window's pipelines on a thread of normal priority, started here: one started
+        // by the warm-up would inherit its lowest priority
+        let build = parallel.and_then(|b| {
+            let module = c.module.clone();
+            let me = self.worker_thread(c.version);
+            std::thread::Builder::new()
+                .name("build".into())
+                .spawn(move || {
+                    me.started();
+                    b.build(&module)
+                })
+                .ok()
+        });
+        let me = self.worker_thread(c.version);
         let started = std::thread::Builder::new().name("warm-up".into()).spawn(move || {
+            me.started();
             // a spare renderer keeps the rasterizer's own pipelines from its last warm-up
-            let fresh = || -> Result<Box<crate::Renderer>, crate::GpuError> {
+            let fresh = || -> Result<Spare, crate::GpuError> {
+                // the threads the driver starts for the new device are the warm-up's too
+                let before = crate::process::thread_ids();
                 let gpu = Arc::new(Gpu::new()?);
-                Ok(Box::new(crate::raster::warm_renderer(gpu, crate::Atomics::Auto)?))
+                let renderer = Box::new(crate::raster::warm_renderer(gpu, crate::Atomics::Auto)?);
+                let threads = crate::process::thread_ids()
+                    .into_iter()
+                    .filter(|t| !before.contains(t))
+                    .collect();
+                Ok(Spare { renderer, threads })
             };
-            let mut renderer = match spare.map(Ok).unwrap_or_else(fresh) {
+            let spare = match spare.map(Ok).unwrap_or_else(fresh) {
                 Ok(r) => r,
                 Err(e) => {
                     let _ = msgs.send(Msg::Warmed {
@@ -49,17 +74,14 @@ impl Worker {
                     return;
                 }
             };
+            me.add(&spare.threads);
+            let mut renderer = spare.renderer;
             let t0 = Instant::now();
-            let (outcome, built) = std::thread::scope(|scope| {
-                let module = &c.module;
-                let build = parallel.map(|b| scope.spawn(move || b.build(module)));
-                let outcome = match crate::raster::warm_up_on(&mut renderer, module) {
-                    Ok(()) => Warmed::Done,
-                    Err(e) => Warmed::Failed(e),
-                };
-                let built = build.and_then(|h| h.join().ok());
-                (outcome, built)
-            });
+            let outcome = match crate::raster::warm_up_on(&mut renderer, &c.module) {
+                Ok(()) => Warmed::Done,
+                Err(e) => Warmed::Failed(e),
+            };
+            let built = build.and_then(|h| h.join().ok());
             log::debug!(
                 "shader {} warmed up in {:.1} ms",
                 c.version,
@@ -68,7 +90,10 @@ impl Worker {
             let _ = msgs.send(Msg::Warmed {
                 candidate: c,
                 outcome,
-                renderer: Some(renderer),
+                renderer: Some(Spare {
+                    renderer,
+                    threads: spare.threads,
+                }),
                 built,
                 took: t0.elapsed(),
             });
@@ -79,15 +104,48 @@ impl Worker {
         }
     }
 
+    /// A thread about to work for shader `version`, known to the worker until its
+    /// warm-up is received ([`Worker::warmed`]).
+    fn worker_thread(&mut self, version: u64) -> BuildThread {
+        let t = BuildThread {
+            version,
+            tids: Arc::new(Mutex::new(Vec::new())),
+            newest: self.newest.clone(),
+        };
+        self.threads.push((version, t.tids.clone()));
+        t
+    }
+
+    /// The threads of warm-ups and builds older than the newest save, at the lowest
+    /// priority (a thread not started yet lowers its own).
+    pub(super) fn lower_superseded(&mut self) {
+        self.newest.store(self.version, Ordering::SeqCst);
+        for (v, tids) in &self.threads {
+            if *v >= self.version {
+                continue;
+            }
+            for tid in tids.lock().map(|l| l.clone()).unwrap_or_default() {
+                log::debug!("shader {v} superseded: its thread {tid} goes to the lowest priority");
+                crate::process::lowest_priority(tid);
+            }
+        }
+    }
+
     pub(super) fn warmed(
         &mut self,
         c: Candidate,
         outcome: Warmed,
-        renderer: Option<Box<crate::Renderer>>,
+        renderer: Option<Spare>,
         built: Option<Result<crate::raster::ShadingPipelines, crate::GpuError>>,
     ) {
         self.warming -= 1;
-        if let (Warmed::Done, Some(r), true) = (&outcome, renderer, self.inputs.tuning.keep_warm_renderer) {
+        // its threads are done (a build beside the warm-up was joined)
+        self.threads.retain(|(v, _)| *v != c.version);
+        // a warm-up a newer save replaced ran at the lowest priority: its device is not kept
+        let current = c.version == self.version;
+        if let (Warmed::Done, Some(r), true, true) =
+            (&outcome, renderer, self.inputs.tuning.keep_warm_renderer, current)
+        {
             self.spare.get_or_insert(r);
         }
         if let Some(q) = self.queued.take() {
@@ -135,6 +193,42 @@ impl Worker {
                     e.to_string(),
                     c.module.composition.root_user_file(),
                 )]);
+            }
+        }
+    }
+}
+
+/// A warm-up's renderer kept for the next (its device, and the rasterizer's pipelines
+/// built), with the threads the driver started for that device.
+pub(super) struct Spare {
+    renderer: Box<crate::Renderer>,
+    threads: Vec<i64>,
+}
+
+/// The threads working for one shader version (a warm-up's or a build's, and its
+/// device's), as the worker knows them, for [`Worker::lower_superseded`].
+struct BuildThread {
+    version: u64,
+    tids: Arc<Mutex<Vec<i64>>>,
+    /// the newest save's version
+    newest: Arc<AtomicU64>,
+}
+
+impl BuildThread {
+    /// Called first on the thread: records it.
+    fn started(&self) {
+        self.add(&[crate::process::thread_id()]);
+    }
+
+    /// Records threads working for this version, at the lowest priority at once when a
+    /// newer save came before.
+    fn add(&self, tids: &[i64]) {
+        if let Ok(mut list) = self.tids.lock() {
+            list.extend_from_slice(tids);
+        }
+        if self.newest.load(Ordering::SeqCst) > self.version {
+            for t in tids {
+                crate::process::lowest_priority(*t);
             }
         }
     }
