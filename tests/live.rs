@@ -21,15 +21,6 @@ fn tmp(name: &str) -> PathBuf {
     dir
 }
 
-fn playground(spec: &SessionSpec) -> Option<Playground> {
-    let gpu = gpu()?;
-    let opts = RunOptions {
-        spec: spec.clone(),
-        ..Default::default()
-    };
-    Some(Playground::new(gpu, opts).unwrap_or_else(|e| panic!("{e}")))
-}
-
 /// One frame of the playground, paused at the start time, read back.
 fn frame(p: &mut Playground, size: (u32, u32)) -> image::RgbaImage {
     p.draw(size, 0.0).unwrap();
@@ -41,10 +32,6 @@ fn render(spec: &SessionSpec) -> image::RgbaImage {
     let mut s = Session::open(gpu, spec).unwrap();
     let f = s.frame(0, 30.0);
     s.render_image(&f).unwrap()
-}
-
-fn playground_file(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("playground").join(name)
 }
 
 /// The window's first frame is `render`'s picture, byte for byte, for the options that
@@ -228,8 +215,10 @@ fn a_bad_save_keeps_the_last_good_picture() {
     assert!(p.errors.is_empty(), "the error stayed after the fix");
 }
 
-/// Ticks the playground as the window does until a whole frame is done; that frame.
+/// Ticks the playground as the window does until a whole frame is done; that frame (a
+/// new one, though the picture is still).
 fn tick_frame(p: &mut Playground, size: (u32, u32)) -> image::RgbaImage {
+    p.request_frame();
     let deadline = Instant::now() + Duration::from_secs(60);
     loop {
         if let Some(Shown::Frame) = p.tick(size) {
@@ -329,7 +318,12 @@ fn a_lost_device_is_replaced_and_the_last_good_shader_shows_again() {
     p.gpu().device.destroy();
     let deadline = Instant::now() + Duration::from_secs(10);
     while !p.is_lost() {
-        assert!(Instant::now() < deadline, "destroy did not report a lost device");
+        assert!(
+            Instant::now() < deadline,
+            "destroy did not report a lost device: {:?}",
+            p.message
+        );
+        p.request_frame();
         let _ = p.tick(spec.size);
         std::thread::sleep(Duration::from_millis(5));
     }
@@ -381,6 +375,7 @@ fn a_slow_new_shader_can_be_undone_or_kept() {
     let deadline = Instant::now() + Duration::from_secs(60);
     while p.slow_frames().is_none() {
         assert!(Instant::now() < deadline, "the slow shader was never called slow");
+        p.request_frame();
         let _ = p.tick(spec.size);
         std::thread::sleep(Duration::from_millis(5));
     }

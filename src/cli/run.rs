@@ -13,7 +13,8 @@ pub struct RunArgs {
     /// (by Esc, or after --exit-after frames)
     #[arg(long)]
     pub screenshot: Option<PathBuf>,
-    /// Close the window after this many presented frames (for scripts and tests)
+    /// Close the window after this many complete frames, or sooner once the picture is
+    /// still (a window draws only when something changed; for scripts and tests)
     #[arg(long)]
     pub exit_after: Option<u64>,
     /// Start with the overlay hidden (F1 or Tab shows it)
@@ -34,9 +35,11 @@ pub fn run(args: RunArgs) -> ExitCode {
         screenshot: args.screenshot,
         exit_after: args.exit_after,
         overlay: !args.hide_overlay,
+        waker: None,
     };
     let code = match rastertoy::live::run(opts) {
-        Ok(()) => 0,
+        // closed by Ctrl-C or SIGTERM: the shell's status for that signal
+        Ok(()) => rastertoy::process::stop_requested().map_or(0, |s| 128 + s),
         Err(WindowError::Session(e)) => {
             super::report(&e);
             1

@@ -2,16 +2,18 @@
 //! submission, and the next is submitted only when the last is done: on a CPU driver a
 //! submission made while the queue is still busy waits for it in the caller, and the
 //! caller here is the window's thread. The steps of a panel: its visibility (the
-//! raster passes; the whole draw on the hardware path), then on the compute path its
-//! covered blocks shaded in chunks, each sized to take about 60 ms, then (side by side)
-//! its copy into the picture; the last step reads the picture back. So a fragment() that
-//! takes seconds shows its progress, and a newer shader (or going back to the last good
-//! one) takes effect at the next chunk boundary. The window's thread only polls:
-//! whatever the GPU is doing, it keeps handling events.
+//! raster passes, and the count of blocks the resolve listed to shade; the whole draw
+//! on the hardware path), then on the compute path its listed blocks shaded in chunks,
+//! each sized to take about 60 ms, then (side by side) its copy into the picture; the
+//! last step reads the picture back. So a fragment() that takes seconds shows its
+//! progress, measured against the blocks there are, and a newer shader, a moved camera
+//! or any other change of the picture's inputs ends the frame at the next chunk
+//! boundary. The window's thread only polls: whatever the GPU is doing, it keeps
+//! handling events.
 
 use super::playground::Playground;
 use crate::gpu::{Fence, PendingRead};
-use crate::raster::{DrawOptions, Raster};
+use crate::raster::{DrawOptions, Listed, Raster};
 use crate::scene::Frame;
 use crate::GpuError;
 use std::time::{Duration, Instant};
@@ -41,6 +43,10 @@ pub struct Flight {
     last_start: Option<Instant>,
     /// complete frames so far
     pub done: u64,
+    /// frames ended before they were complete, for a change of what they were drawn from
+    pub abandoned: u64,
+    /// where the last of them was when it ended
+    pub last_abandoned: Option<Progress>,
 }
 
 /// A frame being drawn.
@@ -49,8 +55,6 @@ struct InFlight {
     frame: Frame,
     /// the panel being drawn
     k: usize,
-    /// its blocks to shade (Renderer::draw_deferred)
-    blocks: u32,
     step: Step,
     /// the submission of the step, and when it was made
     wait: Wait,
@@ -62,14 +66,36 @@ struct InFlight {
     reads: bool,
     /// the shader generation the frame began with
     generation: u64,
+    /// what the picture is drawn from ([`Playground::picture_key`]): a change ends the frame
+    key: String,
+    /// whether the frame advances the state (the time, the frame number, the passes)
+    advancing: bool,
+}
+
+impl InFlight {
+    /// Where the frame is: the blocks of the chunks done, with the one in flight when
+    /// `step_done` (its submission is complete).
+    fn progress(&self, step_done: bool) -> Progress {
+        let shaded = match self.step {
+            Step::Chunks { from, next, total } => Some((if step_done { next } else { from }.min(total), total)),
+            _ => None,
+        };
+        Progress {
+            panel: self.k,
+            panels: self.panels.len(),
+            shaded,
+            reading: matches!(self.step, Step::Copy | Step::Read),
+            running: self.started.elapsed(),
+        }
+    }
 }
 
 #[derive(Clone, Copy)]
 enum Step {
-    /// the panel's visibility (compute), or the whole panel (hardware)
+    /// the panel's visibility and its listed blocks (compute), or the whole panel (hardware)
     Visibility,
-    /// the panel's blocks `..next` of `total` shaded
-    Chunks { next: u32, total: u32 },
+    /// the panel's listed blocks `from..next` of `total` being shaded (`..from` are)
+    Chunks { from: u32, next: u32, total: u32 },
     /// the panel copied into the side-by-side picture
     Copy,
     /// the picture read back
@@ -78,20 +104,45 @@ enum Step {
 
 enum Wait {
     Fence(Fence),
+    Listed(Listed),
     Read(PendingRead),
 }
 
-impl Flight {
-    /// How far the frame in flight is (0..1), when it is shaded in chunks.
-    pub fn progress(&self) -> Option<f32> {
-        let f = self.frame.as_ref()?;
-        let per_panel = 1.0 / f.panels.len() as f32;
-        let within = match f.step {
-            Step::Chunks { next, total } => next as f32 / total.max(1) as f32,
-            Step::Visibility => 0.0,
-            Step::Copy | Step::Read => 1.0,
+/// Where the frame in flight is, as measured: its panel, and the blocks of it shaded of
+/// those the resolve listed (None before they are counted, and after the shading).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Progress {
+    pub panel: usize,
+    pub panels: usize,
+    pub shaded: Option<(u32, u32)>,
+    /// the picture is being copied or read back
+    pub reading: bool,
+    pub running: Duration,
+}
+
+impl Progress {
+    /// "frame: 37% of 12 000 blocks shaded (3.1 s)", in words.
+    pub fn describe(&self) -> String {
+        let panel = if self.panels > 1 {
+            format!(", panel {} of {}", self.panel + 1, self.panels)
+        } else {
+            String::new()
         };
-        Some((f.k as f32 + within) * per_panel)
+        let what = match (self.shaded, self.reading) {
+            (_, true) => "reading the picture back".to_string(),
+            (Some((done, of)), false) => {
+                format!("{:.0}% of {of} blocks shaded", 100.0 * done as f64 / of.max(1) as f64)
+            }
+            (None, false) => "rasterizing".to_string(),
+        };
+        format!("frame{panel}: {what} ({:.1} s so far)", self.running.as_secs_f32())
+    }
+}
+
+impl Flight {
+    /// Where the frame in flight is (None when none is).
+    pub fn progress(&self) -> Option<Progress> {
+        self.frame.as_ref().map(|f| f.progress(false))
     }
 
     /// How long the frame in flight has taken so far.
@@ -99,20 +150,30 @@ impl Flight {
         self.frame.as_ref().map(|f| f.started.elapsed())
     }
 
-    /// How long the frames of shader `generation` take: the one in flight so far, or the
-    /// last complete one, whichever is longer.
-    pub fn frame_time(&self, generation: u64) -> Option<Duration> {
+    /// How long the frames of shader `generation` take: the last complete one's time,
+    /// or, when the one in flight has run longer, its time so far (false: not complete).
+    pub fn frame_time(&self, generation: u64) -> Option<(Duration, bool)> {
         let running = self
             .frame
             .as_ref()
             .filter(|f| f.generation == generation)
             .map(|f| f.started.elapsed());
         let last = self.last_frame.filter(|_| self.last_generation == generation);
-        running.max(last)
+        match (running, last) {
+            (Some(r), Some(l)) if l >= r => Some((l, true)),
+            (Some(r), _) => Some((r, false)),
+            (None, Some(l)) => Some((l, true)),
+            (None, None) => None,
+        }
     }
 
     pub fn is_idle(&self) -> bool {
         self.frame.is_none()
+    }
+
+    /// The next frame's time step counts from now (the clock was stopped: a pause).
+    pub fn restart_clock(&mut self) {
+        self.last_start = Some(Instant::now());
     }
 }
 
@@ -127,53 +188,61 @@ pub enum Shown {
 /// What a step's submission gave.
 enum Outcome {
     Done,
+    Listed(u32),
     Image(image::RgbaImage),
 }
 
 impl Playground {
-    /// Advances the window's frame without blocking: starts one when none is in flight,
-    /// moves the one in flight on when its last step is done, and says when there is an
-    /// image to show (a whole frame, in [`Playground::last_image`], or a chunked frame's
-    /// progress). `size` is the window's; a frame's time step is the time since the last
-    /// began.
+    /// Advances the window's frame without blocking: starts one when none is in flight and
+    /// the picture's inputs call for one ([`Playground::wants_frame`]), moves the one in
+    /// flight on when its last step is done, and says when there is an image to show (a
+    /// whole frame, in [`Playground::last_image`], or a chunked frame's progress). `size`
+    /// is the window's; a frame's time step is the time since the last began.
     pub fn tick(&mut self, size: (u32, u32)) -> Option<Shown> {
         let Some(mut f) = self.flight.frame.take() else {
+            // a device lost between frames is reported by a poll (its callback runs there)
+            let _ = self.gpu().device.poll(wgpu::PollType::Poll);
             self.apply_reloads();
             self.serve_inspect(false);
-            if let Err(e) = self.start_frame(size) {
-                self.say(format!("render failed: {e}"));
+            if self.wants_frame(size) {
+                if let Err(e) = self.start_frame(size) {
+                    self.say(format!("render failed: {e}"));
+                }
             }
             return None;
         };
+        let gpu = self.gpu().clone();
         let outcome = match &f.wait {
-            Wait::Fence(fence) if fence.is_done(self.gpu()) => Outcome::Done,
-            Wait::Read(read) => match read.try_take(self.gpu()) {
-                Some(Ok(img)) => Outcome::Image(img),
-                Some(Err(e)) => {
-                    self.say(format!("render failed: {e}"));
-                    return None;
-                }
-                None => {
-                    self.flight.frame = Some(f);
-                    return None;
-                }
-            },
-            Wait::Fence(_) => {
+            Wait::Fence(fence) => fence.is_done(&gpu).then_some(Ok(Outcome::Done)),
+            Wait::Listed(listed) => listed.try_take(&gpu).map(|r| r.map(Outcome::Listed)),
+            Wait::Read(read) => read.try_take(&gpu).map(|r| r.map(Outcome::Image)),
+        };
+        let outcome = match outcome {
+            None => {
                 self.flight.frame = Some(f);
                 return None;
             }
+            Some(Err(e)) => {
+                self.say(format!("render failed: {e}"));
+                return None;
+            }
+            Some(Ok(o)) => o,
         };
         let took = f.since.elapsed();
-        // the queue is idle here: a boundary where a newer shader, mesh or texture, or
-        // going back, ends the frame (it is not shown: it is the old one, half done)
-        if self.apply_reloads() || self.generation() != f.generation {
-            // the next frame takes its number: globals.frame counts the frames that ran
-            // (the screen passes' state, accumulate.wgsl's jitter offsets)
-            self.drop_frame_number();
+        // the queue is idle here: a boundary where a newer shader, mesh or texture, going
+        // back, or a change of the picture's inputs (the camera, a key, a control, the
+        // window's size) ends the frame; it is not shown: it is the old one, half done
+        let changed = self.apply_reloads() || self.generation() != f.generation || self.picture_key(size) != f.key;
+        if changed {
+            self.flight.abandoned += 1;
+            self.flight.last_abandoned = Some(f.progress(true));
+            // the next frame takes its number (and, paused, its step): globals.frame counts
+            // the frames that ran (the screen passes' state, accumulate.wgsl's jitter offsets)
+            self.frame_abandoned(&f.frame, f.advancing);
             return None;
         }
         self.serve_inspect(true);
-        match self.next_step(&mut f, took) {
+        match self.next_step(&mut f, took, &outcome) {
             Ok(true) => self.flight.frame = Some(f),
             Ok(false) => {
                 self.flight.last_frame = Some(f.started.elapsed());
@@ -185,7 +254,7 @@ impl Playground {
                         self.frame_done(img);
                         Some(Shown::Frame)
                     }
-                    Outcome::Done => None,
+                    _ => None,
                 };
             }
             Err(e) => {
@@ -196,7 +265,7 @@ impl Playground {
         // a chunk's progress, while the frame goes on
         match outcome {
             Outcome::Image(img) => Some(Shown::Progress(img)),
-            Outcome::Done => None,
+            _ => None,
         }
     }
 
@@ -207,19 +276,23 @@ impl Playground {
             .last_start
             .map_or(0.0, |t| now.duration_since(t).as_secs_f32());
         self.flight.last_start = Some(now);
-        let (panels, frame) = self.prepare_frame(size, dt)?;
+        let (panels, frame, advancing) = self.prepare_frame(size, dt)?;
+        let key = self.picture_key(size);
+        log::trace!(
+            "frame {} begins, advancing: {advancing}, drawn from {key}",
+            self.frame_number()
+        );
         if self.flight.chunk_generation != self.generation() || self.flight.chunk == 0 {
             // a new shader's speed is unknown: begin small, and grow by the chunks' measured speed
             self.flight.chunk = FIRST_CHUNK;
             self.flight.chunk_generation = self.generation();
         }
         self.session.renderer.begin_panels(panels.len())?;
-        let (wait, blocks) = self.draw_panel(&frame, &panels[0])?;
+        let wait = self.draw_panel(&frame, &panels[0])?;
         self.flight.frame = Some(InFlight {
             panels,
             frame,
             k: 0,
-            blocks,
             step: Step::Visibility,
             wait,
             since: Instant::now(),
@@ -227,27 +300,37 @@ impl Playground {
             shown: None,
             reads: false,
             generation: self.generation(),
+            key,
+            advancing,
         });
         Ok(())
     }
 
-    /// Submits panel `opts`'s visibility (or, on the hardware path, the whole panel),
-    /// and says how many blocks it has to shade.
-    fn draw_panel(&mut self, frame: &Frame, opts: &DrawOptions) -> Result<(Wait, u32), GpuError> {
+    /// Submits panel `opts`'s visibility and the count of its listed blocks (or, on the
+    /// hardware path, the whole panel).
+    fn draw_panel(&mut self, frame: &Frame, opts: &DrawOptions) -> Result<Wait, GpuError> {
         let r = &mut self.session.renderer;
-        let blocks = r.draw_deferred(frame, opts)?;
-        Ok((Wait::Fence(r.gpu().fence()), blocks))
+        Ok(match r.draw_deferred(frame, opts)? {
+            Some(listed) => Wait::Listed(listed),
+            None => Wait::Fence(r.gpu().fence()),
+        })
     }
 
-    /// Submits the step after `f.step`, which `took` that long. Returns false when the
-    /// frame is complete.
-    fn next_step(&mut self, f: &mut InFlight, took: Duration) -> Result<bool, GpuError> {
+    /// Submits the step after `f.step`, which `took` that long and gave `outcome`.
+    /// Returns false when the frame is complete.
+    fn next_step(&mut self, f: &mut InFlight, took: Duration, outcome: &Outcome) -> Result<bool, GpuError> {
         let single = f.panels.len() == 1;
         let last_panel = f.k + 1 == f.panels.len();
         let compute = f.panels[f.k].raster == Raster::Compute;
         let (step, wait) = match f.step {
-            Step::Visibility if compute => self.chunk(f, 0, f.blocks)?,
-            Step::Chunks { next, total } => {
+            Step::Visibility if compute => {
+                let listed = match outcome {
+                    Outcome::Listed(n) => *n,
+                    _ => return Err(GpuError::Internal("the listed blocks were not counted".into())),
+                };
+                self.chunk(f, 0, listed)?
+            }
+            Step::Chunks { next, total, .. } => {
                 let c = &mut self.flight.chunk;
                 if !f.reads {
                     // sized by the last chunk's time: a new shader starts at FIRST_CHUNK
@@ -274,9 +357,7 @@ impl Playground {
             Step::Copy if !last_panel => {
                 f.k += 1;
                 let (frame, opts) = (f.frame.clone(), f.panels[f.k]);
-                let (wait, blocks) = self.draw_panel(&frame, &opts)?;
-                f.blocks = blocks;
-                (Step::Visibility, wait)
+                (Step::Visibility, self.draw_panel(&frame, &opts)?)
             }
             Step::Copy | Step::Read => return Ok(false),
         };
@@ -286,7 +367,8 @@ impl Playground {
         Ok(true)
     }
 
-    /// Submits the next chunk of blocks from `next`; a single panel is read back with its
+    /// Submits the next chunk of the `total` listed blocks from `next` (with none listed,
+    /// an empty last chunk completes the panel); a single panel is read back with its
     /// last chunk, and a slow frame's progress every PROGRESS_AFTER.
     fn chunk(&mut self, f: &mut InFlight, next: u32, total: u32) -> Result<(Step, Wait), GpuError> {
         let count = self.flight.chunk.min(total - next);
@@ -298,13 +380,15 @@ impl Playground {
         }
         f.reads = read_back;
         let r = &mut self.session.renderer;
-        let wait = match r.resolve_chunk(next, count, read_back)? {
+        let wait = match r.resolve_chunk(next, count, last, read_back)? {
             Some(read) => Wait::Read(read),
             None => Wait::Fence(r.gpu().fence()),
         };
         Ok((
             Step::Chunks {
-                next: next + count,
+                from: next,
+                // an empty list's last chunk: one past, so that the frame moves on
+                next: if total == 0 { 1 } else { next + count },
                 total,
             },
             wait,

@@ -143,6 +143,17 @@ fn labels(ctx: &egui::Context, p: &Playground) {
 /// seconds (with the way back), a frame rendered smaller than the window. Shown with
 /// the overlay hidden too.
 fn status(ctx: &egui::Context, p: &mut Playground) {
+    let lines = status_lines(p);
+    let slow = p.slow_frames();
+    if lines.is_empty() && slow.is_none() {
+        return;
+    }
+    status_box(ctx, p, lines, slow);
+}
+
+/// The status lines: a build under way, the pause, a slow frame's measured progress, a
+/// scaled picture, the last message.
+pub fn status_lines(p: &Playground) -> Vec<String> {
     let mut lines = Vec::new();
     if let Some(since) = p.building {
         let t = since.elapsed();
@@ -153,14 +164,12 @@ fn status(ctx: &egui::Context, p: &mut Playground) {
             ));
         }
     }
-    let slow = p.slow_frames();
-    if let (Some(progress), Some(t)) = (p.flight.progress(), p.flight.running()) {
-        if t > Duration::from_millis(500) {
-            lines.push(format!(
-                "frame {:.0}% done ({:.1} s)",
-                progress * 100.0,
-                t.as_secs_f32()
-            ));
+    if p.controls.paused {
+        lines.push("paused: Space resumes, → steps one frame (← steps the time back)".to_string());
+    }
+    if let Some(progress) = p.flight.progress() {
+        if progress.running > Duration::from_millis(500) {
+            lines.push(progress.describe());
         }
     }
     if let Some(((rw, rh), _)) = p.scaled {
@@ -171,9 +180,10 @@ fn status(ctx: &egui::Context, p: &mut Playground) {
     if let Some((m, _)) = &p.message {
         lines.push(m.clone());
     }
-    if lines.is_empty() && slow.is_none() {
-        return;
-    }
+    lines
+}
+
+fn status_box(ctx: &egui::Context, p: &mut Playground, lines: Vec<String>, slow: Option<(Duration, bool)>) {
     let can_revert = p.can_revert();
     let mut action = None;
     let screen = ctx.content_rect();
@@ -186,9 +196,14 @@ fn status(ctx: &egui::Context, p: &mut Playground) {
             for l in &lines {
                 ui.label(l);
             }
-            if let Some(t) = slow {
+            if let Some((t, complete)) = slow {
+                let said = if complete {
+                    format!("this shader takes {:.1} s a frame", t.as_secs_f32())
+                } else {
+                    format!("this shader's frame has taken {:.1} s so far", t.as_secs_f32())
+                };
                 ui.label(
-                    egui::RichText::new(format!("this shader takes {:.1} s a frame", t.as_secs_f32()))
+                    egui::RichText::new(said)
                         .strong()
                         .color(egui::Color32::from_rgb(255, 180, 80)),
                 );

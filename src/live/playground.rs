@@ -36,6 +36,8 @@ pub struct RunOptions {
     pub exit_after: Option<u64>,
     /// start with the overlay shown
     pub overlay: bool,
+    /// wakes the window's event loop when a reload is waiting (a still window sleeps)
+    pub waker: Option<super::watch::Waker>,
 }
 
 /// What the overlay edits.
@@ -148,6 +150,12 @@ pub struct Playground {
     lost: Arc<AtomicBool>,
     /// the size frames are rendered at, when the window's is larger than a target can be
     pub scaled: Option<((u32, u32), (u32, u32))>,
+    /// the picture's inputs when the last frame began ([`Playground::picture_key`])
+    drawn: Option<String>,
+    /// a frame is due whatever the inputs say (a reload, a reset)
+    redraw: bool,
+    /// a step asked for while paused: the time it moves by
+    step: Option<f32>,
 }
 
 impl Playground {
@@ -184,6 +192,7 @@ impl Playground {
                     .map(PathBuf::from)
             }),
             include_dirs: spec.include_dirs.clone(),
+            waker: opts.waker.clone(),
             after_read: None,
             tuning: Default::default(),
         };
@@ -251,6 +260,9 @@ impl Playground {
             passes_off: false,
             lost,
             scaled: None,
+            drawn: None,
+            redraw: true,
+            step: None,
         })
     }
 
@@ -280,21 +292,29 @@ impl Playground {
         Ok(p)
     }
 
-    /// Whether the current shader's frames are slow, and how slow (None once kept).
-    pub fn slow_frames(&self) -> Option<std::time::Duration> {
+    /// Whether the current shader's frames are slow, and how slow, measured: the last
+    /// complete frame's time, or the time so far of one in flight that has run longer
+    /// (false: that frame is not complete). None once kept.
+    pub fn slow_frames(&self) -> Option<(std::time::Duration, bool)> {
         if self.kept == Some(self.generation) {
             return None;
         }
-        let t = self.flight.frame_time(self.generation)?;
+        let (t, complete) = self.flight.frame_time(self.generation)?;
         // slow because of this shader, not because every frame is (a huge window)
         let before = self.baseline.unwrap_or_default();
-        (t > SLOW_FRAME && t > before * 2).then_some(t)
+        (t > SLOW_FRAME && t > before * 2).then_some((t, complete))
     }
 
     /// Whether nothing is running on the GPU for the window: no frame in flight, no
     /// shader being built.
     pub fn is_quiet(&self) -> bool {
         self.flight.is_idle() && self.building.is_none()
+    }
+
+    /// Whether the overlay's figures move by themselves: a shader being built, a frame
+    /// in flight (its progress), a message still shown.
+    pub fn overlay_moves(&self) -> bool {
+        self.building.is_some() || !self.flight.is_idle() || self.message.is_some()
     }
 
     /// Whether there is a shader to go back to.
@@ -317,14 +337,23 @@ impl Playground {
     pub fn handle(&mut self, a: Action) {
         match a {
             Action::ToggleOverlay => self.controls.overlay = !self.controls.overlay,
-            Action::TogglePause => self.controls.paused = !self.controls.paused,
-            Action::Step(dt) if self.controls.paused => self.time += dt,
+            Action::TogglePause => {
+                self.controls.paused = !self.controls.paused;
+                log::debug!("paused: {}", self.controls.paused);
+                if !self.controls.paused {
+                    // the time runs on from where it stopped, not by the pause's length
+                    self.flight.restart_clock();
+                }
+            }
+            // a step moves the time and, forward, one frame of every state
+            Action::Step(dt) if self.controls.paused => self.step = Some(self.step.unwrap_or(0.0) + dt),
             Action::Step(_) => {}
             Action::Screenshot => self.screenshot(None),
             Action::Reset => {
                 self.orbit = self.home;
                 self.frame = 0;
                 self.session.renderer.reset_passes();
+                self.redraw = true;
             }
             Action::Orbit(d, h) => self.orbit.rotate(d, h),
             Action::Pan(d, h) => self.orbit.pan(d, h),
@@ -424,16 +453,66 @@ impl Playground {
         out
     }
 
-    /// The frame's inputs after `dt` seconds, for panels `pane` wide.
-    fn frame_inputs(&mut self, dt: f32) -> Frame {
+    /// What the picture is drawn from, in words: the controls (the overlay's visibility
+    /// and the pause aside), the camera, the shader's mouse and keyboard, the window's
+    /// size. A frame is due when they change ([`Playground::wants_frame`]), and one in
+    /// flight is dropped for a new one.
+    pub fn picture_key(&self, size: (u32, u32)) -> String {
+        let controls = Controls {
+            overlay: false,
+            paused: false,
+            ..self.controls.clone()
+        };
+        format!(
+            "{controls:?} {:?} {:?} {:?} {size:?}",
+            self.orbit.camera(),
+            self.mouse.uniform(),
+            self.keys.bits()
+        )
+    }
+
+    /// Whether a new frame should begin for a window of `size`: the shader's picture
+    /// moves by itself ([`crate::ShadingModule::moves`]) and time runs, a step was asked
+    /// for, a reload or a reset happened, or the picture's inputs changed since the last
+    /// frame. An idle window draws nothing.
+    pub fn wants_frame(&self, size: (u32, u32)) -> bool {
+        self.redraw
+            || self.step.is_some()
+            || (self.session.module.moves && !self.controls.paused)
+            || self.drawn.as_deref() != Some(self.picture_key(size).as_str())
+    }
+
+    /// How many frames have advanced the state (`globals.frame` of the next one that does).
+    pub fn frame_number(&self) -> u64 {
+        self.frame
+    }
+
+    /// Asks for a new frame even if nothing it is drawn from changed (a script that wants
+    /// the GPU at work, a test that compares two frames).
+    pub fn request_frame(&mut self) {
+        self.redraw = true;
+    }
+
+    /// Whether the window's picture is still: no frame in flight, and none due.
+    pub fn is_still(&self, size: (u32, u32)) -> bool {
+        self.flight.is_idle() && !self.wants_frame(size)
+    }
+
+    /// The frame's inputs after `dt` seconds; `advancing`: the frame moves the time and
+    /// the frame number (not while paused, unless a step asks).
+    fn frame_inputs(&mut self, dt: f32, advancing: bool) -> Frame {
         self.frame_ms = if self.frame_ms == 0.0 {
             dt * 1e3
         } else {
             self.frame_ms * 0.9 + dt * 1e3 * 0.1
         };
-        if !self.controls.paused {
-            self.time += dt;
-        }
+        let step = self.step.take();
+        let dt = match step {
+            Some(s) => s,
+            None if self.controls.paused => 0.0,
+            None => dt,
+        };
+        self.time += dt;
         let mut lighting = self.controls.lighting.clone();
         for l in &mut lighting.lights {
             for c in &mut l.intensity[..3] {
@@ -444,12 +523,18 @@ impl Playground {
             .duration_since(SystemTime::UNIX_EPOCH)
             .map(|d| d.as_secs())
             .unwrap_or(0);
+        // a frame that does not advance shows the frame number of the last that did
+        let number = if advancing {
+            self.frame
+        } else {
+            self.frame.saturating_sub(1)
+        };
         Frame {
             camera: self.orbit.camera(),
             lighting,
             time: self.time,
-            delta: if self.controls.paused { 0.0 } else { dt },
-            frame: self.frame as u32,
+            delta: dt,
+            frame: number as u32,
             mouse: self.mouse.uniform(),
             date: civil_date(secs),
             filter: self.controls.filter,
@@ -466,8 +551,13 @@ impl Playground {
     }
 
     /// The panels and the frame for the next frame at `size`, `dt` seconds after the last:
-    /// the renderer resized and its parameters set.
-    pub(super) fn prepare_frame(&mut self, size: (u32, u32), dt: f32) -> Result<(Vec<DrawOptions>, Frame), GpuError> {
+    /// the renderer resized and its parameters set. The frame advances the state (the
+    /// frame number, the screen passes) unless paused without a step forward: the third.
+    pub(super) fn prepare_frame(
+        &mut self,
+        size: (u32, u32),
+        dt: f32,
+    ) -> Result<(Vec<DrawOptions>, Frame, bool), GpuError> {
         let render = self.render_size(size);
         let scaled = (render != size).then_some((render, size));
         if scaled != self.scaled {
@@ -487,12 +577,17 @@ impl Playground {
         r.resize(render.0, render.1)?;
         let bytes = self.session.module.params.bytes(&self.controls.params);
         r.set_param_bytes(&bytes)?;
-        let frame = self.frame_inputs(dt);
-        if self
-            .opts
-            .spec
-            .reset_every
-            .is_some_and(|n| self.frame > 0 && self.frame.is_multiple_of(n as u64))
+        self.redraw = false;
+        // a paused window still draws its first frame (after a start or R) whole
+        let advancing = !self.controls.paused || self.step.is_some_and(|s| s > 0.0) || self.frame == 0;
+        self.session.renderer.set_passes_held(!advancing);
+        let frame = self.frame_inputs(dt, advancing);
+        if advancing
+            && self
+                .opts
+                .spec
+                .reset_every
+                .is_some_and(|n| self.frame > 0 && self.frame.is_multiple_of(n as u64))
         {
             self.session.renderer.reset_passes();
         }
@@ -500,20 +595,33 @@ impl Playground {
         self.last_drawn = Some((panels.clone(), frame.clone()));
         self.mouse.clicked_this_frame = false;
         self.keys.frame_done();
-        self.frame += 1;
-        Ok((panels, frame))
+        if advancing {
+            self.frame += 1;
+        }
+        // what the picture is drawn from, once the frame took its inputs (a key's press is
+        // this frame's alone): a change from now on calls for the next
+        self.drawn = Some(self.picture_key(size));
+        Ok((panels, frame, advancing))
     }
 
     /// Renders the next frame, `dt` seconds after the last, at `size` (the window's),
     /// into the renderer's output ([`Playground::output`]), without waiting for it.
     pub fn draw(&mut self, size: (u32, u32), dt: f32) -> Result<(), GpuError> {
-        let (panels, frame) = self.prepare_frame(size, dt)?;
+        let (panels, frame, _) = self.prepare_frame(size, dt)?;
         self.session.renderer.render_panels(&frame, &panels)
     }
 
-    /// A frame was abandoned before its end (a newer shader): its number is the next's.
-    pub(super) fn drop_frame_number(&mut self) {
-        self.frame = self.frame.saturating_sub(1);
+    /// A frame was ended before it was complete (a newer shader, a moved camera): its
+    /// number is the next's (`advancing`: it took one), and while paused, so is its step
+    /// (a → whose frame a key's release ended still steps).
+    pub(super) fn frame_abandoned(&mut self, frame: &Frame, advancing: bool) {
+        if advancing {
+            self.frame = self.frame.saturating_sub(1);
+        }
+        if self.controls.paused && frame.delta != 0.0 {
+            self.time -= frame.delta;
+            self.step = Some(self.step.unwrap_or(0.0) + frame.delta);
+        }
     }
 
     /// A frame is complete and shown.

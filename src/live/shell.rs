@@ -71,6 +71,11 @@ struct App {
     last_present: Instant,
     /// an input event since the last present (the overlay may have changed)
     input: bool,
+    /// when egui asked to be drawn again (an animation of the overlay)
+    egui_repaint: Option<Instant>,
+    /// when a new picture is presented again: some drivers (lavapipe's X11 swapchain)
+    /// show a present only once the next one comes, and a still window has no next
+    again: Option<Instant>,
     presented: u64,
     exit: bool,
     fatal: Option<String>,
@@ -78,14 +83,21 @@ struct App {
 
 /// How often the window polls the rendering device while a frame is in flight.
 const POLL: Duration = Duration::from_millis(4);
+/// How often a still window wakes (to see whether a signal asked it to stop).
+const STILL_WAKE: Duration = Duration::from_millis(200);
 /// The overlay is redrawn at least this often (a build's seconds, a frame's progress),
 /// and a window of more than 4 million pixels four times less often (each redraw is a
 /// whole-window present, which a CPU driver pays for).
 const OVERLAY: Duration = Duration::from_millis(250);
 
 /// Opens the window and runs until it is closed.
-pub fn run(opts: RunOptions) -> Result<(), WindowError> {
+pub fn run(mut opts: RunOptions) -> Result<(), WindowError> {
     let event_loop = EventLoop::new().map_err(WindowError::NoDisplay)?;
+    // a still window sleeps until an event: the reload worker's are one
+    let proxy = event_loop.create_proxy();
+    opts.waker = Some(super::watch::Waker(Arc::new(move || {
+        let _ = proxy.send_event(());
+    })));
     let display = event_loop.owned_display_handle();
     let gpu = Arc::new(Gpu::for_display(Some(move || {
         Some(Box::new(display.clone()) as Box<dyn wgpu::wgt::WgpuHasDisplayHandle>)
@@ -112,6 +124,8 @@ pub fn run(opts: RunOptions) -> Result<(), WindowError> {
         shift: false,
         last_present: Instant::now(),
         input: true,
+        egui_repaint: None,
+        again: None,
         presented: 0,
         exit: false,
         fatal: None,
@@ -165,6 +179,34 @@ pub fn run(opts: RunOptions) -> Result<(), WindowError> {
 }
 
 impl App {
+    /// When the event loop next runs without an event: soon while a frame is in flight or
+    /// due, at the overlay's pace while its figures move, and only every STILL_WAKE to
+    /// look for a signal when the picture and the overlay are still (an input or a reload
+    /// wakes it at once). A still window takes almost no CPU.
+    fn next_wake(&self) -> ControlFlow {
+        let now = Instant::now();
+        let (Some(p), Some(s)) = (self.playground.as_ref(), self.surface.as_ref()) else {
+            return ControlFlow::WaitUntil(now + POLL);
+        };
+        let size = s.window.inner_size();
+        let minimised = size.width == 0 || size.height == 0;
+        if !minimised && !p.is_still((size.width, size.height)) || self.input {
+            return ControlFlow::WaitUntil(now + POLL);
+        }
+        let mut next: Option<Instant> = match (self.egui_repaint, self.again) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        };
+        if p.overlay_moves() {
+            let at = self.last_present + OVERLAY;
+            next = Some(next.map_or(at, |n| n.min(at)));
+        }
+        // a still window wakes this often all the same, to see a stop asked for by a
+        // signal (a handler can do no more than set a flag)
+        let at = next.map_or(now + STILL_WAKE, |t| t.min(now + STILL_WAKE));
+        ControlFlow::WaitUntil(at.max(now + POLL))
+    }
+
     /// Moves the frame in flight on, without waiting; presents when there is something
     /// new to show.
     fn tick(&mut self) {
@@ -196,13 +238,22 @@ impl App {
         } else {
             OVERLAY
         };
-        if fresh || self.input || self.last_present.elapsed() >= refresh {
+        // the overlay's figures move (a build's seconds, a frame's progress, a message
+        // that goes): redrawn every `refresh`; a still overlay only on an event
+        let moving = p.overlay_moves() && self.last_present.elapsed() >= refresh;
+        let egui = self.egui_repaint.is_some_and(|t| Instant::now() >= t);
+        let again = self.again.is_some_and(|t| Instant::now() >= t);
+        // a present is made once more, unless it is that once more
+        let repeat = again && !(fresh || self.input || moving || egui);
+        if fresh || self.input || moving || egui || again {
+            log::trace!("present (a new frame: {fresh})");
             if let Err(e) = self.present((size.width, size.height)) {
                 self.fatal = Some(e);
                 return;
             }
             self.input = false;
             self.last_present = Instant::now();
+            self.again = (!repeat).then(|| self.last_present + Duration::from_millis(50));
         }
         if !fresh {
             return;
@@ -211,7 +262,9 @@ impl App {
         if complete {
             // a whole frame, not a chunk of one
             self.presented += 1;
-            let exit_now = p.opts.exit_after.is_some_and(|n| self.presented >= n);
+            // a still picture draws no more frames: the last one is the one to keep
+            let still = p.is_still((size.width, size.height)) && p.is_quiet();
+            let exit_now = p.opts.exit_after.is_some_and(|n| self.presented >= n || still);
             if exit_now {
                 if let Some(path) = p.opts.screenshot.clone() {
                     p.screenshot(Some(&path));
@@ -243,6 +296,13 @@ impl App {
         };
         let output = egui_ctx.run_pass(raw, |ctx| overlay::ui(ctx, playground));
         s.egui_state.handle_platform_output(&s.window, output.platform_output);
+        // an overlay animation (a section opening) asks to be drawn again soon
+        self.egui_repaint = output
+            .viewport_output
+            .get(&egui::ViewportId::ROOT)
+            .map(|v| v.repaint_delay)
+            .filter(|d| *d < Duration::from_secs(1))
+            .map(|d| Instant::now() + d);
         let jobs = egui_ctx.tessellate(output.shapes, output.pixels_per_point);
         let screen = egui_wgpu::ScreenDescriptor {
             size_in_pixels: [w, h],
@@ -331,13 +391,16 @@ impl ApplicationHandler for App {
     }
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
-        if !matches!(event, WindowEvent::RedrawRequested) {
-            self.input = true;
-        }
+        // any event may change what is shown (an expose asks for the picture again)
+        self.input = true;
+        log::trace!("window event: {event:?}");
         let Some(s) = self.surface.as_mut() else { return };
         // The documented keys come before egui, which would take Tab for widget focus
         // and Space for the focused widget; only a text field being typed in keeps them.
-        if let WindowEvent::KeyboardInput { event: k, .. } = &event {
+        if let WindowEvent::KeyboardInput {
+            event: k, is_synthetic, ..
+        } = &event
+        {
             // every key reaches the shader's keyboard (key_down, …), unless a text field
             // is being typed in; the documented ones also do what they do
             if let (PhysicalKey::Code(code), false) = (k.physical_key, typing(&self.egui)) {
@@ -347,7 +410,9 @@ impl ApplicationHandler for App {
             }
             let ours = key_action(&k.logical_key).is_some() || k.logical_key == Key::Named(NamedKey::Escape);
             if ours && !typing(&self.egui) {
-                if k.state == ElementState::Pressed {
+                // a synthetic press is a key held down as the window gains the focus (winit
+                // on X11): it was pressed for another window, and does nothing here
+                if k.state == ElementState::Pressed && !is_synthetic {
                     let key = k.logical_key.clone();
                     self.key(&key, event_loop);
                 }
@@ -375,9 +440,11 @@ impl ApplicationHandler for App {
                 self.ctrl = m.state().control_key();
                 self.shift = m.state().shift_key();
             }
-            WindowEvent::KeyboardInput { event, .. } if !egui_wants && event.state == ElementState::Pressed => {
-                self.key(&event.logical_key, event_loop)
-            }
+            WindowEvent::KeyboardInput {
+                event,
+                is_synthetic: false,
+                ..
+            } if !egui_wants && event.state == ElementState::Pressed => self.key(&event.logical_key, event_loop),
             WindowEvent::CursorMoved { position, .. } => {
                 let Some(playground) = self.playground.as_mut() else {
                     return;
@@ -428,12 +495,21 @@ impl ApplicationHandler for App {
     }
 
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        if crate::process::stop_requested().is_some() {
+            // Ctrl-C or SIGTERM: closed as by Esc (with --screenshot, the last frame kept)
+            event_loop.exit();
+            return;
+        }
         self.tick();
         if self.exit || self.fatal.is_some() {
             event_loop.exit();
             return;
         }
-        event_loop.set_control_flow(ControlFlow::WaitUntil(Instant::now() + POLL));
+        event_loop.set_control_flow(self.next_wake());
+    }
+
+    fn user_event(&mut self, _event_loop: &ActiveEventLoop, _event: ()) {
+        // the reload worker has an event waiting: about_to_wait follows, and applies it
     }
 }
 

@@ -373,3 +373,32 @@ pub fn screen_triangle() -> Mesh {
         ..Default::default()
     }
 }
+
+/// A playground (the window's logic, no window) for `spec` on the shared device.
+pub fn playground(spec: &SessionSpec) -> Option<rastertoy::live::Playground> {
+    let gpu = gpu()?;
+    let opts = rastertoy::live::RunOptions {
+        spec: spec.clone(),
+        ..Default::default()
+    };
+    Some(rastertoy::live::Playground::new(gpu, opts).unwrap_or_else(|e| panic!("{e}")))
+}
+
+/// A shader of the repository's playground/ folder.
+pub fn playground_file(name: &str) -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("playground")
+        .join(name)
+}
+
+/// `text` as live.wgsl in a new, empty folder `group/name` of the tests' temporary folder.
+pub fn shader_in(group: &str, name: &str, text: &str) -> std::path::PathBuf {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(group)
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("live.wgsl");
+    std::fs::write(&file, text).unwrap();
+    file
+}

@@ -160,6 +160,16 @@ pub fn grab(display: &str) -> Option<image::RgbImage> {
     Some(img)
 }
 
+/// One of a process's threads, from /proc.
+#[derive(Debug)]
+pub struct Thread {
+    pub tid: String,
+    pub name: String,
+    pub nice: i64,
+    /// CPU seconds used so far
+    pub cpu: f64,
+}
+
 pub struct App {
     pub child: Child,
     stderr: Arc<Mutex<String>>,
@@ -218,6 +228,45 @@ impl App {
             std::thread::sleep(Duration::from_millis(10));
         }
         None
+    }
+
+    /// The CPU time the process has used so far (all its threads), in seconds.
+    pub fn cpu_seconds(&self) -> f64 {
+        self.threads_of(&format!("/proc/{}/stat", self.child.id()))
+            .first()
+            .map_or(0.0, |t| t.cpu)
+    }
+
+    /// The process's threads now: their names, nice values and CPU time.
+    pub fn threads(&self) -> Vec<Thread> {
+        let dir = format!("/proc/{}/task", self.child.id());
+        let mut out = Vec::new();
+        for e in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
+            out.extend(self.threads_of(&format!("{}/stat", e.path().display())));
+        }
+        out
+    }
+
+    /// The thread (or process) a /proc stat file describes, if it is still there.
+    fn threads_of(&self, stat: &str) -> Vec<Thread> {
+        let Ok(text) = std::fs::read_to_string(stat) else {
+            return vec![];
+        };
+        let (Some(open), Some(close)) = (text.find('('), text.rfind(')')) else {
+            return vec![];
+        };
+        let name = text[open + 1..close].to_string();
+        // after the name: the state is field 3; utime 14, stime 15, nice 19
+        let f: Vec<&str> = text[close + 1..].split_whitespace().collect();
+        let num = |i: usize| f.get(i - 3).and_then(|v| v.parse::<i64>().ok()).unwrap_or(0);
+        // SAFETY: sysconf reads a constant of the system
+        let tick = unsafe { libc::sysconf(libc::_SC_CLK_TCK) }.max(1) as f64;
+        vec![Thread {
+            tid: text[..open].trim().to_string(),
+            name,
+            nice: num(19),
+            cpu: (num(14) + num(15)) as f64 / tick,
+        }]
     }
 
     /// The process's resident memory, in MiB.

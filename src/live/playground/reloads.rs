@@ -18,6 +18,8 @@ impl Playground {
             changed |= matches!(e, Reload::Shader { .. } | Reload::Mesh { .. } | Reload::Texture { .. });
             self.apply(e);
         }
+        // a new shader, mesh or texture: a frame is due, whether the picture moves or not
+        self.redraw |= changed;
         changed
     }
 
@@ -41,7 +43,7 @@ impl Playground {
                 // the hardware path's pipelines were the old shader's
                 s.renderer.install_hardware(None);
                 self.hardware = HardwareState::Unbuilt;
-                self.baseline = self.flight.frame_time(self.generation);
+                self.baseline = self.flight.frame_time(self.generation).map(|(t, _)| t);
                 self.generation += 1;
                 // keep slider values of parameters that kept their name and type
                 let old = std::mem::replace(&mut s.module, *module);
@@ -115,6 +117,7 @@ impl Playground {
         self.generation += 1;
         self.kept = None;
         self.baseline = None;
+        self.redraw = true;
         let name = s.module.composition.root_user_file().to_string();
         self.say(format!(
             "back to the earlier shader ({name}); saving the file again rebuilds it"

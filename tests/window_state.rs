@@ -1,0 +1,141 @@
+//! The window's state under Xvfb, as a user sees it and as /proc measures it: an idle
+//! window (a still picture, or a moving one paused) uses almost no CPU and still ends
+//! on SIGTERM, and a paused life.wgsl stays as it is until → steps it. The logic behind it is in
+//! tests/live_state.rs.
+
+mod common;
+mod x11;
+
+use std::time::{Duration, Instant};
+use x11::{grab, key, private_display, wait_pixel, App, Display};
+
+/// The most of one core an idle window may use.
+const IDLE_SHARE: f64 = 0.05;
+
+/// The share of one core the app used over `span`.
+fn cpu_share(app: &App, span: Duration) -> f64 {
+    let (c0, t0) = (app.cpu_seconds(), Instant::now());
+    std::thread::sleep(span);
+    (app.cpu_seconds() - c0) / t0.elapsed().as_secs_f64()
+}
+
+fn setup(w: u32, h: u32) -> Option<Display> {
+    common::gpu()?;
+    let d = private_display(w, h)?;
+    grab(&d.name)?;
+    Some(d)
+}
+
+/// The default shader (it does not read the time) in a 640×480 window with the overlay
+/// shown draws its picture and then sleeps: under 5% of a core over 10 s. A shader
+/// that reads the time keeps the CPU busy until Space pauses it, then sleeps as well.
+#[test]
+fn an_idle_window_uses_almost_no_cpu() {
+    let Some(d) = setup(800, 600) else { return };
+    let app = App::start(&d.name, &["run", "--size", "640x480"]);
+    wait_pixel(&d.name, 320, 240, "the default picture", &app, |p| p[0] > 100);
+    // the start's messages go after 6 s (the overlay redraws until then)
+    std::thread::sleep(Duration::from_secs(7));
+    let idle = cpu_share(&app, Duration::from_secs(10));
+    eprintln!("the default shader, idle: {:.1}% of a core", idle * 100.0);
+    assert!(
+        idle < IDLE_SHARE,
+        "an idle window used {:.1}% of a core; app said: {}",
+        idle * 100.0,
+        app.log()
+    );
+    // asleep, it still hears SIGTERM, and ends as a shell expects (128 + 15)
+    let mut app = app;
+    // SAFETY: a signal to the child this test started
+    unsafe { libc::kill(app.child.id() as i32, libc::SIGTERM) };
+    let t = app.wait_exit(Duration::from_secs(5));
+    assert!(t.is_some(), "SIGTERM did not end an idle window in 5 s");
+    let status = app.child.wait().unwrap();
+    assert_eq!(status.code(), Some(143), "{status:?}; app said: {}", app.log());
+    drop(app);
+
+    let file = common::shader_in(
+        "window",
+        "state-moving",
+        "fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(0.5 + 0.5 * sin(globals.time), 0.8, 0.2, 1.0); }\n",
+    );
+    let app = App::start(&d.name, &["run", file.to_str().unwrap(), "--size", "640x480"]);
+    wait_pixel(&d.name, 320, 240, "the moving shader", &app, |p| p[1] > 150);
+    std::thread::sleep(Duration::from_secs(7));
+    let running = cpu_share(&app, Duration::from_secs(3));
+    eprintln!("a shader of the time, running: {:.1}% of a core", running * 100.0);
+    // the measure can tell: frame after frame keeps a core busy
+    assert!(running > 0.3, "a moving shader used {:.1}% of a core", running * 100.0);
+    if !key(&d.name, "space") {
+        return;
+    }
+    std::thread::sleep(Duration::from_secs(1));
+    let paused = cpu_share(&app, Duration::from_secs(10));
+    eprintln!("a shader of the time, paused: {:.1}% of a core", paused * 100.0);
+    assert!(
+        paused < IDLE_SHARE,
+        "a paused window used {:.1}% of a core; app said: {}",
+        paused * 100.0,
+        app.log()
+    );
+}
+
+/// life.wgsl, paused: two screenshots 2 s apart are the same picture; → moves it one
+/// step (a new picture that then stays); Space lets it run again.
+#[test]
+fn a_paused_life_stays_until_a_step() {
+    let Some(d) = setup(400, 300) else { return };
+    let life = common::playground_file("life.wgsl");
+    let app = App::start(
+        &d.name,
+        &["run", life.to_str().unwrap(), "--size", "320x240", "--hide-overlay"],
+    );
+    wait_pixel(&d.name, 160, 120, "life", &app, |p| p != [0, 0, 0]);
+    std::thread::sleep(Duration::from_secs(2));
+    if !key(&d.name, "space") {
+        return;
+    }
+    std::thread::sleep(Duration::from_millis(500));
+    let a = grab(&d.name).unwrap();
+    std::thread::sleep(Duration::from_secs(2));
+    let b = grab(&d.name).unwrap();
+    let differ = |x: &image::RgbImage, y: &image::RgbImage| x.pixels().zip(y.pixels()).filter(|(p, q)| p != q).count();
+    if differ(&a, &b) > 0 {
+        a.save(x11::tmp("paused-life-a.png")).unwrap();
+        b.save(x11::tmp("paused-life-b.png")).unwrap();
+    }
+    assert_eq!(
+        differ(&a, &b),
+        0,
+        "a paused life.wgsl changed (paused-life-a/b.png); app said: {}",
+        app.log()
+    );
+    key(&d.name, "Right");
+    let t0 = Instant::now();
+    let stepped = loop {
+        let c = grab(&d.name).unwrap();
+        if differ(&b, &c) > 0 {
+            break c;
+        }
+        assert!(t0.elapsed() < Duration::from_secs(30), "→ did not step life.wgsl");
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    eprintln!("one step changed {} pixels", differ(&b, &stepped));
+    std::thread::sleep(Duration::from_millis(500));
+    let settled = grab(&d.name).unwrap();
+    std::thread::sleep(Duration::from_secs(2));
+    assert_eq!(
+        differ(&settled, &grab(&d.name).unwrap()),
+        0,
+        "after one step, life.wgsl kept moving"
+    );
+    key(&d.name, "space");
+    let t0 = Instant::now();
+    while differ(&settled, &grab(&d.name).unwrap()) == 0 {
+        assert!(
+            t0.elapsed() < Duration::from_secs(30),
+            "Space did not let life.wgsl run again"
+        );
+        std::thread::sleep(Duration::from_millis(200));
+    }
+}
