@@ -227,6 +227,17 @@ pub fn write_image(path: &Path, img: &image::RgbaImage) -> Result<(), WriteError
 /// sequence's frames, where encoding would otherwise hold the renderer back; files
 /// about a seventh larger).
 pub fn write_image_with(path: &Path, img: &image::RgbaImage, fast: bool) -> Result<(), WriteError> {
+    write_image_as(path, img, fast, true)
+}
+
+/// As [`write_image`], only if no file is named `path`: a [`WriteError::Io`] of kind
+/// [`std::io::ErrorKind::AlreadyExists`] otherwise (the window's screenshots, which
+/// never replace one another).
+pub fn write_new_image(path: &Path, img: &image::RgbaImage) -> Result<(), WriteError> {
+    write_image_as(path, img, false, false)
+}
+
+fn write_image_as(path: &Path, img: &image::RgbaImage, fast: bool, replace: bool) -> Result<(), WriteError> {
     let (format, dir) = check_image_path(path)?;
     let file_name = path
         .file_name()
@@ -248,7 +259,11 @@ pub fn write_image_with(path: &Path, img: &image::RgbaImage, fast: bool) -> Resu
         Failed::Io(e) => io(e),
     })?;
     file.sync_all().map_err(io)?;
-    tmp.commit(path).map_err(io)
+    if replace {
+        tmp.commit(path).map_err(io)
+    } else {
+        tmp.commit_new(path).map_err(io)
+    }
 }
 
 enum Failed {

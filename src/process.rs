@@ -130,6 +130,25 @@ impl Temporary {
     }
 }
 
+impl Temporary {
+    /// Gives the file the name `to` only if no file has it (a link, then the temporary
+    /// name removed): an [`std::io::ErrorKind::AlreadyExists`] error otherwise, and the
+    /// file is removed. Where links cannot be made, a rename after a check.
+    pub fn commit_new(mut self, to: &Path) -> std::io::Result<()> {
+        match std::fs::hard_link(&self.path, to) {
+            Ok(()) => {
+                let _ = std::fs::remove_file(&self.path);
+                self.done = true;
+                forget_file(&self.path);
+                Ok(())
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Err(e),
+            Err(_) if to.symlink_metadata().is_ok() => Err(std::io::ErrorKind::AlreadyExists.into()),
+            Err(_) => self.commit(to),
+        }
+    }
+}
+
 fn forget_file(path: &Path) {
     leftovers().files.retain(|f| f != path);
 }

@@ -215,6 +215,68 @@ fn a_bad_save_keeps_the_last_good_picture() {
     assert!(p.errors.is_empty(), "the error stayed after the fix");
 }
 
+/// A shader that does not compile at start opens the playground on the default shader
+/// with its errors (here in an included file), and the fix of that file shows as after
+/// any bad save; a shader file that is not there is still an error.
+#[test]
+fn a_broken_shader_at_start_opens_on_the_default_and_waits_for_the_fix() {
+    let dir = tmp("broken-start");
+    let file = dir.join("live.wgsl");
+    let include = dir.join("colour.wgsl");
+    std::fs::write(
+        &file,
+        "#include \"colour.wgsl\"\nfn fragment(in: Fragment) -> vec4<f32> { return colour(); }\n",
+    )
+    .unwrap();
+    std::fs::write(&include, "fn colour() -> vec4<f32> { return nope; }\n").unwrap();
+    let spec = SessionSpec {
+        shader: Some(file.clone()),
+        size: (16, 16),
+        mesh: "builtin:cube".into(),
+        ..Default::default()
+    };
+    let Some(mut p) = playground(&spec) else { return };
+    assert!(
+        p.errors
+            .first()
+            .is_some_and(|e| e.location().ends_with("colour.wgsl:1:35")),
+        "{:?}",
+        p.errors.iter().map(|e| e.location()).collect::<Vec<_>>()
+    );
+    assert!(p.showing_default(), "the default shader is not said to be shown");
+    let default = render(&SessionSpec {
+        shader: None,
+        ..spec.clone()
+    });
+    assert_eq!(frame(&mut p, (16, 16)), default, "not the default shader's picture");
+    std::thread::sleep(Duration::from_millis(150));
+    std::fs::write(
+        &include,
+        "fn colour() -> vec4<f32> { return vec4<f32>(1.0, 0.0, 0.0, 1.0); }\n",
+    )
+    .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while frame(&mut p, (16, 16)).get_pixel(8, 8)[0] != 255 {
+        assert!(Instant::now() < deadline, "the fix of the included file never showed");
+        std::thread::sleep(Duration::from_millis(20));
+        p.apply_reloads();
+    }
+    assert!(p.errors.is_empty(), "the error stayed after the fix");
+    assert!(!p.showing_default());
+    let missing = SessionSpec {
+        shader: Some(dir.join("missing.wgsl")),
+        ..spec
+    };
+    let opts = rastertoy::live::RunOptions {
+        spec: missing,
+        ..Default::default()
+    };
+    assert!(
+        Playground::new(gpu().unwrap(), opts).is_err(),
+        "a missing shader file opened"
+    );
+}
+
 /// Ticks the playground as the window does until a whole frame is done; that frame (a
 /// new one, though the picture is still).
 fn tick_frame(p: &mut Playground, size: (u32, u32)) -> image::RgbaImage {

@@ -383,16 +383,15 @@ fn the_documented_keys_work_after_a_widget_was_clicked() {
     x11::key(&d.name, "F1");
     wait_pixel(&d.name, 100, 25, "the overlay back by F1", &app, |p| !green(p));
     click("60", "78");
-    for k in ["space", "s"] {
+    // four screenshots within a second or two: four files (they overwrote each other)
+    for k in ["space", "s", "s", "s", "F12"] {
         x11::key(&d.name, k);
     }
-    std::thread::sleep(Duration::from_millis(1100));
-    x11::key(&d.name, "F12");
-    let deadline = Instant::now() + Duration::from_secs(20);
-    while app.log().matches("screenshot written to").count() < 2 {
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while app.log().matches("screenshot written to").count() < 4 {
         assert!(
             Instant::now() < deadline,
-            "two screenshots were not written: {}",
+            "four screenshots were not written: {}",
             app.log()
         );
         std::thread::sleep(Duration::from_millis(100));
@@ -413,7 +412,7 @@ fn the_documented_keys_work_after_a_widget_was_clicked() {
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .filter(|n| n.starts_with("green-") && n.ends_with(".png"))
         .collect();
-    assert_eq!(shots.len(), 2, "{shots:?}");
+    assert_eq!(shots.len(), 4, "{shots:?}");
     let full = std::fs::canonicalize(dir.join(&shots[0])).unwrap();
     assert!(
         log.contains(&full.display().to_string()) || log.contains(&dir.join(&shots[0]).display().to_string()),

@@ -1,7 +1,8 @@
 //! The window's state under Xvfb, as a user sees it and as /proc measures it: an idle
 //! window (a still picture, or a moving one paused) uses almost no CPU and still ends
-//! on SIGTERM, and a paused life.wgsl stays as it is until → steps it. The logic behind it is in
-//! tests/live_state.rs.
+//! on SIGTERM, a paused life.wgsl stays as it is until → steps it, and a shader broken at
+//! start opens the window, which shows the fix. The logic behind it is in
+//! tests/live_state.rs and tests/live.rs.
 
 mod common;
 mod x11;
@@ -138,4 +139,30 @@ fn a_paused_life_stays_until_a_step() {
         );
         std::thread::sleep(Duration::from_millis(200));
     }
+}
+
+/// A shader with an error at start: the window opens on the default shader (the error
+/// said in the terminal and shown), and the save that fixes it shows on screen.
+#[test]
+fn a_window_opens_on_a_broken_shader_and_shows_the_fix() {
+    let Some(d) = setup(800, 600) else { return };
+    let file = common::shader_in(
+        "window",
+        "broken-start",
+        "fn fragment(in: Fragment) -> vec4<f32> {\n    return vec4<f32>(0.0, 1.0, 0.0, 1.0) * nope;\n}\n",
+    );
+    let app = App::start(&d.name, &["run", file.to_str().unwrap(), "--size", "640x480"]);
+    // the default shader's lit sphere, above the error box (a broken start used to exit
+    // at once, with status 1)
+    wait_pixel(&d.name, 320, 200, "the default shader", &app, |p| p[0] > 100);
+    let log = app.log();
+    assert!(log.contains("live.wgsl:2:44"), "the error was not said: {log}");
+    assert!(log.contains("showing the default shader"), "{log}");
+    std::fs::write(
+        &file,
+        "fn fragment(in: Fragment) -> vec4<f32> {\n    return vec4<f32>(0.0, 1.0, 0.0, 1.0);\n}\n",
+    )
+    .unwrap();
+    wait_pixel(&d.name, 320, 200, "the fixed shader", &app, |p| p == [0, 255, 0]);
+    assert!(app.log().contains("shader fixed"), "{}", app.log());
 }

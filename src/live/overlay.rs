@@ -237,7 +237,12 @@ fn errors(ctx: &egui::Context, p: &Playground) {
         .max_height(screen.height() * 0.35)
         .resizable(false)
         .show(ctx, |ui| {
-            ui.label(egui::RichText::new("the last good shader keeps running").italics());
+            let head = if p.showing_default() {
+                "the default shader shows until the file compiles"
+            } else {
+                "the last good shader keeps running"
+            };
+            ui.label(egui::RichText::new(head).italics());
             egui::ScrollArea::vertical().show(ui, |ui| {
                 for d in &p.errors {
                     let head = format!("{}: {}", d.location(), d.message);
@@ -246,10 +251,34 @@ fn errors(ctx: &egui::Context, p: &Playground) {
                             .strong()
                             .color(egui::Color32::from_rgb(255, 120, 100)),
                     );
-                    ui.label(egui::RichText::new(d.render()).monospace().small());
+                    ui.label(snippet(d));
                 }
             });
         });
+}
+
+/// The controls' window's id.
+fn controls_id() -> egui::Id {
+    egui::Id::unique("rastertoy controls")
+}
+
+/// Opens the controls' window, as a click on its title does.
+pub fn open_controls(ctx: &egui::Context) {
+    let id = controls_id().with("collapsing");
+    let mut state = egui::collapsing_header::CollapsingState::load_with_default_open(ctx, id, false);
+    state.set_open(true);
+    state.store(ctx);
+}
+
+/// Where the controls' window is, as egui last laid it out.
+pub fn controls_rect(ctx: &egui::Context) -> Option<egui::Rect> {
+    ctx.memory(|m| m.area_rect(controls_id()))
+}
+
+/// A diagnostic's snippet, in the monospace font at a small size, so that its `^` sits
+/// under the column it names (`.small()` would make it proportional).
+pub fn snippet(d: &crate::shader::Diagnostic) -> egui::RichText {
+    egui::RichText::new(d.render()).monospace().size(11.0)
 }
 
 fn controls(ctx: &egui::Context, p: &mut Playground) {
@@ -267,15 +296,25 @@ fn controls(ctx: &egui::Context, p: &mut Playground) {
     // itself starts closed
     let screen = ctx.content_rect();
     // closed at the start, a title bar with the frame time: the picture first
+    // egui keeps a window's size, and grows it only to what its content took in that
+    // size: after a tiny window, the content laid out small would keep it small. Its
+    // least size is its full width and the height its content needs at that width
+    // (measured a frame before, when the window had room), as far as the window allows.
+    let natural_id = controls_id().with("natural size");
+    let natural: egui::Vec2 = ctx.data(|d| d.get_temp(natural_id)).unwrap_or_default();
+    let max = egui::vec2(280.0, screen.height() * 0.55);
+    let room = screen.size() - egui::vec2(16.0, 16.0);
+    let least = egui::vec2(max.x, natural.y).min(max).min(room).max(egui::Vec2::ZERO);
     egui::Window::new(format!("rastertoy · {frame_ms:.0} ms"))
-        .id(egui::Id::unique("rastertoy controls"))
+        .id(controls_id())
         .default_open(false)
         .anchor(egui::Align2::LEFT_TOP, [8.0, 8.0])
-        .max_height(screen.height() * 0.55)
-        .max_width(280.0)
+        .max_height(max.y)
+        .max_width(max.x)
+        .min_size(least)
         .resizable(false)
         .show(ctx, |ui| {
-            egui::ScrollArea::vertical().show(ui, |ui| {
+            let shown = egui::ScrollArea::vertical().show(ui, |ui| {
                 ui.label(format!(
                     "{frame_ms:.1} ms ({:.0} FPS) · {}",
                     1000.0 / frame_ms.max(1e-3),
@@ -382,6 +421,11 @@ fn controls(ctx: &egui::Context, p: &mut Playground) {
                     });
                 });
             });
+            // (width, height) laid out at the widest
+            let laid = egui::vec2(shown.inner_rect.width(), shown.content_size.y);
+            if laid.x + 0.5 >= natural.x {
+                ctx.data_mut(|d| d.insert_temp(natural_id, laid));
+            }
         });
     for a in actions {
         p.handle(a);

@@ -14,7 +14,7 @@ use super::watch::{HotReload, Inputs};
 use crate::raster::{Cull, DrawOptions, PixelInfo, Raster, ShadingPipelines, View, Visibility};
 use crate::scene::{Filter, Lighting};
 use crate::session::{panels, Loaded, Session, SessionError, SessionSpec, VisibilityChoice};
-use crate::shader::{Diagnostic, ShadingModule};
+use crate::shader::{Diagnostic, ShadingModule, UserShader};
 use crate::{Frame, Gpu, GpuError};
 use glam::Vec2;
 use std::path::PathBuf;
@@ -159,13 +159,54 @@ pub struct Playground {
 }
 
 impl Playground {
+    /// A playground of `opts`. A shader file that does not compile (or validate) opens on
+    /// the embedded default shader with its errors shown, and the playground waits for a
+    /// fix as after any bad save; a shader file that cannot be read at all is an error.
     pub fn new(gpu: Arc<Gpu>, opts: RunOptions) -> Result<Playground, SessionError> {
-        let loaded = opts.spec.load()?;
-        Playground::open(gpu, opts, loaded)
+        let spec = &opts.spec;
+        let (loaded, errors) = match spec.load() {
+            Ok(mut loaded) => {
+                let caps = crate::shader::capabilities(gpu.device.features());
+                match crate::raster::compose(&loaded.user, caps, Raster::Compute) {
+                    Ok(_) => (loaded, Vec::new()),
+                    Err(d) if spec.shader.is_some() => {
+                        loaded.user = UserShader::default_shader();
+                        (loaded, d)
+                    }
+                    Err(d) => return Err(SessionError::Shader(d.into())),
+                }
+            }
+            // a file that exists but is not a shader yet (not UTF-8, too large, a
+            // refused line): waited for too
+            Err(SessionError::Shader(d)) if spec.shader.as_ref().is_some_and(|p| p.is_file()) => {
+                let without = SessionSpec {
+                    shader: None,
+                    ..spec.clone()
+                };
+                (without.load()?, d.0)
+            }
+            Err(e) => return Err(e),
+        };
+        if !errors.is_empty() {
+            eprint!("{}", crate::shader::diagnostics::render_all(&errors));
+            eprintln!("(showing the default shader until the file compiles; the window waits for a save)");
+        }
+        Playground::open_with(gpu, opts, loaded, errors)
     }
 
     /// A playground on `gpu` from inputs already read (a recovery passes the shader in use).
     pub fn open(gpu: Arc<Gpu>, opts: RunOptions, loaded: Loaded) -> Result<Playground, SessionError> {
+        Playground::open_with(gpu, opts, loaded, Vec::new())
+    }
+
+    /// As [`Playground::open`], with the errors of the user's shader file when `loaded`
+    /// holds the default shader in its place (the files they name are watched too).
+    fn open_with(
+        gpu: Arc<Gpu>,
+        opts: RunOptions,
+        loaded: Loaded,
+        errors: Vec<Diagnostic>,
+    ) -> Result<Playground, SessionError> {
         let spec = &opts.spec;
         // a window larger than a render target renders smaller and scales (prepare_frame)
         let mut fitting = spec.clone();
@@ -196,7 +237,13 @@ impl Playground {
             after_read: None,
             tuning: Default::default(),
         };
-        let files = session.module.composition.user_files();
+        // the shader's files; in place of the default, the files the errors name
+        let mut files = if session.user.is_default() {
+            Vec::new()
+        } else {
+            session.module.composition.user_files()
+        };
+        files.extend(errors.iter().map(|d| PathBuf::from(&d.file)).filter(|f| f.is_file()));
         let caps = crate::shader::capabilities(gpu.device.features());
         // the worker runs even with nothing to watch: it builds the hardware path
         let hot = match HotReload::start(inputs, files, session.renderer.pipeline_builder(), caps) {
@@ -234,7 +281,7 @@ impl Playground {
             session,
             opts,
             hot,
-            errors: Vec::new(),
+            errors,
             message: None,
             home: orbit,
             orbit,
@@ -264,6 +311,13 @@ impl Playground {
             redraw: true,
             step: None,
         })
+    }
+
+    /// Whether the embedded default shader is shown in place of the user's file, which has
+    /// not compiled since the playground opened.
+    pub fn showing_default(&self) -> bool {
+        self.opts.spec.shader.is_some()
+            && self.session.module.composition.root_user_file() == crate::shader::source::DEFAULT_NAME
     }
 
     /// Shaders installed so far.

@@ -28,6 +28,9 @@ pub struct UserShader {
 /// The default shader, embedded so that rastertoy runs with no files at all.
 pub const DEFAULT_SHADER: &str = include_str!("../../playground/default.wgsl");
 
+/// The embedded default shader's name in diagnostics.
+pub const DEFAULT_NAME: &str = "playground/default.wgsl";
+
 impl UserShader {
     /// A shader named `name` (as diagnostics print it) of `text`, its includes confined
     /// to its own folder.
@@ -42,10 +45,15 @@ impl UserShader {
     /// The embedded default (`playground/default.wgsl`).
     pub fn default_shader() -> UserShader {
         UserShader {
-            name: "playground/default.wgsl".to_string(),
+            name: DEFAULT_NAME.to_string(),
             text: DEFAULT_SHADER.to_string(),
             include_dirs: Vec::new(),
         }
+    }
+
+    /// Whether this is the embedded default shader.
+    pub fn is_default(&self) -> bool {
+        self.name == DEFAULT_NAME && self.text == DEFAULT_SHADER
     }
 
     /// Reads a file; refuses what is not a regular file, too large, not UTF-8, or holds

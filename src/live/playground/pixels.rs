@@ -37,22 +37,47 @@ impl Playground {
 
     /// Writes the last frame's pixels to `path` (or [`Playground::screenshot_name`]),
     /// and says where, with the whole path.
+    /// Without a path, the name is [`Playground::screenshot_name`], with `-2`, `-3`, … when
+    /// a file has it already (several within a second): a screenshot never replaces a file.
     pub fn screenshot(&mut self, path: Option<&Path>) {
-        let path = path.map(Path::to_path_buf).unwrap_or_else(|| self.screenshot_name());
         // the frame as shown; tests and scripts that draw without the window read it back
         let image = match self.last_image.clone() {
-            Some(img) => Ok(img),
-            None => self.session.renderer.read_rgba(),
-        };
-        match image {
-            Ok(img) => match crate::input::write_image(&path, &img) {
-                Ok(()) => {
-                    let full = std::path::absolute(&path).unwrap_or(path);
-                    self.say(format!("screenshot written to {}", full.display()))
-                }
-                Err(e) => self.say(e.to_string()),
+            Some(img) => img,
+            None => match self.session.renderer.read_rgba() {
+                Ok(img) => img,
+                Err(e) => return self.say(format!("screenshot failed: {e}")),
             },
-            Err(e) => self.say(format!("screenshot failed: {e}")),
+        };
+        let written = match path {
+            Some(p) => crate::input::write_image(p, &image).map(|()| p.to_path_buf()),
+            None => {
+                let first = self.screenshot_name();
+                let mut n = 1;
+                loop {
+                    let name = match n {
+                        1 => first.clone(),
+                        _ => first.with_file_name(format!(
+                            "{}-{n}.png",
+                            first.file_stem().unwrap_or_default().to_string_lossy()
+                        )),
+                    };
+                    match crate::input::write_new_image(&name, &image) {
+                        Err(crate::input::WriteError::Io { source, .. })
+                            if source.kind() == std::io::ErrorKind::AlreadyExists && n < 1000 =>
+                        {
+                            n += 1
+                        }
+                        r => break r.map(|()| name),
+                    }
+                }
+            }
+        };
+        match written {
+            Ok(path) => {
+                let full = std::path::absolute(&path).unwrap_or(path);
+                self.say(format!("screenshot written to {}", full.display()))
+            }
+            Err(e) => self.say(e.to_string()),
         }
     }
 
