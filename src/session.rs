@@ -200,6 +200,30 @@ impl SessionSpec {
     }
 }
 
+impl SessionSpec {
+    /// What `render` refuses of the scene before it renders, without a device: the mesh
+    /// and textures load, the camera makes a picture, the time is finite (`check` asks
+    /// this of a shader file's `// rastertoy:` lines).
+    pub fn check_scene(&self) -> Result<(), SessionError> {
+        let scene = SessionSpec {
+            shader: None,
+            ..self.clone()
+        };
+        let loaded = scene.load()?;
+        let camera = self
+            .camera
+            .resolve(&loaded.mesh, self.size.0 as f32 / self.size.1.max(1) as f32);
+        check_camera(&camera)?;
+        if !self.time.is_finite() {
+            return Err(SessionError::Options(format!(
+                "--time must be a finite number of seconds, not {}",
+                self.time
+            )));
+        }
+        Ok(())
+    }
+}
+
 /// The shader time of frame `index` of a sequence at `fps` starting at `time`.
 pub fn frame_time(time: f32, index: u32, fps: f32) -> f32 {
     time + index as f32 / fps

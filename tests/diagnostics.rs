@@ -147,6 +147,45 @@ fn prelude_clash_is_plain_and_blames_the_user() {
     assert!(d[0].message.contains("reserved"), "{}", d[0].message);
 }
 
+/// Hints that misled (issue 28): a field of `globals` is suggested among the fields,
+/// not a type; WGSL's own `saturate` works on vectors (the prelude's f32-only one hid
+/// it); a constant named like a hook is told it is a hook's name, not a reserved one.
+#[test]
+fn hints_name_what_is_meant() {
+    let d = diagnose(
+        "light.wgsl",
+        "fn fragment(in: Fragment) -> vec4<f32> {\n    let l = globals.light.direction;\n    return vec4<f32>(l, 1.0);\n}\n",
+    );
+    assert_eq!(at(&d[0]), ("light.wgsl".into(), 2, 21));
+    assert!(
+        d[0].notes
+            .iter()
+            .any(|n| n.contains("`lights`") && n.contains("globals.lights[0]")),
+        "{:?}",
+        d[0].notes
+    );
+    assert!(!d[0].notes.iter().any(|n| n.contains("`Light`")), "{:?}", d[0].notes);
+    let ok = compose(
+        &UserShader::new(
+            "sat.wgsl",
+            "fn fragment(in: Fragment) -> vec4<f32> {\n    return vec4<f32>(saturate(in.normal), saturate(0.5));\n}\n",
+        ),
+        naga::valid::Capabilities::default(),
+    );
+    assert!(ok.is_ok(), "{}", ok.err().map(|d| render_all(&d)).unwrap_or_default());
+    let d = diagnose(
+        "bg.wgsl",
+        "const background = vec4<f32>(0.1, 0.2, 0.3, 1.0);\nfn fragment(in: Fragment) -> vec4<f32> {\n    return background;\n}\n",
+    );
+    assert_eq!(at(&d[0]), ("bg.wgsl".into(), 1, 7));
+    assert!(
+        d[0].message.contains("a hook") && d[0].message.contains("fn background(pixel: vec2<f32>) -> vec4<f32>"),
+        "{}",
+        d[0].message
+    );
+    assert!(!d[0].message.contains("rt_"), "{}", d[0].message);
+}
+
 #[test]
 fn entry_contract_is_checked_up_front() {
     let d = diagnose(

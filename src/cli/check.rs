@@ -60,22 +60,29 @@ pub fn check(args: CheckArgs) -> ExitCode {
             Format::Json => all.extend(diagnostics.iter().map(|d| d.json())),
         }
     }
+    // a refused `// rastertoy:` option is a usage error, as in render and run
+    let mut usage = false;
     for f in shaders {
-        let result = UserShader::load(f)
-            .map(|u| UserShader {
-                include_dirs: args.include_dir.clone(),
-                ..u
-            })
-            .map_err(|d| vec![d])
-            .and_then(|u| rastertoy::compose(&u, caps));
-        // what render would refuse too: the file's `// rastertoy:` lines
-        let result = result.and_then(|m| match super::check_default_lines(f) {
-            Ok(()) => Ok(m),
-            Err(e) => Err(vec![Diagnostic::file_level(
-                Severity::Error,
-                e,
-                &f.display().to_string(),
-            )]),
+        // what render would refuse too: the file's `// rastertoy:` lines, and the scene
+        // they set
+        let lines = super::check_default_lines(f).map_err(|e| {
+            let m = match e {
+                super::LineError::Usage(m) => {
+                    usage = true;
+                    m
+                }
+                super::LineError::Scene(m) => m,
+            };
+            vec![Diagnostic::file_level(Severity::Error, m, &f.display().to_string())]
+        });
+        let result = lines.and_then(|()| {
+            UserShader::load(f)
+                .map(|u| UserShader {
+                    include_dirs: args.include_dir.clone(),
+                    ..u
+                })
+                .map_err(|d| vec![d])
+                .and_then(|u| rastertoy::compose(&u, caps))
         });
         let diagnostics = match result {
             Ok(m) => {
@@ -97,7 +104,9 @@ pub fn check(args: CheckArgs) -> ExitCode {
     if args.format == Format::Json {
         println!("{}", serde_json::Value::Array(all));
     }
-    if ok {
+    if usage {
+        ExitCode::from(2)
+    } else if ok {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)

@@ -57,40 +57,113 @@ pub enum Command {
     Test(test::TestArgs),
 }
 
-/// The shader file's `// rastertoy:` lines (line number, words), for errors about them.
-static FILE_DEFAULTS: std::sync::OnceLock<(String, Vec<(usize, Vec<String>)>)> = std::sync::OnceLock::new();
+/// The shader file's `// rastertoy:` lines (line number, words), and the options the
+/// command line gives itself (which override the lines'), for errors about them.
+struct FileDefaults {
+    file: String,
+    lines: Vec<(usize, Vec<String>)>,
+    own: Vec<String>,
+}
 
-/// "`x.obj` comes from line 9 of s.wgsl" when an error names a path that the shader
-/// file's `// rastertoy:` line gave.
+static FILE_DEFAULTS: std::sync::OnceLock<FileDefaults> = std::sync::OnceLock::new();
+
+/// "`--mesh x.obj` comes from the `// rastertoy:` line of s.wgsl (line 9)" when an error
+/// names an option, or a value, that a shader file's `// rastertoy:` line gave (and the
+/// command line did not give again).
 fn default_origin(message: &str) -> Option<String> {
-    let (file, lines) = FILE_DEFAULTS.get()?;
+    let d = FILE_DEFAULTS.get()?;
+    line_origin(&d.file, &d.lines, &d.own, message)
+}
+
+/// The options of `lines` that `message` is about: named by their flag (`--eye`) or
+/// their value (`spott.obj`, `"spott"` for `builtin:spott`), as a note.
+fn line_origin(file: &str, lines: &[(usize, Vec<String>)], own: &[String], message: &str) -> Option<String> {
     lines.iter().find_map(|(n, words)| {
-        words
-            .iter()
-            .filter(|w| !w.starts_with("--") && w.len() > 2)
-            .find(|w| message.contains(&format!("{w}:")) || message.contains(&format!("{w} ")))
-            .map(|w| format!("`{w}` comes from the `// rastertoy:` line of {file} (line {n}); paths there are relative to the current folder"))
+        let mut named = Vec::new();
+        let mut paths = false;
+        for (i, w) in words.iter().enumerate() {
+            if !w.starts_with("--") || own.contains(w) {
+                continue;
+            }
+            let value = words.get(i + 1).filter(|v| !v.starts_with("--"));
+            let by_value = value.is_some_and(|v| {
+                v.len() > 2
+                    && (message.contains(&format!("{v}:"))
+                        || message.contains(&format!("{v} "))
+                        || v.strip_prefix("builtin:")
+                            .is_some_and(|b| message.contains(&format!("\"{}\"", b.split(':').next().unwrap_or(b)))))
+            });
+            if message.contains(w.as_str()) || by_value {
+                paths |= by_value && value.is_some_and(|v| !v.starts_with("builtin:"));
+                named.push(value.map_or(w.clone(), |v| format!("{w} {v}")));
+            }
+        }
+        (!named.is_empty()).then(|| {
+            format!(
+                "`{}` {} from the `// rastertoy:` line of {file} (line {n}){}",
+                named.join(" "),
+                if named.len() == 1 { "comes" } else { "come" },
+                if paths {
+                    "; paths there are relative to the current folder"
+                } else {
+                    ""
+                }
+            )
+        })
     })
 }
 
+/// Why `check` refuses a shader file's `// rastertoy:` lines.
+pub enum LineError {
+    /// an option a line may not set, or one clap refuses: a usage error (exit status 2,
+    /// as `render` and `run` give)
+    Usage(String),
+    /// a scene `render` would refuse (a mesh that does not load, a camera without a
+    /// direction): exit status 1, as `render` gives
+    Scene(String),
+}
+
 /// What `check` says of a shader file's `// rastertoy:` lines: each may set only
-/// [`FILE_OPTIONS`], and `render` must accept their values.
-pub fn check_default_lines(file: &std::path::Path) -> Result<(), String> {
+/// [`FILE_OPTIONS`], `render` must accept their values, and the scene they set must be
+/// one `render` draws.
+pub fn check_default_lines(file: &std::path::Path) -> Result<(), LineError> {
     let Ok(text) = rastertoy::shader::source::read_text_file(file) else {
         return Ok(()); // the shader's own check says why
     };
     let name = file.display().to_string();
-    for (n, words) in file_default_lines(&text) {
-        check_file_options(&name, n, &words).map_err(|e| e.to_string())?;
-        let mut argv = vec!["rastertoy".to_string(), "render".to_string(), name.clone()];
-        argv.extend(words);
-        if let Err(e) = Cli::try_parse_from(&argv) {
+    let lines = file_default_lines(&text);
+    let mut argv = vec!["rastertoy".to_string(), "render".to_string(), name.clone()];
+    for (n, words) in &lines {
+        check_file_options(&name, *n, words).map_err(|e| LineError::Usage(e.to_string()))?;
+        let mut one = argv[..3].to_vec();
+        one.extend(words.iter().cloned());
+        if let Err(e) = Cli::try_parse_from(&one) {
             let why = e.to_string();
             let first = why.lines().next().unwrap_or_default().trim_start_matches("error: ");
-            return Err(format!("{name}:{n}: the `// rastertoy:` line: {first}"));
+            return Err(LineError::Usage(format!(
+                "{name}:{n}: the `// rastertoy:` line: {first}"
+            )));
         }
+        argv.extend(words.iter().cloned());
     }
-    Ok(())
+    if lines.is_empty() {
+        return Ok(());
+    }
+    let Ok(Cli {
+        command: Some(Command::Render(args)),
+        ..
+    }) = Cli::try_parse_from(&argv)
+    else {
+        return Ok(());
+    };
+    args.session.spec().check_scene().map_err(|e| {
+        let message = e.to_string();
+        let n = lines
+            .iter()
+            .find(|(n, w)| line_origin(&name, &[(*n, w.clone())], &[], &message).is_some())
+            .map_or(lines[0].0, |(n, _)| *n);
+        LineError::Scene(format!("{name}:{n}: the `// rastertoy:` line: {message}"))
+    })
 }
 
 /// `// rastertoy: --mesh builtin:plane --tex0 builtin:checker` lines in a shader file
@@ -124,8 +197,14 @@ pub fn with_file_defaults(mut args: Vec<std::ffi::OsString>) -> Result<Vec<std::
     for (n, words) in &lines {
         check_file_options(&name, *n, words).map_err(|e| e.to_string())?;
     }
-    let _ = FILE_DEFAULTS.set((name, lines));
     let tail = args.split_off(insert_at.min(args.len()));
+    let own = tail
+        .iter()
+        .filter_map(|a| a.to_str())
+        .filter(|a| a.starts_with("--"))
+        .map(|a| a.split('=').next().unwrap_or(a).to_string())
+        .collect();
+    let _ = FILE_DEFAULTS.set(FileDefaults { file: name, lines, own });
     args.extend(defaults);
     args.extend(tail);
     Ok(args)

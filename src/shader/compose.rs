@@ -295,7 +295,16 @@ struct Scan {
 }
 
 /// Names of the hooks, whose entry attributes rastertoy accepts and drops.
-const HOOKS: [&str; 3] = ["fragment", "vertex", "background"];
+pub(super) const HOOKS: [&str; 3] = ["fragment", "vertex", "background"];
+
+/// A hook's signature, as docs/shader-api.md gives it.
+pub(super) fn hook_signature(hook: &str) -> &'static str {
+    match hook {
+        "fragment" => "fn fragment(in: Fragment) -> vec4<f32>",
+        "vertex" => "fn vertex(in: VertexInput) -> VertexOutput",
+        _ => "fn background(pixel: vec2<f32>) -> vec4<f32>",
+    }
+}
 /// Calls a compute shader cannot make (they need a fragment shader's derivatives).
 const IMPLICIT: [&str; 13] = [
     "textureSample",

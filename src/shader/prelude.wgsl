@@ -245,9 +245,7 @@ fn sample_filtered(t: texture_2d<f32>, frag: Fragment) -> vec4<f32> {
 
 // ---- small helpers the examples use again and again
 
-fn saturate(x: f32) -> f32 {
-    return clamp(x, 0.0, 1.0);
-}
+// (WGSL's own saturate(x) clamps to 0..1, for f32 and vectors alike)
 
 // Phong's reflection vector r = 2(n·l)n − l, for comparison with Blinn's half vector.
 fn reflect_about(l: vec3<f32>, n: vec3<f32>) -> vec3<f32> {

@@ -39,7 +39,14 @@ fn located(
                 .map(|(f, _)| f.name.clone())
                 .unwrap_or_default();
             let name = message.trim_start_matches("redefinition of ").to_string();
-            message = if ours == PRELUDE_NAME {
+            let bare = name.trim_matches('`');
+            message = if super::compose::HOOKS.contains(&bare) {
+                format!(
+                    "{name} is the name of a function rastertoy calls (a hook: {}); define it as that \
+                     function, or choose another name",
+                    super::compose::hook_signature(bare)
+                )
+            } else if ours == PRELUDE_NAME {
                 format!(
                     "{name} is already defined by the rastertoy prelude (see docs/shader-api.md); choose another name"
                 )
@@ -106,22 +113,32 @@ fn names_in_scope(c: &Composition) -> Vec<String> {
 /// The fields of the prelude's `Globals` (what `globals.` reaches).
 fn globals_members() -> &'static [String] {
     static MEMBERS: std::sync::OnceLock<Vec<String>> = std::sync::OnceLock::new();
-    MEMBERS.get_or_init(|| {
-        let Ok(m) = naga::front::wgsl::parse_str(super::compose::PRELUDE) else {
-            return Vec::new();
-        };
-        let members = m
-            .types
-            .iter()
-            .find(|(_, t)| t.name.as_deref() == Some("Globals"))
-            .and_then(|(_, t)| match &t.inner {
-                naga::TypeInner::Struct { members, .. } => {
-                    Some(members.iter().filter_map(|m| m.name.clone()).collect())
-                }
-                _ => None,
-            });
-        members.unwrap_or_default()
-    })
+    MEMBERS.get_or_init(|| struct_members(Some("Globals")))
+}
+
+/// The fields of every struct of the prelude.
+fn prelude_members() -> &'static [String] {
+    static MEMBERS: std::sync::OnceLock<Vec<String>> = std::sync::OnceLock::new();
+    MEMBERS.get_or_init(|| struct_members(None))
+}
+
+/// The field names of the prelude's struct `only`, or of all its structs.
+fn struct_members(only: Option<&str>) -> Vec<String> {
+    let Ok(m) = naga::front::wgsl::parse_str(super::compose::PRELUDE) else {
+        return Vec::new();
+    };
+    let mut names: Vec<String> = m
+        .types
+        .iter()
+        .filter(|(_, t)| only.is_none() || t.name.as_deref() == only)
+        .flat_map(|(_, t)| match &t.inner {
+            naga::TypeInner::Struct { members, .. } => members.iter().filter_map(|m| m.name.clone()).collect(),
+            _ => Vec::new(),
+        })
+        .collect();
+    names.sort();
+    names.dedup();
+    names
 }
 
 pub(super) fn parse_errors(c: &Composition, e: &naga::front::wgsl::ParseError) -> Vec<Diagnostic> {
@@ -194,13 +211,27 @@ pub(super) fn parse_errors(c: &Composition, e: &naga::front::wgsl::ParseError) -
         let rest = &d.message[i + p.len()..];
         rest.find('`').map(|j| rest[..j].to_string())
     }) {
-        let names = names_in_scope(c);
+        // a field is one of a struct's fields (`globals.` reaches the Globals'), never a
+        // type or a function
+        let names = if d.message.contains("invalid field accessor") {
+            let before: String = d.line_text.chars().take(d.start.column.saturating_sub(1)).collect();
+            if before.trim_end().ends_with("globals.") {
+                globals_members().to_vec()
+            } else {
+                prelude_members().to_vec()
+            }
+        } else {
+            names_in_scope(c)
+        };
         let globals = globals_members();
         match did_you_mean(&name, names.iter().map(String::as_str)) {
             // a uniform's field used as a name: `material` is `globals.material`
             Some(s) if d.message.starts_with("no definition") && globals.iter().any(|g| g == s) => {
                 d.notes.push(format!("did you mean `globals.{s}`?"))
             }
+            Some("lights") => d.notes.push(
+                "did you mean `lights`? It is an array: `globals.lights[0]`, … (`globals.light_count` of them)".into(),
+            ),
             Some(s) => d.notes.push(format!("did you mean `{s}`?")),
             None => {}
         }

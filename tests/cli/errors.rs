@@ -174,7 +174,67 @@ fn mesh_errors_say_why_and_where_the_path_came_from() {
     assert_eq!(o.status.code(), Some(1));
     let e = stderr(&o);
     assert!(
-        e.contains("`not-here.obj` comes from the `// rastertoy:` line") && e.contains("(line 2)"),
+        e.contains("`--mesh not-here.obj` comes from the `// rastertoy:` line") && e.contains("(line 2)"),
+        "{e}"
+    );
+}
+
+/// What a `// rastertoy:` line sets wrong is said to come from that line, by `render`
+/// and by `check` (which used to say "ok"): a missing mesh, a mistyped built-in, the eye
+/// on the target. An option the command line gives again is not blamed on the line.
+#[test]
+fn scene_errors_from_a_shader_line_say_so() {
+    let out = tmp("line-scene.png");
+    for (line, says, blamed) in [
+        (
+            "--mesh not-here.obj",
+            "not-here.obj",
+            "`--mesh not-here.obj` comes from",
+        ),
+        (
+            "--mesh builtin:spott",
+            "unknown built-in mesh \"spott\"",
+            "`--mesh builtin:spott` comes from",
+        ),
+        (
+            "--eye 0,0,3 --target 0,0,3",
+            "the same point",
+            "`--eye 0,0,3 --target 0,0,3` come from",
+        ),
+    ] {
+        let shader = tmp("line-scene.wgsl");
+        std::fs::write(
+            &shader,
+            format!("// a shader\n// rastertoy: {line}\nfn fragment(in: Fragment) -> vec4<f32> {{ return vec4<f32>(1.0); }}\n"),
+        )
+        .unwrap();
+        let o = rastertoy(&["render", shader.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(1), "{line}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(
+            e.contains(says) && e.contains(blamed) && e.contains("(line 2)"),
+            "{line}: {e}"
+        );
+        let o = rastertoy(&["check", shader.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(1), "check, {line}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(
+            e.contains(says) && e.contains("line-scene.wgsl:2: the `// rastertoy:` line"),
+            "check, {line}: {e}"
+        );
+    }
+    // the command line's own --eye is the one used, and the error is not the line's
+    let o = rastertoy(&[
+        "render",
+        tmp("line-scene.wgsl").to_str().unwrap(),
+        "--eye",
+        "0,0,3",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let e = stderr(&o);
+    assert!(
+        e.contains("the same point") && e.contains("`--target 0,0,3` comes from"),
         "{e}"
     );
 }
@@ -278,23 +338,26 @@ fn inputs_that_are_not_files_or_too_large_are_refused_quickly() {
 fn check_refuses_what_render_would() {
     let body = "fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(1.0); }\n";
     let many: String = (0..4100).map(|i| format!("// @param p{i}: vec4f = 1\n")).collect();
-    for (name, text, says) in [
+    // a refused line is a usage error (2), as render and run say; a shader error is 1
+    for (name, text, says, status) in [
         (
             "bad-value.wgsl",
             format!("// rastertoy: --fov abc\n{body}"),
             "bad-value.wgsl:1: the `// rastertoy:` line: invalid value 'abc'",
+            2,
         ),
         (
             "writes.wgsl",
             format!("// x\n// rastertoy: --output x.png\n{body}"),
             "writes.wgsl:2: a `// rastertoy:` line may set the scene only",
+            2,
         ),
-        ("many-params.wgsl", format!("{many}{body}"), "`p4096` does not fit"),
+        ("many-params.wgsl", format!("{many}{body}"), "`p4096` does not fit", 1),
     ] {
         let f = tmp(name);
         std::fs::write(&f, text).unwrap();
         let o = rastertoy(&["check", f.to_str().unwrap()]);
-        assert_eq!(o.status.code(), Some(1), "{name}: {}", stderr(&o));
+        assert_eq!(o.status.code(), Some(status), "{name}: {}", stderr(&o));
         assert!(stderr(&o).contains(says), "{name}: {}", stderr(&o));
     }
     let o = rastertoy(&["check", tmp("many-params.wgsl").to_str().unwrap()]);

@@ -31,6 +31,14 @@ fn a_shader_files_default_arguments_cannot_write_anywhere() {
         ]);
         assert_eq!(o.status.code(), Some(2), "{line}: {}", stderr(&o));
         assert!(stderr(&o).contains("may set the scene only"), "{line}: {}", stderr(&o));
+        // check says the same, with the same status (it gave 1)
+        let o = rastertoy(&["check", shader.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "check, {line}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("may set the scene only"),
+            "check, {line}: {}",
+            stderr(&o)
+        );
         assert_eq!(std::fs::read_to_string(&victim).unwrap(), "precious", "{line}");
     }
 }
