@@ -62,10 +62,11 @@ fn esc_quits(d: &Display, app: &mut App, when: &str) {
     if !key(&d.name, "Escape") {
         return;
     }
-    let t = app.wait_exit(Duration::from_secs(1));
+    let t = app.wait_exit(common::patient(Duration::from_secs(1)));
     assert!(
         t.is_some(),
-        "{when}: Esc did not end the process within 1 s; app said: {}",
+        "{when}: Esc did not end the process within {:?}; app said: {}",
+        common::patient(Duration::from_secs(1)),
         app.log()
     );
     eprintln!(
@@ -101,7 +102,7 @@ fn a_shader_that_takes_minutes_to_compile_never_holds_the_window() {
         "the good save showed {:.1} s after the slow one",
         saved.elapsed().as_secs_f64()
     );
-    assert!(saved.elapsed() < Duration::from_secs(10));
+    assert!(saved.elapsed() < common::patient(Duration::from_secs(10)));
     // the slow compile goes on (a driver's compile cannot be stopped), at the lowest
     // priority: the threads busy for it (the window is still) take only the CPU nothing
     // else wants
@@ -287,48 +288,60 @@ fn a_window_larger_than_a_render_target_renders_scaled_and_stays_flat() {
         "fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(fract(globals.time * 0.37), 1.0, 0.0, 1.0); }\n",
     )
     .unwrap();
-    let app = open(&d, &file, &[]);
+    // the frames' own log says when each is done: the test waits on frames, not seconds
+    let mut args = vec!["run", file.to_str().unwrap(), "--size", "320x240", "--hide-overlay"];
+    args.extend_from_slice(&["--mesh", "builtin:sphere:24"]);
+    let app = App::start_in(&d.name, &args, None, &[("RUST_LOG", "rastertoy::live::frames=trace")]);
     wait_pixel(&d.name, 160, 120, "the first frame", &app, |p| p[1] == 255);
     if !xdotool(&d.name, &["windowsize", "--sync", "%@", "5000", "5000"]) {
         return;
     }
-    let deadline = Instant::now() + Duration::from_secs(30);
+    let deadline = Instant::now() + Duration::from_secs(120);
     while !app.log().contains("scaling it to the window") {
         assert!(Instant::now() < deadline, "no word of scaling; app said: {}", app.log());
         std::thread::sleep(Duration::from_millis(200));
     }
-    // frames keep coming at the new size (the sphere's middle is at the window's)
-    wait_pixel(&d.name, 2500, 2500, "a frame at 5000×5000", &app, |p| p[1] == 255);
-    // the read-back buffers (64 MiB each) become resident as the frames and their
-    // progress first use them: a step, not growth
-    std::thread::sleep(Duration::from_secs(10));
-    // a frame's buffers come and go (64 MiB each at 4096×4096): compare the floor of
-    // seconds 0 to 10 and of the last ten, not two samples
-    let mut reds = std::collections::HashSet::new();
-    let mut rss = Vec::new();
-    let t0 = Instant::now();
-    while t0.elapsed() < Duration::from_secs(30) {
-        let p = grab(&d.name).unwrap().get_pixel(2500, 2500).0;
-        reds.insert(p[0]);
-        rss.push((t0.elapsed().as_secs(), app.rss_mib()));
-        std::thread::sleep(Duration::from_secs(1));
+    let done = |app: &App| app.log().matches("frame done in").count();
+    // two frames at the new size: the read-back buffers (64 MiB each) become resident
+    // as the first frames use them, a step, not growth; they also time the machine
+    let (from, t0) = (done(&app), Instant::now());
+    while done(&app) < from + 2 {
+        assert!(
+            t0.elapsed() < Duration::from_secs(300),
+            "no two frames at 5000×5000 in 300 s; app said: {}",
+            app.log()
+        );
+        std::thread::sleep(Duration::from_millis(250));
     }
-    let floor = |from: u64, to: u64| {
-        rss.iter()
-            .filter(|(t, _)| (from..to).contains(t))
-            .map(|(_, m)| *m)
-            .fold(f64::MAX, f64::min)
-    };
-    let (start, end) = (floor(0, 10), floor(20, 31));
+    let each = t0.elapsed() / 2;
+    // then frames keep coming, on a machine of any speed: three more, within ten times
+    // what each took (and a minute); the resident memory is sampled as they come
+    let (from, t1) = (done(&app), Instant::now());
+    let limit = (each * 30).max(Duration::from_secs(60));
+    let before = grab(&d.name).unwrap().get_pixel(2500, 2500).0;
+    let mut rss = Vec::new();
+    while done(&app) < from + 3 {
+        assert!(
+            t1.elapsed() < limit,
+            "frames stopped coming: {} in {limit:?}, where each of the first two at 5000×5000 took {each:?}; app said: {}",
+            done(&app) - from,
+            app.log()
+        );
+        rss.push(app.rss_mib());
+        std::thread::sleep(Duration::from_millis(250));
+    }
+    let after = grab(&d.name).unwrap().get_pixel(2500, 2500).0;
+    // a frame's buffers come and go (64 MiB each at 4096×4096): compare the floors of
+    // the first and the last third of the samples, not two samples
+    let third = (rss.len() / 3).max(1);
+    let floor = |m: &[f64]| m.iter().copied().fold(f64::MAX, f64::min);
+    let (start, end) = (floor(&rss[..third]), floor(&rss[rss.len() - third..]));
     eprintln!(
-        "5000×5000: {} distinct frames seen in 30 s; resident memory floor {start:.0} → {end:.0} MiB",
-        reds.len()
+        "5000×5000: two frames in {:?}, three more in {:?}; resident memory floor {start:.0} → {end:.0} MiB",
+        each * 2,
+        t1.elapsed()
     );
-    assert!(
-        reds.len() >= 3,
-        "frames stopped coming: {reds:?}; app said: {}",
-        app.log()
-    );
+    assert_ne!(before[0], after[0], "three frames later the screen shows the same frame");
     assert!(
         end - start < 64.0,
         "memory grew from {start:.0} to {end:.0} MiB: {rss:?}"

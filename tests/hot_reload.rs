@@ -66,7 +66,7 @@ impl Rig {
     /// Applies reload events as the window does, until the picture shows red `r` or time
     /// runs out. Every shader installed on the way draws what its text says.
     fn wait_for(&mut self, r: u8, what: &str) {
-        let deadline = Instant::now() + Duration::from_secs(10);
+        let deadline = Instant::now() + patient(Duration::from_secs(10));
         let mut last_error = String::new();
         while Instant::now() < deadline {
             match self.hot.events.recv_timeout(Duration::from_millis(50)) {
@@ -173,7 +173,7 @@ fn unchanged_save_is_skipped_and_bad_save_keeps_the_last_good() {
     std::fs::write(&r.file, shader_for(10)).unwrap();
     r.quiet("saving the same content");
     std::fs::write(&r.file, "fn fragment(in: Fragment) -> vec4<f32> { return oops; }\n").unwrap();
-    let deadline = Instant::now() + Duration::from_secs(10);
+    let deadline = Instant::now() + patient(Duration::from_secs(10));
     loop {
         assert!(Instant::now() < deadline, "no error event for a bad save");
         if let Ok(Reload::ShaderFailed { diagnostics }) = r.hot.events.recv_timeout(Duration::from_millis(50)) {
@@ -250,7 +250,7 @@ fn an_edited_include_reloads() {
     // editing only the included file: the root's text (and its marker) stay, so
     // check the pixel through a fresh render after the event
     std::fs::write(&lib, "fn red() -> f32 { return 60.0 / 255.0; }\n").unwrap();
-    let deadline = Instant::now() + Duration::from_secs(10);
+    let deadline = Instant::now() + patient(Duration::from_secs(10));
     loop {
         assert!(Instant::now() < deadline, "editing the include did not reload");
         if let Ok(Reload::Shader { pipelines, .. }) = r.hot.events.recv_timeout(Duration::from_millis(50)) {
@@ -292,7 +292,7 @@ fn a_reloaded_mesh_keeps_the_normals_option() {
     .unwrap();
     std::thread::sleep(Duration::from_millis(100));
     std::fs::write(&obj, quad(0.8)).unwrap();
-    let deadline = Instant::now() + Duration::from_secs(10);
+    let deadline = Instant::now() + patient(Duration::from_secs(10));
     loop {
         assert!(Instant::now() < deadline, "no mesh reload");
         if let Ok(Reload::Mesh { mesh }) = hot.events.recv_timeout(Duration::from_millis(50)) {
@@ -334,7 +334,7 @@ fn a_saved_texture_is_reloaded_and_a_broken_one_is_refused() {
     .unwrap();
     std::thread::sleep(Duration::from_millis(100));
     solid([0, 0, 255, 255]).save(&png).unwrap();
-    let deadline = Instant::now() + Duration::from_secs(10);
+    let deadline = Instant::now() + patient(Duration::from_secs(10));
     loop {
         assert!(Instant::now() < deadline, "no texture reload");
         if let Ok(Reload::Texture { slot, data }) = hot.events.recv_timeout(Duration::from_millis(50)) {
@@ -344,7 +344,7 @@ fn a_saved_texture_is_reloaded_and_a_broken_one_is_refused() {
         }
     }
     std::fs::write(&png, b"not a png at all").unwrap();
-    let deadline = Instant::now() + Duration::from_secs(10);
+    let deadline = Instant::now() + patient(Duration::from_secs(10));
     loop {
         assert!(Instant::now() < deadline, "no refusal");
         if let Ok(Reload::InputFailed { message }) = hot.events.recv_timeout(Duration::from_millis(50)) {

@@ -148,7 +148,7 @@ fn the_hardware_path_is_built_off_the_frame_thread() {
     let Some(mut p) = playground(&spec) else { return };
     let compute = frame(&mut p, spec.size);
     p.controls.raster = Raster::Hardware;
-    let deadline = Instant::now() + Duration::from_secs(60);
+    let deadline = Instant::now() + patient(Duration::from_secs(60));
     let mut saw_building = false;
     while p.hardware != HardwareState::Ready {
         assert!(
@@ -194,7 +194,7 @@ fn a_bad_save_keeps_the_last_good_picture() {
     let good = frame(&mut p, (16, 16));
     std::thread::sleep(Duration::from_millis(150));
     std::fs::write(&file, "fn fragment(in: Fragment) -> vec4<f32> { return nope; }\n").unwrap();
-    let deadline = Instant::now() + Duration::from_secs(20);
+    let deadline = Instant::now() + patient(Duration::from_secs(20));
     while p.errors.is_empty() {
         assert!(Instant::now() < deadline, "no error for a bad save");
         std::thread::sleep(Duration::from_millis(20));
@@ -255,7 +255,7 @@ fn a_broken_shader_at_start_opens_on_the_default_and_waits_for_the_fix() {
         "fn colour() -> vec4<f32> { return vec4<f32>(1.0, 0.0, 0.0, 1.0); }\n",
     )
     .unwrap();
-    let deadline = Instant::now() + Duration::from_secs(60);
+    let deadline = Instant::now() + patient(Duration::from_secs(60));
     while frame(&mut p, (16, 16)).get_pixel(8, 8)[0] != 255 {
         assert!(Instant::now() < deadline, "the fix of the included file never showed");
         std::thread::sleep(Duration::from_millis(20));
@@ -281,7 +281,7 @@ fn a_broken_shader_at_start_opens_on_the_default_and_waits_for_the_fix() {
 /// new one, though the picture is still).
 fn tick_frame(p: &mut Playground, size: (u32, u32)) -> image::RgbaImage {
     p.request_frame();
-    let deadline = Instant::now() + Duration::from_secs(60);
+    let deadline = Instant::now() + patient(Duration::from_secs(60));
     loop {
         if let Some(Shown::Frame) = p.tick(size) {
             return p.last_image.clone().expect("a frame");
@@ -378,7 +378,7 @@ fn a_lost_device_is_replaced_and_the_last_good_shader_shows_again() {
     let before = tick_frame(&mut p, spec.size);
     assert_eq!(before.get_pixel(32, 24).0, [51, 153, 255, 255]);
     p.gpu().device.destroy();
-    let deadline = Instant::now() + Duration::from_secs(10);
+    let deadline = Instant::now() + patient(Duration::from_secs(10));
     while !p.is_lost() {
         assert!(
             Instant::now() < deadline,
@@ -434,7 +434,7 @@ fn a_slow_new_shader_can_be_undone_or_kept() {
         ),
     )
     .unwrap();
-    let deadline = Instant::now() + Duration::from_secs(60);
+    let deadline = Instant::now() + patient(Duration::from_secs(60));
     while p.slow_frames().is_none() {
         assert!(Instant::now() < deadline, "the slow shader was never called slow");
         p.request_frame();

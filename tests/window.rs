@@ -111,7 +111,7 @@ fn edit_save_loop_on_a_real_display() {
         p == [centre[0], centre[1], centre[2]]
     });
     // a slow first frame (its pipelines compiling) shows its progress: wait for it whole
-    let deadline = Instant::now() + Duration::from_secs(10);
+    let deadline = Instant::now() + common::patient(Duration::from_secs(10));
     loop {
         let screen = grab(&d.name).expect("xwd");
         let mut diff = 0;
@@ -147,7 +147,7 @@ fn edit_save_loop_on_a_real_display() {
         .position(|l| l.contains("let m = globals.material"))
         .unwrap()
         + 1;
-    let deadline = Instant::now() + Duration::from_secs(20);
+    let deadline = Instant::now() + common::patient(Duration::from_secs(20));
     while !app.log().contains(&format!("live.wgsl:{line}:")) {
         assert!(Instant::now() < deadline, "no located error; app said: {}", app.log());
         std::thread::sleep(Duration::from_millis(100));

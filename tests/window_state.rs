@@ -49,7 +49,7 @@ fn an_idle_window_uses_almost_no_cpu() {
     let mut app = app;
     // SAFETY: a signal to the child this test started
     unsafe { libc::kill(app.child.id() as i32, libc::SIGTERM) };
-    let t = app.wait_exit(Duration::from_secs(5));
+    let t = app.wait_exit(common::patient(Duration::from_secs(5)));
     assert!(t.is_some(), "SIGTERM did not end an idle window in 5 s");
     let status = app.child.wait().unwrap();
     assert_eq!(status.code(), Some(143), "{status:?}; app said: {}", app.log());
@@ -118,7 +118,7 @@ fn a_paused_life_stays_until_a_step() {
         if differ(&b, &c) > 0 {
             break c;
         }
-        assert!(t0.elapsed() < Duration::from_secs(30), "→ did not step life.wgsl");
+        assert!(t0.elapsed() < common::patient(Duration::from_secs(30)), "→ did not step life.wgsl");
         std::thread::sleep(Duration::from_millis(100));
     };
     eprintln!("one step changed {} pixels", differ(&b, &stepped));
@@ -134,7 +134,7 @@ fn a_paused_life_stays_until_a_step() {
     let t0 = Instant::now();
     while differ(&settled, &grab(&d.name).unwrap()) == 0 {
         assert!(
-            t0.elapsed() < Duration::from_secs(30),
+            t0.elapsed() < common::patient(Duration::from_secs(30)),
             "Space did not let life.wgsl run again"
         );
         std::thread::sleep(Duration::from_millis(200));

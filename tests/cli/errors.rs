@@ -324,7 +324,7 @@ fn inputs_that_are_not_files_or_too_large_are_refused_quickly() {
         assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
         assert!(!stderr(&o).contains("panicked"), "{args:?}: {}", stderr(&o));
         assert!(
-            t0.elapsed() < std::time::Duration::from_secs(20),
+            t0.elapsed() < patient(std::time::Duration::from_secs(20)),
             "{args:?} took {:?}",
             t0.elapsed()
         );

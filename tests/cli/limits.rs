@@ -140,7 +140,7 @@ fn a_chain_of_nested_calls_is_refused_before_it_eats_the_memory() {
         "{}",
         stderr(&o)
     );
-    assert!(t0.elapsed() < std::time::Duration::from_secs(20));
+    assert!(t0.elapsed() < patient(std::time::Duration::from_secs(20)));
     let short = chain(200);
     let o = limited(&format!("render {} --size 8x8 -o {}", short.display(), out.display()));
     assert!(o.status.success(), "{}", stderr(&o));

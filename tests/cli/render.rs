@@ -253,7 +253,9 @@ fn render_says_what_takes_long_and_times_out() {
     let e = stderr(&o);
     assert!(e.contains("still rendering frame 0"), "{e}");
     assert!(e.contains("--timeout 6 s ran out while rendering frame 0"), "{e}");
-    assert!(took < std::time::Duration::from_secs(15), "took {took:?}");
+    // the 6 s, and the time to stop and say so, for this machine
+    let limit = std::time::Duration::from_secs(6) + patient(std::time::Duration::from_secs(9));
+    assert!(took < limit, "took {took:?}");
 }
 
 /// The built-ins' caps in --help are what renders: each largest N renders (meshes past

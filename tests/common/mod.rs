@@ -402,3 +402,38 @@ pub fn shader_in(group: &str, name: &str, text: &str) -> std::path::PathBuf {
     std::fs::write(&file, text).unwrap();
     file
 }
+
+/// How much slower this machine is now than the one the tests' waits were written on
+/// (at least 1): the best of three runs of a fixed integer loop, which took 57 ms there
+/// (2 cores, release build), times `RASTERTOY_TEST_PATIENCE` when set. Waits for
+/// something to happen scale by it, so that a test that passes here passes on a machine
+/// several times slower, or more loaded.
+pub fn slowness() -> f64 {
+    static FACTOR: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
+    *FACTOR.get_or_init(|| {
+        let best = (0..3)
+            .map(|_| {
+                let t = std::time::Instant::now();
+                let mut x = 1u64;
+                for i in 0..50_000_000u64 {
+                    x = x.wrapping_mul(6364136223846793005).wrapping_add(i ^ (x >> 29));
+                }
+                std::hint::black_box(x);
+                t.elapsed().as_secs_f64()
+            })
+            .fold(f64::MAX, f64::min);
+        let extra: f64 = std::env::var("RASTERTOY_TEST_PATIENCE")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .filter(|f: &f64| f.is_finite() && *f > 0.0)
+            .unwrap_or(1.0);
+        let f = (best / 0.057).max(1.0) * extra;
+        eprintln!("this machine is {f:.2}× as slow as the tests' own (waits scale by it)");
+        f
+    })
+}
+
+/// `d`, for this machine: [`slowness`] times as long.
+pub fn patient(d: std::time::Duration) -> std::time::Duration {
+    d.mul_f64(slowness())
+}

@@ -233,7 +233,7 @@ fn saving_the_bin_reloads_the_gltf() {
         moved[at..at + 4].copy_from_slice(&x.to_le_bytes());
     }
     std::fs::write(d.join("cube.bin"), &moved).unwrap();
-    let deadline = Instant::now() + Duration::from_secs(10);
+    let deadline = Instant::now() + crate::common::patient(Duration::from_secs(10));
     loop {
         assert!(Instant::now() < deadline, "no mesh reload after the .bin was saved");
         match hot.events.recv_timeout(Duration::from_millis(50)) {

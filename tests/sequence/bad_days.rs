@@ -142,7 +142,7 @@ fn a_stuck_encoder_is_named_ended_and_cleaned_up() {
             .and_then(|s| s.rsplit(')').next().map(|r| r.trim().to_string()))
             .is_some_and(|r| !r.starts_with('Z'))
     };
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(5);
+    let deadline = std::time::Instant::now() + patient(std::time::Duration::from_secs(5));
     while running() && std::time::Instant::now() < deadline {
         std::thread::sleep(std::time::Duration::from_millis(50));
     }

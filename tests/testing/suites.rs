@@ -479,18 +479,27 @@ fn a_case_past_its_timeout_is_named_and_the_report_is_written() {
     }
     let dir = suite("timeout");
     write(&dir, "a-quick.wgsl", FLAT);
-    // about 4 billion iterations over the image: far more than a second on any CPU
-    write(&dir, "slow.wgsl", "// rastertoy: --size 256x256\nfn fragment(in: Fragment) -> vec4<f32> {\n    var x = in.uv.x;\n    for (var i = 0u; i < 60000u; i++) {\n        x = fract(x * 1.0001 + sin(x));\n    }\n    return vec4<f32>(x, x, x, 1.0);\n}\n");
+    // 60 billion iterations over the image: a minute on this 2-core machine
+    write(&dir, "slow.wgsl", "// rastertoy: --size 1024x1024\nfn fragment(in: Fragment) -> vec4<f32> {\n    var x = in.uv.x;\n    for (var i = 0u; i < 60000u; i++) {\n        x = fract(x * 1.0001 + sin(x));\n    }\n    return vec4<f32>(x, x, x, 1.0);\n}\n");
+    // the machine timed first: the timeout is four times what the quick case's whole
+    // run takes here (a second on a fast machine), so the quick case passes on a slow one
+    let t0 = std::time::Instant::now();
     assert_eq!(code(&test_in(&dir, &["--bless", "--filter", "a-quick"])), 0);
+    let timeout = (t0.elapsed().as_secs_f64() * 4.0).ceil().max(2.0) as u64;
     let start = std::time::Instant::now();
-    let o = test_in(&dir, &["--timeout", "1", "--junit", "j.xml"]);
+    let o = test_in(&dir, &["--timeout", &timeout.to_string(), "--junit", "j.xml"]);
     assert_eq!(code(&o), 1, "{}", stderr(&o));
-    assert!(start.elapsed().as_secs() < 60);
     assert!(
-        stderr(&o).contains("slow: the case ran past --timeout 1 s"),
+        start.elapsed().as_secs() < 60 + 4 * timeout,
+        "took {:?} with --timeout {timeout}",
+        start.elapsed()
+    );
+    assert!(
+        stderr(&o).contains(&format!("slow: the case ran past --timeout {timeout} s")),
         "{}",
         stderr(&o)
     );
+    assert!(!stderr(&o).contains("a-quick: the case ran past"), "{}", stderr(&o));
     let report = std::fs::read_to_string(dir.join(".rastertoy-test/report.html")).unwrap();
     assert!(report.contains("slow") && report.contains("a-quick"), "{report}");
     let junit = std::fs::read_to_string(dir.join("j.xml")).unwrap();

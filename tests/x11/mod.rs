@@ -23,7 +23,7 @@ impl Drop for Display {
         if let Some(x) = &mut self.xvfb {
             // SIGTERM lets Xvfb remove its socket and lock file; SIGKILL would leave them
             let _ = Command::new("kill").args(["-TERM", &x.id().to_string()]).status();
-            let deadline = Instant::now() + Duration::from_secs(5);
+            let deadline = Instant::now() + crate::common::patient(Duration::from_secs(5));
             while x.try_wait().ok().flatten().is_none() && Instant::now() < deadline {
                 std::thread::sleep(Duration::from_millis(20));
             }
@@ -295,6 +295,8 @@ pub fn wait_pixel_for(
     limit: Duration,
     pred: impl Fn([u8; 3]) -> bool,
 ) -> image::RgbImage {
+    // a limit for this machine's speed
+    let limit = crate::common::patient(limit);
     let deadline = Instant::now() + limit;
     loop {
         let img = grab(d).expect("xwd");
