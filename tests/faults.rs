@@ -341,7 +341,10 @@ fn a_window_larger_than_a_render_target_renders_scaled_and_stays_flat() {
         each * 2,
         t1.elapsed()
     );
-    assert_ne!(before[0], after[0], "three frames later the screen shows the same frame");
+    assert_ne!(
+        before[0], after[0],
+        "three frames later the screen shows the same frame"
+    );
     assert!(
         end - start < 64.0,
         "memory grew from {start:.0} to {end:.0} MiB: {rss:?}"

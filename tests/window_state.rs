@@ -118,7 +118,10 @@ fn a_paused_life_stays_until_a_step() {
         if differ(&b, &c) > 0 {
             break c;
         }
-        assert!(t0.elapsed() < common::patient(Duration::from_secs(30)), "→ did not step life.wgsl");
+        assert!(
+            t0.elapsed() < common::patient(Duration::from_secs(30)),
+            "→ did not step life.wgsl"
+        );
         std::thread::sleep(Duration::from_millis(100));
     };
     eprintln!("one step changed {} pixels", differ(&b, &stepped));

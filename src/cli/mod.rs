@@ -29,6 +29,7 @@ use std::path::PathBuf;
                   suites; RUST_LOG=debug shows more."
 )]
 #[command(
+    after_help = WINDOW_KEYS,
     args_conflicts_with_subcommands = true,
     subcommand_negates_reqs = true,
     args_override_self = true
@@ -41,9 +42,24 @@ pub struct Cli {
     pub run: run::RunArgs,
 }
 
+/// The window's keys and mouse, for `--help` (the README's table says more).
+pub const WINDOW_KEYS: &str = "\
+In the window:
+  left drag, right or middle drag, wheel   orbit, pan, zoom (globals.mouse follows the left button)
+  Shift + left drag   the shader's mouse alone, the camera still (paints cells in life.wgsl)
+  Space               pause everything that moves: the time, globals.frame, the screen passes
+  → / ←               while paused: step one frame (← steps the time back)
+  R                   reset: the camera home, the screen passes cleared, globals.frame to 0
+  S or F12            screenshot PNG of the rendered pixels in the current folder (never over a file)
+  Ctrl+click          pixel inspector: triangle id, barycentrics, depth, varyings, fragment()'s colour
+  F1 or Tab           show or hide the overlay (click its title to open it)
+  Esc                 quit
+A shader with errors opens on the default shader with the errors shown, until a save fixes it.";
+
 #[derive(Subcommand)]
 pub enum Command {
     /// Open the playground window on a shader; saving the file updates the picture (the default command)
+    #[command(after_help = WINDOW_KEYS)]
     Run(run::RunArgs),
     /// Render headless: an image, a poster past the adapter's size (in tiles), PNG frames, a GIF, an APNG, a video (ffmpeg) or raw frames
     Render(render::RenderArgs),

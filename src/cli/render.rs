@@ -274,6 +274,14 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
             2,
         ),
     };
+    if frames.len() > 1 && !session.module.moves {
+        eprintln!(
+            "note: {} reads neither the time nor the frame number (globals.time, frame, delta, date) and keeps \
+             no state in screen passes: its {} frames are the same picture",
+            session.module.composition.root_user_file(),
+            frames.len()
+        );
+    }
     // a shader whose buffers carry state draws frame f after frames 0..f: the frames
     // before the range, and those between its steps, are run and not written
     let mut extra = 0;

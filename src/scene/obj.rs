@@ -42,13 +42,14 @@ pub fn load_obj_bytes(name: &str, bytes: &[u8]) -> Result<Mesh, MeshError> {
         ignore_lines: true,
     };
     // materials are not used: none is read
-    let (models, _) =
-        tobj::load_obj_buf(&mut &bytes[..], &opts, |_| Err(tobj::LoadError::OpenFileFailed)).map_err(|e| {
-            MeshError::Load {
-                path: name.clone(),
-                message: e.to_string(),
-            }
-        })?;
+    let parse = |b: &[u8]| tobj::load_obj_buf(&mut &b[..], &opts, |_| Err(tobj::LoadError::OpenFileFailed));
+    let (models, _) = parse(bytes).map_err(|e| MeshError::Load {
+        path: name.clone(),
+        message: match error_line(bytes, e, |b| parse(b).err()) {
+            Some((line, text)) => format!("line {line}: {e}: `{text}`"),
+            None => e.to_string(),
+        },
+    })?;
     // Unify (position, uv, normal) triples into GPU vertices, in file order.
     let mut mesh = Mesh::default();
     let mut position_of: Vec<u32> = Vec::new();
@@ -159,11 +160,76 @@ pub fn count_triangles(bytes: &[u8]) -> u64 {
         .sum()
 }
 
+/// The line at which `error` (tobj's, which names none) first happens, and its text
+/// (80 characters at most): the shortest prefix of whole lines that `parse` refuses with
+/// the same error, found by bisection, so that the line is the one tobj's own rules
+/// refuse. None if no prefix gives that error.
+fn error_line(
+    bytes: &[u8],
+    error: tobj::LoadError,
+    parse: impl Fn(&[u8]) -> Option<tobj::LoadError>,
+) -> Option<(usize, String)> {
+    let ends: Vec<usize> = bytes
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| **b == b'\n')
+        .map(|(i, _)| i + 1)
+        .chain((bytes.last() != Some(&b'\n')).then_some(bytes.len()))
+        .collect();
+    let fails = |lines: usize| parse(&bytes[..ends[lines - 1]]) == Some(error);
+    let (mut lo, mut hi) = (1, ends.len());
+    if hi == 0 || !fails(hi) {
+        return None;
+    }
+    // the first line count that fails: lines lo..hi hold it
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if fails(mid) {
+            hi = mid;
+        } else {
+            lo = mid + 1;
+        }
+    }
+    let start = if lo == 1 { 0 } else { ends[lo - 2] };
+    let text = String::from_utf8_lossy(&bytes[start..ends[lo - 1]]);
+    let text = text.trim();
+    let cut: String = text.chars().take(80).collect();
+    Some((
+        lo,
+        if cut.len() < text.len() {
+            format!("{cut}…")
+        } else {
+            cut
+        },
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     #[test]
     fn triangles_are_counted_as_a_fan_would_make_them() {
         let obj = b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\n  f 1/1 2/2 3/3 4/4\nfo 1 2 3\nf\t1 2 3 # c\n";
         assert_eq!(super::count_triangles(obj), 1 + 2 + 1);
+    }
+
+    /// tobj's errors name no line: the message gives the line it refused, and its text.
+    #[test]
+    fn load_errors_name_their_line() {
+        let good = "# a square\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n";
+        for (bad, line, text) in [
+            ("v 1 oops 0\n", 6, "`v 1 oops 0`"),
+            ("vn 0 1\n", 6, "`vn 0 1`"),
+            ("vt x 0\n", 6, "`vt x 0`"),
+            ("f 1 2 x\n", 6, "`f 1 2 x`"),
+        ] {
+            let obj = format!("{good}{bad}f 1 2 3\n");
+            let e = super::load_obj_bytes("m.obj", obj.as_bytes()).unwrap_err().to_string();
+            assert!(e.contains(&format!("line {line}:")) && e.contains(text), "{bad:?}: {e}");
+        }
+        // the last line, without its newline
+        let e = super::load_obj_bytes("m.obj", format!("{good}f 1 2 3\nv 1 2").as_bytes())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("line 7:") && e.contains("`v 1 2`"), "{e}");
     }
 }

@@ -192,8 +192,19 @@ struct GifSink {
     tmp: Option<Temporary>,
     encoder: Option<gif::Encoder<std::io::BufWriter<std::fs::File>>>,
     size: (u16, u16),
-    /// hundredths of a second per frame
-    delay: u16,
+    fps: f32,
+    /// frames written, and the hundredths of a second they last
+    written: u64,
+    shown: u64,
+}
+
+/// How long GIF frame `k` (from 0) of a sequence at `fps` shows, in the hundredths of a
+/// second GIF counts in: frame k ends at round(100 (k + 1) / fps) hundredths, so that
+/// the sequence lasts what its frames do (30 fps: 3, 4, 3, 3, 4, 3, … and 60 frames
+/// in exactly 2 s, not 60 × 3). At least 1.
+pub fn gif_delay(k: u64, fps: f32) -> u16 {
+    let end = |k: u64| (100.0 * k as f64 / fps as f64).round();
+    (end(k + 1) - end(k)).clamp(1.0, u16::MAX as f64) as u16
 }
 
 impl GifSink {
@@ -211,8 +222,9 @@ impl GifSink {
             tmp,
             encoder: Some(encoder),
             size: (w as u16, h as u16),
-            // GIF counts in hundredths of a second
-            delay: (100.0 / fps).round().clamp(1.0, u16::MAX as f32) as u16,
+            fps,
+            written: 0,
+            shown: 0,
         })
     }
 }
@@ -268,10 +280,13 @@ impl Sink for GifSink {
             Prepared::Indexed { palette, indices } => (palette, indices),
             Prepared::Rgba(image) => quantize(&image),
         };
+        let delay = gif_delay(self.written, self.fps);
+        self.written += 1;
+        self.shown += delay as u64;
         let frame = gif::Frame {
             width: self.size.0,
             height: self.size.1,
-            delay: self.delay,
+            delay,
             palette: Some(palette),
             buffer: std::borrow::Cow::Owned(indices),
             ..Default::default()
@@ -287,10 +302,16 @@ impl Sink for GifSink {
         drop(file);
         commit(self.tmp.take().ok_or(EncodeError::Closed("file"))?, &self.path)?;
         Ok(format!(
-            "{} ({} frames, {} ms each: GIF counts in hundredths of a second)",
+            "{} ({frames} frames in {:.2} s; GIF counts in hundredths of a second, so each shows for {})",
             self.path.display(),
-            frames,
-            self.delay as u32 * 10
+            self.shown as f64 / 100.0,
+            {
+                let delays = || (0..frames.max(1) as u64).map(|k| gif_delay(k, self.fps) as u32 * 10);
+                match (delays().min().unwrap_or(0), delays().max().unwrap_or(0)) {
+                    (a, b) if a != b => format!("{a} or {b} ms"),
+                    (a, _) => format!("{a} ms"),
+                }
+            }
         ))
     }
 
@@ -494,6 +515,20 @@ mod tests {
         assert_eq!(of("x.webm"), Some(Format::Video("webm".into())));
         assert_eq!(of("-"), Some(Format::Raw));
         assert!(Format::of(Path::new("x.bmp")).unwrap_err().to_string().contains(".gif"));
+    }
+
+    #[test]
+    fn gif_frames_last_what_the_sequence_does() {
+        let total = |n: u64, fps: f32| (0..n).map(|k| gif_delay(k, fps) as u64).sum::<u64>();
+        // 60 frames at 30 fps are 2 s (they were 60 × 3 hundredths: 1.8 s)
+        assert_eq!(total(60, 30.0), 200);
+        assert_eq!(
+            (0..6).map(|k| gif_delay(k, 30.0)).collect::<Vec<_>>(),
+            [3, 4, 3, 3, 4, 3]
+        );
+        assert_eq!(total(12, 12.0), 100);
+        assert_eq!(total(50, 25.0), 200);
+        assert!((0..1000).all(|k| gif_delay(k, 200.0) >= 1));
     }
 
     #[test]

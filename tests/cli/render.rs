@@ -19,6 +19,30 @@ fn render_default_writes_a_shaded_sphere() {
     assert!(centre[0] > centre[2], "the default material is warm: {centre:?}");
 }
 
+/// `--help` of the playground (`rastertoy` alone and `rastertoy run`) lists the window's
+/// keys and mouse, as the README's table does.
+#[test]
+fn help_lists_the_window_keys_and_mouse() {
+    for args in [&["--help"][..], &["-h"], &["run", "--help"], &["run", "-h"]] {
+        let o = rastertoy(args);
+        let h = String::from_utf8_lossy(&o.stdout);
+        for s in [
+            "left drag",
+            "wheel",
+            "Shift + left drag",
+            "Space",
+            "→ / ←",
+            "R   ",
+            "S or F12",
+            "Ctrl+click",
+            "F1 or Tab",
+            "Esc",
+        ] {
+            assert!(h.contains(s), "{args:?} lacks {s:?}: {h}");
+        }
+    }
+}
+
 #[test]
 fn help_documents_the_defaults() {
     let o = rastertoy(&["render", "--help"]);

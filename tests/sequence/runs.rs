@@ -161,18 +161,36 @@ fn gif_apng_and_raw_frames_decode_back() {
     let dir = fresh("animations");
     let shader = moving(&dir);
     let gif = dir.join("a.gif");
-    twelve(&shader, gif.to_str().unwrap(), "0-11");
+    let o = twelve(&shader, gif.to_str().unwrap(), "0-11");
+    assert!(stderr(&o).contains("12 frames in 1.00 s"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("the same picture"), "{}", stderr(&o));
     let mut options = gif::DecodeOptions::new();
     options.set_color_output(gif::ColorOutput::RGBA);
     let mut decoder = options.read_info(std::fs::File::open(&gif).unwrap()).unwrap();
     assert_eq!((decoder.width(), decoder.height()), (48, 36));
-    let mut frames = 0;
+    let mut delays = Vec::new();
     while let Some(f) = decoder.read_next_frame().unwrap() {
         assert_eq!((f.width, f.height), (48, 36));
-        assert_eq!(f.delay, 8, "1/12 s in hundredths");
-        frames += 1;
+        delays.push(f.delay);
     }
-    assert_eq!(frames, 12);
+    // 1/12 s is 8⅓ hundredths: 8s and 9s that end each frame on its time, 1 s in all
+    // (all 8s played 0.96 s)
+    assert_eq!(delays.len(), 12);
+    assert!(delays.iter().all(|d| *d == 8 || *d == 9), "{delays:?}");
+    assert_eq!(delays.iter().map(|d| *d as u32).sum::<u32>(), 100, "{delays:?}");
+    // a shader that does not move makes the same frame twelve times, and is told so
+    let still = dir.join("still.wgsl");
+    std::fs::write(
+        &still,
+        "fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(in.uv, 0.5, 1.0); }\n",
+    )
+    .unwrap();
+    let o = twelve(still.to_str().unwrap(), dir.join("still.gif").to_str().unwrap(), "0-11");
+    assert!(
+        stderr(&o).contains("its 12 frames are the same picture"),
+        "{}",
+        stderr(&o)
+    );
 
     let apng = dir.join("a.apng");
     twelve(&shader, apng.to_str().unwrap(), "0-11");
