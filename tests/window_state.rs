@@ -161,6 +161,25 @@ fn a_window_opens_on_a_broken_shader_and_shows_the_fix() {
     let log = app.log();
     assert!(log.contains("live.wgsl:2:44"), "the error was not said: {log}");
     assert!(log.contains("showing the default shader"), "{log}");
+    // another error, saved as sed -i does (a new file renamed over the old, which the
+    // watch sees as several events), and then the same text again: said once
+    let broken = "fn fragment(in: Fragment) -> vec4<f32> {\n    return vec4<f32>(0.0, 1.0, 0.0, 1.0) * nope2;\n}\n";
+    let tmp = file.with_file_name("sedAbC123");
+    std::fs::write(&tmp, broken).unwrap();
+    std::fs::rename(&tmp, &file).unwrap();
+    let t0 = Instant::now();
+    while !app.log().contains("`nope2`") {
+        assert!(
+            t0.elapsed() < common::patient(Duration::from_secs(30)),
+            "no error for nope2: {}",
+            app.log()
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    std::fs::write(&file, broken).unwrap();
+    std::thread::sleep(common::patient(Duration::from_secs(2)));
+    let said = app.log().matches("identifier: `nope2`").count();
+    assert_eq!(said, 1, "one save's error was said {said} times: {}", app.log());
     std::fs::write(
         &file,
         "fn fragment(in: Fragment) -> vec4<f32> {\n    return vec4<f32>(0.0, 1.0, 0.0, 1.0);\n}\n",

@@ -63,8 +63,13 @@ impl Playground {
             Reload::Building { since } => self.building = since,
             Reload::Notice { message } => self.say(message),
             Reload::ShaderFailed { diagnostics } => {
-                eprint!("{}", crate::shader::diagnostics::render_all(&diagnostics));
-                eprintln!("(keeping the last good shader)");
+                // one save can come as several file events (sed -i: a write, then a
+                // rename): the same errors again are not said again
+                let said = crate::shader::diagnostics::render_all(&diagnostics);
+                if said != crate::shader::diagnostics::render_all(&self.errors) {
+                    eprint!("{said}");
+                    eprintln!("(keeping the last good shader)");
+                }
                 self.errors = diagnostics;
             }
             Reload::Hardware { generation, result } if generation == self.generation => match result {
