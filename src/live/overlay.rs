@@ -233,7 +233,7 @@ fn errors(ctx: &egui::Context, p: &Playground) {
     let screen = ctx.content_rect();
     egui::Window::new("shader error")
         .anchor(egui::Align2::LEFT_BOTTOM, [8.0, -8.0])
-        .max_width(screen.width() * 0.6)
+        .max_width(screen.width() - 16.0)
         .max_height(screen.height() * 0.35)
         .resizable(false)
         .show(ctx, |ui| {
@@ -251,7 +251,9 @@ fn errors(ctx: &egui::Context, p: &Playground) {
                             .strong()
                             .color(egui::Color32::from_rgb(255, 120, 100)),
                     );
-                    ui.label(snippet(d));
+                    // the code as it is in the file: its lines never wrap (the box is
+                    // as wide as the window allows)
+                    ui.add(egui::Label::new(snippet(d)).wrap_mode(egui::TextWrapMode::Extend));
                 }
             });
         });
@@ -277,8 +279,14 @@ pub fn controls_rect(ctx: &egui::Context) -> Option<egui::Rect> {
 
 /// A diagnostic's snippet, in the monospace font at a small size, so that its `^` sits
 /// under the column it names (`.small()` would make it proportional).
+/// The message, which the line above it shows, is left out: the snippet starts at
+/// its `--> file:line:col`.
 pub fn snippet(d: &crate::shader::Diagnostic) -> egui::RichText {
-    egui::RichText::new(d.render()).monospace().size(11.0)
+    let text = d.render();
+    let from = text
+        .find(" --> ")
+        .map_or(0, |i| text[..i].rfind('\n').map_or(0, |j| j + 1));
+    egui::RichText::new(text[from..].trim_end()).monospace().size(11.0)
 }
 
 fn controls(ctx: &egui::Context, p: &mut Playground) {
