@@ -184,12 +184,7 @@ fn a_bad_save_keeps_the_last_good_picture() {
     let colour =
         |r: f32| format!("fn fragment(in: Fragment) -> vec4<f32> {{ return vec4<f32>({r:.4}, 0.0, 0.0, 1.0); }}\n");
     std::fs::write(&file, colour(0.2)).unwrap();
-    let spec = SessionSpec {
-        shader: Some(file.clone()),
-        size: (16, 16),
-        mesh: "builtin:cube".into(),
-        ..Default::default()
-    };
+    let spec = cube16(&file);
     let Some(mut p) = playground(&spec) else { return };
     let good = frame(&mut p, (16, 16));
     std::thread::sleep(Duration::from_millis(150));
@@ -207,12 +202,27 @@ fn a_bad_save_keeps_the_last_good_picture() {
     );
     assert_eq!(frame(&mut p, (16, 16)), good, "the picture changed after a bad save");
     std::fs::write(&file, colour(1.0)).unwrap();
-    while frame(&mut p, (16, 16)).get_pixel(8, 8)[0] != 255 {
-        assert!(Instant::now() < deadline, "the fix never showed");
+    wait_for_red(&mut p, deadline, "the fix never showed");
+    assert!(p.errors.is_empty(), "the error stayed after the fix");
+}
+
+/// `file` on the cube at 16×16.
+fn cube16(file: &std::path::Path) -> SessionSpec {
+    SessionSpec {
+        shader: Some(file.to_path_buf()),
+        size: (16, 16),
+        mesh: "builtin:cube".into(),
+        ..Default::default()
+    }
+}
+
+/// Draws frames, applying reloads, until the middle pixel is full red (a fixed shader).
+fn wait_for_red(p: &mut Playground, deadline: Instant, what: &str) {
+    while frame(p, (16, 16)).get_pixel(8, 8)[0] != 255 {
+        assert!(Instant::now() < deadline, "{what}");
         std::thread::sleep(Duration::from_millis(20));
         p.apply_reloads();
     }
-    assert!(p.errors.is_empty(), "the error stayed after the fix");
 }
 
 /// A shader that does not compile at start opens the playground on the default shader
@@ -229,12 +239,7 @@ fn a_broken_shader_at_start_opens_on_the_default_and_waits_for_the_fix() {
     )
     .unwrap();
     std::fs::write(&include, "fn colour() -> vec4<f32> { return nope; }\n").unwrap();
-    let spec = SessionSpec {
-        shader: Some(file.clone()),
-        size: (16, 16),
-        mesh: "builtin:cube".into(),
-        ..Default::default()
-    };
+    let spec = cube16(&file);
     let Some(mut p) = playground(&spec) else { return };
     assert!(
         p.errors
@@ -256,11 +261,7 @@ fn a_broken_shader_at_start_opens_on_the_default_and_waits_for_the_fix() {
     )
     .unwrap();
     let deadline = Instant::now() + patient(Duration::from_secs(60));
-    while frame(&mut p, (16, 16)).get_pixel(8, 8)[0] != 255 {
-        assert!(Instant::now() < deadline, "the fix of the included file never showed");
-        std::thread::sleep(Duration::from_millis(20));
-        p.apply_reloads();
-    }
+    wait_for_red(&mut p, deadline, "the fix of the included file never showed");
     assert!(p.errors.is_empty(), "the error stayed after the fix");
     assert!(!p.showing_default());
     let missing = SessionSpec {

@@ -313,13 +313,6 @@ impl Playground {
         })
     }
 
-    /// Whether the embedded default shader is shown in place of the user's file, which has
-    /// not compiled since the playground opened.
-    pub fn showing_default(&self) -> bool {
-        self.opts.spec.shader.is_some()
-            && self.session.module.composition.root_user_file() == crate::shader::source::DEFAULT_NAME
-    }
-
     /// Shaders installed so far.
     pub fn generation(&self) -> u64 {
         self.generation

@@ -164,6 +164,13 @@ impl Playground {
         self.hardware == HardwareState::Ready
     }
 
+    /// Whether the embedded default shader is shown in place of the user's file, which has
+    /// not compiled since the playground opened.
+    pub fn showing_default(&self) -> bool {
+        self.opts.spec.shader.is_some()
+            && self.session.module.composition.root_user_file() == crate::shader::source::DEFAULT_NAME
+    }
+
     /// The user's root file of the shader in use, as it was composed.
     pub(super) fn root_shader(&self) -> Option<UserShader> {
         let c = &self.session.module.composition;
