@@ -218,16 +218,31 @@ fn a_camera_move_ends_a_slow_frame_within_one_chunk() {
     assert_eq!(seen[0].0, 0, "the first progress is not from 0: {seen:?}");
     assert!(p.flight.progress().is_none());
 
-    // the next frame, moved in the middle of
-    p.handle(Action::Orbit(Vec2::new(40.0, 0.0), 96.0));
-    let done = p.flight.done;
-    let t0 = Instant::now();
-    while p.flight.progress().and_then(|g| g.shaded).is_none_or(|(d, _)| d == 0) {
-        let _ = p.tick(size);
-        assert!(t0.elapsed() < Duration::from_secs(120));
-        std::thread::sleep(Duration::from_millis(1));
+    // the next frame, moved in the middle of: a frame that ends before a chunk of it is
+    // seen done (too fast to be caught) is followed by another move, five at most
+    let mut caught = None;
+    for _ in 0..5 {
+        p.handle(Action::Orbit(Vec2::new(40.0, 0.0), 96.0));
+        let done = p.flight.done;
+        let t0 = Instant::now();
+        while p.flight.done == done {
+            let _ = p.tick(size);
+            if let Some(s) = p.flight.progress().and_then(|g| g.shaded).filter(|(d, _)| *d > 0) {
+                caught = Some(s);
+                break;
+            }
+            assert!(
+                t0.elapsed() < Duration::from_secs(120),
+                "no frame after a move in 120 s"
+            );
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        if caught.is_some() {
+            break;
+        }
     }
-    let at_move = p.flight.progress().unwrap().shaded.unwrap();
+    let at_move = caught.expect("five frames after a move each ended before a chunk of it was seen done");
+    let done = p.flight.done;
     assert_eq!(at_move.1, listed);
     p.handle(Action::Orbit(Vec2::new(40.0, 0.0), 96.0));
     let moved = Instant::now();

@@ -330,14 +330,17 @@ impl Playground {
                 };
                 self.chunk(f, 0, listed)?
             }
-            Step::Chunks { next, total, .. } => {
+            Step::Chunks { from, next, total } => {
                 let c = &mut self.flight.chunk;
-                if !f.reads {
+                if !f.reads && next > from {
                     // sized by the last chunk's time: a new shader starts at FIRST_CHUNK
                     // blocks and reaches the target in a few steps (growing at most 64× a
-                    // step, since small chunks are mostly overhead), a slow one halves
+                    // step, since small chunks are mostly overhead), a slow one halves.
+                    // The rate is of the blocks that chunk shaded: a frame's last chunk
+                    // is often short, and sizing by the full chunk made the next frame's
+                    // first chunk its whole resolve.
                     let rate = CHUNK_TARGET.as_secs_f64() / took.as_secs_f64().max(1e-6);
-                    *c = ((*c as f64) * rate.clamp(0.5, 64.0)) as u32;
+                    *c = (((next - from) as f64) * rate.clamp(0.5, 64.0)) as u32;
                     *c = (*c).clamp(1, total.max(1));
                 }
                 if next < total {
