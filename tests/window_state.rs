@@ -188,3 +188,31 @@ fn a_window_opens_on_a_broken_shader_and_shows_the_fix() {
     wait_pixel(&d.name, 320, 200, "the fixed shader", &app, |p| p == [0, 255, 0]);
     assert!(app.log().contains("shader fixed"), "{}", app.log());
 }
+
+/// A bad save of a still shader shows its error box at once: a still window draws
+/// nothing, but a reload's result is news the overlay presents (it was printed in the
+/// terminal and not shown until some input came).
+#[test]
+fn a_bad_save_shows_its_error_in_a_still_window() {
+    let Some(d) = setup(800, 600) else { return };
+    let red = "fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(1.0, 0.0, 0.0, 1.0); }\n";
+    let file = common::shader_in("window", "still-error", red);
+    let app = App::start(&d.name, &["run", file.to_str().unwrap(), "--size", "640x480"]);
+    wait_pixel(&d.name, 320, 240, "the red sphere", &app, |p| p == [255, 0, 0]);
+    // the lower left, where the error box comes: the background's grey-blue now
+    let before = grab(&d.name).unwrap().get_pixel(30, 440).0;
+    std::thread::sleep(Duration::from_secs(1));
+    std::fs::write(&file, "fn fragment(in: Fragment) -> vec4<f32> { return nope; }\n").unwrap();
+    let t0 = Instant::now();
+    while !app.log().contains("`nope`") {
+        assert!(
+            t0.elapsed() < common::patient(Duration::from_secs(30)),
+            "no error: {}",
+            app.log()
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    wait_pixel(&d.name, 30, 440, "the error box", &app, |p| p != before);
+    // the last good picture stays
+    assert_eq!(grab(&d.name).unwrap().get_pixel(320, 200).0, [255, 0, 0]);
+}

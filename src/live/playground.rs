@@ -156,6 +156,8 @@ pub struct Playground {
     redraw: bool,
     /// a step asked for while paused: the time it moves by
     step: Option<f32>,
+    /// what the overlay shows changed ([`Playground::take_news`])
+    news: bool,
 }
 
 impl Playground {
@@ -310,6 +312,7 @@ impl Playground {
             drawn: None,
             redraw: true,
             step: None,
+            news: true,
         })
     }
 
@@ -378,6 +381,7 @@ impl Playground {
         let m = m.into();
         eprintln!("{m}");
         self.message = Some((m, Instant::now()));
+        self.news = true;
     }
 
     /// Applies one action.

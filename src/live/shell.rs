@@ -12,6 +12,8 @@
 //! presents to; the logic is in the playground, the keys' codes in shell/keys.rs.
 
 mod keys;
+mod upload;
+use upload::upload;
 
 use super::frames::Shown;
 use super::overlay;
@@ -243,7 +245,8 @@ impl App {
         let moving = p.overlay_moves() && self.last_present.elapsed() >= refresh;
         let egui = self.egui_repaint.is_some_and(|t| Instant::now() >= t);
         let again = self.again.is_some_and(|t| Instant::now() >= t);
-        // a present is made once more, unless it is that once more
+        self.input |= p.take_news(); // a reload's error or a message, in a still window too
+                                     // a present is made once more, unless it is that once more
         let repeat = again && !(fresh || self.input || moving || egui);
         if fresh || self.input || moving || egui || again {
             log::trace!("present (a new frame: {fresh})");
@@ -613,43 +616,6 @@ impl App {
             present_layout,
         })
     }
-}
-
-/// A frame onto the presenting device, into `frame` (made anew when the size changed).
-fn upload(gpu: &Gpu, frame: &mut Option<wgpu::Texture>, img: &image::RgbaImage) {
-    let (w, h) = img.dimensions();
-    let device = &gpu.device;
-    if frame.as_ref().is_none_or(|t| (t.width(), t.height()) != (w, h)) {
-        *frame = Some(device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("window.frame"),
-            size: wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba8Unorm,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        }));
-    }
-    let Some(t) = frame else { return };
-    gpu.queue.write_texture(
-        t.as_image_copy(),
-        img.as_raw(),
-        wgpu::TexelCopyBufferLayout {
-            offset: 0,
-            bytes_per_row: Some(w * 4),
-            rows_per_image: Some(h),
-        },
-        wgpu::Extent3d {
-            width: w,
-            height: h,
-            depth_or_array_layers: 1,
-        },
-    );
 }
 
 /// What a documented key does (Esc, which closes the window, aside).

@@ -23,7 +23,14 @@ impl Playground {
         changed
     }
 
+    /// Whether what the overlay shows changed since the last call (a reload's result, an
+    /// error, a message): a still window presents it.
+    pub fn take_news(&mut self) -> bool {
+        std::mem::take(&mut self.news)
+    }
+
     fn apply(&mut self, e: Reload) {
+        self.news = true;
         let s = &mut self.session;
         match e {
             Reload::Shader {
