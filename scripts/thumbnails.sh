@@ -5,8 +5,8 @@ cd "$(dirname "$0")/.."
 bin=target/release/rastertoy
 [ -x "$bin" ] || cargo build --release
 mkdir -p playground/thumbs
-for f in playground/*.wgsl; do
-  n=$(basename "$f" .wgsl)
+for f in playground/*.wgsl playground/*.frag; do
+  n=$(basename "$f"); n=${n%.*}
   # the lessons in panels get a wider picture, each panel about 240×180
   panels=$(grep -m1 '^// @panels' "$f" | tr -cd '|' | wc -c || true)
   count=$((panels + 1))

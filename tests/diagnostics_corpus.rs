@@ -231,12 +231,19 @@ fn unfinished_playground_shaders_are_reported_in_the_users_file() {
     let mut count = 0;
     for e in std::fs::read_dir(dir).unwrap().flatten() {
         let path = e.path();
-        if path.extension().is_none_or(|x| x != "wgsl") {
+        if path.extension().is_none_or(|x| x != "wgsl" && x != "frag") {
             continue;
         }
         let text = std::fs::read_to_string(&path).unwrap();
-        for k in 1..=5 {
-            let mut cut = text.len() * k / 6;
+        // a GLSL file cut at every tenth of a line, too: naga's GLSL front end has no
+        // panic on any of them (guarded, as the WGSL one is)
+        let cuts = if path.extension().is_some_and(|x| x == "frag") {
+            40
+        } else {
+            5
+        };
+        for k in 1..=cuts {
+            let mut cut = text.len() * k / (cuts + 1);
             while !text.is_char_boundary(cut) {
                 cut -= 1;
             }

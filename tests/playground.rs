@@ -101,6 +101,16 @@ playground_golden!(
     "show=1"
 );
 
+/// The notes' diffuse shader, a GLSL fragment file (tests/glsl.rs holds it against its
+/// WGSL twin).
+#[test]
+fn diffuse_glsl() {
+    if common::gpu().is_none() {
+        return;
+    }
+    golden("diffuse_glsl", &render("diffuse_glsl", "playground/diffuse.frag", &[]));
+}
+
 /// spot with its own texture, from the mesh corpus.
 #[test]
 fn texture_mapping_spot() {

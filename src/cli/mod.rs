@@ -197,7 +197,7 @@ pub fn with_file_defaults(mut args: Vec<std::ffi::OsString>) -> Result<Vec<std::
     let shader = args[insert_at.min(args.len())..]
         .iter()
         .filter_map(|a| a.to_str())
-        .find(|a| a.ends_with(".wgsl") && !a.starts_with('-'))
+        .find(|a| is_shader_file(a) && !a.starts_with('-'))
         .map(PathBuf::from);
     let Some(text) = shader.and_then(|p| rastertoy::shader::source::read_text_file(&p).ok()) else {
         return Ok(args);
@@ -207,7 +207,7 @@ pub fn with_file_defaults(mut args: Vec<std::ffi::OsString>) -> Result<Vec<std::
     let name = args[insert_at.min(args.len())..]
         .iter()
         .filter_map(|a| a.to_str())
-        .find(|a| a.ends_with(".wgsl") && !a.starts_with('-'))
+        .find(|a| is_shader_file(a) && !a.starts_with('-'))
         .unwrap_or_default()
         .to_string();
     for (n, words) in &lines {
@@ -224,6 +224,11 @@ pub fn with_file_defaults(mut args: Vec<std::ffi::OsString>) -> Result<Vec<std::
     args.extend(defaults);
     args.extend(tail);
     Ok(args)
+}
+
+/// Whether a command-line word names a shader file (WGSL, or a GLSL fragment file).
+fn is_shader_file(a: &str) -> bool {
+    [".wgsl", ".frag", ".glsl", ".fs"].iter().any(|e| a.ends_with(e))
 }
 
 /// Mesa's Vulkan and EGL drivers print "XDG_RUNTIME_DIR is invalid" on every start

@@ -168,7 +168,7 @@ pub fn test(args: TestArgs) -> ExitCode {
     }
     if total == 0 {
         return usage(format!(
-            "no cases in {}: no *.wgsl file there defines fn fragment, and there is no {} (see rastertoy test --help)",
+            "no cases in {}: no *.wgsl file there defines fn fragment, there is no GLSL *.frag, and there is no {} (see rastertoy test --help)",
             dir.display(),
             suite::MANIFEST
         ));

@@ -270,6 +270,41 @@ pub fn compose(
     caps: naga::valid::Capabilities,
     stages: &Stages,
 ) -> Result<ShadingModule, Vec<Diagnostic>> {
+    if !super::glsl::is_glsl(user) {
+        return compose_wgsl(user, caps, stages);
+    }
+    // a GLSL fragment file: translated to WGSL (its errors at the user's GLSL), then
+    // composed as any shader; what the composer says of the translation is not the
+    // user's to read line by line
+    let u = user.clone();
+    let t = guarded(TIME_BUDGET, move || super::glsl::translate(&u, caps)).map_err(|m| {
+        vec![Diagnostic::file_level(
+            Severity::Error,
+            m.replace("WGSL", "GLSL"),
+            &user.name,
+        )]
+    })??;
+    let wgsl = UserShader {
+        text: t.wgsl,
+        ..user.clone()
+    };
+    let mut m = compose_wgsl(&wgsl, caps, stages)
+        .map_err(|d| d.iter().map(|d| super::glsl::untranslated(user, d)).collect::<Vec<_>>())?;
+    m.warnings = m.warnings.iter().map(|d| super::glsl::untranslated(user, d)).collect();
+    m.warnings.extend(
+        t.notes
+            .into_iter()
+            .map(|n| Diagnostic::file_level(Severity::Warning, n, &user.name)),
+    );
+    Ok(m)
+}
+
+/// [`compose`] for a WGSL file.
+fn compose_wgsl(
+    user: &UserShader,
+    caps: naga::valid::Capabilities,
+    stages: &Stages,
+) -> Result<ShadingModule, Vec<Diagnostic>> {
     let (u, stages) = (user.clone(), stages.clone());
     guarded(TIME_BUDGET, move || compose_inner(&u, caps, &stages)).map_err(|m| {
         let mut d = Diagnostic::at(Severity::Error, m, &user.name, &user.text, 0..0);

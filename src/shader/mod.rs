@@ -3,6 +3,7 @@
 pub mod compose;
 pub mod diagnostics;
 mod gather;
+pub mod glsl;
 pub mod lex;
 pub mod limits;
 pub mod motion;

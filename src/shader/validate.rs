@@ -240,7 +240,11 @@ pub(super) fn parse_errors(c: &Composition, e: &naga::front::wgsl::ParseError) -
 }
 
 /// The type of expression `expr` of function `f`, in WGSL spelling.
-fn expression_type(module: &naga::Module, f: &naga::Function, expr: naga::Handle<naga::Expression>) -> Option<String> {
+pub(super) fn expression_type(
+    module: &naga::Module,
+    f: &naga::Function,
+    expr: naga::Handle<naga::Expression>,
+) -> Option<String> {
     let ctx = naga::proc::ResolveContext::with_locals(module, &f.local_variables, &f.arguments);
     let mut typifier = naga::front::Typifier::new();
     typifier.grow(expr, &f.expressions, &ctx).ok()?;

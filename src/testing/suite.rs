@@ -435,7 +435,7 @@ pub fn discover_files(dir: &Path, out: &Path) -> Result<Vec<(String, PathBuf)>, 
                 if !skipped && canonical(&path) != out {
                     stack.push(path);
                 }
-            } else if name.ends_with(".wgsl") && !name.starts_with('.') {
+            } else if (name.ends_with(".wgsl") || name.ends_with(".frag")) && !name.starts_with('.') {
                 if entry.file_name().to_str().is_none() {
                     return Err(SuiteError(format!(
                         "{} is not a UTF-8 file name, and a case is named by its path: rename it",
@@ -460,7 +460,10 @@ pub fn discover_files(dir: &Path, out: &Path) -> Result<Vec<(String, PathBuf)>, 
     }
     let mut cases = Vec::new();
     for (f, text) in files.iter().zip(&texts) {
-        if included.contains(&canonical(f)) || !text.as_deref().is_none_or(defines_fragment) {
+        // a GLSL fragment file (.frag) is a case as a whole; a WGSL file when it defines
+        // fn fragment (one without is an include)
+        let glsl = f.extension().is_some_and(|e| e == "frag");
+        if included.contains(&canonical(f)) || !(glsl || text.as_deref().is_none_or(defines_fragment)) {
             continue;
         }
         let rel = f.strip_prefix(dir).unwrap_or(f).to_path_buf();

@@ -1,0 +1,218 @@
+//! The WGSL around naga's translation: the `// @param` lines, the texture slots' bodies,
+//! and the `fragment()` that sets the file's globals from the scene and calls its entry.
+
+use super::scan::{GlobalKind, Rewrite, SLOT_NAMES};
+use super::Names;
+use crate::shader::diagnostics::{Diagnostic, Severity};
+use crate::shader::source::UserShader;
+
+/// An interpolated attribute a GLSL input may name, and the names that mean it.
+const INPUTS: &[(&str, &[&str])] = &[
+    (
+        "in.uv",
+        &[
+            "uv",
+            "texcoord",
+            "texCoord",
+            "TexCoord",
+            "vUv",
+            "v_uv",
+            "vTexCoord",
+            "v_texcoord",
+            "fragTexCoord",
+        ],
+    ),
+    (
+        "in.normal",
+        &["norm", "normal", "Normal", "vNormal", "v_normal", "fragNormal", "n"],
+    ),
+    (
+        "in.world_position",
+        &[
+            "position",
+            "pos",
+            "worldPos",
+            "world_position",
+            "vPosition",
+            "v_position",
+            "fragPos",
+            "FragPos",
+            "vWorldPos",
+        ],
+    ),
+    (
+        "in.color",
+        &["color", "colour", "vColor", "v_color", "fragColor_in", "vertexColor"],
+    ),
+];
+
+/// A scene value a GLSL uniform may name, and the names that mean it. `lightDir` points
+/// from the first light to the point shaded, as in the notes' `dot(-lightDir, norm)`.
+const SCENE: &[(&str, &[&str])] = &[
+    (
+        "normalize(in.world_position - globals.lights[0].position.xyz)",
+        &["lightDir", "lightDirection", "u_lightDir", "light_dir"],
+    ),
+    (
+        "globals.lights[0].position.xyz",
+        &["lightPos", "lightPosition", "u_lightPos", "light_pos"],
+    ),
+    (
+        "globals.lights[0].intensity.rgb",
+        &["lightColor", "lightColour", "u_lightColor", "light_color"],
+    ),
+    (
+        "globals.eye.xyz",
+        &["cameraPos", "eyePos", "viewPos", "u_cameraPos", "camera_position"],
+    ),
+    ("globals.time", &["time", "u_time", "iTime", "uTime"]),
+    (
+        "globals.resolution",
+        &["resolution", "u_resolution", "uResolution", "iResolution"],
+    ),
+    ("globals.mouse", &["mouse", "u_mouse", "uMouse", "iMouse"]),
+    ("f32(globals.frame)", &["frame", "u_frame", "iFrame"]),
+];
+
+/// GLSL's type names, as WGSL spells them (for parameters and their assignment).
+fn wgsl_type(glsl: &str) -> Option<&'static str> {
+    Some(match glsl {
+        "float" => "f32",
+        "int" => "i32",
+        "uint" => "u32",
+        "bool" => "u32",
+        "vec2" => "vec2f",
+        "vec3" => "vec3f",
+        "vec4" => "vec4f",
+        _ => return None,
+    })
+}
+
+/// The WGSL around naga's: the `// @param` lines (the user's and those of the other
+/// uniforms) before, and the stubs' bodies and `fragment()` after.
+pub(super) fn adapter(
+    user: &UserShader,
+    r: &Rewrite,
+    names: &Names,
+) -> Result<(String, String, Vec<String>), Vec<Diagnostic>> {
+    let t = &user.text;
+    let wgsl_name = |n: &str| names.globals.iter().find(|(o, _)| o == n).map(|(_, w)| w.clone());
+    let mut head = String::new();
+    let mut notes = Vec::new();
+    let mut errors = Vec::new();
+    // the user's own @param lines, as they are
+    let declared: Vec<String> = t
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("// @param").map(str::trim).map(str::to_string))
+        .collect();
+    for d in &declared {
+        head.push_str(&format!("// @param {d}\n"));
+    }
+    let mut body = String::from("    glsl_frag = in;\n");
+    for g in &r.globals {
+        let Some(w) = wgsl_name(&g.name) else { continue };
+        let d = |m: String, label: &str| {
+            let mut d = Diagnostic::at(Severity::Error, m, &user.name, t, g.range.clone());
+            d.label = label.into();
+            d
+        };
+        match g.kind {
+            GlobalKind::Input => match INPUTS.iter().find(|(_, ns)| ns.contains(&g.name.as_str())) {
+                Some((what, _)) => body.push_str(&format!("    {w} = {};\n", fit(what, &g.ty))),
+                None => {
+                    let all: Vec<&str> = INPUTS.iter().flat_map(|(_, ns)| ns.iter().copied()).collect();
+                    let mut e = d(
+                        format!("`{}` names none of the values rastertoy interpolates", g.name),
+                        "an input",
+                    );
+                    if let Some(s) = crate::shader::spelling::did_you_mean(&g.name, all.iter().copied()) {
+                        e.notes.push(format!("did you mean `{s}`?"));
+                    }
+                    e.notes.push(
+                        "the inputs: uv (texcoord, vUv, …), norm (normal, vNormal, …), position (worldPos, fragPos, …), color (vColor, …)".into(),
+                    );
+                    errors.push(e);
+                }
+            },
+            GlobalKind::Uniform => match SCENE.iter().find(|(_, ns)| ns.contains(&g.name.as_str())) {
+                Some((what, _)) => body.push_str(&format!("    {w} = {};\n", fit(what, &g.ty))),
+                None => {
+                    let Some(ty) = wgsl_type(&g.ty) else {
+                        errors.push(d(
+                            format!(
+                                "a uniform `{}` of type {} cannot be a parameter (floats, ints and vec2–vec4 can)",
+                                g.name, g.ty
+                            ),
+                            "not a parameter type",
+                        ));
+                        continue;
+                    };
+                    if !declared
+                        .iter()
+                        .any(|p| p.split(':').next().map(str::trim) == Some(g.name.as_str()))
+                    {
+                        head.push_str(&format!("// @param {}: {ty} = 0\n", g.name));
+                        let all: Vec<&str> = SCENE.iter().flat_map(|(_, ns)| ns.iter().copied()).collect();
+                        let mut note = format!(
+                            "uniform `{}` is a parameter (0; a slider in the window, --set {}=… headless)",
+                            g.name, g.name
+                        );
+                        if let Some(s) = crate::shader::spelling::did_you_mean(&g.name, all.iter().copied()) {
+                            note.push_str(&format!("; did you mean `{s}`, which the scene gives?"));
+                        }
+                        notes.push(note);
+                    }
+                    let value = if g.ty == "bool" {
+                        format!("params.{} != 0u", g.name)
+                    } else {
+                        format!("params.{}", g.name)
+                    };
+                    body.push_str(&format!("    {w} = {value};\n"));
+                }
+            },
+            GlobalKind::Sampler(_) | GlobalKind::Output => {}
+        }
+    }
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    let entry = names
+        .functions
+        .iter()
+        .rev()
+        .find(|(o, _)| *o == r.entry)
+        .map_or(r.entry.clone(), |(_, w)| w.clone());
+    let output = r
+        .globals
+        .iter()
+        .find(|g| g.kind == GlobalKind::Output)
+        .and_then(|g| wgsl_name(&g.name))
+        .or_else(|| wgsl_name("glsl_FragColor"))
+        .unwrap_or_default();
+    body.push_str(&format!("    {entry}();\n    return {output};\n"));
+    let mut tail = String::from("\nvar<private> glsl_frag: Fragment;\n");
+    for (slot, n) in SLOT_NAMES.iter().enumerate() {
+        tail.push_str(&format!(
+            "fn glsl_sample_{n}(uv: vec2<f32>) -> vec4<f32> {{ var f = glsl_frag; f.uv = uv; return sample_filtered(tex{slot}, f); }}\n\
+             fn glsl_lod_{n}(uv: vec2<f32>, lod: f32) -> vec4<f32> {{ return textureSampleLevel(tex{slot}, trilinear_sampler, uv, lod); }}\n\
+             fn glsl_fetch_{n}(p: vec2<i32>, lod: i32) -> vec4<f32> {{ return textureLoad(tex{slot}, p, lod); }}\n\
+             fn glsl_size_{n}(lod: i32) -> vec2<i32> {{ return vec2<i32>(textureDimensions(tex{slot}, lod)); }}\n"
+        ));
+    }
+    tail.push_str(&format!("fn fragment(in: Fragment) -> vec4<f32> {{\n{body}}}\n"));
+    Ok((head, tail, notes))
+}
+
+/// `value` (of rastertoy's type) as the GLSL declaration's type `ty` wants it: a vec3
+/// of the colour is its rgb, a vec3 iResolution has 1 for its z, as Shadertoy's.
+fn fit(value: &str, ty: &str) -> String {
+    match (value, ty) {
+        ("in.color", "vec3") => "in.color.rgb".into(),
+        ("globals.mouse", "vec3") => "globals.mouse.xyz".into(),
+        ("globals.mouse", "vec2") => "globals.mouse.xy".into(),
+        ("globals.resolution", "vec3") => "vec3<f32>(globals.resolution, 1.0)".into(),
+        ("f32(globals.frame)", "int") => "i32(globals.frame)".into(),
+        ("f32(globals.frame)", "uint") => "globals.frame".into(),
+        _ => value.to_string(),
+    }
+}

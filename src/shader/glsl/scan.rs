@@ -1,0 +1,375 @@
+//! The scan of a GLSL file: its inputs, uniforms, samplers and output, the edits that make
+//! it the GLSL 4.50 naga reads, and the map from naga's offsets back to the user's.
+
+use crate::shader::diagnostics::{Diagnostic, Severity};
+use crate::shader::lex::{self, Kind, Token};
+use crate::shader::source::UserShader;
+use std::ops::Range;
+
+/// One declaration at the top level of the file, as the scan found it.
+pub(super) struct Global {
+    pub(super) name: String,
+    pub(super) ty: String,
+    /// the declaration's byte range (for diagnostics)
+    pub(super) range: Range<usize>,
+    pub(super) kind: GlobalKind,
+}
+
+#[derive(Clone, Copy, PartialEq)]
+pub(super) enum GlobalKind {
+    Input,
+    Uniform,
+    Sampler(usize),
+    Output,
+}
+
+/// The rewriting of the user's text into naga's GLSL: (range of the user's text, what
+/// stands there instead), in order, and what the scan found.
+pub(super) struct Rewrite {
+    pub(super) edits: Vec<(Range<usize>, String)>,
+    pub(super) globals: Vec<Global>,
+    pub(super) entry: String,
+    pub(super) errors: Vec<Diagnostic>,
+}
+
+const QUALIFIERS: [&str; 10] = [
+    "varying",
+    "in",
+    "uniform",
+    "out",
+    "flat",
+    "smooth",
+    "noperspective",
+    "highp",
+    "mediump",
+    "lowp",
+];
+
+pub(super) fn scan(user: &UserShader) -> Rewrite {
+    let t = &user.text;
+    let (toks, _) = lex::tokens(t);
+    let mut r = Rewrite {
+        edits: Vec::new(),
+        globals: Vec::new(),
+        entry: String::new(),
+        errors: Vec::new(),
+    };
+    let err = |range: Range<usize>, m: String, label: &str| {
+        let mut d = Diagnostic::at(Severity::Error, m, &user.name, t, range);
+        d.label = label.into();
+        d
+    };
+    // preprocessor lines naga's does not take: #version and #extension (it takes its own)
+    for line in line_ranges(t) {
+        let s = t[line.clone()].trim_start();
+        if s.starts_with("#version") || s.starts_with("#extension") {
+            r.edits.push((line.clone(), String::new()));
+        } else if s.starts_with("#include") {
+            let at = line.start + (t[line.clone()].len() - s.len());
+            r.errors.push(err(
+                at..line.end,
+                "#include is not read in GLSL files yet; put the code in this file".into(),
+                "an include",
+            ));
+        }
+    }
+    let mut depth = 0i32;
+    let mut k = 0;
+    let mut samplers = 0usize;
+    let mut voids: Vec<String> = Vec::new();
+    while k < toks.len() {
+        let tok = &toks[k];
+        match tok.kind {
+            Kind::Punct('{') => depth += 1,
+            Kind::Punct('}') => depth -= 1,
+            _ => {}
+        }
+        if tok.is(t, "gl_FragColor") {
+            r.edits.push((tok.range.clone(), "glsl_FragColor".into()));
+        }
+        if depth != 0 || tok.kind != Kind::Ident {
+            k += 1;
+            continue;
+        }
+        let word = tok.text(t);
+        if word == "precision" {
+            let end = statement_end(&toks, t, k);
+            r.edits.push((tok.range.start..end, String::new()));
+            k = next_after(&toks, end);
+            continue;
+        }
+        if word == "void"
+            && toks.get(k + 1).is_some_and(|n| n.kind == Kind::Ident)
+            && toks.get(k + 2).is_some_and(|n| n.punct('('))
+        {
+            let params_empty = toks.get(k + 3).is_some_and(|n| n.punct(')') || n.is(t, "void"));
+            if params_empty {
+                voids.push(toks[k + 1].text(t).to_string());
+            }
+        }
+        if word == "attribute" {
+            r.errors.push(err(
+                tok.range.clone(),
+                "`attribute` declares a vertex shader's input; a fragment shader reads `varying` (or `in`) values"
+                    .into(),
+                "a vertex shader's input",
+            ));
+        }
+        // a declaration: [layout(…)] qualifiers… type name[, name…];
+        let start = k;
+        let mut q = k;
+        let mut layout = None;
+        if toks[q].is(t, "layout") && toks.get(q + 1).is_some_and(|n| n.punct('(')) {
+            let close = (q..toks.len()).find(|&i| toks[i].punct(')')).unwrap_or(q);
+            layout = Some(toks[q].range.start..toks[close].range.end);
+            q = close + 1;
+        }
+        let mut quals = Vec::new();
+        while let Some(n) = toks.get(q).filter(|n| QUALIFIERS.iter().any(|w| n.is(t, w))) {
+            quals.push(n.clone());
+            q += 1;
+        }
+        let role = quals.iter().find_map(|n| match n.text(t) {
+            "varying" | "in" => Some(GlobalKind::Input),
+            "uniform" => Some(GlobalKind::Uniform),
+            "out" => Some(GlobalKind::Output),
+            _ => None,
+        });
+        let Some(mut role) = role else {
+            k += 1;
+            continue;
+        };
+        let (Some(ty), Some(name)) = (toks.get(q), toks.get(q + 1)) else {
+            k += 1;
+            continue;
+        };
+        let ty_text = ty.text(t).to_string();
+        let end = statement_end(&toks, t, q);
+        if ty_text.starts_with("sampler") {
+            if ty_text != "sampler2D" {
+                r.errors.push(err(
+                    ty.range.clone(),
+                    format!("`{ty_text}` is not supported: rastertoy's textures are 2D (sampler2D, --tex0 … --tex3)"),
+                    "not a 2D texture",
+                ));
+            } else if samplers == 4 {
+                r.errors.push(err(
+                    name.range.clone(),
+                    "a fifth sampler2D: rastertoy has four textures, --tex0 … --tex3".into(),
+                    "a fifth texture",
+                ));
+            }
+            role = GlobalKind::Sampler(samplers);
+            samplers += 1;
+            // the whole declaration goes: its calls go to the slot's functions
+            r.edits.push((toks[start].range.start..end, String::new()));
+        } else {
+            if let Some(l) = layout {
+                r.edits.push((l, String::new()));
+            }
+            for n in &quals {
+                r.edits.push((n.range.clone(), String::new()));
+            }
+        }
+        r.globals.push(Global {
+            name: name.text(t).to_string(),
+            ty: ty_text,
+            range: toks[start].range.start..end,
+            kind: role,
+        });
+        k = next_after(&toks, end);
+    }
+    // Shadertoy's entry: not run yet, said plainly
+    if let Some(w) = toks
+        .windows(3)
+        .find(|w| w[0].is(t, "void") && w[1].is(t, "mainImage") && w[2].punct('('))
+    {
+        r.errors.push(err(
+            w[1].range.clone(),
+            "a Shadertoy shader (`void mainImage(out vec4 fragColor, in vec2 fragCoord)`): rastertoy does not run \
+             Shadertoy's image passes yet; a GLSL fragment file has `void main()` (docs/glsl.md)"
+                .into(),
+            "Shadertoy's entry",
+        ));
+        return r;
+    }
+    // a file cut off inside a block (an editor's save while the user types): said at
+    // its end, before naga reads the main that follows it
+    let mut open = Vec::new();
+    for tok in &toks {
+        if tok.punct('{') {
+            open.push(tok.range.clone());
+        } else if tok.punct('}') {
+            open.pop();
+        }
+    }
+    if let Some(first) = open.first() {
+        let line = t[..first.start].matches('\n').count() + 1;
+        let end = t.trim_end().len();
+        r.errors.push(err(
+            end..end,
+            format!("the file ends inside the block opened at line {line}: a `}}` is missing"),
+            "the file ends here",
+        ));
+        return r;
+    }
+    // sampler calls: texture2D(s, uv) / texture(s, uv) → glsl_sample_x(uv), …
+    let slots: Vec<(String, usize)> = r
+        .globals
+        .iter()
+        .filter_map(|g| match g.kind {
+            GlobalKind::Sampler(s) => Some((g.name.clone(), s)),
+            _ => None,
+        })
+        .collect();
+    for w in toks.windows(4) {
+        let (f, open, s, comma) = (&w[0], &w[1], &w[2], &w[3]);
+        if f.kind != Kind::Ident || !open.punct('(') || !comma.punct(',') {
+            continue;
+        }
+        let Some(&(_, slot)) = slots.iter().find(|(n, _)| s.is(t, n)) else {
+            continue;
+        };
+        let stub = match f.text(t) {
+            "texture2D" | "texture" => "glsl_sample",
+            "texture2DLod" | "textureLod" => "glsl_lod",
+            "texelFetch" => "glsl_fetch",
+            "textureSize" => "glsl_size",
+            _ => continue,
+        };
+        r.edits.push((
+            f.range.start..comma.range.end,
+            format!("{stub}_{}(", SLOT_NAMES[slot.min(3)]),
+        ));
+    }
+    // a sampler read another way (passed to a function, say)
+    for tok in &toks {
+        if slots.iter().any(|(n, _)| tok.is(t, n))
+            && !r
+                .edits
+                .iter()
+                .any(|(e, _)| e.start <= tok.range.start && tok.range.end <= e.end)
+        {
+            r.errors.push(err(
+                tok.range.clone(),
+                "a sampler2D is read here other than by texture2D/texture/textureLod/texelFetch/textureSize, which rastertoy does not translate yet".into(),
+                "read here",
+            ));
+        }
+    }
+    // the entry: main, or the one void function without parameters
+    r.entry = if voids.iter().any(|v| v == "main") {
+        for tok in toks.iter().filter(|k| k.is(t, "main")) {
+            r.edits.push((tok.range.clone(), "glsl_user_main".into()));
+        }
+        "glsl_user_main".into()
+    } else if voids.len() == 1 {
+        voids[0].clone()
+    } else {
+        let m = if voids.is_empty() {
+            "a GLSL fragment file needs an entry: `void main()` or one `void` function without parameters".to_string()
+        } else {
+            format!(
+                "which function is the entry? There is no `void main()`, and {} `void` functions without parameters ({}): name the one to run `main`",
+                voids.len(),
+                voids.join(", ")
+            )
+        };
+        r.errors.push(Diagnostic::file_level(Severity::Error, m, &user.name));
+        String::new()
+    };
+    r.edits.sort_by_key(|(range, _)| (range.start, range.end));
+    r.edits.dedup_by(|a, b| a.0.start < b.0.end);
+    r
+}
+
+/// The texture slots, as the stubs name them (naga's namer adds `_` to a name that ends
+/// in a digit).
+pub(super) const SLOT_NAMES: [&str; 4] = ["a", "b", "c", "d"];
+
+/// What stands before the user's text in naga's GLSL: the output and the stubs.
+fn stubs() -> String {
+    let mut s = String::from("#version 450\nvec4 glsl_FragColor;\n");
+    for n in SLOT_NAMES {
+        s.push_str(&format!(
+            "vec4 glsl_sample_{n}(vec2 uv) {{ return vec4(0.0); }}\n\
+             vec4 glsl_lod_{n}(vec2 uv, float lod) {{ return vec4(0.0); }}\n\
+             vec4 glsl_fetch_{n}(ivec2 p, int lod) {{ return vec4(0.0); }}\n\
+             ivec2 glsl_size_{n}(int lod) {{ return ivec2(0); }}\n"
+        ));
+    }
+    s
+}
+
+fn line_ranges(t: &str) -> Vec<Range<usize>> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    for (i, c) in t.char_indices() {
+        if c == '\n' {
+            out.push(start..i);
+            start = i + 1;
+        }
+    }
+    if start < t.len() {
+        out.push(start..t.len());
+    }
+    out
+}
+
+/// The byte after the `;` that ends the statement from token `k`.
+fn statement_end(toks: &[Token], _t: &str, k: usize) -> usize {
+    toks[k..]
+        .iter()
+        .find(|n| n.punct(';'))
+        .map_or_else(|| toks.last().map_or(0, |n| n.range.end), |n| n.range.end)
+}
+
+fn next_after(toks: &[Token], end: usize) -> usize {
+    toks.iter().position(|n| n.range.start >= end).unwrap_or(toks.len())
+}
+
+/// naga's GLSL text, and a map from its offsets back to the user's.
+pub(super) struct Mapped {
+    pub(super) text: String,
+    /// (offset in `text`, offset in the user's text) where each run of the user's text
+    /// starts; before the first, the stubs
+    pub(super) runs: Vec<(usize, usize)>,
+    pub(super) user_len: usize,
+}
+
+impl Mapped {
+    pub(super) fn build(user: &str, edits: &[(Range<usize>, String)], entry: &str) -> Mapped {
+        let mut text = stubs();
+        let mut runs = Vec::new();
+        let mut at = 0;
+        for (range, with) in edits {
+            runs.push((text.len(), at));
+            text.push_str(&user[at..range.start]);
+            runs.push((text.len(), range.start));
+            text.push_str(with);
+            at = range.end;
+        }
+        runs.push((text.len(), at));
+        text.push_str(&user[at..]);
+        runs.push((text.len(), user.len()));
+        text.push_str(&format!("\nvoid main() {{ {entry}(); }}\n"));
+        Mapped {
+            text,
+            runs,
+            user_len: user.len(),
+        }
+    }
+
+    /// The user's offset of naga's offset `off` (the start of an edit for a place in
+    /// it; the end of the file for our own code after it).
+    pub(super) fn to_user(&self, off: usize) -> usize {
+        match self.runs.iter().rposition(|(o, _)| *o <= off) {
+            None => 0,
+            Some(i) => {
+                let (o, u) = self.runs[i];
+                let next_u = self.runs.get(i + 1).map_or(self.user_len, |r| r.1);
+                (u + (off - o)).min(next_u.max(u)).min(self.user_len)
+            }
+        }
+    }
+}
