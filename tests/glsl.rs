@@ -317,3 +317,75 @@ fn glsl_errors_are_at_the_users_lines() {
     assert!(d[0].message.contains("opened at line 2"), "{}", d[0].message);
     assert_eq!(d[0].start.line, 3, "{}", d[0].render());
 }
+
+/// A Shadertoy shader (`mainImage`) is the image pass over the scene, with Shadertoy's
+/// conventions: `fragCoord` from the bottom left, iResolution, iTime, iTimeDelta,
+/// iFrame, iFrameRate, iDate, iMouse (0 headless), iChannel0 the scene's colour with its
+/// rows upside down as Shadertoy's are; each against its WGSL twin (an `image()` over
+/// the default shader's scene), byte for byte.
+#[test]
+fn a_shadertoy_shader_is_the_image_pass_over_the_scene() {
+    if gpu().is_none() {
+        return;
+    }
+    let spec = SessionSpec { time: 2.5, ..scene() };
+    let default = UserShader::default_shader().text;
+    for (glsl, wgsl) in [
+        (
+            "fragColor = vec4(fragCoord / iResolution.xy, fract(iTime), 1.0);",
+            "return vec4<f32>(p.pixel.x / globals.resolution.x, (globals.resolution.y - p.pixel.y) / globals.resolution.y, fract(globals.time), 1.0);",
+        ),
+        (
+            "fragColor = texelFetch(iChannel0, ivec2(fragCoord), 0) * 0.5 + vec4(0.0, 0.0, 0.5, 0.5);",
+            "return load_channel(SCENE_COLOR, vec2<i32>(p.pixel), ADDRESS_CLAMP) * 0.5 + vec4<f32>(0.0, 0.0, 0.5, 0.5);",
+        ),
+        (
+            "fragColor = vec4(float(iFrame) / 4.0, iTimeDelta * 10.0 + fragCoord.y / iResolution.y * 0.25, iFrameRate / 100.0, 1.0) + iMouse + vec4(0.0, 0.0, 0.0, iDate.x / 4000.0);",
+            "return vec4<f32>(f32(globals.frame) / 4.0, globals.delta * 10.0 + (globals.resolution.y - p.pixel.y) / globals.resolution.y * 0.25, select(60.0, 1.0 / globals.delta, globals.delta > 0.0) / 100.0, 1.0) + vec4<f32>(0.0, 0.0, 0.0, globals.date.x / 4000.0);",
+        ),
+    ] {
+        let toy = format!("void mainImage(out vec4 fragColor, in vec2 fragCoord)\n{{\n    {glsl}\n}}\n");
+        let twin = format!("{default}\nfn image(p: Pass) -> vec4<f32> {{ {wgsl} }}\n");
+        assert_twins(&toy, &twin, &spec);
+    }
+    // the scene shows through iChannel0: the image is not the scene's alone
+    let glsl = "void mainImage(out vec4 c, in vec2 f) { c = texture(iChannel0, f / iResolution.xy).bgra; }\n";
+    let (a, b) = (
+        image(&file("swap.frag", glsl), &spec),
+        image(
+            &file(
+                "plain.frag",
+                "void mainImage(out vec4 c, in vec2 f) { c = texture(iChannel0, f / iResolution.xy); }\n",
+            ),
+            &spec,
+        ),
+    );
+    let swapped = a
+        .pixels()
+        .zip(b.pixels())
+        .filter(|(x, y)| x.0[0] == y.0[2] && x.0[2] == y.0[0])
+        .count();
+    assert!(
+        swapped as f64 > 0.95 * (64 * 48) as f64,
+        "{swapped} of the pixels are the scene's, channels swapped"
+    );
+    // an error is at the user's line; a channel nothing feeds is said to read 0
+    let d = errors(
+        "toy.frag",
+        "void mainImage(out vec4 fragColor, in vec2 fragCoord)\n{\n    fragColor = vec4(fragCord, 0.0, 1.0);\n}\n",
+    );
+    assert_eq!((d[0].start.line, d[0].start.column), (3, 22), "{}", d[0].render());
+    let m = rastertoy::compose(
+        &UserShader::new(
+            "one.frag",
+            "void mainImage(out vec4 c, in vec2 f) { c = texture(iChannel1, f); }\n",
+        ),
+        naga::valid::Capabilities::all(),
+    )
+    .unwrap();
+    assert!(
+        m.warnings.iter().any(|w| w.message.contains("iChannel1 reads 0")),
+        "{:?}",
+        m.warnings.iter().map(|w| &w.message).collect::<Vec<_>>()
+    );
+}

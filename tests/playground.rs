@@ -111,6 +111,18 @@ fn diffuse_glsl() {
     golden("diffuse_glsl", &render("diffuse_glsl", "playground/diffuse.frag", &[]));
 }
 
+/// A Shadertoy post-effect over the mesh: mainImage as the image pass.
+#[test]
+fn postfx_shadertoy() {
+    if common::gpu().is_none() {
+        return;
+    }
+    golden(
+        "postfx_shadertoy",
+        &render("postfx_shadertoy", "playground/postfx.frag", &[]),
+    );
+}
+
 /// spot with its own texture, from the mesh corpus.
 #[test]
 fn texture_mapping_spot() {

@@ -645,3 +645,30 @@ fn life_paints_cells_under_the_pointer() {
         after.get_pixel(320, 240).0
     );
 }
+
+/// A Shadertoy shader in the window: `mainImage` draws over the scene, and a save of it
+/// shows as any shader's does.
+#[test]
+fn a_shadertoy_file_runs_in_the_window_and_reloads() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let Some(d) = display() else { return };
+    let dir = tmp("shadertoy");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("toy.frag");
+    let toy = |rgb: &str| {
+        format!("void mainImage(out vec4 fragColor, in vec2 fragCoord) {{ fragColor = vec4({rgb}, 1.0); }}\n")
+    };
+    std::fs::write(&file, toy("1.0, 0.0, 0.0")).unwrap();
+    let app = App::start(
+        &d.name,
+        &["run", file.to_str().unwrap(), "--size", "320x240", "--hide-overlay"],
+    );
+    wait_pixel(&d.name, 10, 10, "the Shadertoy shader", &app, |p| p == [255, 0, 0]);
+    std::fs::write(&file, toy("0.0, 0.0, 1.0")).unwrap();
+    wait_pixel(&d.name, 10, 10, "the saved Shadertoy shader", &app, |p| {
+        p == [0, 0, 255]
+    });
+}

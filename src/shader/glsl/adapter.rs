@@ -189,6 +189,11 @@ pub(super) fn adapter(
         .and_then(|g| wgsl_name(&g.name))
         .or_else(|| wgsl_name("glsl_FragColor"))
         .unwrap_or_default();
+    if r.shadertoy {
+        let (tail, more) = shadertoy(user, names, &body, &entry);
+        notes.extend(more);
+        return Ok((head, tail, notes));
+    }
     body.push_str(&format!("    {entry}();\n    return {output};\n"));
     let mut tail = String::from("\nvar<private> glsl_frag: Fragment;\n");
     for (slot, n) in SLOT_NAMES.iter().enumerate() {
@@ -201,6 +206,89 @@ pub(super) fn adapter(
     }
     tail.push_str(&format!("fn fragment(in: Fragment) -> vec4<f32> {{\n{body}}}\n"));
     Ok((head, tail, notes))
+}
+
+/// A Shadertoy shader's WGSL after naga's: `image()` sets Shadertoy's uniforms (the
+/// parameters' assignments in `body` too) and calls `mainImage` with `fragCoord` from the
+/// bottom left; iChannel0 is the scene's colour (Shadertoy's uv and texel rows turned
+/// upside down onto the screen's), iChannel1–3 read 0; the scene is drawn by the default
+/// shader's `fragment()`.
+fn shadertoy(user: &UserShader, names: &Names, body: &str, entry: &str) -> (String, Vec<String>) {
+    let wgsl_name = |n: &str| names.globals.iter().find(|(o, _)| o == n).map(|(_, w)| w.clone());
+    let mut image = String::from("fn image(p: Pass) -> vec4<f32> {\n");
+    // the parameters (the Fragment is not there in a screen pass)
+    image.extend(
+        body.lines()
+            .filter(|l| !l.contains("glsl_frag"))
+            .map(|l| format!("{l}\n")),
+    );
+    let h = "globals.resolution.y";
+    let m = "globals.mouse";
+    for (name, value) in [
+        ("iResolution", "vec3<f32>(globals.resolution, 1.0)".to_string()),
+        ("iTime", "globals.time".into()),
+        ("iTimeDelta", "globals.delta".into()),
+        ("iFrame", "i32(globals.frame)".into()),
+        (
+            "iFrameRate",
+            "select(60.0, 1.0 / globals.delta, globals.delta > 0.0)".into(),
+        ),
+        // y from the bottom; the signs of z and w (held, clicked) kept; 0 before a click
+        (
+            "iMouse",
+            format!(
+                "vec4<f32>({m}.x, select(0.0, {h} - {m}.y, any({m}.xy != vec2<f32>(0.0))), {m}.z, \
+                 select(0.0, sign({m}.w) * ({h} - abs({m}.w)), {m}.w != 0.0))"
+            ),
+        ),
+        ("iDate", "globals.date".into()),
+        ("iSampleRate", "44100.0".into()),
+        (
+            "iChannelResolution",
+            "array<vec3<f32>, 4>(vec3<f32>(globals.resolution, 1.0), vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0))"
+                .into(),
+        ),
+        (
+            "iChannelTime",
+            "array<f32, 4>(globals.time, globals.time, globals.time, globals.time)".into(),
+        ),
+    ] {
+        if let Some(w) = wgsl_name(name) {
+            image.push_str(&format!("    {w} = {value};\n"));
+        }
+    }
+    image.push_str(&format!(
+        "    var color = vec4<f32>(0.0, 0.0, 0.0, 1.0);\n    {entry}(&color, vec2<f32>(p.pixel.x, {h} - p.pixel.y));\n    return color;\n}}\n"
+    ));
+    let mut tail = format!("\n{image}");
+    tail.push_str(
+        "fn glsl_sample_a(uv: vec2<f32>) -> vec4<f32> { return sample_channel(SCENE_COLOR, vec2<f32>(uv.x, 1.0 - uv.y), FILTER_BILINEAR, ADDRESS_CLAMP); }\n\
+         fn glsl_lod_a(uv: vec2<f32>, lod: f32) -> vec4<f32> { return glsl_sample_a(uv); }\n\
+         fn glsl_fetch_a(p: vec2<i32>, lod: i32) -> vec4<f32> { return load_channel(SCENE_COLOR, vec2<i32>(p.x, i32(globals.resolution.y) - 1 - p.y), ADDRESS_CLAMP); }\n\
+         fn glsl_size_a(lod: i32) -> vec2<i32> { return vec2<i32>(globals.resolution); }\n",
+    );
+    let mut notes = Vec::new();
+    for (k, n) in SLOT_NAMES.iter().enumerate().skip(1) {
+        tail.push_str(&format!(
+            "fn glsl_sample_{n}(uv: vec2<f32>) -> vec4<f32> {{ return vec4<f32>(0.0); }}\n\
+             fn glsl_lod_{n}(uv: vec2<f32>, lod: f32) -> vec4<f32> {{ return vec4<f32>(0.0); }}\n\
+             fn glsl_fetch_{n}(p: vec2<i32>, lod: i32) -> vec4<f32> {{ return vec4<f32>(0.0); }}\n\
+             fn glsl_size_{n}(lod: i32) -> vec2<i32> {{ return vec2<i32>(0); }}\n"
+        ));
+        let channel = format!("iChannel{k}");
+        if crate::shader::lex::tokens(&user.text)
+            .0
+            .iter()
+            .any(|t| t.is(&user.text, &channel))
+        {
+            notes.push(format!(
+                "{channel} reads 0 (black): rastertoy gives iChannel0 the scene's colour, and nothing to iChannel1–3 yet"
+            ));
+        }
+    }
+    // the scene under the image pass: the default shader's
+    tail.push_str(&UserShader::default_shader().text);
+    (tail, notes)
 }
 
 /// `value` (of rastertoy's type) as the GLSL declaration's type `ty` wants it: a vec3

@@ -59,7 +59,7 @@ pub fn translate(user: &UserShader, caps: naga::valid::Capabilities) -> Result<T
     if !r.errors.is_empty() {
         return Err(r.errors);
     }
-    let mapped = Mapped::build(t, &r.edits, &r.entry);
+    let mapped = Mapped::build(t, &r.edits, &r.entry, r.shadertoy);
     let at = |span: naga::Span, m: String, label: String| {
         let range = span.to_range().unwrap_or(0..0);
         let (s, e) = (mapped.to_user(range.start), mapped.to_user(range.end));

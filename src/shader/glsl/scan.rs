@@ -30,7 +30,17 @@ pub(super) struct Rewrite {
     pub(super) globals: Vec<Global>,
     pub(super) entry: String,
     pub(super) errors: Vec<Diagnostic>,
+    /// a Shadertoy shader: `mainImage` runs as the image pass
+    pub(super) shadertoy: bool,
 }
+
+/// Shadertoy's uniforms, which its shaders read without declaring them (private globals
+/// that the image pass sets).
+const SHADERTOY_UNIFORMS: &str = "vec3 iResolution; float iTime; float iTimeDelta; int iFrame; float iFrameRate; \
+     vec4 iMouse; vec4 iDate; float iSampleRate; vec3 iChannelResolution[4]; float iChannelTime[4];\n";
+
+/// Shadertoy's channels, which its shaders read without declaring them.
+pub(super) const CHANNELS: [&str; 4] = ["iChannel0", "iChannel1", "iChannel2", "iChannel3"];
 
 const QUALIFIERS: [&str; 10] = [
     "varying",
@@ -53,6 +63,7 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
         globals: Vec::new(),
         entry: String::new(),
         errors: Vec::new(),
+        shadertoy: false,
     };
     let err = |range: Range<usize>, m: String, label: &str| {
         let mut d = Diagnostic::at(Severity::Error, m, &user.name, t, range);
@@ -79,9 +90,11 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
     let mut voids: Vec<String> = Vec::new();
     while k < toks.len() {
         let tok = &toks[k];
+        // braces and parentheses: a function's parameters (`out vec4 fragColor`) are no
+        // global's declaration
         match tok.kind {
-            Kind::Punct('{') => depth += 1,
-            Kind::Punct('}') => depth -= 1,
+            Kind::Punct('{') | Kind::Punct('(') => depth += 1,
+            Kind::Punct('}') | Kind::Punct(')') => depth -= 1,
             _ => {}
         }
         if tok.is(t, "gl_FragColor") {
@@ -179,19 +192,19 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
         });
         k = next_after(&toks, end);
     }
-    // Shadertoy's entry: not run yet, said plainly
-    if let Some(w) = toks
+    // Shadertoy's entry: an image pass over the scene, its channels the slots' samplers
+    r.shadertoy = toks
         .windows(3)
-        .find(|w| w[0].is(t, "void") && w[1].is(t, "mainImage") && w[2].punct('('))
-    {
-        r.errors.push(err(
-            w[1].range.clone(),
-            "a Shadertoy shader (`void mainImage(out vec4 fragColor, in vec2 fragCoord)`): rastertoy does not run \
-             Shadertoy's image passes yet; a GLSL fragment file has `void main()` (docs/glsl.md)"
-                .into(),
-            "Shadertoy's entry",
-        ));
-        return r;
+        .any(|w| w[0].is(t, "void") && w[1].is(t, "mainImage") && w[2].punct('('));
+    if r.shadertoy {
+        for (k, name) in CHANNELS.iter().enumerate() {
+            r.globals.push(Global {
+                name: name.to_string(),
+                ty: "sampler2D".into(),
+                range: 0..0,
+                kind: GlobalKind::Sampler(k),
+            });
+        }
     }
     // a file cut off inside a block (an editor's save while the user types): said at
     // its end, before naga reads the main that follows it
@@ -258,7 +271,9 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
         }
     }
     // the entry: main, or the one void function without parameters
-    r.entry = if voids.iter().any(|v| v == "main") {
+    r.entry = if r.shadertoy {
+        "mainImage".into()
+    } else if voids.iter().any(|v| v == "main") {
         for tok in toks.iter().filter(|k| k.is(t, "main")) {
             r.edits.push((tok.range.clone(), "glsl_user_main".into()));
         }
@@ -288,8 +303,11 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
 pub(super) const SLOT_NAMES: [&str; 4] = ["a", "b", "c", "d"];
 
 /// What stands before the user's text in naga's GLSL: the output and the stubs.
-fn stubs() -> String {
+fn stubs(shadertoy: bool) -> String {
     let mut s = String::from("#version 450\nvec4 glsl_FragColor;\n");
+    if shadertoy {
+        s.push_str(SHADERTOY_UNIFORMS);
+    }
     for n in SLOT_NAMES {
         s.push_str(&format!(
             "vec4 glsl_sample_{n}(vec2 uv) {{ return vec4(0.0); }}\n\
@@ -338,8 +356,8 @@ pub(super) struct Mapped {
 }
 
 impl Mapped {
-    pub(super) fn build(user: &str, edits: &[(Range<usize>, String)], entry: &str) -> Mapped {
-        let mut text = stubs();
+    pub(super) fn build(user: &str, edits: &[(Range<usize>, String)], entry: &str, shadertoy: bool) -> Mapped {
+        let mut text = stubs(shadertoy);
         let mut runs = Vec::new();
         let mut at = 0;
         for (range, with) in edits {
@@ -352,7 +370,11 @@ impl Mapped {
         runs.push((text.len(), at));
         text.push_str(&user[at..]);
         runs.push((text.len(), user.len()));
-        text.push_str(&format!("\nvoid main() {{ {entry}(); }}\n"));
+        text.push_str(&if shadertoy {
+            format!("\nvoid main() {{ vec4 c; {entry}(c, vec2(0.0)); }}\n")
+        } else {
+            format!("\nvoid main() {{ {entry}(); }}\n")
+        });
         Mapped {
             text,
             runs,
