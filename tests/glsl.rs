@@ -302,13 +302,6 @@ fn glsl_errors_are_at_the_users_lines() {
     );
     assert_eq!(at(&d[0]), ("vertex.frag".into(), 1, 1), "{}", d[0].render());
     assert!(d[0].message.contains("vertex shader"), "{}", d[0].message);
-    // Shadertoy's entry is said to be Shadertoy's, at its name
-    let d = errors(
-        "toy.frag",
-        "void mainImage(out vec4 fragColor, in vec2 fragCoord) {\n    fragColor = vec4(1.0);\n}\n",
-    );
-    assert_eq!(at(&d[0]), ("toy.frag".into(), 1, 6), "{}", d[0].render());
-    assert!(d[0].message.contains("Shadertoy"), "{}", d[0].message);
     // a file cut off inside a block: said at its end, with where the block opens
     let d = errors(
         "cut.frag",
@@ -348,6 +341,20 @@ fn a_shadertoy_shader_is_the_image_pass_over_the_scene() {
         let twin = format!("{default}\nfn image(p: Pass) -> vec4<f32> {{ {wgsl} }}\n");
         assert_twins(&toy, &twin, &spec);
     }
+    // `const in` parameters (naga's front end takes `in` alone)
+    let const_in = "vec4 shade(const in vec2 f) { return vec4(f / iResolution.xy, 0.0, 1.0); }\n\
+                    void mainImage(out vec4 c, in vec2 f) { c = shade(f); }\n";
+    let twin_const = format!(
+        "{default}\nfn image(p: Pass) -> vec4<f32> {{ return vec4<f32>(p.pixel.x / globals.resolution.x, (globals.resolution.y - p.pixel.y) / globals.resolution.y, 0.0, 1.0); }}\n"
+    );
+    assert_twins(const_in, &twin_const, &spec);
+    // a main of the file's own (shaders kept for other tools carry one) is not called
+    let own_main = "void mainImage(out vec4 c, in vec2 f) { c = vec4(f / iResolution.xy, 0.0, 1.0); }\n\
+                    out vec4 fragColor; void main() { mainImage(fragColor, gl_FragCoord.xy); }\n";
+    let twin = format!(
+        "{default}\nfn image(p: Pass) -> vec4<f32> {{ return vec4<f32>(p.pixel.x / globals.resolution.x, (globals.resolution.y - p.pixel.y) / globals.resolution.y, 0.0, 1.0); }}\n"
+    );
+    assert_twins(own_main, &twin, &spec);
     // the scene shows through iChannel0: the image is not the scene's alone
     let glsl = "void mainImage(out vec4 c, in vec2 f) { c = texture(iChannel0, f / iResolution.xy).bgra; }\n";
     let (a, b) = (

@@ -100,6 +100,10 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
         if tok.is(t, "gl_FragColor") {
             r.edits.push((tok.range.clone(), "glsl_FragColor".into()));
         }
+        // `const in float x`, a parameter naga's front end does not parse: `in float x`
+        if tok.is(t, "const") && toks.get(k + 1).is_some_and(|n| n.is(t, "in")) {
+            r.edits.push((tok.range.clone(), String::new()));
+        }
         if depth != 0 || tok.kind != Kind::Ident {
             k += 1;
             continue;
@@ -272,6 +276,10 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
     }
     // the entry: main, or the one void function without parameters
     r.entry = if r.shadertoy {
+        // a main of the file's own (a binding for another tool) is never called
+        for tok in toks.iter().filter(|k| k.is(t, "main")) {
+            r.edits.push((tok.range.clone(), "glsl_user_main".into()));
+        }
         "mainImage".into()
     } else if voids.iter().any(|v| v == "main") {
         for tok in toks.iter().filter(|k| k.is(t, "main")) {

@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Measures how many Shadertoy shaders of a folder run: every file there with a
+# `mainImage` is rendered at 160×120 (at iTime 1.5) and its picture counted as blank
+# when it has one colour. Prints a line a file (runs / fails and the first error) and
+# the totals, apart for the shaders that read a channel.
+#   scripts/shadertoy-corpus.sh DIR [OUT.tsv]
+# The shaders are other people's: keep them outside the repository.
+set -uo pipefail
+dir=${1:?usage: scripts/shadertoy-corpus.sh DIR [OUT.tsv]}
+out=${2:-/dev/stdout}
+bin="$(cd "$(dirname "$0")/.." && pwd)/target/release/rastertoy"
+[ -x "$bin" ] || { echo "build first: cargo build --release" >&2; exit 2; }
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+# the number of colours of a PNG that rastertoy wrote (RGBA or RGB, 8 bits)
+colours() {
+  python3 - "$1" <<'PY'
+import sys, zlib, struct
+d = open(sys.argv[1], 'rb').read(); i = 8; idat = b''
+while i < len(d):
+    n = struct.unpack('>I', d[i:i + 4])[0]; t = d[i + 4:i + 8]; c = d[i + 8:i + 8 + n]
+    if t == b'IHDR': w, h, _, ct = struct.unpack('>IIBB', c[:10])
+    if t == b'IDAT': idat += c
+    i += 12 + n
+bpp = 4 if ct == 6 else 3; raw = zlib.decompress(idat); stride = w * bpp
+prev = bytearray(stride); k = 0; seen = set()
+for _ in range(h):
+    f = raw[k]; k += 1; row = bytearray(raw[k:k + stride]); k += stride
+    for x in range(stride):
+        a = row[x - bpp] if x >= bpp else 0; b = prev[x]; c = prev[x - bpp] if x >= bpp else 0
+        if f == 1: row[x] = (row[x] + a) & 255
+        elif f == 2: row[x] = (row[x] + b) & 255
+        elif f == 3: row[x] = (row[x] + (a + b) // 2) & 255
+        elif f == 4:
+            p = a + b - c; pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+            row[x] = (row[x] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+    seen.update(bytes(row[x * bpp:x * bpp + 3]) for x in range(w)); prev = row
+print(len(seen))
+PY
+}
+{
+  grep -rlZ --include='*.glsl' --include='*.frag' --include='*.fs' mainImage "$dir" | while IFS= read -r -d '' f; do
+    chan=$(grep -qE 'iChannel[0-3]' "$f" && echo channels || echo none)
+    err=$(timeout 90 "$bin" render "$f" --size 160x120 --time 1.5 -o "$work/x.png" 2>&1 >/dev/null)
+    if [ $? -eq 0 ]; then
+      n=$(colours "$work/x.png")
+      [ "$n" -gt 1 ] && what=draws || what=blank
+      printf '%s\t%s\t%s\n' "$f" "$chan" "$what"
+    else
+      printf '%s\t%s\tfails\t%s\n' "$f" "$chan" "$(echo "$err" | grep -m1 -E '^error|panicked')"
+    fi
+  done
+} | tee "$work/all.tsv" > "$out"
+echo >&2
+for c in none channels; do
+  awk -F'\t' -v c="$c" '$2 == c { n++; s[$3]++ } END { printf "channels %s: %d files, %d draw, %d blank, %d fail\n", c, n, s["draws"], s["blank"], s["fails"] }' "$work/all.tsv" >&2
+done
+echo "failures by first error:" >&2
+awk -F'\t' '$3 == "fails" { print $4 }' "$work/all.tsv" | sed -E "s/\`[^\`]*\`/\`X\`/g; s/'[^']*'/X/g; s/[0-9]+/N/g" | sort | uniq -c | sort -rn >&2
