@@ -199,6 +199,16 @@ fn plain_glsl(m: &str) -> String {
     if m.contains("glsl_FragColor") {
         return m.replace("glsl_FragColor", "gl_FragColor");
     }
+    // a texture read whose arguments fit none of the slot's functions
+    if ["glsl_sample_", "glsl_lod_", "glsl_fetch_", "glsl_size_"]
+        .iter()
+        .any(|s| m.contains(s))
+    {
+        return "this texture read does not fit a 2D texture: texture() and texture2D() take a vec2 \
+                (a vec3 direction reads a cubemap, which rastertoy does not have), texelFetch() an ivec2 \
+                and a level"
+            .into();
+    }
     m.replace("glsl_user_main", "main")
 }
 
