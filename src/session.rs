@@ -2,6 +2,9 @@
 //! parameters, normals, size, camera, atomics, rasterizer and draw settings) opens a
 //! [`Session`] — renderer, composed module, mesh, parameter values and camera. `render`,
 //! the window, `bench` and the tests all start here.
+//!
+//! Over 600 lines, and whole: the spec, its loading and checks, and the session it
+//! opens are one path that every command shares; splitting it would split that path.
 
 use crate::gpu::{Atomics, Gpu, GpuError};
 use crate::raster::poster::PosterPlan;

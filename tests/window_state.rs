@@ -20,6 +20,18 @@ fn cpu_share(app: &App, span: Duration) -> f64 {
     (app.cpu_seconds() - c0) / t0.elapsed().as_secs_f64()
 }
 
+/// The app, left alone for 10 s, uses under IDLE_SHARE of a core.
+fn assert_idle(app: &App, what: &str) {
+    let share = cpu_share(app, Duration::from_secs(10));
+    eprintln!("{what}: {:.1}% of a core", share * 100.0);
+    assert!(
+        share < IDLE_SHARE,
+        "{what}: the window used {:.1}% of a core; app said: {}",
+        share * 100.0,
+        app.log()
+    );
+}
+
 fn setup(w: u32, h: u32) -> Option<Display> {
     common::gpu()?;
     let d = private_display(w, h)?;
@@ -37,14 +49,7 @@ fn an_idle_window_uses_almost_no_cpu() {
     wait_pixel(&d.name, 320, 240, "the default picture", &app, |p| p[0] > 100);
     // the start's messages go after 6 s (the overlay redraws until then)
     std::thread::sleep(Duration::from_secs(7));
-    let idle = cpu_share(&app, Duration::from_secs(10));
-    eprintln!("the default shader, idle: {:.1}% of a core", idle * 100.0);
-    assert!(
-        idle < IDLE_SHARE,
-        "an idle window used {:.1}% of a core; app said: {}",
-        idle * 100.0,
-        app.log()
-    );
+    assert_idle(&app, "the default shader, idle");
     // asleep, it still hears SIGTERM, and ends as a shell expects (128 + 15)
     let mut app = app;
     // SAFETY: a signal to the child this test started
@@ -71,14 +76,7 @@ fn an_idle_window_uses_almost_no_cpu() {
         return;
     }
     std::thread::sleep(Duration::from_secs(1));
-    let paused = cpu_share(&app, Duration::from_secs(10));
-    eprintln!("a shader of the time, paused: {:.1}% of a core", paused * 100.0);
-    assert!(
-        paused < IDLE_SHARE,
-        "a paused window used {:.1}% of a core; app said: {}",
-        paused * 100.0,
-        app.log()
-    );
+    assert_idle(&app, "a shader of the time, paused");
 }
 
 /// life.wgsl, paused: two screenshots 2 s apart are the same picture; → moves it one

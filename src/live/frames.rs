@@ -67,7 +67,7 @@ struct InFlight {
     /// the shader generation the frame began with
     generation: u64,
     /// what the picture is drawn from ([`Playground::picture_key`]): a change ends the frame
-    key: String,
+    key: super::playground::PictureKey,
     /// whether the frame advances the state (the time, the frame number, the passes)
     advancing: bool,
 }
@@ -279,7 +279,7 @@ impl Playground {
         let (panels, frame, advancing) = self.prepare_frame(size, dt)?;
         let key = self.picture_key(size);
         log::trace!(
-            "frame {} begins, advancing: {advancing}, drawn from {key}",
+            "frame {} begins, advancing: {advancing}, drawn from {key:?}",
             self.frame_number()
         );
         if self.flight.chunk_generation != self.generation() || self.flight.chunk == 0 {

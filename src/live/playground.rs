@@ -6,6 +6,8 @@
 //! The playground's state and the actions on it stay one type, so that the window and
 //! the tests drive the same thing; reloads are applied in playground/reloads.rs,
 //! screenshots and the inspector are in playground/pixels.rs, frames in steps in frames.rs.
+//! When a frame is due is in playground/schedule.rs. Over 600 lines, and whole: the
+//! playground's state and the actions on it, which are one type (above).
 
 use super::frames::{Flight, SLOW_FRAME};
 use super::input::{Keyboard, MouseState};
@@ -24,7 +26,9 @@ use std::time::{Instant, SystemTime};
 
 mod pixels;
 mod reloads;
+mod schedule;
 pub use pixels::{civil_date, inspector_text};
+pub use schedule::PictureKey;
 
 /// What `rastertoy run` was asked to show.
 #[derive(Clone, Debug, Default)]
@@ -41,7 +45,7 @@ pub struct RunOptions {
 }
 
 /// What the overlay edits.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Controls {
     pub overlay: bool,
     pub view: View,
@@ -151,7 +155,7 @@ pub struct Playground {
     /// the size frames are rendered at, when the window's is larger than a target can be
     pub scaled: Option<((u32, u32), (u32, u32))>,
     /// the picture's inputs when the last frame began ([`Playground::picture_key`])
-    drawn: Option<String>,
+    drawn: Option<PictureKey>,
     /// a frame is due whatever the inputs say (a reload, a reset)
     redraw: bool,
     /// a step asked for while paused: the time it moves by
@@ -504,51 +508,6 @@ impl Playground {
         out
     }
 
-    /// What the picture is drawn from, in words: the controls (the overlay's visibility
-    /// and the pause aside), the camera, the shader's mouse and keyboard, the window's
-    /// size. A frame is due when they change ([`Playground::wants_frame`]), and one in
-    /// flight is dropped for a new one.
-    pub fn picture_key(&self, size: (u32, u32)) -> String {
-        let controls = Controls {
-            overlay: false,
-            paused: false,
-            ..self.controls.clone()
-        };
-        format!(
-            "{controls:?} {:?} {:?} {:?} {size:?}",
-            self.orbit.camera(),
-            self.mouse.uniform(),
-            self.keys.bits()
-        )
-    }
-
-    /// Whether a new frame should begin for a window of `size`: the shader's picture
-    /// moves by itself ([`crate::ShadingModule::moves`]) and time runs, a step was asked
-    /// for, a reload or a reset happened, or the picture's inputs changed since the last
-    /// frame. An idle window draws nothing.
-    pub fn wants_frame(&self, size: (u32, u32)) -> bool {
-        self.redraw
-            || self.step.is_some()
-            || (self.session.module.moves && !self.controls.paused)
-            || self.drawn.as_deref() != Some(self.picture_key(size).as_str())
-    }
-
-    /// How many frames have advanced the state (`globals.frame` of the next one that does).
-    pub fn frame_number(&self) -> u64 {
-        self.frame
-    }
-
-    /// Asks for a new frame even if nothing it is drawn from changed (a script that wants
-    /// the GPU at work, a test that compares two frames).
-    pub fn request_frame(&mut self) {
-        self.redraw = true;
-    }
-
-    /// Whether the window's picture is still: no frame in flight, and none due.
-    pub fn is_still(&self, size: (u32, u32)) -> bool {
-        self.flight.is_idle() && !self.wants_frame(size)
-    }
-
     /// The frame's inputs after `dt` seconds; `advancing`: the frame moves the time and
     /// the frame number (not while paused, unless a step asks).
     fn frame_inputs(&mut self, dt: f32, advancing: bool) -> Frame {
@@ -660,19 +619,6 @@ impl Playground {
     pub fn draw(&mut self, size: (u32, u32), dt: f32) -> Result<(), GpuError> {
         let (panels, frame, _) = self.prepare_frame(size, dt)?;
         self.session.renderer.render_panels(&frame, &panels)
-    }
-
-    /// A frame was ended before it was complete (a newer shader, a moved camera): its
-    /// number is the next's (`advancing`: it took one), and while paused, so is its step
-    /// (a → whose frame a key's release ended still steps).
-    pub(super) fn frame_abandoned(&mut self, frame: &Frame, advancing: bool) {
-        if advancing {
-            self.frame = self.frame.saturating_sub(1);
-        }
-        if self.controls.paused && frame.delta != 0.0 {
-            self.time -= frame.delta;
-            self.step = Some(self.step.unwrap_or(0.0) + frame.delta);
-        }
     }
 
     /// A frame is complete and shown.

@@ -57,7 +57,7 @@ pub struct RtVertexRecord {
 
 /// `Light` in the prelude.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct Light {
     pub position: [f32; 4],
     pub intensity: [f32; 4],
@@ -65,7 +65,7 @@ pub struct Light {
 
 /// `Material` in the prelude.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct Material {
     pub ka: [f32; 4],
     pub kd: [f32; 4],

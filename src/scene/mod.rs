@@ -17,7 +17,7 @@ use crate::raster::types::{Globals, Light, Material};
 use glam::{Mat4, Vec3, Vec4};
 
 /// Light and material defaults, placed relative to the mesh.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Lighting {
     pub lights: Vec<Light>,
     pub ambient: Vec3,

@@ -14,6 +14,9 @@
 //!
 //! A failure leaves `<name>.actual.png`, `<name>.diff.png` and `<name>.expected.png` in
 //! the output folder (beside `golden/`: `.rastertoy-test/`, or `RASTERTOY_TEST_OUT`).
+//!
+//! Over 600 lines, and whole: the runner, its comparison and its explanation of a failure
+//! are one public API (the suite's discovery is in suite.rs, its report in report.rs).
 
 pub mod compare;
 pub mod report;

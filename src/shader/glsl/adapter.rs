@@ -268,6 +268,7 @@ fn shadertoy(user: &UserShader, names: &Names, body: &str, entry: &str) -> (Stri
          fn glsl_size_a(lod: i32) -> vec2<i32> { return vec2<i32>(globals.resolution); }\n",
     );
     let mut notes = Vec::new();
+    let (toks, _) = crate::shader::lex::tokens(&user.text);
     for (k, n) in SLOT_NAMES.iter().enumerate().skip(1) {
         tail.push_str(&format!(
             "fn glsl_sample_{n}(uv: vec2<f32>) -> vec4<f32> {{ return vec4<f32>(0.0); }}\n\
@@ -276,11 +277,7 @@ fn shadertoy(user: &UserShader, names: &Names, body: &str, entry: &str) -> (Stri
              fn glsl_size_{n}(lod: i32) -> vec2<i32> {{ return vec2<i32>(0); }}\n"
         ));
         let channel = format!("iChannel{k}");
-        if crate::shader::lex::tokens(&user.text)
-            .0
-            .iter()
-            .any(|t| t.is(&user.text, &channel))
-        {
+        if toks.iter().any(|t| t.is(&user.text, &channel)) {
             notes.push(format!(
                 "{channel} reads 0 (black): rastertoy gives iChannel0 the scene's colour, and nothing to iChannel1–3 yet"
             ));

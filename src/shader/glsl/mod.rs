@@ -32,11 +32,11 @@ pub fn is_glsl(user: &UserShader) -> bool {
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
-    let (toks, _) = lex::tokens(&user.text);
-    let t = &user.text;
     if EXTENSIONS.contains(&ext.as_str()) {
         return true;
     }
+    let (toks, _) = lex::tokens(&user.text);
+    let t = &user.text;
     let wgsl = toks.iter().any(|k| k.is(t, "fn"));
     let glsl = toks
         .windows(3)
