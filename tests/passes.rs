@@ -74,6 +74,40 @@ fn a_counter_holds_f_at_frame_f() {
     }
 }
 
+/// The passes run in Shadertoy's order and read the latest of every buffer: buffer_b
+/// reads what buffer_a wrote this frame, buffer_a reads what buffer_b wrote the frame
+/// before, and each reads its own previous value.
+#[test]
+fn a_pass_reads_the_buffers_before_it_from_this_frame() {
+    let src = "fn fragment(in: Fragment) -> vec4<f32> { return vec4<f32>(1.0); }\n\
+         fn buffer_a(p: Pass) -> vec4<f32> {\n\
+             let q = vec2<i32>(p.pixel);\n\
+             let a = load_channel(BUFFER_A, q, ADDRESS_CLAMP);\n\
+             let b = load_channel(BUFFER_B, q, ADDRESS_CLAMP);\n\
+             return vec4<f32>(a.x + 1.0, b.x, 0.0, 0.0);\n\
+         }\n\
+         fn buffer_b(p: Pass) -> vec4<f32> {\n\
+             let q = vec2<i32>(p.pixel);\n\
+             let a = load_channel(BUFFER_A, q, ADDRESS_CLAMP);\n\
+             let b = load_channel(BUFFER_B, q, ADDRESS_CLAMP);\n\
+             return vec4<f32>(a.x, b.x, a.y, 0.0);\n\
+         }\n";
+    for gpu in [gpu(), gl_gpu()].into_iter().flatten() {
+        let mut s = pass_session(&gpu, &shader(src), (24, 16));
+        for f in 0..4u32 {
+            run_frame(&mut s, f);
+            let (n, before) = (f as f32 + 1.0, f as f32);
+            let a = s.renderer.read_pass_buffer(0).unwrap();
+            let b = s.renderer.read_pass_buffer(1).unwrap();
+            let what = format!("{} frame {f}", gpu.info.name);
+            // A: its own count, and B's value of the frame before (A's count then)
+            every_pixel(&a, [n, before, 0.0], &format!("buffer_a, {what}"));
+            // B: A's value of this frame, its own of the frame before, and what A read of it
+            every_pixel(&b, [n, before, before], &format!("buffer_b, {what}"));
+        }
+    }
+}
+
 /// The library's sequence run (what `render` drives, in process) replays a stateful
 /// shader's frames before and between the requested ones: frames 2 and 5 show the
 /// counter after 3 and 6 frames, read back while the next renders; a stop asked for

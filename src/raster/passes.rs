@@ -1,6 +1,8 @@
 //! The screen passes' state (passes.wgsl): up to four buffers of one vec4<f32> a pixel,
-//! twice (the previous frame's, read, and this frame's, written), swapped after each
-//! frame. The buffers are rgba32float in storage buffers: exact for counters and sums
+//! twice (the previous frame's and this frame's), swapped after each frame. The passes
+//! run in Shadertoy's order, A, B, C, D, image, and each reads the latest value of every
+//! buffer: this frame's of the buffers before it, the previous frame's of its own and
+//! those after it. The buffers are rgba32float in storage buffers: exact for counters and sums
 //! (rgba16float holds integers only to 2048, and 64 summed frames lose the low bits),
 //! readable and writable from a compute shader on every backend (a read-write float
 //! storage texture needs a feature GL and many adapters lack), and sampled by the
@@ -27,7 +29,9 @@ pub(super) struct PassState {
     /// the set that holds the latest frame's buffers
     latest: usize,
     scene: wgpu::Texture,
-    /// `writes[s][b]`: buffer b's pass, reading set s and writing set 1 − s
+    /// `writes[s][b]`: buffer b's pass when set s is the latest: it writes set 1 − s,
+    /// and reads set 1 − s for the buffers before b (written this frame), set s for b
+    /// and those after
     writes: [[Option<wgpu::BindGroup>; 4]; 2],
     /// `reads[s]`: the image pass, reading set s
     reads: [wgpu::BindGroup; 2],
@@ -90,8 +94,9 @@ impl PassState {
                 wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
             );
             let scene_view = scene.create_view(&Default::default());
-            let group = |read: usize, out: &wgpu::Buffer| {
-                let buffer = |b: usize| sets[read][b].as_ref().unwrap_or(&zero).as_entire_binding();
+            // `read(b)`: the set buffer b is read from
+            let group = |read: &dyn Fn(usize) -> usize, out: &wgpu::Buffer| {
+                let buffer = |b: usize| sets[read(b)][b].as_ref().unwrap_or(&zero).as_entire_binding();
                 PASSES.bind(
                     device,
                     layout,
@@ -109,11 +114,11 @@ impl PassState {
             for (s, row) in writes.iter_mut().enumerate() {
                 for (b, slot) in row.iter_mut().enumerate() {
                     if let Some(out) = &sets[1 - s][b] {
-                        *slot = Some(group(s, out)?);
+                        *slot = Some(group(&|j| if j < b { 1 - s } else { s }, out)?);
                     }
                 }
             }
-            let reads = [group(0, &sink)?, group(1, &sink)?];
+            let reads = [group(&|_| 0, &sink)?, group(&|_| 1, &sink)?];
             Ok(PassState {
                 set,
                 size,
@@ -126,9 +131,10 @@ impl PassState {
         })?
     }
 
-    /// Records one frame's passes after the resolve: the scene is copied, every buffer
-    /// pass reads the latest set and writes the other, then the image pass reads the
-    /// new set and writes the output. Call [`PassState::advance`] once submitted. A frame
+    /// Records one frame's passes after the resolve: the scene is copied, the buffer
+    /// passes run in order, each writing the set that is not the latest (and reading
+    /// it for the buffers before its own), then the image pass reads the new set and
+    /// writes the output. Call [`PassState::advance`] once submitted. A frame
     /// that does not `advance` (a paused window drawing a moved camera) runs the image
     /// pass alone, over the latest set: the state stays as it was.
     pub fn record(

@@ -2,9 +2,10 @@
 // passes, `fn buffer_a(p: Pass) -> vec4<f32>` … `buffer_d`, and an image pass,
 // `fn image(p: Pass) -> vec4<f32>`, each run once per pixel of the screen after the
 // resolve. A buffer holds one vec4<f32> a pixel (rgba32float in a storage buffer) and
-// keeps it to the next frame. Every buffer pass reads the previous frame of every
-// buffer (its own included), so their order does not matter; the image pass reads the
-// buffers this frame wrote. Every pass reads this frame's scene.
+// keeps it to the next frame. The passes run in order, A, B, C, D, image, and each reads
+// the latest value of every buffer, as Shadertoy's do: this frame's of the buffers
+// before it, the previous frame's of its own and those after it; the image pass reads
+// the buffers this frame wrote. Every pass reads this frame's scene.
 
 // The channels a pass reads with load_channel and sample_channel.
 const BUFFER_A: u32 = 0u;
