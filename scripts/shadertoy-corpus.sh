@@ -1,14 +1,18 @@
 #!/usr/bin/env bash
-# Measures how many Shadertoy shaders of a folder run: every file there with a
-# `mainImage` is rendered at 160×120 (at iTime 1.5) and its picture counted as blank
-# when it has one colour. Prints a line a file (runs / fails and the first error) and
-# the totals, apart for the shaders that read a channel.
+# Measures how many Shadertoy shaders of a folder run. A shader is a folder of passes
+# (image.frag or image.glsl, with buffer_a.frag ... and common.frag beside it, wired in
+# their `// rastertoy:` lines), or a single file with a `mainImage` elsewhere. Each is
+# rendered at 160x120 as frame 9 at 30 frames a second from iTime 1.5 (a shader with
+# buffers runs frames 0-9), and its picture counted as blank when it has one colour.
+# Prints a line a shader (draws / blank / fails and the first error) and the totals,
+# apart for the shaders that read a channel (iChannel0-3 in any pass).
 #   scripts/shadertoy-corpus.sh DIR [OUT.tsv]
 # The shaders are other people's: keep them outside the repository.
+# scripts/shadertoygraph-folders.py makes such folders from a public collection.
 set -uo pipefail
 dir=${1:?usage: scripts/shadertoy-corpus.sh DIR [OUT.tsv]}
 out=${2:-/dev/stdout}
-bin="$(cd "$(dirname "$0")/.." && pwd)/target/release/rastertoy"
+bin=${RASTERTOY_BIN:-"$(cd "$(dirname "$0")/.." && pwd)/target/release/rastertoy"}
 [ -x "$bin" ] || { echo "build first: cargo build --release" >&2; exit 2; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -39,21 +43,33 @@ print(len(seen))
 PY
 }
 {
-  grep -rlZ --include='*.glsl' --include='*.frag' --include='*.fs' mainImage "$dir" | while IFS= read -r -d '' f; do
-    chan=$(grep -qE 'iChannel[0-3]' "$f" && echo channels || echo none)
-    err=$(timeout 90 "$bin" render "$f" --size 160x120 --time 1.5 -o "$work/x.png" 2>&1 >/dev/null)
-    if [ $? -eq 0 ]; then
+  # the folders of passes, then the single files outside them
+  find "$dir" -type f \( -iname 'image.frag' -o -iname 'image.glsl' \) -print0 | sort -z | while IFS= read -r -d '' f; do
+    printf '%s\0' "$(dirname "$f")"
+  done > "$work/units"
+  grep -rlZ --include='*.glsl' --include='*.frag' --include='*.fs' mainImage "$dir" | sort -z | while IFS= read -r -d '' f; do
+    d=$(dirname "$f")
+    ls "$d" | grep -qiE '^image\.(frag|glsl)$' || printf '%s\0' "$f"
+  done >> "$work/units"
+  while IFS= read -r -d '' u; do
+    chan=$(grep -rqsE 'iChannel[0-3]' "$u" && echo channels || echo none)
+    err=$(timeout 120 "$bin" render "$u" --size 160x120 --time 1.5 --frames 9-9 -o "$work/x.png" 2>&1 >/dev/null)
+    rc=$?
+    if [ $rc -eq 0 ]; then
       n=$(colours "$work/x.png")
       [ "$n" -gt 1 ] && what=draws || what=blank
-      printf '%s\t%s\t%s\n' "$f" "$chan" "$what"
+      printf '%s\t%s\t%s\n' "$u" "$chan" "$what"
+    elif [ $rc -eq 124 ]; then
+      printf '%s\t%s\tfails\t%s\n' "$u" "$chan" "error: took longer than 120 s"
     else
-      printf '%s\t%s\tfails\t%s\n' "$f" "$chan" "$(echo "$err" | grep -m1 -E '^error|panicked')"
+      printf '%s\t%s\tfails\t%s\n' "$u" "$chan" "$(echo "$err" | grep -m1 -E '^error|panicked')"
     fi
-  done
+    rm -f "$work/x.png"
+  done < "$work/units"
 } | tee "$work/all.tsv" > "$out"
 echo >&2
 for c in none channels; do
-  awk -F'\t' -v c="$c" '$2 == c { n++; s[$3]++ } END { printf "channels %s: %d files, %d draw, %d blank, %d fail\n", c, n, s["draws"], s["blank"], s["fails"] }' "$work/all.tsv" >&2
+  awk -F'\t' -v c="$c" '$2 == c { n++; s[$3]++ } END { printf "channels %s: %d shaders, %d draw, %d blank, %d fail\n", c, n, s["draws"], s["blank"], s["fails"] }' "$work/all.tsv" >&2
 done
 echo "failures by first error:" >&2
 awk -F'\t' '$3 == "fails" { print $4 }' "$work/all.tsv" | sed -E "s/\`[^\`]*\`/\`X\`/g; s/'[^']*'/X/g; s/[0-9]+/N/g" | sort | uniq -c | sort -rn >&2

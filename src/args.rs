@@ -11,7 +11,9 @@ use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct SessionArgs {
-    /// The .wgsl file with fn fragment(in: Fragment) -> vec4<f32> [default: the embedded playground/default.wgsl]
+    /// The shader: a .wgsl file with fn fragment(in: Fragment) -> vec4<f32>, a GLSL file (.frag, .glsl: the
+    /// notes' style or Shadertoy's mainImage), or a folder of Shadertoy passes (image.frag, buffer_a.frag …,
+    /// common.frag) [default: the embedded playground/default.wgsl]
     pub shader: Option<PathBuf>,
     #[command(flatten)]
     pub scene: SceneArgs,
@@ -129,7 +131,7 @@ impl SessionArgs {
     pub fn spec(&self) -> SessionSpec {
         let (s, i) = (&self.scene, &self.inputs);
         SessionSpec {
-            shader: self.shader.clone(),
+            shader: self.shader.as_deref().map(crate::shader::glsl::project::shader_path),
             mesh: s.mesh.clone(),
             normals: s.normals,
             textures: [i.tex0.clone(), i.tex1.clone(), i.tex2.clone(), i.tex3.clone()],
@@ -254,13 +256,16 @@ pub fn check_file_options(file: &str, n: usize, words: &[String]) -> Result<(), 
     Ok(())
 }
 
-/// The `// rastertoy:` lines of a shader's text: (line number from 1, its words).
+/// The `// rastertoy:` lines of a shader's text: (line number from 1, its words). A
+/// Shadertoy pass's channel wiring (`--channel0 buffer_a`) is the shader's, read where
+/// it is translated, and is not among them.
 pub fn file_default_lines(text: &str) -> Vec<(usize, Vec<String>)> {
     text.lines()
         .enumerate()
         .filter_map(|(n, line)| {
             let rest = line.trim_start().strip_prefix("// rastertoy:")?;
-            Some((n + 1, rest.split_whitespace().map(str::to_string).collect()))
+            let words: Vec<String> = rest.split_whitespace().map(str::to_string).collect();
+            Some((n + 1, crate::shader::glsl::channels::split_words(&words).1))
         })
         .collect()
 }

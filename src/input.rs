@@ -209,6 +209,17 @@ pub fn create_temporary(path: &Path, ext: Option<&str>) -> std::io::Result<(crat
     }
 }
 
+/// Writes `bytes` to `path` through a temporary file renamed over it: a reader never
+/// sees half a file.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write;
+    let (tmp, mut file) = create_temporary(path, None)?;
+    file.write_all(bytes)?;
+    file.sync_all()?;
+    drop(file);
+    tmp.commit(path)
+}
+
 /// Whether a temporary name ([`create_temporary`]) belongs to rastertoy: what an
 /// interrupted run may leave behind.
 pub fn is_temporary(name: &str) -> bool {

@@ -48,6 +48,7 @@ fn main() -> ExitCode {
         None => Ok(cli::run::run(cli.run)),
         Some(Command::Bench(a)) => cli::bench::bench(a),
         Some(Command::Test(a)) => Ok(cli::test::test(a)),
+        Some(Command::Import(a)) => Ok(cli::import::import(a)),
     };
     match result {
         Ok(code) => code,

@@ -302,14 +302,15 @@ fn glsl_errors_are_at_the_users_lines() {
     );
     assert_eq!(at(&d[0]), ("vertex.frag".into(), 1, 1), "{}", d[0].render());
     assert!(d[0].message.contains("vertex shader"), "{}", d[0].message);
-    // a cubemap's read (a vec3 direction) is said to be one, not in the translation's names
+    // a texture read that fits no 2D texture is said to be so, not in the translation's
+    // names (a cubemap's, with a vec3, reads 0 with a note: tests/shadertoy.rs)
     let d = errors(
-        "cube.frag",
-        "void mainImage(out vec4 c, in vec2 f) {\n    c = texture(iChannel1, vec3(f, 1.0));\n}\n",
+        "ivec.frag",
+        "void mainImage(out vec4 c, in vec2 f) {\n    c = texture(iChannel1, 1.0);\n}\n",
     );
     assert_eq!(d[0].start.line, 2, "{}", d[0].render());
     assert!(
-        d[0].message.contains("cubemap") && !d[0].render().contains("glsl_"),
+        d[0].message.contains("does not fit a 2D texture") && !d[0].render().contains("glsl_"),
         "{}",
         d[0].render()
     );

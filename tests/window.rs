@@ -672,3 +672,32 @@ fn a_shadertoy_file_runs_in_the_window_and_reloads() {
         p == [0, 0, 255]
     });
 }
+
+/// A folder of Shadertoy passes in the window (`rastertoy run DIR`): the image shows
+/// Buffer A, and a save of buffer_a.frag, a file beside the image's, shows at once.
+#[test]
+fn a_folder_of_passes_runs_in_the_window_and_reloads_its_buffers() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let Some(d) = display() else { return };
+    let dir = tmp("shadertoy-folder");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("image.frag"),
+        "// rastertoy: --channel0 buffer_a\nvoid mainImage(out vec4 c, in vec2 f) { c = texture(iChannel0, f / iResolution.xy); }\n",
+    )
+    .unwrap();
+    let buffer = |rgb: &str| format!("void mainImage(out vec4 c, in vec2 f) {{ c = vec4({rgb}, 1.0); }}\n");
+    std::fs::write(dir.join("buffer_a.frag"), buffer("0.0, 1.0, 0.0")).unwrap();
+    let app = App::start(
+        &d.name,
+        &["run", dir.to_str().unwrap(), "--size", "320x240", "--hide-overlay"],
+    );
+    wait_pixel(&d.name, 10, 10, "buffer A through the image", &app, |p| {
+        p == [0, 255, 0]
+    });
+    std::fs::write(dir.join("buffer_a.frag"), buffer("1.0, 0.0, 1.0")).unwrap();
+    wait_pixel(&d.name, 10, 10, "the saved buffer A", &app, |p| p == [255, 0, 255]);
+}

@@ -62,7 +62,11 @@ pub fn check(args: CheckArgs) -> ExitCode {
     }
     // a refused `// rastertoy:` option is a usage error, as in render and run
     let mut usage = false;
-    for f in shaders {
+    let shaders: Vec<PathBuf> = shaders
+        .into_iter()
+        .map(|f| rastertoy::shader::glsl::project::shader_path(f))
+        .collect();
+    for f in &shaders {
         // what render would refuse too: the file's `// rastertoy:` lines, and the scene
         // they set
         let lines = super::check_default_lines(f).map_err(|e| {

@@ -3,6 +3,7 @@
 
 pub mod bench;
 pub mod check;
+pub mod import;
 pub mod info;
 pub mod render;
 pub mod run;
@@ -71,6 +72,8 @@ pub enum Command {
     Bench(bench::BenchArgs),
     /// Render tests of your shaders: each case against its golden image; --bless writes goldens.
     Test(test::TestArgs),
+    /// Read a Shadertoy JSON export (offline) into a folder of passes that `rastertoy DIR` opens.
+    Import(import::ImportArgs),
 }
 
 /// The shader file's `// rastertoy:` lines (line number, words), and the options the
@@ -187,13 +190,14 @@ pub fn check_default_lines(file: &std::path::Path) -> Result<(), LineError> {
 /// which override them. This is how each playground shader opens with one command.
 /// They may set [`FILE_OPTIONS`] only.
 pub fn with_file_defaults(mut args: Vec<std::ffi::OsString>) -> Result<Vec<std::ffi::OsString>, String> {
-    let commands = ["render", "run", "check", "info", "bench", "test", "help"];
+    let commands = ["render", "run", "check", "info", "bench", "test", "import", "help"];
     let first = args.get(1).and_then(|a| a.to_str()).map(str::to_string);
     let insert_at = match first.as_deref() {
         Some("render") | Some("run") => 2,
         Some(c) if commands.contains(&c) => return Ok(args),
         _ => 1,
     };
+    open_folders(&mut args, insert_at);
     let shader = args[insert_at.min(args.len())..]
         .iter()
         .filter_map(|a| a.to_str())
@@ -224,6 +228,25 @@ pub fn with_file_defaults(mut args: Vec<std::ffi::OsString>) -> Result<Vec<std::
     args.extend(defaults);
     args.extend(tail);
     Ok(args)
+}
+
+/// A folder of Shadertoy passes given as the shader (`rastertoy render DIR …`) is its
+/// image file, from the word at `from` on: a folder that is not the value of an option
+/// that takes a path.
+fn open_folders(args: &mut [std::ffi::OsString], from: usize) {
+    let takes_path = ["--include-dir", "-o", "--output", "--screenshot"];
+    for i in from..args.len() {
+        if i > from && args[i - 1].to_str().is_some_and(|p| takes_path.contains(&p)) {
+            continue;
+        }
+        let path = std::path::Path::new(&args[i]);
+        if path.is_dir() {
+            if let Some(image) = rastertoy::shader::glsl::project::image_file(path) {
+                args[i] = image.into();
+                return;
+            }
+        }
+    }
 }
 
 /// Whether a command-line word names a shader file (WGSL, or a GLSL fragment file).

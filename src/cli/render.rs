@@ -257,10 +257,17 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
             return Ok(ExitCode::from(1));
         }
     };
-    // what this adapter will do differently from the shader's text
-    if session.renderer.gpu().info.name.contains("llvmpipe") {
-        rastertoy::shader::diagnostics::eprint_all(&session.module.warnings);
-    }
+    // what a GLSL file's translation said (a channel nothing wires, say), and what this
+    // adapter will do differently from the shader's text (Mesa's loop limit)
+    let software = session.renderer.gpu().info.name.contains("llvmpipe");
+    let said: Vec<_> = session
+        .module
+        .warnings
+        .iter()
+        .filter(|w| software || !w.message.contains("Mesa's software driver"))
+        .cloned()
+        .collect();
+    rastertoy::shader::diagnostics::eprint_all(&said);
     if let Some(plan) = session.poster_plan() {
         eprintln!("{plan}");
     }

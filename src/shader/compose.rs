@@ -187,6 +187,18 @@ impl Composition {
             .collect()
     }
 
+    /// The composition of `root`'s translation to WGSL, made to name the GLSL `files`
+    /// (the root first) as the user's: they are what is watched and shown, and the
+    /// translation is rastertoy's.
+    fn stand_for(&mut self, root: &str, files: &[(String, String)]) {
+        for f in self.files.iter_mut().filter(|f| f.name == root) {
+            f.name = TRANSLATION_NAME.into();
+        }
+        for (name, text) in files {
+            self.add_file(name, text);
+        }
+    }
+
     /// The user's own (first) file.
     pub fn root_user_file(&self) -> &str {
         self.files
@@ -198,8 +210,11 @@ impl Composition {
 }
 
 pub(super) fn is_user_file(name: &str) -> bool {
-    name != PRELUDE_NAME && name != INTERNAL_NAME
+    name != PRELUDE_NAME && name != INTERNAL_NAME && name != TRANSLATION_NAME
 }
+
+/// The name, in a composition, of the WGSL that a GLSL file was translated to.
+pub const TRANSLATION_NAME: &str = "<translated GLSL>";
 
 /// A composed and validated shading module (vertex and resolve entry points).
 #[derive(Clone, Debug)]
@@ -291,6 +306,7 @@ pub fn compose(
     let mut m = compose_wgsl(&wgsl, caps, stages)
         .map_err(|d| d.iter().map(|d| super::glsl::untranslated(user, d)).collect::<Vec<_>>())?;
     m.warnings = m.warnings.iter().map(|d| super::glsl::untranslated(user, d)).collect();
+    m.composition.stand_for(&user.name, &t.files);
     m.warnings.extend(
         t.notes
             .into_iter()

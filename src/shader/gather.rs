@@ -34,12 +34,14 @@ pub fn included_paths(text: &str) -> Vec<&str> {
     text.lines().filter_map(|l| include_target(l)?.ok()).collect()
 }
 
-/// `#include "path"` on a line of its own: the path (Err when malformed).
+/// `#include "path"` (or `<path>`, as GLSL tools write it) on a line of its own: the path
+/// (Err when malformed).
 fn include_target(line: &str) -> Option<Result<&str, ()>> {
     let rest = line.trim().strip_prefix("#include")?.trim();
+    let quoted = |open: char, close: char| rest.strip_prefix(open).and_then(|r| r.strip_suffix(close));
     Some(
-        rest.strip_prefix('"')
-            .and_then(|r| r.strip_suffix('"'))
+        quoted('"', '"')
+            .or_else(|| quoted('<', '>'))
             .filter(|p| !p.is_empty())
             .ok_or(()),
     )
@@ -57,6 +59,12 @@ struct Gather {
 
 /// Gathers `user` and everything it includes.
 pub fn gather(user: &UserShader) -> Gathered {
+    gather_after(user, &[])
+}
+
+/// [`gather`], with the files `done` already read elsewhere (a Shadertoy shader's Common
+/// pass, which every pass reads first): an `#include` of one of them reads nothing.
+pub fn gather_after(user: &UserShader, done: &[String]) -> Gathered {
     let folder = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| normalized(p));
     let root_dir = Path::new(&user.name).parent().unwrap_or(Path::new(""));
     let root_dir = if root_dir.as_os_str().is_empty() {
@@ -70,7 +78,10 @@ pub fn gather(user: &UserShader) -> Gathered {
         out: Gathered::default(),
         roots,
         stack: Vec::new(),
-        done: vec![canonical(&user.name)],
+        done: std::iter::once(user.name.as_str())
+            .chain(done.iter().map(String::as_str))
+            .map(canonical)
+            .collect(),
     };
     g.file(&user.name, &user.text);
     g.out

@@ -61,6 +61,12 @@ impl UserShader {
     pub fn load(path: &std::path::Path) -> Result<UserShader, Diagnostic> {
         let name = path.display().to_string();
         let err = |m: String| Diagnostic::file_level(Severity::Error, m, &name);
+        if path.is_dir() {
+            return Err(err(format!(
+                "{name} is a folder, and no image pass is in it: a folder of Shadertoy passes holds image.frag \
+                 (or image.glsl) and, beside it, buffer_a.frag … buffer_d.frag and common.frag"
+            )));
+        }
         let bytes = crate::input::read_capped(path, "shader", crate::input::MAX_SHADER_BYTES)
             .map_err(|e| err(e.to_string()))?;
         UserShader::from_bytes(&name, &bytes)

@@ -1,6 +1,7 @@
 //! The WGSL around naga's translation: the `// @param` lines, the texture slots' bodies,
 //! and the `fragment()` that sets the file's globals from the scene and calls its entry.
 
+use super::channels::{self, Channel};
 use super::scan::{GlobalKind, Rewrite, SLOT_NAMES};
 use super::Names;
 use crate::shader::diagnostics::{Diagnostic, Severity};
@@ -88,12 +89,22 @@ fn wgsl_type(glsl: &str) -> Option<&'static str> {
     })
 }
 
+/// A Shadertoy pass: which one (0..5, as `PASS_FUNCTIONS`), the prefix of its WGSL
+/// names, its file (for the notes) and its channels.
+pub(super) struct Pass {
+    pub(super) id: usize,
+    pub(super) prefix: String,
+    pub(super) file: String,
+    pub(super) channels: [Channel; 4],
+}
+
 /// The WGSL around naga's: the `// @param` lines (the user's and those of the other
-/// uniforms) before, and the stubs' bodies and `fragment()` after.
+/// uniforms) before, and the stubs' bodies and `fragment()` (or the pass) after.
 pub(super) fn adapter(
     user: &UserShader,
     r: &Rewrite,
     names: &Names,
+    pass: Option<&Pass>,
 ) -> Result<(String, String, Vec<String>), Vec<Diagnostic>> {
     let t = &user.text;
     let wgsl_name = |n: &str| names.globals.iter().find(|(o, _)| o == n).map(|(_, w)| w.clone());
@@ -189,8 +200,8 @@ pub(super) fn adapter(
         .and_then(|g| wgsl_name(&g.name))
         .or_else(|| wgsl_name("glsl_FragColor"))
         .unwrap_or_default();
-    if r.shadertoy {
-        let (tail, more) = shadertoy(user, names, &body, &entry);
+    if let Some(pass) = pass {
+        let (tail, more) = shadertoy(user, names, &body, &entry, pass);
         notes.extend(more);
         return Ok((head, tail, notes));
     }
@@ -208,14 +219,14 @@ pub(super) fn adapter(
     Ok((head, tail, notes))
 }
 
-/// A Shadertoy shader's WGSL after naga's: `image()` sets Shadertoy's uniforms (the
-/// parameters' assignments in `body` too) and calls `mainImage` with `fragCoord` from the
-/// bottom left; iChannel0 is the scene's colour (Shadertoy's uv and texel rows turned
-/// upside down onto the screen's), iChannel1–3 read 0; the scene is drawn by the default
-/// shader's `fragment()`.
-fn shadertoy(user: &UserShader, names: &Names, body: &str, entry: &str) -> (String, Vec<String>) {
+/// A Shadertoy pass's WGSL after naga's: `buffer_a` … `image` (the pass `pass`) sets
+/// Shadertoy's uniforms (the parameters' assignments in `body` too) and calls
+/// `mainImage` with `fragCoord` from the bottom left; each channel's reads go where its
+/// wiring says (a channel nobody wired reads its default, and a note says so).
+fn shadertoy(user: &UserShader, names: &Names, body: &str, entry: &str, pass: &Pass) -> (String, Vec<String>) {
     let wgsl_name = |n: &str| names.globals.iter().find(|(o, _)| o == n).map(|(_, w)| w.clone());
-    let mut image = String::from("fn image(p: Pass) -> vec4<f32> {\n");
+    let function = crate::shader::passes::PASS_FUNCTIONS[pass.id];
+    let mut image = format!("fn {function}(p: Pass) -> vec4<f32> {{\n");
     // the parameters (the Fragment is not there in a screen pass)
     image.extend(
         body.lines()
@@ -224,6 +235,7 @@ fn shadertoy(user: &UserShader, names: &Names, body: &str, entry: &str) -> (Stri
     );
     let h = "globals.resolution.y";
     let m = "globals.mouse";
+    let resolutions: Vec<String> = pass.channels.iter().map(channels::resolution).collect();
     for (name, value) in [
         ("iResolution", "vec3<f32>(globals.resolution, 1.0)".to_string()),
         ("iTime", "globals.time".into()),
@@ -245,8 +257,7 @@ fn shadertoy(user: &UserShader, names: &Names, body: &str, entry: &str) -> (Stri
         ("iSampleRate", "44100.0".into()),
         (
             "iChannelResolution",
-            "array<vec3<f32>, 4>(vec3<f32>(globals.resolution, 1.0), vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0))"
-                .into(),
+            format!("array<vec3<f32>, 4>({})", resolutions.join(", ")),
         ),
         (
             "iChannelTime",
@@ -257,34 +268,31 @@ fn shadertoy(user: &UserShader, names: &Names, body: &str, entry: &str) -> (Stri
             image.push_str(&format!("    {w} = {value};\n"));
         }
     }
+    // the picture is opaque, as Shadertoy shows it; a buffer keeps all four values
+    let result = if pass.id == crate::shader::passes::IMAGE {
+        "vec4<f32>(color.rgb, 1.0)"
+    } else {
+        "color"
+    };
     image.push_str(&format!(
-        "    var color = vec4<f32>(0.0, 0.0, 0.0, 1.0);\n    {entry}(&color, vec2<f32>(p.pixel.x, {h} - p.pixel.y));\n    return color;\n}}\n"
+        "    var color = vec4<f32>(0.0, 0.0, 0.0, 1.0);\n    {entry}(&color, vec2<f32>(p.pixel.x, {h} - p.pixel.y));\n    return {result};\n}}\n"
     ));
     let mut tail = format!("\n{image}");
-    tail.push_str(
-        "fn glsl_sample_a(uv: vec2<f32>) -> vec4<f32> { return sample_channel(SCENE_COLOR, vec2<f32>(uv.x, 1.0 - uv.y), FILTER_BILINEAR, ADDRESS_CLAMP); }\n\
-         fn glsl_lod_a(uv: vec2<f32>, lod: f32) -> vec4<f32> { return glsl_sample_a(uv); }\n\
-         fn glsl_fetch_a(p: vec2<i32>, lod: i32) -> vec4<f32> { return load_channel(SCENE_COLOR, vec2<i32>(p.x, i32(globals.resolution.y) - 1 - p.y), ADDRESS_CLAMP); }\n\
-         fn glsl_size_a(lod: i32) -> vec2<i32> { return vec2<i32>(globals.resolution); }\n",
-    );
     let mut notes = Vec::new();
     let (toks, _) = crate::shader::lex::tokens(&user.text);
-    for (k, n) in SLOT_NAMES.iter().enumerate().skip(1) {
-        tail.push_str(&format!(
-            "fn glsl_sample_{n}(uv: vec2<f32>) -> vec4<f32> {{ return vec4<f32>(0.0); }}\n\
-             fn glsl_lod_{n}(uv: vec2<f32>, lod: f32) -> vec4<f32> {{ return vec4<f32>(0.0); }}\n\
-             fn glsl_fetch_{n}(p: vec2<i32>, lod: i32) -> vec4<f32> {{ return vec4<f32>(0.0); }}\n\
-             fn glsl_size_{n}(lod: i32) -> vec2<i32> {{ return vec2<i32>(0); }}\n"
-        ));
+    for (k, n) in SLOT_NAMES.iter().enumerate() {
+        let c = &pass.channels[k];
+        tail.push_str(&channels::stubs(c, &pass.prefix, n));
         let channel = format!("iChannel{k}");
-        if toks.iter().any(|t| t.is(&user.text, &channel)) {
+        if !c.wired && toks.iter().any(|t| t.is(&user.text, &channel)) {
+            let what = if k == 0 { "the scene's colour" } else { "0 (black)" };
             notes.push(format!(
-                "{channel} reads 0 (black): rastertoy gives iChannel0 the scene's colour, and nothing to iChannel1–3 yet"
+                "{channel} reads {what}, as nothing wires it: a `// rastertoy: --channel{k} …` line in {} wires it \
+                 (buffer_a … buffer_d, tex0 … tex3, keyboard, scene)",
+                pass.file
             ));
         }
     }
-    // the scene under the image pass: the default shader's
-    tail.push_str(&UserShader::default_shader().text);
     (tail, notes)
 }
 

@@ -16,10 +16,15 @@
 
 use super::diagnostics::{Diagnostic, Severity};
 use super::lex::{self, Kind};
+use super::passes;
 use super::source::UserShader;
 use scan::{Mapped, SLOT_NAMES};
 
 mod adapter;
+pub mod channels;
+pub mod import;
+mod joined;
+pub mod project;
 mod scan;
 
 /// File extensions of GLSL fragment files.
@@ -45,19 +50,109 @@ pub fn is_glsl(user: &UserShader) -> bool {
     glsl && !wgsl
 }
 
-/// What a translation gave: WGSL for the composer, and what to tell the user.
+/// What a translation gave: WGSL for the composer, what to tell the user, and the
+/// GLSL files read (the root first).
 pub struct Translated {
     pub wgsl: String,
     pub notes: Vec<String>,
+    pub files: Vec<(String, String)>,
 }
 
 /// The file translated to WGSL that the composer takes, or the errors at the user's
-/// lines.
+/// lines. A Shadertoy image file named `image` brings the buffers and Common of its
+/// folder (see [`project`]).
 pub fn translate(user: &UserShader, caps: naga::valid::Capabilities) -> Result<Translated, Vec<Diagnostic>> {
+    let (toks, _) = lex::tokens(&user.text);
+    let t = &user.text;
+    let shadertoy = toks
+        .windows(3)
+        .any(|w| w[0].is(t, "void") && w[1].is(t, "mainImage") && w[2].punct('('));
+    if !shadertoy {
+        let t = translate_one(user, None, None, caps)?;
+        return Ok(Translated {
+            wgsl: format!("{}{}{}", t.head, t.wgsl, t.tail),
+            notes: t.notes,
+            files: t.files,
+        });
+    }
+    let parts = project::parts(user)?;
+    let passes = parts
+        .buffers
+        .iter()
+        .enumerate()
+        .filter_map(|(b, u)| u.as_ref().map(|u| (b, u)))
+        .chain(std::iter::once((passes::IMAGE, user)));
+    let (mut head, mut body) = (String::new(), String::new());
+    let mut out = Translated {
+        wgsl: String::new(),
+        notes: Vec::new(),
+        files: Vec::new(),
+    };
+    for (id, u) in passes {
+        let pass = adapter::Pass {
+            id,
+            prefix: format!("glsl_{}", ["a", "b", "c", "d", "i"][id]),
+            file: u.name.clone(),
+            channels: channels::wiring(&u.name, &u.text)?,
+        };
+        let t = translate_one(u, parts.common.as_ref(), Some(&pass), caps)?;
+        // a parameter that two passes declare is one parameter
+        for line in t.head.lines() {
+            let name = |l: &str| l.split(':').next().map(str::trim).map(str::to_string);
+            if !head.lines().any(|h| name(h) == name(line)) {
+                head.push_str(line);
+                head.push('\n');
+            }
+        }
+        body.push_str(&t.wgsl);
+        body.push_str(&t.tail);
+        out.notes.extend(t.notes);
+        for f in t.files {
+            if !out.files.iter().any(|(n, _)| *n == f.0) {
+                out.files.push(f);
+            }
+        }
+    }
+    // the scene under the passes: the default shader's
+    out.wgsl = format!(
+        "{head}{body}\n{}\n{}",
+        channels::HELPERS,
+        UserShader::default_shader().text
+    );
+    Ok(out)
+}
+
+/// One file translated: the `// @param` lines, naga's WGSL, what follows it, the notes
+/// and the files read.
+struct One {
+    head: String,
+    wgsl: String,
+    tail: String,
+    notes: Vec<String>,
+    files: Vec<(String, String)>,
+}
+
+/// `user` translated, after `common`: as the mesh's fragment stage (`pass` None) or as
+/// the Shadertoy pass `pass`.
+fn translate_one(
+    user: &UserShader,
+    common: Option<&UserShader>,
+    pass: Option<&adapter::Pass>,
+    caps: naga::valid::Capabilities,
+) -> Result<One, Vec<Diagnostic>> {
+    let joined = joined::Joined::read(user, common)?;
+    let relocate = |d: Vec<Diagnostic>| d.into_iter().map(|d| joined.relocate(d)).collect::<Vec<_>>();
+    let user = &joined.user;
     let t = &user.text;
     let r = scan::scan(user);
+    if pass.is_some_and(|p| p.id != passes::IMAGE) && !r.shadertoy {
+        return Err(vec![joined.error(
+            "a buffer pass is a Shadertoy pass: it needs `void mainImage(out vec4 fragColor, in vec2 fragCoord)`"
+                .into(),
+        )]);
+    }
     if !r.errors.is_empty() {
-        return Err(r.errors);
+        return Err(relocate(r.errors));
     }
     let mapped = Mapped::build(t, &r.edits, &r.entry, r.shadertoy);
     let at = |span: naga::Span, m: String, label: String| {
@@ -65,7 +160,7 @@ pub fn translate(user: &UserShader, caps: naga::valid::Capabilities) -> Result<T
         let (s, e) = (mapped.to_user(range.start), mapped.to_user(range.end));
         let mut d = Diagnostic::at(Severity::Error, m, &user.name, t, s..e.max(s));
         d.label = label;
-        d
+        joined.relocate(d)
     };
     let mut frontend = naga::front::glsl::Frontend::default();
     let options = naga::front::glsl::Options::from(naga::ShaderStage::Fragment);
@@ -99,7 +194,9 @@ pub fn translate(user: &UserShader, caps: naga::valid::Capabilities) -> Result<T
         }
         return Err(vec![d]);
     }
-    let names = rename(&mut module);
+    let prefix = pass.map_or("glsl_", |p| p.prefix.as_str());
+    let cubemap = cube_read(&module);
+    let names = rename(&mut module, prefix);
     module.entry_points.clear();
     let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps)
         .validate(&module)
@@ -107,13 +204,22 @@ pub fn translate(user: &UserShader, caps: naga::valid::Capabilities) -> Result<T
     let mut wgsl = naga::back::wgsl::write_string(&module, &info, naga::back::wgsl::WriterFlags::empty())
         .map_err(|e| vec![internal(user, &e.to_string())])?;
     for n in SLOT_NAMES {
-        for stub in ["glsl_sample", "glsl_lod", "glsl_fetch", "glsl_size"] {
-            remove_function(&mut wgsl, &format!("{stub}_{n}"));
+        for stub in ["sample", "lod", "fetch", "size"] {
+            remove_function(&mut wgsl, &format!("{prefix}{stub}_{n}"));
         }
     }
-    adapter::adapter(user, &r, &names).map(|(head, tail, notes)| Translated {
-        wgsl: format!("{head}{wgsl}{tail}"),
+    let (head, tail, mut notes) = adapter::adapter(user, &r, &names, pass).map_err(relocate)?;
+    if cubemap {
+        notes.push(
+            "a texture read with a vec3 direction (a cubemap's) reads 0 (black): rastertoy's textures are 2D".into(),
+        );
+    }
+    Ok(One {
+        head,
+        wgsl,
+        tail,
         notes,
+        files: joined.files.clone(),
     })
 }
 
@@ -205,8 +311,7 @@ fn plain_glsl(m: &str) -> String {
         .any(|s| m.contains(s))
     {
         return "this texture read does not fit a 2D texture: texture() and texture2D() take a vec2 \
-                (a vec3 direction reads a cubemap, which rastertoy does not have), texelFetch() an ivec2 \
-                and a level"
+                (or a vec3 direction, a cubemap's, which reads 0 here), texelFetch() an ivec2 and a level"
             .into();
     }
     m.replace("glsl_user_main", "main")
@@ -220,23 +325,39 @@ pub(super) struct Names {
     pub(super) functions: Vec<(String, String)>,
 }
 
-fn rename(module: &mut naga::Module) -> Names {
+fn rename(module: &mut naga::Module, prefix: &str) -> Names {
     let mut names = Names {
         globals: Vec::new(),
         functions: Vec::new(),
     };
     for (h, g) in module.global_variables.iter_mut() {
-        let new = format!("glsl_g{}_v", h.index());
+        let new = format!("{prefix}g{}_v", h.index());
         if let Some(old) = g.name.replace(new.clone()) {
             names.globals.push((old, new));
         }
     }
+    let types = &module.types;
     for (h, f) in module.functions.iter_mut() {
         let old = f.name.clone().unwrap_or_default();
-        let new = if old.starts_with("glsl_") && SLOT_NAMES.iter().any(|n| old.ends_with(&format!("_{n}"))) {
-            old.clone()
+        let stub = ["glsl_sample_", "glsl_lod_", "glsl_fetch_", "glsl_size_"]
+            .iter()
+            .any(|s| old.strip_prefix(s).is_some_and(|n| SLOT_NAMES.contains(&n)));
+        // the vec3 overloads of a slot's reads: a cubemap's, which keep their body (0)
+        let cube = f.arguments.first().is_some_and(|a| {
+            matches!(
+                types[a.ty].inner,
+                naga::TypeInner::Vector {
+                    size: naga::VectorSize::Tri,
+                    ..
+                }
+            )
+        });
+        let new = if stub && cube {
+            format!("{prefix}cube{}_v", h.index())
+        } else if stub {
+            format!("{prefix}{}", &old["glsl_".len()..])
         } else {
-            format!("glsl_f{}_v", h.index())
+            format!("{prefix}f{}_v", h.index())
         };
         f.name = Some(new.clone());
         names.functions.push((old, new));
@@ -246,11 +367,39 @@ fn rename(module: &mut naga::Module) -> Names {
         let ty = &module.types[h];
         if ty.name.is_some() {
             let mut ty = ty.clone();
-            ty.name = Some(format!("glsl_t{}_v", h.index()));
+            ty.name = Some(format!("{prefix}t{}_v", h.index()));
             module.types.replace(h, ty);
         }
     }
     names
+}
+
+/// Whether the user's functions read a texture with a vec3 direction (a cubemap's):
+/// call one of the stubs' vec3 overloads (before the module is renamed).
+fn cube_read(module: &naga::Module) -> bool {
+    let vec3_first =
+        |f: &naga::Function| {
+            f.arguments.iter().find(|a| {
+            !matches!(module.types[a.ty].inner, naga::TypeInner::Scalar(s) if s.kind == naga::ScalarKind::Sint)
+        }).is_some_and(|a| {
+            matches!(
+                module.types[a.ty].inner,
+                naga::TypeInner::Vector { size: naga::VectorSize::Tri, .. }
+            )
+        })
+        };
+    let ours = |f: &naga::Function| f.name.as_deref().is_some_and(|n| n.starts_with("glsl_"));
+    let cubes: Vec<naga::Handle<naga::Function>> = module
+        .functions
+        .iter()
+        .filter(|(_, f)| ours(f) && vec3_first(f))
+        .map(|(h, _)| h)
+        .collect();
+    module.functions.iter().map(|(_, f)| f).filter(|f| !ours(f)).any(|f| {
+        let mut calls = Vec::new();
+        crate::shader::passes::calls_in(&f.body, &mut calls);
+        calls.iter().any(|(c, _)| cubes.contains(c))
+    })
 }
 
 /// Takes `fn NAME(…) … { … }` out of naga's WGSL (a stub whose body rastertoy gives).

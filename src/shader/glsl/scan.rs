@@ -75,13 +75,6 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
         let s = t[line.clone()].trim_start();
         if s.starts_with("#version") || s.starts_with("#extension") {
             r.edits.push((line.clone(), String::new()));
-        } else if s.starts_with("#include") {
-            let at = line.start + (t[line.clone()].len() - s.len());
-            r.errors.push(err(
-                at..line.end,
-                "#include is not read in GLSL files yet; put the code in this file".into(),
-                "an include",
-            ));
         }
     }
     let mut depth = 0i32;
@@ -239,39 +232,78 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
             _ => None,
         })
         .collect();
-    for w in toks.windows(4) {
+    // a sampler as a function's parameter (`vec4 tap(sampler2D s, vec2 uv)`): an int,
+    // the slot it stands for, whose reads go to the `_any` stubs
+    let mut params: Vec<String> = Vec::new();
+    for (k, tok) in toks.iter().enumerate() {
+        if !tok.is(t, "sampler2D") || toks.get(k + 1).is_none_or(|n| n.kind != Kind::Ident) {
+            continue;
+        }
+        let before = toks[..k]
+            .iter()
+            .rev()
+            .find(|p| !["in", "const", "highp", "mediump", "lowp"].iter().any(|q| p.is(t, q)));
+        if before.is_some_and(|p| p.punct('(') || p.punct(',')) {
+            r.edits.push((tok.range.clone(), "int".into()));
+            params.push(toks[k + 1].text(t).to_string());
+        }
+    }
+    // sampler calls: texture2D(s, uv) / texture(s, uv) → glsl_sample_x(uv), …; a bias
+    // (texture's third argument) and textureGrad's derivatives are dropped
+    for (k, w) in toks.windows(4).enumerate() {
         let (f, open, s, comma) = (&w[0], &w[1], &w[2], &w[3]);
         if f.kind != Kind::Ident || !open.punct('(') || !comma.punct(',') {
             continue;
         }
-        let Some(&(_, slot)) = slots.iter().find(|(n, _)| s.is(t, n)) else {
-            continue;
+        let slot = match slots.iter().find(|(n, _)| s.is(t, n)) {
+            Some(&(_, slot)) => SLOT_NAMES[slot.min(3)],
+            None if params.iter().any(|p| s.is(t, p)) => "any",
+            None => continue,
         };
-        let stub = match f.text(t) {
-            "texture2D" | "texture" => "glsl_sample",
-            "texture2DLod" | "textureLod" => "glsl_lod",
-            "texelFetch" => "glsl_fetch",
-            "textureSize" => "glsl_size",
+        let (stub, kept) = match f.text(t) {
+            "texture2D" | "texture" => ("glsl_sample", 1),
+            "textureGrad" | "texture2DGradEXT" => ("glsl_sample", 1),
+            "texture2DLod" | "textureLod" | "texture2DLodEXT" => ("glsl_lod", 2),
+            "texelFetch" => ("glsl_fetch", 2),
+            "textureSize" => ("glsl_size", 1),
             _ => continue,
         };
-        r.edits.push((
-            f.range.start..comma.range.end,
-            format!("{stub}_{}(", SLOT_NAMES[slot.min(3)]),
-        ));
+        let arg = if slot == "any" {
+            format!("{}, ", s.text(t))
+        } else {
+            String::new()
+        };
+        r.edits
+            .push((f.range.start..comma.range.end, format!("{stub}_{slot}({arg}")));
+        // the commas between the arguments after the sampler, and the closing parenthesis
+        let mut depth = 0;
+        let mut commas = Vec::new();
+        for n in &toks[k + 4..] {
+            match n.kind {
+                Kind::Punct('(') | Kind::Punct('[') => depth += 1,
+                Kind::Punct(')') | Kind::Punct(']') if depth > 0 => depth -= 1,
+                Kind::Punct(')') => {
+                    if let Some(c) = commas.get(kept - 1) {
+                        r.edits.push((*c..n.range.start, String::new()));
+                    }
+                    break;
+                }
+                Kind::Punct(',') if depth == 0 => commas.push(n.range.start),
+                _ => {}
+            }
+        }
     }
-    // a sampler read another way (passed to a function, say)
+    // a channel or sampler passed on (to a function that takes a sampler2D): its slot
     for tok in &toks {
-        if slots.iter().any(|(n, _)| tok.is(t, n))
-            && !r
-                .edits
-                .iter()
-                .any(|(e, _)| e.start <= tok.range.start && tok.range.end <= e.end)
+        let Some(&(_, slot)) = slots.iter().find(|(n, _)| tok.is(t, n)) else {
+            continue;
+        };
+        if !r
+            .edits
+            .iter()
+            .any(|(e, _)| e.start <= tok.range.start && tok.range.end <= e.end)
         {
-            r.errors.push(err(
-                tok.range.clone(),
-                "a sampler2D is read here other than by texture2D/texture/textureLod/texelFetch/textureSize, which rastertoy does not translate yet".into(),
-                "read here",
-            ));
+            r.edits.push((tok.range.clone(), slot.min(3).to_string()));
         }
     }
     // the entry: main, or the one void function without parameters
@@ -317,12 +349,30 @@ fn stubs(shadertoy: bool) -> String {
         s.push_str(SHADERTOY_UNIFORMS);
     }
     for n in SLOT_NAMES {
+        // the vec3 overloads read a cubemap, which rastertoy has not: they stay, and read 0
         s.push_str(&format!(
             "vec4 glsl_sample_{n}(vec2 uv) {{ return vec4(0.0); }}\n\
              vec4 glsl_lod_{n}(vec2 uv, float lod) {{ return vec4(0.0); }}\n\
              vec4 glsl_fetch_{n}(ivec2 p, int lod) {{ return vec4(0.0); }}\n\
-             ivec2 glsl_size_{n}(int lod) {{ return ivec2(0); }}\n"
+             ivec2 glsl_size_{n}(int lod) {{ return ivec2(0); }}\n\
+             vec4 glsl_sample_{n}(vec3 d) {{ return vec4(0.0); }}\n\
+             vec4 glsl_lod_{n}(vec3 d, float lod) {{ return vec4(0.0); }}\n"
         ));
+    }
+    // a sampler passed to a function: the slot's number
+    for (f, params, args, ty, zero) in [
+        ("sample", "vec2 uv", "uv", "vec4", "vec4(0.0)"),
+        ("sample", "vec3 d", "d", "vec4", "vec4(0.0)"),
+        ("lod", "vec2 uv, float lod", "uv, lod", "vec4", "vec4(0.0)"),
+        ("lod", "vec3 d, float lod", "d, lod", "vec4", "vec4(0.0)"),
+        ("fetch", "ivec2 p, int lod", "p, lod", "vec4", "vec4(0.0)"),
+        ("size", "int lod", "lod", "ivec2", "ivec2(0)"),
+    ] {
+        s.push_str(&format!("{ty} glsl_{f}_any(int s, {params}) {{\n"));
+        for (k, n) in SLOT_NAMES.iter().enumerate() {
+            s.push_str(&format!("    if (s == {k}) return glsl_{f}_{n}({args});\n"));
+        }
+        s.push_str(&format!("    return {zero};\n}}\n"));
     }
     s
 }
