@@ -52,12 +52,23 @@ PY
     ls "$d" | grep -qiE '^image\.(frag|glsl)$' || printf '%s\0' "$f"
   done >> "$work/units"
   while IFS= read -r -d '' u; do
-    chan=$(grep -rqsE 'iChannel[0-3]' "$u" && echo channels || echo none)
-    err=$(timeout 120 "$bin" render "$u" --size 160x120 --time 1.5 --frames 9-9 -o "$work/x.png" 2>&1 >/dev/null)
-    rc=$?
+    # what it reads: no channel, channels rastertoy has, or media it has not (a
+    # channel wired `black`: music, video, webcam, a cubemap)
+    if grep -rqsE -- '--channel[0-3] black' "$u"; then chan=media
+    elif grep -rqsE 'iChannel[0-3]' "$u"; then chan=channels
+    else chan=none; fi
+    # a shader with buffers runs 2 s of frames (state builds up); a blank picture is
+    # tried again later in time (a shader may be dark for a moment)
+    if [ -d "$u" ] && ls "$u" | grep -qiE '^buffer'; then frames=59-59; else frames=9-9; fi
+    what=fails
+    for time in 1.5 4.2; do
+      err=$(timeout 120 "$bin" render "$u" --size 160x120 --time $time --frames $frames -o "$work/x.png" 2>&1 >/dev/null)
+      rc=$?
+      [ $rc -ne 0 ] && break
+      [ "$(colours "$work/x.png")" -gt 1 ] && { what=draws; break; }
+      what=blank
+    done
     if [ $rc -eq 0 ]; then
-      n=$(colours "$work/x.png")
-      [ "$n" -gt 1 ] && what=draws || what=blank
       printf '%s\t%s\t%s\n' "$u" "$chan" "$what"
     elif [ $rc -eq 124 ]; then
       printf '%s\t%s\tfails\t%s\n' "$u" "$chan" "error: took longer than 120 s"
@@ -65,10 +76,10 @@ PY
       printf '%s\t%s\tfails\t%s\n' "$u" "$chan" "$(echo "$err" | grep -m1 -E '^error|panicked')"
     fi
     rm -f "$work/x.png"
-  done < "$work/units"
+done < "$work/units"
 } | tee "$work/all.tsv" > "$out"
 echo >&2
-for c in none channels; do
+for c in none channels media; do
   awk -F'\t' -v c="$c" '$2 == c { n++; s[$3]++ } END { printf "channels %s: %d shaders, %d draw, %d blank, %d fail\n", c, n, s["draws"], s["blank"], s["fails"] }' "$work/all.tsv" >&2
 done
 echo "failures by first error:" >&2

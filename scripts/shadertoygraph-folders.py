@@ -107,7 +107,8 @@ def main(checkout, out):
                         words.append(f"--channel{k} tex{slots.index(ch['src'])}{opts}{flip}")
                     else:
                         words.append(f"--channel{k} black")
-                else:
+                elif t not in (None, "Empty"):
+                    # music, video, webcam, cubemap, volume: nothing rastertoy has
                     words.append(f"--channel{k} black")
             files[name] = (words, code)
         if "image.frag" not in files:

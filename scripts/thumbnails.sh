@@ -16,3 +16,9 @@ for f in playground/*.wgsl playground/*.frag; do
   if grep -q '^fn buffer_' "$f"; then frames=63-63; fi
   "$bin" render "$f" --size "$((240 * count))x180" --frames "$frames" -o "playground/thumbs/$n.png"
 done
+# the folders of Shadertoy passes: their state after 64 frames too
+for d in playground/*/; do
+  [ -f "$d/image.frag" ] || continue
+  n=$(basename "$d")
+  "$bin" render "$d" --size 240x180 --frames 63-63 -o "playground/thumbs/$n.png"
+done

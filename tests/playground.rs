@@ -123,6 +123,19 @@ fn postfx_shadertoy() {
     );
 }
 
+/// A Shadertoy shader of two passes (a folder): Buffer A's glow after 30 frames of
+/// feedback, over the mesh.
+#[test]
+fn bloom_shadertoy_folder() {
+    if common::gpu().is_none() {
+        return;
+    }
+    golden(
+        "bloom_shadertoy_folder",
+        &render("bloom_shadertoy_folder", "playground/bloom", &["--frames", "29-29"]),
+    );
+}
+
 /// spot with its own texture, from the mesh corpus.
 #[test]
 fn texture_mapping_spot() {

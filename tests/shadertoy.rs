@@ -414,3 +414,75 @@ fn an_imported_export_runs_as_imported() {
     assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("renderpass"));
     assert!(!root.join("bad").exists(), "a failed import wrote a folder");
 }
+
+/// What shaders from the web do that naga's GLSL front end or a compute pass does not
+/// take as it is: unsized constant arrays, a channel behind a `#define`, derivatives
+/// (stand-ins and a note), `discard` (the pixel keeps its value), the same constant and
+/// naga helper (`inverse`) in two passes.
+#[test]
+fn constructs_from_the_web() {
+    if gpu().is_none() {
+        return;
+    }
+    let px = |dir: &Path, f: u32| picture(&mut open(dir), f).get_pixel(30, 20).0;
+    let dir = folder(
+        "web-arrays",
+        &[(
+            "image.frag",
+            "const int levels[] = int[](10, 20, 30);\n\
+             const float[] more = float[](0.2, 0.4);\n\
+             void mainImage(out vec4 c, in vec2 f) { c = vec4(float(levels[2]) / 255.0, more[1], 0.0, 1.0); }\n",
+        )],
+    );
+    assert_eq!(px(&dir, 0), [30, 102, 0, 255]);
+    // a channel behind a #define reads what the channel reads
+    let direct = folder(
+        "web-define-direct",
+        &[(
+            "image.frag",
+            "// rastertoy: --channel1 tex0,nearest\nvoid mainImage(out vec4 c, in vec2 f) { c = texelFetch(iChannel1, ivec2(f), 0); }\n",
+        )],
+    );
+    let aliased = folder(
+        "web-define-alias",
+        &[(
+            "image.frag",
+            "// rastertoy: --channel1 tex0,nearest\n#define CH iChannel1\nvoid mainImage(out vec4 c, in vec2 f) { c = texelFetch(CH, ivec2(f), 0); }\n",
+        )],
+    );
+    assert_eq!(picture(&mut open(&direct), 0), picture(&mut open(&aliased), 0));
+    // derivatives: dFdx 0, fwidth 0.0001, and a note
+    let text = "void mainImage(out vec4 c, in vec2 f) { c = vec4(fwidth(f.x) * 10000.0, dFdx(f.y) + 0.4, dFdy(vec2(f)).x, 1.0); }\n";
+    let dir = folder("web-derivatives", &[("image.frag", text)]);
+    assert_eq!(px(&dir, 0), [255, 102, 0, 255]);
+    let m = rastertoy::compose(&UserShader::new("d.frag", text), naga::valid::Capabilities::all()).unwrap();
+    assert!(m.warnings.iter().any(|w| w.message.contains("fwidth")));
+    // discard: the buffer keeps its value from frame 0 on, the image is black where it discards
+    let dir = folder(
+        "web-discard",
+        &[
+            (
+                "buffer_a.frag",
+                "void mainImage(out vec4 c, in vec2 f) { if (iFrame > 0) discard; c = vec4(7.0, 0.0, 0.0, 1.0); }\n",
+            ),
+            (
+                "image.frag",
+                "// rastertoy: --channel0 buffer_a\nvoid mainImage(out vec4 c, in vec2 f) {\n\
+                 if (f.x < 24.0) { discard; }\n\
+                 c = vec4(texelFetch(iChannel0, ivec2(f), 0).x / 255.0, 1.0, 1.0, 1.0);\n}\n",
+            ),
+        ],
+    );
+    let img = picture(&mut open(&dir), 3);
+    assert_eq!(
+        img.get_pixel(30, 20).0,
+        [7, 255, 255, 255],
+        "buffer A kept frame 0's value"
+    );
+    assert_eq!(img.get_pixel(5, 20).0, [0, 0, 0, 255], "the image where it discards");
+    // the same constant, and naga's helper for inverse(), in two passes
+    let pass = "const float speed = 0.25;\n\
+                void mainImage(out vec4 c, in vec2 f) { mat2 m = inverse(mat2(2.0, 0.0, 0.0, 4.0)); c = vec4(m[0][0] * speed, m[1][1], 0.0, 1.0); }\n";
+    let dir = folder("web-twice", &[("buffer_a.frag", pass), ("image.frag", pass)]);
+    assert_eq!(px(&dir, 0), [32, 64, 0, 255]);
+}

@@ -274,9 +274,26 @@ fn shadertoy(user: &UserShader, names: &Names, body: &str, entry: &str, pass: &P
     } else {
         "color"
     };
+    image.push_str("    var color = vec4<f32>(0.0, 0.0, 0.0, 1.0);\n");
+    let discarded = wgsl_name("glsl_discarded");
+    if let Some(d) = &discarded {
+        image.push_str(&format!("    {d} = false;\n"));
+    }
     image.push_str(&format!(
-        "    var color = vec4<f32>(0.0, 0.0, 0.0, 1.0);\n    {entry}(&color, vec2<f32>(p.pixel.x, {h} - p.pixel.y));\n    return {result};\n}}\n"
+        "    {entry}(&color, vec2<f32>(p.pixel.x, {h} - p.pixel.y));\n"
     ));
+    // a discarded pixel keeps its buffer's value (the image's is black)
+    if let Some(d) = &discarded {
+        let kept = match pass.id {
+            crate::shader::passes::IMAGE => "vec4<f32>(0.0, 0.0, 0.0, 1.0)".to_string(),
+            b => format!(
+                "load_channel({}, vec2<i32>(p.pixel), ADDRESS_CLAMP)",
+                ["BUFFER_A", "BUFFER_B", "BUFFER_C", "BUFFER_D"][b]
+            ),
+        };
+        image.push_str(&format!("    if {d} {{\n        return {kept};\n    }}\n"));
+    }
+    image.push_str(&format!("    return {result};\n}}\n"));
     let mut tail = format!("\n{image}");
     let mut notes = Vec::new();
     let (toks, _) = crate::shader::lex::tokens(&user.text);

@@ -208,7 +208,16 @@ fn translate_one(
             remove_function(&mut wgsl, &format!("{prefix}{stub}_{n}"));
         }
     }
+    // naga's own helpers (`_naga_inverse_3x3_f32`), once a pass
+    let wgsl = wgsl.replace("_naga_", &format!("{prefix}naga_"));
     let (head, tail, mut notes) = adapter::adapter(user, &r, &names, pass).map_err(relocate)?;
+    if r.derivatives {
+        notes.push(
+            "dFdx, dFdy and fwidth need a fragment shader's neighbouring pixels, which a compute pass has not: \
+             dFdx and dFdy give 0 and fwidth 0.0001, so what they would smooth has hard edges"
+                .into(),
+        );
+    }
     if cubemap {
         notes.push(
             "a texture read with a vec3 direction (a cubemap's) reads 0 (black): rastertoy's textures are 2D".into(),
@@ -361,6 +370,16 @@ fn rename(module: &mut naga::Module, prefix: &str) -> Names {
         };
         f.name = Some(new.clone());
         names.functions.push((old, new));
+    }
+    for (h, c) in module.constants.iter_mut() {
+        if c.name.is_some() {
+            c.name = Some(format!("{prefix}c{}_v", h.index()));
+        }
+    }
+    for (h, o) in module.overrides.iter_mut() {
+        if o.name.is_some() {
+            o.name = Some(format!("{prefix}o{}_v", h.index()));
+        }
     }
     let types: Vec<_> = module.types.iter().map(|(h, _)| h).collect();
     for h in types {

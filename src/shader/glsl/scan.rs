@@ -32,6 +32,8 @@ pub(super) struct Rewrite {
     pub(super) errors: Vec<Diagnostic>,
     /// a Shadertoy shader: `mainImage` runs as the image pass
     pub(super) shadertoy: bool,
+    /// it takes derivatives (dFdx, dFdy, fwidth), which read stand-ins
+    pub(super) derivatives: bool,
 }
 
 /// Shadertoy's uniforms, which its shaders read without declaring them (private globals
@@ -64,6 +66,7 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
         entry: String::new(),
         errors: Vec::new(),
         shadertoy: false,
+        derivatives: false,
     };
     let err = |range: Range<usize>, m: String, label: &str| {
         let mut d = Diagnostic::at(Severity::Error, m, &user.name, t, range);
@@ -224,7 +227,7 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
         return r;
     }
     // sampler calls: texture2D(s, uv) / texture(s, uv) → glsl_sample_x(uv), …
-    let slots: Vec<(String, usize)> = r
+    let mut slots: Vec<(String, usize)> = r
         .globals
         .iter()
         .filter_map(|g| match g.kind {
@@ -232,6 +235,24 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
             _ => None,
         })
         .collect();
+    // `#define CH iChannel0`: CH is the channel too (the name defined is left as it is)
+    let mut defined = Vec::new();
+    for (k, w) in toks.windows(4).enumerate() {
+        let ends_line = toks
+            .get(k + 4)
+            .is_none_or(|n| t[w[3].range.end..n.range.start].contains('\n'));
+        if w[0].punct('#') && w[1].is(t, "define") && w[2].kind == Kind::Ident && ends_line {
+            if let Some(&(_, slot)) = slots.iter().find(|(n, _)| w[3].is(t, n)) {
+                slots.push((w[2].text(t).to_string(), slot));
+                defined.push(w[2].range.start);
+            }
+        }
+    }
+    unsized_arrays(&toks, &mut r.edits);
+    derivatives(&toks, t, &mut r);
+    if r.shadertoy {
+        discards(&toks, t, &mut r.edits);
+    }
     // a sampler as a function's parameter (`vec4 tap(sampler2D s, vec2 uv)`): an int,
     // the slot it stands for, whose reads go to the `_any` stubs
     let mut params: Vec<String> = Vec::new();
@@ -298,6 +319,9 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
         let Some(&(_, slot)) = slots.iter().find(|(n, _)| tok.is(t, n)) else {
             continue;
         };
+        if defined.contains(&tok.range.start) {
+            continue;
+        }
         if !r
             .edits
             .iter()
@@ -338,13 +362,104 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
     r
 }
 
+/// `const int[] a = int[](1, 2, 3);` (or `int a[] = …`): naga's front end takes arrays
+/// of a given size only, so the size the constructor gives is written into every `[]`
+/// of the statement.
+fn unsized_arrays(toks: &[Token], edits: &mut Vec<(Range<usize>, String)>) {
+    for k in 0..toks.len().saturating_sub(2) {
+        let is_ctor = k > 0
+            && toks[k - 1].kind == Kind::Ident
+            && toks[k].punct('[')
+            && toks[k + 1].punct(']')
+            && toks[k + 2].punct('(');
+        if !is_ctor {
+            continue;
+        }
+        // the constructor's arguments, counted at its own depth
+        let (mut depth, mut n, mut any) = (0, 1, false);
+        for tok in &toks[k + 3..] {
+            match tok.kind {
+                Kind::Punct('(') | Kind::Punct('[') | Kind::Punct('{') => depth += 1,
+                Kind::Punct(')') | Kind::Punct(']') | Kind::Punct('}') if depth == 0 => break,
+                Kind::Punct(')') | Kind::Punct(']') | Kind::Punct('}') => depth -= 1,
+                Kind::Punct(',') if depth == 0 => n += 1,
+                _ => {}
+            }
+            any = true;
+        }
+        if !any {
+            continue;
+        }
+        let start = toks[..k]
+            .iter()
+            .rposition(|p| p.punct(';') || p.punct('{') || p.punct('}'))
+            .map_or(0, |i| i + 1);
+        for i in start..=k {
+            if toks[i].punct('[') && toks.get(i + 1).is_some_and(|c| c.punct(']')) {
+                edits.push((toks[i].range.start..toks[i + 1].range.end, format!("[{n}]")));
+            }
+        }
+    }
+}
+
+/// dFdx, dFdy and fwidth need the neighbouring pixels of a fragment shader's quad, which
+/// a compute pass does not have: they go to stand-ins (dFdx and dFdy 0, fwidth a tiny
+/// width), and a note says so.
+fn derivatives(toks: &[Token], t: &str, r: &mut Rewrite) {
+    for (k, tok) in toks.iter().enumerate() {
+        let stand_in = match tok.text(t) {
+            "dFdx" | "dFdxFine" | "dFdxCoarse" => "glsl_dfdx",
+            "dFdy" | "dFdyFine" | "dFdyCoarse" => "glsl_dfdy",
+            "fwidth" | "fwidthFine" | "fwidthCoarse" => "glsl_fwidth",
+            _ => continue,
+        };
+        if toks.get(k + 1).is_some_and(|n| n.punct('(')) {
+            r.edits.push((tok.range.clone(), stand_in.into()));
+            r.derivatives = true;
+        }
+    }
+}
+
+/// `discard` in `mainImage` leaves the pixel as it was: a flag, and a return.
+fn discards(toks: &[Token], t: &str, edits: &mut Vec<(Range<usize>, String)>) {
+    let Some(at) = toks
+        .windows(3)
+        .position(|w| w[0].is(t, "void") && w[1].is(t, "mainImage") && w[2].punct('('))
+    else {
+        return;
+    };
+    let Some(open) = (at..toks.len()).find(|&i| toks[i].punct('{')) else {
+        return;
+    };
+    let mut depth = 0;
+    for tok in &toks[open..] {
+        if tok.punct('{') {
+            depth += 1;
+        } else if tok.punct('}') {
+            depth -= 1;
+            if depth == 0 {
+                break;
+            }
+        } else if tok.is(t, "discard") {
+            edits.push((tok.range.clone(), "{ glsl_discarded = true; return; }".into()));
+        }
+    }
+}
+
 /// The texture slots, as the stubs name them (naga's namer adds `_` to a name that ends
 /// in a digit).
 pub(super) const SLOT_NAMES: [&str; 4] = ["a", "b", "c", "d"];
 
 /// What stands before the user's text in naga's GLSL: the output and the stubs.
 fn stubs(shadertoy: bool) -> String {
-    let mut s = String::from("#version 450\nvec4 glsl_FragColor;\n");
+    let mut s = String::from("#version 450\nvec4 glsl_FragColor;\nbool glsl_discarded;\n");
+    for ty in ["float", "vec2", "vec3", "vec4"] {
+        s.push_str(&format!(
+            "{ty} glsl_dfdx({ty} x) {{ return {ty}(0.0); }}\n\
+             {ty} glsl_dfdy({ty} x) {{ return {ty}(0.0); }}\n\
+             {ty} glsl_fwidth({ty} x) {{ return {ty}(0.0001); }}\n"
+        ));
+    }
     if shadertoy {
         s.push_str(SHADERTOY_UNIFORMS);
     }
