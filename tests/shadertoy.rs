@@ -480,6 +480,28 @@ fn constructs_from_the_web() {
         "buffer A kept frame 0's value"
     );
     assert_eq!(img.get_pixel(5, 20).0, [0, 0, 0, 255], "the image where it discards");
+    // a function that can end without a return (WebGL runs it), and braces in #if branches
+    let dir = folder(
+        "web-fall-off",
+        &[(
+            "image.frag",
+            "#define FAST 1\n\
+             vec3 first(vec3 p) { for (int i = 0; i < 4; i++) { if (p.x > 0.0) return p * 0.002; p += 1.0; } }\n\
+             float pick(float x) {\n\
+             #if FAST\n\
+                 if (x > 0.0) {\n\
+             #else\n\
+                 if (x < 0.0) {\n\
+             #endif\n\
+                     return x;\n\
+                 }\n\
+                 return 0.0;\n\
+             }\n\
+             void mainImage(out vec4 c, in vec2 f) { c = vec4(first(vec3(f, 0.0)).xy, pick(0.4), 1.0); }\n",
+        )],
+    );
+    let p = px(&dir, 0);
+    assert_eq!(p[2..], [102, 255], "{p:?}");
     // the same constant, and naga's helper for inverse(), in two passes
     let pass = "const float speed = 0.25;\n\
                 void mainImage(out vec4 c, in vec2 f) { mat2 m = inverse(mat2(2.0, 0.0, 0.0, 4.0)); c = vec4(m[0][0] * speed, m[1][1], 0.0, 1.0); }\n";

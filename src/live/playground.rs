@@ -162,6 +162,8 @@ pub struct Playground {
     step: Option<f32>,
     /// what the overlay shows changed ([`Playground::take_news`])
     news: bool,
+    /// the shader's notes (a GLSL file's uniform that became a parameter, …) as last said
+    notes: String,
 }
 
 impl Playground {
@@ -317,6 +319,11 @@ impl Playground {
             redraw: true,
             step: None,
             news: true,
+            notes: String::new(),
+        })
+        .map(|mut p| {
+            p.tell_notes();
+            p
         })
     }
 

@@ -23,6 +23,27 @@ impl Playground {
         changed
     }
 
+    /// Says the shader's notes (what a GLSL file's translation chose: a uniform made a
+    /// parameter, a channel nothing wires) in the terminal and, the first, in the
+    /// overlay, when they are not the ones said last.
+    pub(super) fn tell_notes(&mut self) {
+        let notes = &self.session.module.warnings;
+        let said = crate::shader::diagnostics::render_all(notes);
+        if said == self.notes {
+            return;
+        }
+        self.notes = said.clone();
+        if let Some(first) = notes.first().map(|n| n.message.clone()) {
+            eprint!("{said}");
+            let more = match notes.len() {
+                1 => String::new(),
+                n => format!(" (and {} more in the terminal)", n - 1),
+            };
+            self.message = Some((format!("note: {first}{more}"), std::time::Instant::now()));
+            self.news = true;
+        }
+    }
+
     /// Whether what the overlay shows changed since the last call (a reload's result, an
     /// error, a message): a still window presents it.
     pub fn take_news(&mut self) -> bool {
@@ -64,6 +85,7 @@ impl Playground {
                 if !self.errors.is_empty() {
                     eprintln!("shader fixed: {}", s.module.composition.root_user_file());
                 }
+                self.tell_notes();
                 self.errors.clear();
                 self.latency = Some((written, seen));
             }

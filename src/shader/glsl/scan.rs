@@ -208,8 +208,14 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
     }
     // a file cut off inside a block (an editor's save while the user types): said at
     // its end, before naga reads the main that follows it
+    // (the braces of `#if` branches after the first are not counted: one of them is read)
+    let inactive = inactive_lines(t);
+    let active: Vec<&Token> = toks
+        .iter()
+        .filter(|k| !inactive.iter().any(|r| r.contains(&k.range.start)))
+        .collect();
     let mut open = Vec::new();
-    for tok in &toks {
+    for tok in &active {
         if tok.punct('{') {
             open.push(tok.range.clone());
         } else if tok.punct('}') {
@@ -249,6 +255,7 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
         }
     }
     unsized_arrays(&toks, &mut r.edits);
+    fall_off_returns(&active, t, &mut r.edits);
     derivatives(&toks, t, &mut r);
     if r.shadertoy {
         discards(&toks, t, &mut r.edits);
@@ -360,6 +367,105 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
     r.edits.sort_by_key(|(range, _)| (range.start, range.end));
     r.edits.dedup_by(|a, b| a.0.start < b.0.end);
     r
+}
+
+/// The byte ranges of the lines in an `#else` or `#elif` branch (at any depth): the
+/// scan reads the first branch of each `#if` for the braces.
+fn inactive_lines(t: &str) -> Vec<Range<usize>> {
+    let mut out = Vec::new();
+    let mut stack: Vec<bool> = Vec::new();
+    let mut at = 0;
+    for line in t.split_inclusive('\n') {
+        let range = at..at + line.len();
+        at += line.len();
+        let d = line.trim_start();
+        let word = d.strip_prefix('#').map(|r| {
+            r.trim_start()
+                .split(|c: char| !c.is_ascii_alphabetic())
+                .next()
+                .unwrap_or("")
+        });
+        match word {
+            Some("if" | "ifdef" | "ifndef") => stack.push(false),
+            Some("else" | "elif") => {
+                if let Some(top) = stack.last_mut() {
+                    *top = true;
+                }
+            }
+            Some("endif") => {
+                stack.pop();
+            }
+            _ => {}
+        }
+        if stack.iter().any(|&b| b) {
+            out.push(range);
+        }
+    }
+    out
+}
+
+/// A function that can end without a `return` (GLSL leaves the value undefined, and
+/// WebGL runs it) gets `return TYPE(0);` at its end, which naga's front end wants.
+fn fall_off_returns(toks: &[&Token], t: &str, edits: &mut Vec<(Range<usize>, String)>) {
+    const TYPES: [&str; 22] = [
+        "float", "int", "uint", "bool", "vec2", "vec3", "vec4", "ivec2", "ivec3", "ivec4", "uvec2", "uvec3", "uvec4",
+        "bvec2", "bvec3", "bvec4", "mat2", "mat3", "mat4", "mat2x2", "mat3x3", "mat4x4",
+    ];
+    let mut depth = 0;
+    let mut k = 0;
+    while k < toks.len() {
+        let tok = toks[k];
+        if tok.punct('{') {
+            depth += 1;
+        } else if tok.punct('}') {
+            depth -= 1;
+        }
+        let header = depth == 0
+            && TYPES.iter().any(|ty| tok.is(t, ty))
+            && toks.get(k + 1).is_some_and(|n| n.kind == Kind::Ident)
+            && toks.get(k + 2).is_some_and(|n| n.punct('('));
+        if !header {
+            k += 1;
+            continue;
+        }
+        // the parameters' `)`, then the body's `{` (a prototype ends with `;`)
+        let mut i = k + 3;
+        let mut parens = 1;
+        while i < toks.len() && parens > 0 {
+            if toks[i].punct('(') {
+                parens += 1;
+            } else if toks[i].punct(')') {
+                parens -= 1;
+            }
+            i += 1;
+        }
+        if !toks.get(i).is_some_and(|n| n.punct('{')) {
+            k = i;
+            continue;
+        }
+        let mut braces = 0;
+        let mut j = i;
+        while j < toks.len() {
+            if toks[j].punct('{') {
+                braces += 1;
+            } else if toks[j].punct('}') {
+                braces -= 1;
+                if braces == 0 {
+                    break;
+                }
+            }
+            j += 1;
+        }
+        let Some(close) = toks.get(j) else { break };
+        let ty = tok.text(t);
+        let zero = if ty == "bool" {
+            "false".to_string()
+        } else {
+            format!("{ty}(0)")
+        };
+        edits.push((close.range.start..close.range.start, format!(" return {zero}; ")));
+        k = j + 1;
+    }
 }
 
 /// `const int[] a = int[](1, 2, 3);` (or `int a[] = …`): naga's front end takes arrays
