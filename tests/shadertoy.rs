@@ -435,6 +435,15 @@ fn constructs_from_the_web() {
         )],
     );
     assert_eq!(px(&dir, 0), [30, 102, 0, 255]);
+    // GLSL's dot and normalize of floats
+    let dir = folder(
+        "web-scalars",
+        &[(
+            "image.frag",
+            "void mainImage(out vec4 c, in vec2 f) { c = vec4(dot(0.5, 0.8), normalize(-3.0) + 1.0, dot(vec2(0.5), vec2(0.4)), 1.0); }\n",
+        )],
+    );
+    assert_eq!(px(&dir, 0), [102, 0, 102, 255]);
     // a channel behind a #define reads what the channel reads
     let direct = folder(
         "web-define-direct",

@@ -510,18 +510,21 @@ fn unsized_arrays(toks: &[Token], edits: &mut Vec<(Range<usize>, String)>) {
 
 /// dFdx, dFdy and fwidth need the neighbouring pixels of a fragment shader's quad, which
 /// a compute pass does not have: they go to stand-ins (dFdx and dFdy 0, fwidth a tiny
-/// width), and a note says so.
+/// width), and a note says so. dot and normalize go to overloads that take a float too.
 fn derivatives(toks: &[Token], t: &str, r: &mut Rewrite) {
     for (k, tok) in toks.iter().enumerate() {
-        let stand_in = match tok.text(t) {
-            "dFdx" | "dFdxFine" | "dFdxCoarse" => "glsl_dfdx",
-            "dFdy" | "dFdyFine" | "dFdyCoarse" => "glsl_dfdy",
-            "fwidth" | "fwidthFine" | "fwidthCoarse" => "glsl_fwidth",
+        let (stand_in, derivative) = match tok.text(t) {
+            "dFdx" | "dFdxFine" | "dFdxCoarse" => ("glsl_dfdx", true),
+            "dFdy" | "dFdyFine" | "dFdyCoarse" => ("glsl_dfdy", true),
+            "fwidth" | "fwidthFine" | "fwidthCoarse" => ("glsl_fwidth", true),
+            // GLSL's dot and normalize take a float too; naga's take vectors only
+            "dot" => ("glsl_dot", false),
+            "normalize" => ("glsl_normalize", false),
             _ => continue,
         };
         if toks.get(k + 1).is_some_and(|n| n.punct('(')) {
             r.edits.push((tok.range.clone(), stand_in.into()));
-            r.derivatives = true;
+            r.derivatives |= derivative;
         }
     }
 }
@@ -564,6 +567,15 @@ fn stubs(shadertoy: bool) -> String {
             "{ty} glsl_dfdx({ty} x) {{ return {ty}(0.0); }}\n\
              {ty} glsl_dfdy({ty} x) {{ return {ty}(0.0); }}\n\
              {ty} glsl_fwidth({ty} x) {{ return {ty}(0.0001); }}\n"
+        ));
+    }
+    s.push_str(
+        "float glsl_dot(float a, float b) { return a * b; }\nfloat glsl_normalize(float x) { return sign(x); }\n",
+    );
+    for ty in ["vec2", "vec3", "vec4"] {
+        s.push_str(&format!(
+            "float glsl_dot({ty} a, {ty} b) {{ return dot(a, b); }}\n\
+             {ty} glsl_normalize({ty} x) {{ return normalize(x); }}\n"
         ));
     }
     if shadertoy {
