@@ -517,3 +517,27 @@ fn constructs_from_the_web() {
     let dir = folder("web-twice", &[("buffer_a.frag", pass), ("image.frag", pass)]);
     assert_eq!(px(&dir, 0), [32, 64, 0, 255]);
 }
+
+/// `rastertoy test` takes a folder of passes as one case, named by its image file; its
+/// buffers and Common are not cases of their own.
+#[test]
+fn a_folder_of_passes_is_one_test_case() {
+    if gpu().is_none() {
+        return;
+    }
+    let root = fresh_dir("shadertoy", "suite");
+    let toy = root.join("toy");
+    std::fs::create_dir_all(&toy).unwrap();
+    std::fs::write(toy.join("buffer_a.frag"), COUNTER).unwrap();
+    std::fs::write(toy.join("common.frag"), "float unused() { return 0.0; }\n").unwrap();
+    std::fs::write(
+        toy.join("image.frag"),
+        "// rastertoy: --channel0 buffer_a\nvoid mainImage(out vec4 c, in vec2 f) { c = vec4(texture(iChannel0, f / iResolution.xy).x / 255.0); }\n",
+    )
+    .unwrap();
+    let out = rastertoy_in(&root, &["test", ".", "--bless"], &[]);
+    let said = String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{said}");
+    assert!(said.contains("toy/image"), "{said}");
+    assert!(!said.contains("toy/buffer_a") && !said.contains("toy/common"), "{said}");
+}

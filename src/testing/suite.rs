@@ -466,6 +466,10 @@ pub fn discover_files(dir: &Path, out: &Path) -> Result<Vec<(String, PathBuf)>, 
         if included.contains(&canonical(f)) || !(glsl || text.as_deref().is_none_or(defines_fragment)) {
             continue;
         }
+        // a Shadertoy folder's buffers and Common are its image file's case
+        if crate::shader::glsl::project::is_part_file(f) {
+            continue;
+        }
         let rel = f.strip_prefix(dir).unwrap_or(f).to_path_buf();
         let name = rel
             .with_extension("")

@@ -21,6 +21,16 @@ fn stem_key(path: &Path) -> Option<String> {
 /// The stems of the parts of a folder, by their key: the four buffers, then Common.
 const PARTS: [&str; 5] = ["buffera", "bufferb", "bufferc", "bufferd", "common"];
 
+/// Whether `path` is a buffer or Common of a folder of passes (its folder holds an image
+/// file): part of that shader, not a shader of its own.
+pub fn is_part_file(path: &Path) -> bool {
+    stem_key(path).is_some_and(|s| PARTS.contains(&s.as_str()))
+        && path
+            .parent()
+            .and_then(|d| image_file(if d.as_os_str().is_empty() { Path::new(".") } else { d }))
+            .is_some()
+}
+
 /// Whether `path` is the image pass of a folder of passes (a file named `image`).
 pub fn is_image_file(path: &Path) -> bool {
     stem_key(path).as_deref() == Some("image")
