@@ -444,6 +444,19 @@ fn constructs_from_the_web() {
         )],
     );
     assert_eq!(px(&dir, 0), [102, 0, 102, 255]);
+    let m = rastertoy::compose(
+        &UserShader::new(
+            "dot.frag",
+            "void mainImage(out vec4 c, in vec2 f) { c = vec4(dot(vec3(f, 1.0), vec3(0.1))); }\n",
+        ),
+        naga::valid::Capabilities::all(),
+    )
+    .unwrap();
+    assert!(
+        m.warnings.is_empty(),
+        "a dot of vec3s is no cubemap's read: {:?}",
+        m.warnings
+    );
     // a channel behind a #define reads what the channel reads
     let direct = folder(
         "web-define-direct",

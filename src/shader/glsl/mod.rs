@@ -408,10 +408,15 @@ fn cube_read(module: &naga::Module) -> bool {
         })
         };
     let ours = |f: &naga::Function| f.name.as_deref().is_some_and(|n| n.starts_with("glsl_"));
+    let read = |f: &naga::Function| {
+        f.name
+            .as_deref()
+            .is_some_and(|n| n.starts_with("glsl_sample_") || n.starts_with("glsl_lod_"))
+    };
     let cubes: Vec<naga::Handle<naga::Function>> = module
         .functions
         .iter()
-        .filter(|(_, f)| ours(f) && vec3_first(f))
+        .filter(|(_, f)| read(f) && vec3_first(f))
         .map(|(h, _)| h)
         .collect();
     module.functions.iter().map(|(_, f)| f).filter(|f| !ours(f)).any(|f| {

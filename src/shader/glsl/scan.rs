@@ -262,9 +262,11 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
     }
     // a sampler as a function's parameter (`vec4 tap(sampler2D s, vec2 uv)`): an int,
     // the slot it stands for, whose reads go to the `_any` stubs
+    // (a sampler3D's or samplerCube's too: their reads, with a vec3, read 0)
     let mut params: Vec<String> = Vec::new();
     for (k, tok) in toks.iter().enumerate() {
-        if !tok.is(t, "sampler2D") || toks.get(k + 1).is_none_or(|n| n.kind != Kind::Ident) {
+        let sampler = ["sampler2D", "sampler3D", "samplerCube"].iter().any(|s| tok.is(t, s));
+        if !sampler || toks.get(k + 1).is_none_or(|n| n.kind != Kind::Ident) {
             continue;
         }
         let before = toks[..k]
@@ -273,9 +275,34 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
             .find(|p| !["in", "const", "highp", "mediump", "lowp"].iter().any(|q| p.is(t, q)));
         if before.is_some_and(|p| p.punct('(') || p.punct(',')) {
             r.edits.push((tok.range.clone(), "int".into()));
-            params.push(toks[k + 1].text(t).to_string());
+            let name = toks[k + 1].text(t);
+            params.push(name.to_string());
+            // a parameter named `sampler`, a type's name to naga's front end
+            if name == "sampler" {
+                for n in toks.iter().filter(|n| n.is(t, "sampler")) {
+                    r.edits.push((n.range.clone(), "glsl_sampler_arg".into()));
+                }
+                params.push("glsl_sampler_arg".into());
+            }
         }
     }
+    // a function-like macro's parameters (`#define texel(a, p) texelFetch(a, p, 0)`): a
+    // texture read of one is of whatever channel the macro is given
+    for (k, w) in toks.windows(4).enumerate() {
+        if !(w[0].punct('#') && w[1].is(t, "define") && w[2].kind == Kind::Ident && w[3].punct('(')) {
+            continue;
+        }
+        // the parameter list right after the name, as the preprocessor reads it
+        if w[2].range.end != w[3].range.start {
+            continue;
+        }
+        for n in toks[k + 4..].iter().take_while(|n| !n.punct(')')) {
+            if n.kind == Kind::Ident {
+                params.push(n.text(t).to_string());
+            }
+        }
+    }
+    local_array_sizes(&toks, t, &mut r.edits);
     // sampler calls: texture2D(s, uv) / texture(s, uv) → glsl_sample_x(uv), …; a bias
     // (texture's third argument) and textureGrad's derivatives are dropped
     for (k, w) in toks.windows(4).enumerate() {
@@ -296,10 +323,10 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
             "textureSize" => ("glsl_size", 1),
             _ => continue,
         };
-        let arg = if slot == "any" {
-            format!("{}, ", s.text(t))
-        } else {
-            String::new()
+        let arg = match s.text(t) {
+            _ if slot != "any" => String::new(),
+            "sampler" => "glsl_sampler_arg, ".into(),
+            name => format!("{name}, "),
         };
         r.edits
             .push((f.range.start..comma.range.end, format!("{stub}_{slot}({arg}")));
@@ -465,6 +492,26 @@ fn fall_off_returns(toks: &[&Token], t: &str, edits: &mut Vec<(Range<usize>, Str
         };
         edits.push((close.range.start..close.range.start, format!(" return {zero}; ")));
         k = j + 1;
+    }
+}
+
+/// `const int N = 4;` inside a function, then `vec2 taps[N];`: naga's front end takes a
+/// global constant's or a literal's size only, so the literal stands in the brackets.
+fn local_array_sizes(toks: &[Token], t: &str, edits: &mut Vec<(Range<usize>, String)>) {
+    let mut consts: Vec<(String, String)> = Vec::new();
+    for w in toks.windows(6) {
+        if w[0].is(t, "const") && w[1].is(t, "int") && w[2].kind == Kind::Ident && w[3].punct('=') {
+            if w[4].kind == Kind::Number && w[5].punct(';') {
+                consts.push((w[2].text(t).to_string(), w[4].text(t).to_string()));
+            }
+            continue;
+        }
+        // NAME[ N ] where N is a local constant declared before (a declaration: `[N]`)
+        if w[0].kind == Kind::Ident && w[1].kind == Kind::Ident && w[2].punct('[') && w[4].punct(']') {
+            if let Some((_, v)) = consts.iter().rev().find(|(n, _)| w[3].is(t, n)) {
+                edits.push((w[3].range.clone(), v.clone()));
+            }
+        }
     }
 }
 
