@@ -473,6 +473,26 @@ fn constructs_from_the_web() {
         )],
     );
     assert_eq!(picture(&mut open(&direct), 0), picture(&mut open(&aliased), 0));
+    // a parameter named `sampler`, a read in a function-like macro, a local constant as
+    // an array's size: the same picture again
+    let others = folder(
+        "web-define-others",
+        &[(
+            "image.frag",
+            "// rastertoy: --channel1 tex0,nearest
+             #define texel(a, p) texelFetch(a, p, 0)
+             vec4 load(sampler2D sampler, ivec2 p) { return texelFetch(sampler, p, 0); }
+             void mainImage(out vec4 c, in vec2 f) {
+                 const int N = 2;
+                 vec4 taps[N];
+                 taps[0] = load(iChannel1, ivec2(f));
+                 taps[1] = texel(iChannel1, ivec2(f));
+                 c = 0.5 * (taps[0] + taps[1]);
+             }
+",
+        )],
+    );
+    assert_eq!(picture(&mut open(&direct), 0), picture(&mut open(&others), 0));
     // derivatives: dFdx 0, fwidth 0.0001, and a note
     let text = "void mainImage(out vec4 c, in vec2 f) { c = vec4(fwidth(f.x) * 10000.0, dFdx(f.y) + 0.4, dFdy(vec2(f)).x, 1.0); }\n";
     let dir = folder("web-derivatives", &[("image.frag", text)]);
