@@ -435,6 +435,18 @@ fn constructs_from_the_web() {
         )],
     );
     assert_eq!(px(&dir, 0), [30, 102, 0, 255]);
+    // block comments that do not nest (`/* a //* b */`), a desktop keyword as a name,
+    // precision in a parameter
+    let dir = folder(
+        "web-words",
+        &[(
+            "image.frag",
+            "/* float unused() { //* }\n*/\n\
+             float half(lowp float x) { float sample = x * 0.5; return sample; }\n\
+             void mainImage(out vec4 c, in vec2 f) { c = vec4(half(0.8), 0.0, 0.0, 1.0); }\n",
+        )],
+    );
+    assert_eq!(px(&dir, 0), [102, 0, 0, 255]);
     // GLSL's dot and normalize of floats
     let dir = folder(
         "web-scalars",
@@ -549,6 +561,26 @@ fn constructs_from_the_web() {
                 void mainImage(out vec4 c, in vec2 f) { mat2 m = inverse(mat2(2.0, 0.0, 0.0, 4.0)); c = vec4(m[0][0] * speed, m[1][1], 0.0, 1.0); }\n";
     let dir = folder("web-twice", &[("buffer_a.frag", pass), ("image.frag", pass)]);
     assert_eq!(px(&dir, 0), [32, 64, 0, 255]);
+}
+
+/// A folder whose Common defines mainImage in a macro the image file names is a
+/// Shadertoy shader all the same.
+#[test]
+fn the_entry_may_come_from_common() {
+    if gpu().is_none() {
+        return;
+    }
+    let dir = folder(
+        "entry-in-common",
+        &[
+            (
+                "common.frag",
+                "#define IMAGE void mainImage(out vec4 c, in vec2 f) { c = vec4(0.2, 0.4, 0.8, 1.0); }\n",
+            ),
+            ("image.frag", "IMAGE\n"),
+        ],
+    );
+    assert_eq!(picture(&mut open(&dir), 0).get_pixel(3, 3).0, [51, 102, 204, 255]);
 }
 
 /// `rastertoy test` takes a folder of passes as one case, named by its image file; its

@@ -37,6 +37,15 @@ impl Token {
 
 /// The tokens of `src`, and where an unterminated block comment starts (if one does).
 pub fn tokens(src: &str) -> (Vec<Token>, Option<usize>) {
+    lex(src, true)
+}
+
+/// [`tokens`] of GLSL text, whose block comments do not nest (`/* a /* b */` ends there).
+pub fn glsl_tokens(src: &str) -> (Vec<Token>, Option<usize>) {
+    lex(src, false)
+}
+
+fn lex(src: &str, nesting: bool) -> (Vec<Token>, Option<usize>) {
     let b = src.as_bytes();
     let mut out = Vec::new();
     let mut i = 0;
@@ -55,7 +64,7 @@ pub fn tokens(src: &str) -> (Vec<Token>, Option<usize>) {
                 if i >= b.len() {
                     return (out, Some(start));
                 }
-                if b[i] == b'/' && b.get(i + 1) == Some(&b'*') {
+                if b[i] == b'/' && b.get(i + 1) == Some(&b'*') && (nesting || depth == 0) {
                     depth += 1;
                     i += 2;
                 } else if b[i] == b'*' && b.get(i + 1) == Some(&b'/') {

@@ -296,7 +296,7 @@ fn shadertoy(user: &UserShader, names: &Names, body: &str, entry: &str, pass: &P
     image.push_str(&format!("    return {result};\n}}\n"));
     let mut tail = format!("\n{image}");
     let mut notes = Vec::new();
-    let (toks, _) = crate::shader::lex::tokens(&user.text);
+    let (toks, _) = crate::shader::lex::glsl_tokens(&user.text);
     for (k, n) in SLOT_NAMES.iter().enumerate() {
         let c = &pass.channels[k];
         tail.push_str(&channels::stubs(c, &pass.prefix, n));

@@ -40,7 +40,7 @@ pub fn is_glsl(user: &UserShader) -> bool {
     if EXTENSIONS.contains(&ext.as_str()) {
         return true;
     }
-    let (toks, _) = lex::tokens(&user.text);
+    let (toks, _) = lex::glsl_tokens(&user.text);
     let t = &user.text;
     let wgsl = toks.iter().any(|k| k.is(t, "fn"));
     let glsl = toks
@@ -62,12 +62,21 @@ pub struct Translated {
 /// lines. A Shadertoy image file named `image` brings the buffers and Common of its
 /// folder (see [`project`]).
 pub fn translate(user: &UserShader, caps: naga::valid::Capabilities) -> Result<Translated, Vec<Diagnostic>> {
-    let (toks, _) = lex::tokens(&user.text);
+    let (toks, _) = lex::glsl_tokens(&user.text);
     let t = &user.text;
-    let shadertoy = toks
-        .windows(3)
-        .any(|w| w[0].is(t, "void") && w[1].is(t, "mainImage") && w[2].punct('('));
-    if !shadertoy {
+    let entry = |toks: &[lex::Token], t: &str| {
+        toks.windows(3)
+            .any(|w| w[0].is(t, "void") && w[1].is(t, "mainImage") && w[2].punct('('))
+    };
+    // a folder's Common may define the entry (in a macro the image file names)
+    let common_entry = || {
+        project::is_image_file(std::path::Path::new(&user.name))
+            && project::parts(user)
+                .ok()
+                .and_then(|p| p.common)
+                .is_some_and(|c| entry(&lex::glsl_tokens(&c.text).0, &c.text))
+    };
+    if !entry(&toks, t) && !common_entry() {
         let t = translate_one(user, None, None, caps)?;
         return Ok(Translated {
             wgsl: format!("{}{}{}", t.head, t.wgsl, t.tail),

@@ -59,7 +59,7 @@ const QUALIFIERS: [&str; 10] = [
 
 pub(super) fn scan(user: &UserShader) -> Rewrite {
     let t = &user.text;
-    let (toks, _) = lex::tokens(t);
+    let (toks, _) = lex::glsl_tokens(t);
     let mut r = Rewrite {
         edits: Vec::new(),
         globals: Vec::new(),
@@ -255,6 +255,18 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
         }
     }
     unsized_arrays(&toks, &mut r.edits);
+    for tok in &toks {
+        let word = tok.text(t);
+        // precision anywhere (a parameter's `lowp vec2`): naga's front end takes it in
+        // few places, and it means nothing to a GPU of today
+        if ["highp", "mediump", "lowp"].contains(&word) {
+            r.edits.push((tok.range.clone(), String::new()));
+        }
+        // words GLSL ES leaves free and desktop GLSL 4.50 keeps (`vec3 sample = …`)
+        if ["buffer", "shared", "sample", "restrict", "readonly", "writeonly"].contains(&word) {
+            r.edits.push((tok.range.clone(), format!("glsl_kw_{word}")));
+        }
+    }
     fall_off_returns(&active, t, &mut r.edits);
     derivatives(&toks, t, &mut r);
     if r.shadertoy {
