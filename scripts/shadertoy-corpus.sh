@@ -55,6 +55,7 @@ PY
     # what it reads: no channel, channels rastertoy has, or media it has not (a
     # channel wired `black`: music, video, webcam, a cubemap)
     if grep -rqsE -- '--channel[0-3] black' "$u"; then chan=media
+    elif grep -rqsE -- '\(corpus: iChannel[0-3] was a (video|webcam)' "$u"; then chan=camera
     elif grep -rqsE 'iChannel[0-3]' "$u"; then chan=channels
     else chan=none; fi
     # a shader with buffers runs 2 s of frames (state builds up); a blank picture is
@@ -79,7 +80,7 @@ PY
 done < "$work/units"
 } | tee "$work/all.tsv" > "$out"
 echo >&2
-for c in none channels media; do
+for c in none channels camera media; do
   awk -F'\t' -v c="$c" '$2 == c { n++; s[$3]++ } END { printf "channels %s: %d shaders, %d draw, %d blank, %d fail\n", c, n, s["draws"], s["blank"], s["fails"] }' "$work/all.tsv" >&2
 done
 echo "failures by first error:" >&2

@@ -4,7 +4,8 @@ Shadertoy shaders, each a TypeScript config beside its GLSL passes) into folders
 rastertoy opens as they are: image.frag, buffer_a.frag ... buffer_d.frag, common.frag,
 each pass's channels wired in a `// rastertoy:` line, the textures given as --tex0 ...
 --tex3 from that checkout's textures/ folder. What rastertoy has no input for (sound,
-video, webcam, cubemaps, volumes) is wired `black`, as `rastertoy import` wires it.
+cubemaps, volumes) is wired `black`, and a video or webcam `scene`, as `rastertoy import`
+wires them.
 
     scripts/shadertoygraph-folders.py CHECKOUT OUT
 
@@ -88,6 +89,7 @@ def main(checkout, out):
                 continue
             code = open(os.path.join(src, "glsl", glsl_file), encoding="utf-8").read()
             words = []
+            notes = []
             for k, ch in enumerate((p.get("channels") or [])[:4]):
                 t = ch.get("type")
                 opts = ""
@@ -107,10 +109,14 @@ def main(checkout, out):
                         words.append(f"--channel{k} tex{slots.index(ch['src'])}{opts}{flip}")
                     else:
                         words.append(f"--channel{k} black")
+                elif t in ("video", "webcam"):
+                    # as `rastertoy import` wires them: the scene stands for the camera
+                    words.append(f"--channel{k} scene")
+                    notes.append(f"// (corpus: iChannel{k} was a {t}, read as the scene)\n")
                 elif t not in (None, "Empty"):
-                    # music, video, webcam, cubemap, volume: nothing rastertoy has
+                    # music, cubemap, volume: nothing rastertoy has
                     words.append(f"--channel{k} black")
-            files[name] = (words, code)
+            files[name] = (words, "".join(notes) + code)
         if "image.frag" not in files:
             skipped += 1
             continue

@@ -369,7 +369,7 @@ fn an_imported_export_runs_as_imported() {
         read("image.frag")
     );
     assert!(
-        read("buffer_b.frag").contains("--channel0 buffer_b,repeat --channel1 black"),
+        read("buffer_b.frag").contains("--channel0 buffer_b,repeat --channel1 scene"),
         "{}",
         read("buffer_b.frag")
     );

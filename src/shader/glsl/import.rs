@@ -197,6 +197,14 @@ pub fn import(json: &str) -> Result<Imported, ImportError> {
                         }
                         slot.map(Source::Texture)
                     }
+                    "video" | "webcam" => {
+                        out.notes.push(format!(
+                            "iChannel{k} of {name} is a {ctype} input ({}): it reads the scene instead, so a filter \
+                             made for a camera runs over the mesh",
+                            text(&input["src"])
+                        ));
+                        Some(Source::Scene)
+                    }
                     other => {
                         out.notes.push(format!(
                             "iChannel{k} of {name} is a {other} input ({}), which rastertoy does not have: it reads black",
