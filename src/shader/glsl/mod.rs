@@ -165,7 +165,19 @@ fn translate_one(
     }
     let mapped = Mapped::build(t, &r.edits, &r.entry, r.shadertoy);
     let at = |span: naga::Span, m: String, label: String| {
-        let range = span.to_range().unwrap_or(0..0);
+        // naga's front end gives some errors without a place: the file's, then
+        let Some(range) = span.to_range() else {
+            if m.contains("not been processed yet") || m.contains("not visited by") {
+                let mut d = joined.error(
+                    "naga's GLSL front end could not translate this file: it put an expression out of order".into(),
+                );
+                d.notes.push(format!(
+                    "a bug of naga's, not of the shader (about 1% of public Shadertoy shaders meet it); naga said: {m}"
+                ));
+                return d;
+            }
+            return joined.error(m);
+        };
         let (s, e) = (mapped.to_user(range.start), mapped.to_user(range.end));
         let mut d = Diagnostic::at(Severity::Error, m, &user.name, t, s..e.max(s));
         d.label = label;
