@@ -447,6 +447,20 @@ fn constructs_from_the_web() {
         )],
     );
     assert_eq!(px(&dir, 0), [102, 0, 0, 255]);
+    // isnan, isinf and outerProduct, which naga's WGSL writer has not
+    let dir = folder(
+        "web-nan",
+        &[(
+            "image.frag",
+            "void mainImage(out vec4 c, in vec2 f) {\n\
+                 float z = f.x - f.x;\n\
+                 float n = z / z;\n\
+                 mat2 m = outerProduct(vec2(1.0, 2.0), vec2(0.1, 0.2));\n\
+                 c = vec4(isnan(n) ? 1.0 : 0.0, isinf(1.0 / z) ? 1.0 : 0.0, m[1][1], any(isnan(vec2(n, 1.0))) ? 1.0 : 0.0);\n\
+             }\n",
+        )],
+    );
+    assert_eq!(px(&dir, 0), [255, 255, 102, 255]);
     // GLSL's dot and normalize of floats
     let dir = folder(
         "web-scalars",

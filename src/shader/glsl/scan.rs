@@ -579,6 +579,10 @@ fn derivatives(toks: &[Token], t: &str, r: &mut Rewrite) {
             // GLSL's dot and normalize take a float too; naga's take vectors only
             "dot" => ("glsl_dot", false),
             "normalize" => ("glsl_normalize", false),
+            // naga's WGSL writer has none of these
+            "isnan" => ("glsl_isnan", false),
+            "isinf" => ("glsl_isinf", false),
+            "outerProduct" => ("glsl_outer", false),
             _ => continue,
         };
         if toks.get(k + 1).is_some_and(|n| n.punct('(')) {
@@ -630,6 +634,29 @@ fn stubs(shadertoy: bool) -> String {
     }
     s.push_str(
         "float glsl_dot(float a, float b) { return a * b; }\nfloat glsl_normalize(float x) { return sign(x); }\n",
+    );
+    // NaN and infinity by their bits (exact, whatever a compiler assumes of floats)
+    s.push_str(
+        "bool glsl_isnan(float x) { return (floatBitsToUint(x) & 0x7fffffffu) > 0x7f800000u; }\n\
+         bool glsl_isinf(float x) { return (floatBitsToUint(x) & 0x7fffffffu) == 0x7f800000u; }\n",
+    );
+    for (n, b, parts) in [
+        (2, "bvec2", "x, y"),
+        (3, "bvec3", "x, y, z"),
+        (4, "bvec4", "x, y, z, w"),
+    ] {
+        for f in ["isnan", "isinf"] {
+            let each: Vec<String> = parts.split(", ").map(|c| format!("glsl_{f}(v.{c})")).collect();
+            s.push_str(&format!(
+                "{b} glsl_{f}(vec{n} v) {{ return {b}({}); }}\n",
+                each.join(", ")
+            ));
+        }
+    }
+    s.push_str(
+        "mat2 glsl_outer(vec2 c, vec2 r) { return mat2(c * r.x, c * r.y); }\n\
+         mat3 glsl_outer(vec3 c, vec3 r) { return mat3(c * r.x, c * r.y, c * r.z); }\n\
+         mat4 glsl_outer(vec4 c, vec4 r) { return mat4(c * r.x, c * r.y, c * r.z, c * r.w); }\n",
     );
     for ty in ["vec2", "vec3", "vec4"] {
         s.push_str(&format!(
