@@ -470,6 +470,17 @@ fn constructs_from_the_web() {
         )],
     );
     assert_eq!(px(&dir, 0), [102, 0, 102, 255]);
+    // a constant's initializer keeps the built-ins, which naga evaluates there
+    let dir = folder(
+        "web-const-normalize",
+        &[(
+            "image.frag",
+            "const vec3 light = normalize(vec3(0.0, 3.0, 4.0));\n\
+             const float d = dot(light, vec3(0.0, 1.0, 0.0));\n\
+             void mainImage(out vec4 c, in vec2 f) { c = vec4(light.y, d, light.z, 1.0); }\n",
+        )],
+    );
+    assert_eq!(px(&dir, 0), [153, 153, 204, 255]);
     let m = rastertoy::compose(
         &UserShader::new(
             "dot.frag",

@@ -571,7 +571,19 @@ fn unsized_arrays(toks: &[Token], edits: &mut Vec<(Range<usize>, String)>) {
 /// a compute pass does not have: they go to stand-ins (dFdx and dFdy 0, fwidth a tiny
 /// width), and a note says so. dot and normalize go to overloads that take a float too.
 fn derivatives(toks: &[Token], t: &str, r: &mut Rewrite) {
+    // a constant's initializer keeps the built-ins, which naga evaluates there (a
+    // function of ours is no constant expression): `const vec3 l = normalize(…);`
+    let mut constant = Vec::new();
     for (k, tok) in toks.iter().enumerate() {
+        if tok.is(t, "const") && toks.get(k + 1).is_some_and(|n| !n.is(t, "in")) {
+            let end = toks[k..].iter().find(|n| n.punct(';')).map_or(t.len(), |n| n.range.end);
+            constant.push(tok.range.start..end);
+        }
+    }
+    for (k, tok) in toks.iter().enumerate() {
+        if constant.iter().any(|c| c.contains(&tok.range.start)) {
+            continue;
+        }
         let (stand_in, derivative) = match tok.text(t) {
             "dFdx" | "dFdxFine" | "dFdxCoarse" => ("glsl_dfdx", true),
             "dFdy" | "dFdyFine" | "dFdyCoarse" => ("glsl_dfdy", true),
