@@ -4,6 +4,7 @@ pub mod compose;
 pub mod diagnostics;
 mod gather;
 pub mod glsl;
+mod guard;
 pub mod lex;
 pub mod limits;
 pub mod motion;

@@ -26,6 +26,7 @@ pub mod import;
 mod joined;
 pub mod project;
 mod scan;
+mod web;
 
 /// File extensions of GLSL fragment files.
 const EXTENSIONS: [&str; 3] = ["frag", "glsl", "fs"];
