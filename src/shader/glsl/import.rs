@@ -179,9 +179,9 @@ pub fn import(json: &str) -> Result<Imported, ImportError> {
                                 "iChannel{k} of {name} reads a buffer that no pass of the export writes: it reads black"
                             ));
                         }
-                        Some(b.map_or(Source::Black, Source::Buffer))
+                        b.map_or(Source::Black, Source::Buffer)
                     }
-                    "keyboard" => Some(Source::Keyboard),
+                    "keyboard" => Source::Keyboard,
                     "texture" => {
                         let src = text(&input["src"]);
                         let slot = textures.iter().position(|t| *t == src).or_else(|| {
@@ -195,7 +195,7 @@ pub fn import(json: &str) -> Result<Imported, ImportError> {
                                 "iChannel{k} of {name} reads {src}, a fifth texture: rastertoy has four (tex0 … tex3), so it reads black"
                             ));
                         }
-                        slot.map(Source::Texture)
+                        slot.map_or(Source::Black, Source::Texture)
                     }
                     "video" | "webcam" => {
                         out.notes.push(format!(
@@ -203,17 +203,16 @@ pub fn import(json: &str) -> Result<Imported, ImportError> {
                              made for a camera runs over the mesh",
                             text(&input["src"])
                         ));
-                        Some(Source::Scene)
+                        Source::Scene
                     }
                     other => {
                         out.notes.push(format!(
                             "iChannel{k} of {name} is a {other} input ({}), which rastertoy does not have: it reads black",
                             text(&input["src"])
                         ));
-                        Some(Source::Black)
+                        Source::Black
                     }
                 };
-                let Some(source) = source else { continue };
                 let mut c = Channel::new(source);
                 let s = &input["sampler"];
                 c.filter = match text(&s["filter"]).as_str() {
@@ -293,4 +292,29 @@ pub fn import_file(json: &Path, dir: &Path, force: bool) -> Result<Imported, Imp
         })?;
     }
     Ok(imported)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Four textures take the four slots; a fifth reads black, on iChannel0 too (where an
+    /// unwired channel would read the scene), and the notes say so.
+    #[test]
+    fn a_fifth_texture_reads_black() {
+        let tex = |k: u32, src: &str| serde_json::json!({"channel": k, "ctype": "texture", "src": src});
+        let json = serde_json::json!({"Shader": {"info": {"name": "t", "username": "u"}, "renderpass": [
+            {"type": "buffer", "name": "Buffer A", "code": "", "outputs": [{"id": 257}],
+             "inputs": [tex(0, "/a.png"), tex(1, "/b.png"), tex(2, "/c.png"), tex(3, "/d.png")]},
+            {"type": "image", "name": "Image", "code": "", "inputs": [tex(0, "/e.png"), tex(1, "/a.png")]}
+        ]}});
+        let i = import(&json.to_string()).unwrap();
+        let image = &i.files.iter().find(|(f, _)| f == "image.frag").unwrap().1;
+        assert!(image.contains("--channel0 black --channel1 tex0"), "{image}");
+        assert!(
+            i.notes.iter().any(|n| n.contains("/e.png") && n.contains("fifth")),
+            "{:?}",
+            i.notes
+        );
+    }
 }
