@@ -11,6 +11,7 @@ repository.
 import json
 import os
 import sys
+import zlib
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 folders = __import__("shadertoygraph-folders")
@@ -29,17 +30,7 @@ def main(checkout, out):
             passes, imports = folders.config(open(os.path.join(src, ts_name), encoding="utf-8").read())
         except (ValueError, KeyError):
             continue
-        free = [0, 1, 2, 3]
-        named = {}
-        for p in passes:
-            if p.get("type") == "buffer":
-                b = folders.buffer_of(p.get("name", ""))
-                if b is not None and b in free:
-                    named[id(p)] = b
-                    free.remove(b)
-        for p in passes:
-            if p.get("type") == "buffer" and id(p) not in named and free:
-                named[id(p)] = free.pop(0)
+        named = folders.buffer_slots(passes)
         renderpass = []
         for p in passes:
             frag = p.get("fragment", "")
@@ -59,7 +50,7 @@ def main(checkout, out):
                     inputs.append({"id": BUFFER_IDS[ch["id"] % 4], "channel": k, "ctype": "buffer",
                                    "src": f"/media/previz/buffer0{ch['id'] % 4}.png", "sampler": sampler})
                 elif t == "texture":
-                    inputs.append({"id": hash(ch.get("src")) % 1000, "channel": k, "ctype": "texture",
+                    inputs.append({"id": zlib.crc32(ch.get("src").encode()) % 1000, "channel": k, "ctype": "texture",
                                    "src": f"/media/a/{ch.get('src')}.png", "sampler": sampler})
                 else:
                     inputs.append({"id": 900 + k, "channel": k, "ctype": t, "src": f"/presets/{t}.png"})

@@ -43,6 +43,23 @@ def buffer_of(name):
     return None
 
 
+def buffer_slots(passes):
+    """The buffer (0..3) of each buffer pass, by id(pass): by its name, then the free
+    ones in order."""
+    free = [0, 1, 2, 3]
+    named = {}
+    for p in passes:
+        if p.get("type") == "buffer":
+            b = buffer_of(p.get("name", ""))
+            if b is not None and b in free:
+                named[id(p)] = b
+                free.remove(b)
+    for p in passes:
+        if p.get("type") == "buffer" and id(p) not in named and free:
+            named[id(p)] = free.pop(0)
+    return named
+
+
 def main(checkout, out):
     src = os.path.join(checkout, "src", "shadersources")
     textures = os.path.join(checkout, "textures")
@@ -61,19 +78,8 @@ def main(checkout, out):
         os.makedirs(folder, exist_ok=True)
         slots = []
         files = {}
-        free = [0, 1, 2, 3]
         kinds = [(p, p.get("type")) for p in passes]
-        # buffers by name, then the free ones in order
-        named = {}
-        for p, kind in kinds:
-            if kind == "buffer":
-                b = buffer_of(p.get("name", ""))
-                if b is not None and b in free:
-                    named[id(p)] = b
-                    free.remove(b)
-        for p, kind in kinds:
-            if kind == "buffer" and id(p) not in named and free:
-                named[id(p)] = free.pop(0)
+        named = buffer_slots(passes)
         for p, kind in kinds:
             frag = p.get("fragment", "")
             glsl_file = imports.get(frag[1:]) if frag.startswith("@") else None

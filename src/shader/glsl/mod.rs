@@ -63,21 +63,18 @@ pub struct Translated {
 /// lines. A Shadertoy image file named `image` brings the buffers and Common of its
 /// folder (see [`project`]).
 pub fn translate(user: &UserShader, caps: naga::valid::Capabilities) -> Result<Translated, Vec<Diagnostic>> {
-    let (toks, _) = lex::glsl_tokens(&user.text);
-    let t = &user.text;
-    let entry = |toks: &[lex::Token], t: &str| {
-        toks.windows(3)
-            .any(|w| w[0].is(t, "void") && w[1].is(t, "mainImage") && w[2].punct('('))
-    };
-    // a folder's Common may define the entry (in a macro the image file names)
+    let entry = |text: &str| scan::main_image_at(&lex::glsl_tokens(text).0, text).is_some();
+    // the folder's other passes (none unless the file is named `image`); its Common may
+    // define the entry (in a macro the image file names)
+    let parts = project::parts(user);
     let common_entry = || {
-        project::is_image_file(std::path::Path::new(&user.name))
-            && project::parts(user)
-                .ok()
-                .and_then(|p| p.common)
-                .is_some_and(|c| entry(&lex::glsl_tokens(&c.text).0, &c.text))
+        parts
+            .as_ref()
+            .ok()
+            .and_then(|p| p.common.as_ref())
+            .is_some_and(|c| entry(&c.text))
     };
-    if !entry(&toks, t) && !common_entry() {
+    if !entry(&user.text) && !common_entry() {
         let t = translate_one(user, None, None, caps)?;
         return Ok(Translated {
             wgsl: format!("{}{}{}", t.head, t.wgsl, t.tail),
@@ -85,7 +82,7 @@ pub fn translate(user: &UserShader, caps: naga::valid::Capabilities) -> Result<T
             files: t.files,
         });
     }
-    let parts = project::parts(user)?;
+    let parts = parts?;
     let passes = parts
         .buffers
         .iter()

@@ -195,9 +195,7 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
         k = next_after(&toks, end);
     }
     // Shadertoy's entry: an image pass over the scene, its channels the slots' samplers
-    r.shadertoy = toks
-        .windows(3)
-        .any(|w| w[0].is(t, "void") && w[1].is(t, "mainImage") && w[2].punct('('));
+    r.shadertoy = main_image_at(&toks, t).is_some();
     if r.shadertoy {
         for (k, name) in CHANNELS.iter().enumerate() {
             r.globals.push(Global {
@@ -408,6 +406,12 @@ pub(super) fn scan(user: &UserShader) -> Rewrite {
     r.edits.sort_by_key(|(range, _)| (range.start, range.end));
     r.edits.dedup_by(|a, b| a.0.start < b.0.end);
     r
+}
+
+/// Where `void mainImage(` starts in `toks` (a Shadertoy shader's entry), if it does.
+pub(super) fn main_image_at(toks: &[Token], t: &str) -> Option<usize> {
+    toks.windows(3)
+        .position(|w| w[0].is(t, "void") && w[1].is(t, "mainImage") && w[2].punct('('))
 }
 
 /// The texture slots, as the stubs name them (naga's namer adds `_` to a name that ends

@@ -204,10 +204,7 @@ pub(super) fn derivatives(toks: &[Token], t: &str, r: &mut Rewrite) {
 
 /// `discard` in `mainImage` leaves the pixel as it was: a flag, and a return.
 pub(super) fn discards(toks: &[Token], t: &str, edits: &mut Vec<(Range<usize>, String)>) {
-    let Some(at) = toks
-        .windows(3)
-        .position(|w| w[0].is(t, "void") && w[1].is(t, "mainImage") && w[2].punct('('))
-    else {
+    let Some(at) = super::scan::main_image_at(toks, t) else {
         return;
     };
     let Some(open) = (at..toks.len()).find(|&i| toks[i].punct('{')) else {
