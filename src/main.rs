@@ -43,6 +43,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Some(Command::Render(a)) => cli::render::render(a),
         Some(Command::Check(a)) => Ok(cli::check::check(a)),
+        Some(Command::Inspect(a)) => cli::inspect::inspect(a),
         Some(Command::Info) => cli::info::info(),
         Some(Command::Run(a)) => Ok(cli::run::run(a)),
         None => Ok(cli::run::run(cli.run)),

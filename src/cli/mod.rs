@@ -5,6 +5,7 @@ pub mod bench;
 pub mod check;
 pub mod import;
 pub mod info;
+pub mod inspect;
 pub mod render;
 pub mod run;
 pub mod test;
@@ -64,6 +65,8 @@ pub enum Command {
     Run(run::RunArgs),
     /// Render headless: an image, a poster past the adapter's size (in tiles), PNG frames, a GIF, an APNG, a video (ffmpeg) or raw frames
     Render(render::RenderArgs),
+    /// Why a pixel is what it is: the triangles that competed for it in the z-test, and the values of your shader there
+    Inspect(inspect::InspectArgs),
     /// Validate shader files without rendering; exit 0 when all are valid, 1 otherwise.
     Check(check::CheckArgs),
     /// Print the adapter, backend and driver, and whether 64-bit atomics are in use.
@@ -190,10 +193,12 @@ pub fn check_default_lines(file: &std::path::Path) -> Result<(), LineError> {
 /// which override them. This is how each playground shader opens with one command.
 /// They may set [`FILE_OPTIONS`] only.
 pub fn with_file_defaults(mut args: Vec<std::ffi::OsString>) -> Result<Vec<std::ffi::OsString>, String> {
-    let commands = ["render", "run", "check", "info", "bench", "test", "import", "help"];
+    let commands = [
+        "render", "run", "inspect", "check", "info", "bench", "test", "import", "help",
+    ];
     let first = args.get(1).and_then(|a| a.to_str()).map(str::to_string);
     let insert_at = match first.as_deref() {
-        Some("render") | Some("run") => 2,
+        Some("render") | Some("run") | Some("inspect") => 2,
         Some(c) if commands.contains(&c) => return Ok(args),
         _ => 1,
     };

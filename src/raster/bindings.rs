@@ -66,6 +66,7 @@ pub const RASTER: Group = Group {
         e("live_items", RW),
         e("deferred", RW),
         e("touched", RW),
+        e("probe", RW),
     ],
 };
 
@@ -313,6 +314,7 @@ impl Renderer {
                         ("live_items", buf(&b.live_items)),
                         ("deferred", buf(&part.deferred)),
                         ("touched", target.touched_binding()),
+                        ("probe", buf(&b.probe)),
                     ],
                 )?,
                 util: UTIL.bind(
@@ -452,7 +454,7 @@ mod tests {
         let int64 = C::SHADER_INT64 | C::SHADER_INT64_ATOMIC_MIN_MAX;
         for mode in KeyMode::ALL {
             for native in [false, true] {
-                let m = validate_internal(mode.name(), &wgsl::raster_module(mode, native), int64)
+                let m = validate_internal(mode.name(), &wgsl::raster_module(mode, native, false), int64)
                     .unwrap_or_else(|e| panic!("{e}"));
                 check_module(&m, &[&RASTER]).unwrap_or_else(|e| panic!("raster {}: {e}", mode.name()));
             }

@@ -44,8 +44,10 @@ fn pixel_centre(x: u32, y: u32) -> vec2<i32> {
 fn emit(t: Tri, pixel: vec2<u32>, e1: f32, e2: f32) {
     let b1 = e1 * t.inv_area;
     let b2 = e2 * t.inv_area;
-    var z = t.z.x + b1 * (t.z.y - t.z.x) + b2 * (t.z.z - t.z.x);
+    let z_plane = t.z.x + b1 * (t.z.y - t.z.x) + b2 * (t.z.z - t.z.x);
+    var z = z_plane;
     if !(z >= 0.0 && z <= 1.0) {
+        probe_fragment(pixel, t, z_plane, PROBE_CLIPPED);
         return;
     }
     if params.depth_bits > 0u {
@@ -55,6 +57,7 @@ fn emit(t: Tri, pixel: vec2<u32>, e1: f32, e2: f32) {
     }
     // z ≥ 0 here, so clearing the sign bit only folds −0 into +0
     let depth_bits = bitcast<u32>(z) & 0x7fffffffu;
+    probe_fragment(pixel, t, z_plane, depth_bits);
     vis_write(pixel.y * params.width + pixel.x, select(depth_bits, t.order, params.visibility == RT_VISIBILITY_PAINTER), t.id + params.tri_base);
 }
 

@@ -81,7 +81,7 @@ impl Renderer {
         let mut rasters = Vec::with_capacity(phases.len());
         if opts.raster == Raster::Compute {
             for &m in phases {
-                rasters.push(self.raster_pipelines(m, native)?);
+                rasters.push(self.raster_pipelines(m, native, self.probing)?);
             }
         }
         let run_passes = self.prepare_passes(opts)?;
@@ -310,7 +310,7 @@ impl Renderer {
             target.clear_touched(enc);
             let tuning = opts.effective_tuning();
             for &i in &plan.rasters {
-                let raster = &self.raster[i].2;
+                let raster = &self.raster[i].3;
                 // the bounds start afresh for each raster phase, the counters for each part
                 enc.clear_buffer(&target.hiz, 0, None);
                 for (part, pb) in parts() {

@@ -13,6 +13,7 @@
 pub mod bindings;
 mod commands;
 pub mod cpu;
+mod explain;
 mod frame;
 mod hardware;
 mod hiz;
@@ -36,6 +37,7 @@ mod warm;
 pub mod wgsl;
 
 pub use commands::black_attachment;
+pub use explain::{history_text, values_text, Contender, DebugShader, History, Values};
 pub use frame::Listed;
 pub use hardware::{check_options as check_hardware_options, HardwarePipelines};
 pub use inspect::{PixelInfo, TriangleInfo};

@@ -315,6 +315,8 @@ pub const RECORD_CAPACITY: u32 = 1 << 18;
 pub const ITEM_CAPACITY: u32 = 1 << 21;
 /// Words per large-triangle record.
 pub const RECORD_WORDS: u32 = 16;
+/// The fragments of one pixel the inspector's history keeps (probe_on.wgsl).
+pub const PROBE_CAPACITY: u32 = 1024;
 /// Side of a binning tile in pixels: the 16×16 tiles large triangles are binned to, that
 /// hierarchical z bounds and the touched marks cover.
 pub const TILE: u32 = 16;
@@ -394,6 +396,7 @@ pub fn wgsl_constants() -> String {
     constant("RT_SUBPIXEL_BITS".into(), SUBPIXEL_BITS);
     constant("RT_CLEAR_RUN".into(), CLEAR_RUN);
     constant("RT_RECORD_WORDS".into(), RECORD_WORDS);
+    constant("RT_PROBE_CAPACITY".into(), PROBE_CAPACITY);
     s.push_str(&format!("const RT_SUBPIXEL: i32 = {SUBPIXEL};\n"));
     // the twin of Target::tile_columns; computed where it is used, not read from
     // RtParams: in the setup's walk of small triangles, a uniform read here made

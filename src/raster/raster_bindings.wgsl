@@ -24,3 +24,6 @@
 fn rt_tuned(s: u32) -> bool {
     return (params.tuning & s) != 0u;
 }
+// The inspector's pixel history (probe_on.wgsl): the probed pixel, a count and the
+// fragments there; bound always, used only by the probing modules.
+@group(0) @binding(11) var<storage, read_write> probe: array<atomic<u32>>;

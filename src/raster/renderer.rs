@@ -26,8 +26,9 @@ pub struct Renderer {
     /// the adapter has SHADER_INT64 (see `Switch::NativeWide`)
     pub(super) native64: bool,
     pub(super) layouts: Layouts,
-    /// per visibility mode and wide arithmetic (native i64 or not), built when first used
-    pub(super) raster: Vec<(KeyMode, bool, RasterPipelines)>,
+    /// per visibility mode, wide arithmetic (native i64 or not) and probe (the
+    /// inspector's pixel history), built when first used
+    pub(super) raster: Vec<(KeyMode, bool, bool, RasterPipelines)>,
     pub(super) util: UtilPipelines,
     pub(super) shading: Option<ShadingPipelines>,
     pub(super) hardware: Option<HardwarePipelines>,
@@ -65,6 +66,8 @@ pub struct Renderer {
     pub(super) passes_off: bool,
     /// the screen passes' state is held: frames run the image pass alone
     pub(super) passes_held: bool,
+    /// the frames record the inspector's pixel history (probe_on.wgsl)
+    pub(super) probing: bool,
 }
 
 /// One piece of a poster, an image too large for one render: the target covers the
@@ -135,6 +138,7 @@ impl Renderer {
             clear_passes: false,
             passes_off: false,
             passes_held: false,
+            probing: false,
         };
         // the raster pipelines are built when a frame first needs them: a renderer
         // starts quickly (the reload worker's warm-up makes its own)
@@ -317,8 +321,12 @@ impl Renderer {
         }
     }
 
-    pub(super) fn raster_pipelines(&mut self, mode: KeyMode, native: bool) -> Result<usize, GpuError> {
-        if let Some(i) = self.raster.iter().position(|(m, n, _)| *m == mode && *n == native) {
+    pub(super) fn raster_pipelines(&mut self, mode: KeyMode, native: bool, probe: bool) -> Result<usize, GpuError> {
+        if let Some(i) = self
+            .raster
+            .iter()
+            .position(|(m, n, p, _)| *m == mode && *n == native && *p == probe)
+        {
             return Ok(i);
         }
         if mode.needs_int64() && !self.atomics64 {
@@ -327,9 +335,9 @@ impl Renderer {
         let device = &self.gpu.device;
         let layout = &self.layouts.raster_pipeline;
         let p = self.gpu.scoped("building a raster pipeline", || {
-            RasterPipelines::new(device, layout, mode, native)
+            RasterPipelines::new(device, layout, mode, native, probe)
         })?;
-        self.raster.push((mode, native, p));
+        self.raster.push((mode, native, probe, p));
         Ok(self.raster.len() - 1)
     }
 

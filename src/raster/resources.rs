@@ -36,6 +36,8 @@ pub(super) struct FrameBuffers {
     pub counts: wgpu::Buffer,
     /// the arguments of the indirect dispatches ([`Indirect`])
     pub dispatch_args: wgpu::Buffer,
+    /// the inspector's pixel history (probe_on.wgsl): the pixel, a count, the fragments
+    pub probe: wgpu::Buffer,
 }
 
 impl FrameBuffers {
@@ -64,8 +66,14 @@ impl FrameBuffers {
                 Indirect::ALL.len() as u64 * 12,
                 wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::INDIRECT,
             ),
+            probe: buffer(device, "raster.probe", probe_bytes(), STORAGE),
         }
     }
+}
+
+/// The size of the pixel history's buffer: 4 header words and 4 words a fragment.
+pub(super) fn probe_bytes() -> u64 {
+    (4 + 4 * super::options::PROBE_CAPACITY as u64) * 4
 }
 
 /// The GPU memory a mesh of `vertices` and `triangles` takes: its vertices as uploaded

@@ -20,11 +20,22 @@ pub(super) struct RasterPipelines {
 }
 
 impl RasterPipelines {
-    pub fn new(device: &wgpu::Device, layout: &wgpu::PipelineLayout, mode: KeyMode, native64: bool) -> Self {
-        let label = format!("raster.{}{}", mode.name(), if native64 { "" } else { ".emulated64" });
+    pub fn new(
+        device: &wgpu::Device,
+        layout: &wgpu::PipelineLayout,
+        mode: KeyMode,
+        native64: bool,
+        probe: bool,
+    ) -> Self {
+        let label = format!(
+            "raster.{}{}{}",
+            mode.name(),
+            if native64 { "" } else { ".emulated64" },
+            if probe { ".probed" } else { "" }
+        );
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(&label),
-            source: wgpu::ShaderSource::Wgsl(wgsl::raster_module(mode, native64).into()),
+            source: wgpu::ShaderSource::Wgsl(wgsl::raster_module(mode, native64, probe).into()),
         });
         let p = |entry: &str| compute_pipeline(device, layout, &module, &format!("{label}.{entry}"), entry);
         RasterPipelines {

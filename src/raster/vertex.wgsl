@@ -5,6 +5,13 @@ fn rt_vertex_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if i >= rt_params.vertex_count {
         return;
     }
+    let o = vertex(rt_vertex_input(i));
+    rt_vertex_out[i] = RtVertexRecord(o.clip_position, vec4<f32>(o.world_position, o.uv.x),
+        vec4<f32>(o.normal, o.uv.y), o.color);
+}
+
+// What vertex() is given for vertex `i` of the part.
+fn rt_vertex_input(i: u32) -> VertexInput {
     let v = rt_vertex_in[i];
     var vin: VertexInput;
     vin.position = v.position.xyz;
@@ -13,7 +20,5 @@ fn rt_vertex_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     vin.color = v.color;
     // the mesh's index, which a mesh drawn in parts keeps in uv.z (i is the part's)
     vin.index = bitcast<u32>(v.uv.z);
-    let o = vertex(vin);
-    rt_vertex_out[i] = RtVertexRecord(o.clip_position, vec4<f32>(o.world_position, o.uv.x),
-        vec4<f32>(o.normal, o.uv.y), o.color);
+    return vin;
 }

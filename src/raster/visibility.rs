@@ -60,6 +60,12 @@ impl KeyMode {
         }
     }
 
+    /// Whether the inspector's history probes this mode's fragments: the second pass of
+    /// the 32-bit path draws the same fragments again, and is not probed.
+    pub fn probes(self) -> bool {
+        !matches!(self, KeyMode::Id | KeyMode::PainterId)
+    }
+
     /// Whether this mode needs 64-bit atomics.
     pub fn needs_int64(self) -> bool {
         matches!(self, KeyMode::Key64 | KeyMode::Painter64)

@@ -19,6 +19,9 @@ pub const WIDE_NATIVE: &str = include_str!("wide_native.wgsl");
 /// Shared by setup and tiles: the triangle record, edge functions, emit, tile coverage.
 pub const COVERAGE: &str = include_str!("coverage.wgsl");
 pub const RASTER_BINDINGS: &str = include_str!("raster_bindings.wgsl");
+/// The inspector's pixel history in the raster module, or nothing.
+pub const PROBE_ON: &str = include_str!("probe_on.wgsl");
+pub const PROBE_OFF: &str = include_str!("probe_off.wgsl");
 pub const SETUP: &str = include_str!("setup.wgsl");
 pub const HIZ: &str = include_str!("hiz.wgsl");
 pub const TILES: &str = include_str!("tiles.wgsl");
@@ -37,17 +40,23 @@ pub const HARDWARE: &str = include_str!("hardware.wgsl");
 /// The screen passes' API and bindings (group 2), in both paths' modules: a file that
 /// defines passes composes for either, and runs them on the compute path.
 pub const PASSES: &str = include_str!("passes.wgsl");
+/// The inspector's debug render: the recording helpers and its two entry points.
+pub const DEBUG: &str = include_str!("debug.wgsl");
 
 /// The raster module for one visibility mode. `native64` takes the wide (64-bit) edge
 /// arithmetic on native i64 (SHADER_INT64), else on the exact vec2<u32> emulation.
-pub fn raster_module(mode: KeyMode, native64: bool) -> String {
+/// `probe`: the inspector's pixel history is recorded (in the first pass of the 32-bit
+/// path only: the second sees the same fragments again).
+pub fn raster_module(mode: KeyMode, native64: bool, probe: bool) -> String {
     let wide = if native64 { WIDE_NATIVE } else { WIDE };
+    let probe = if probe && mode.probes() { PROBE_ON } else { PROBE_OFF };
     [
         &wgsl_constants(),
         TYPES,
         RASTER_BINDINGS,
         wide,
         mode.snippet(),
+        probe,
         COVERAGE,
         SETUP,
         HIZ,
@@ -98,6 +107,16 @@ pub fn stages(raster: Raster) -> Stages {
     }
 }
 
+/// The compute path's stages with the inspector's debug render first (its recording
+/// helpers must precede the user's functions in naga's arena, and naga places each
+/// declaration after what it needs, in the order of the source otherwise).
+pub fn debug_stages() -> Stages {
+    let mut s = stages(Raster::Compute);
+    let debug = DEBUG.replace("RT_DEBUG_HELPERS", &crate::shader::values::helpers_wgsl());
+    s.code = [debug.as_str(), s.code.as_str()].join("\n");
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -113,9 +132,12 @@ mod tests {
             } else {
                 C::empty()
             };
-            validate_internal(mode.name(), &raster_module(mode, false), caps).unwrap_or_else(|e| panic!("{e}"));
-            let native = caps | C::SHADER_INT64;
-            validate_internal(mode.name(), &raster_module(mode, true), native).unwrap_or_else(|e| panic!("{e}"));
+            for probe in [false, true] {
+                let name = format!("{}{}", mode.name(), if probe { " (probed)" } else { "" });
+                validate_internal(&name, &raster_module(mode, false, probe), caps).unwrap_or_else(|e| panic!("{e}"));
+                let native = caps | C::SHADER_INT64;
+                validate_internal(&name, &raster_module(mode, true, probe), native).unwrap_or_else(|e| panic!("{e}"));
+            }
         }
         validate_internal("util", &util_module(), C::empty()).unwrap_or_else(|e| panic!("{e}"));
     }
@@ -124,6 +146,6 @@ mod tests {
     /// only one that can run without them).
     #[test]
     fn key64_needs_int64() {
-        assert!(validate_internal("key64", &raster_module(KeyMode::Key64, false), C::empty()).is_err());
+        assert!(validate_internal("key64", &raster_module(KeyMode::Key64, false, false), C::empty()).is_err());
     }
 }

@@ -17,6 +17,7 @@ pub mod source;
 mod spelling;
 mod syntax;
 mod validate;
+pub mod values;
 
 pub use compose::{capabilities, compose, ShadingModule, Stages};
 pub use diagnostics::{Diagnostic, Diagnostics, Severity};
