@@ -64,26 +64,62 @@ pub fn ui(ctx: &egui::Context, p: &mut Playground) {
         // (upper left), and movable by its title; one value a line, never wrapped
         let (panel, at) = p.inspected.clone().unwrap_or_default();
         let screen = ctx.content_rect();
+        // beside the pixel, not over it: the left side for a pixel on the right half
+        let ppp = ctx.pixels_per_point();
+        let left = at.x / ppp > screen.center().x;
+        let (pivot, pos) = if left {
+            (egui::Align2::LEFT_TOP, [screen.left() + 8.0, screen.top() + 48.0])
+        } else {
+            (egui::Align2::RIGHT_TOP, [screen.right() - 8.0, screen.top() + 8.0])
+        };
+        let wide = (screen.width() * 0.45).max(260.0);
         egui::Window::new("pixel inspector")
-            .pivot(egui::Align2::RIGHT_TOP)
-            .default_pos([screen.right() - 8.0, screen.top() + 8.0])
+            .id(egui::Id::unique(("pixel inspector", left)))
+            .pivot(pivot)
+            .default_pos(pos)
             .resizable(false)
             .show(ctx, |ui| {
+                ui.set_min_width(wide);
                 if !panel.is_empty() {
                     ui.label(egui::RichText::new(format!("panel: {panel}")).strong());
                 }
-                ui.add(
-                    egui::Label::new(egui::RichText::new(inspector_text(info)).monospace())
-                        .wrap_mode(egui::TextWrapMode::Extend),
-                );
-                close = ui.button("close").clicked();
+                let mono = |ui: &mut egui::Ui, text: &str, id: &str, height: f32| {
+                    egui::ScrollArea::both()
+                        .id_salt(id)
+                        .max_height(height)
+                        .max_width(wide)
+                        .auto_shrink([false, true])
+                        .show(ui, |ui| {
+                            ui.add(
+                                egui::Label::new(egui::RichText::new(text).monospace())
+                                    .wrap_mode(egui::TextWrapMode::Extend),
+                            );
+                        });
+                };
+                egui::CollapsingHeader::new("the pixel")
+                    .default_open(true)
+                    .show(ui, |ui| mono(ui, &inspector_text(info), "pixel", screen.height() * 0.2));
+                // the z-test's contenders and the shader's values, by line
+                if let Some(e) = &p.explained {
+                    egui::CollapsingHeader::new(format!("z-test: {} fragments", e.history.fragments.len()))
+                        .default_open(true)
+                        .show(ui, |ui| mono(ui, &e.history_text(), "history", screen.height() * 0.2));
+                    egui::CollapsingHeader::new("your shader's values")
+                        .default_open(true)
+                        .show(ui, |ui| {
+                            mono(ui, &e.values_text(), "values", (screen.height() * 0.3).max(90.0))
+                        });
+                }
+                ui.horizontal(|ui| {
+                    close = ui.button("close").clicked();
+                    ui.label("Ctrl+arrows: the next pixel");
+                });
             });
         // a cross on the pixel
         let painter = ctx.layer_painter(egui::LayerId::new(
             egui::Order::Foreground,
             egui::Id::unique("inspected"),
         ));
-        let ppp = ctx.pixels_per_point();
         let c = egui::pos2(at.x / ppp, at.y / ppp);
         for (stroke, r) in [
             (egui::Stroke::new(3.0, egui::Color32::BLACK), 7.0),
@@ -98,6 +134,8 @@ pub fn ui(ctx: &egui::Context, p: &mut Playground) {
     if close {
         p.inspector = None;
         p.inspected = None;
+        p.inspected_pixel = None;
+        p.explained = None;
     }
 }
 

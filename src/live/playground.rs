@@ -27,7 +27,7 @@ use std::time::{Instant, SystemTime};
 mod pixels;
 mod reloads;
 mod schedule;
-pub use pixels::{civil_date, inspector_text};
+pub use pixels::{civil_date, inspector_text, Explained};
 pub use schedule::PictureKey;
 
 /// What `rastertoy run` was asked to show.
@@ -94,6 +94,8 @@ pub enum Action {
     Button(bool),
     /// inspect the pixel under the cursor position
     Inspect(Vec2),
+    /// inspect the pixel this far from the inspected one (Ctrl+arrow keys)
+    InspectStep(i32, i32),
     /// keep a slow new shader (the overlay's "keep")
     KeepShader,
     /// go back to the shader before the current one
@@ -125,6 +127,12 @@ pub struct Playground {
     pub inspector: Option<PixelInfo>,
     /// the inspected pixel's panel name ("" with one panel) and its window position
     pub inspected: Option<(String, Vec2)>,
+    /// the inspected pixel: (panel, x, y) in the panel's pixels
+    pub inspected_pixel: Option<(usize, u32, u32)>,
+    /// its history and the shader's values there
+    pub explained: Option<Explained>,
+    /// the shader generation's instrumented pipelines, or why there are none
+    debug_shader: Option<(u64, Result<crate::raster::DebugShader, String>)>,
     /// the last frame's panels and inputs (the inspector redraws a panel to read it)
     last_drawn: Option<(Vec<DrawOptions>, Frame)>,
     pub hardware: HardwareState,
@@ -301,6 +309,9 @@ impl Playground {
             inspector: None,
             inspected: None,
             last_drawn: None,
+            inspected_pixel: None,
+            explained: None,
+            debug_shader: None,
             hardware,
             generation: 0,
             latency: None,
@@ -424,6 +435,8 @@ impl Playground {
             Action::Button(down) => self.mouse.button(down),
             Action::Inspect(p) if self.flight.is_idle() => self.inspect(p),
             Action::Inspect(p) => self.pending_inspect = Some(p),
+            Action::InspectStep(dx, dy) if self.flight.is_idle() => self.inspect_step(dx, dy),
+            Action::InspectStep(..) => {}
             Action::KeepShader => self.kept = Some(self.generation),
             Action::RevertShader => self.revert(),
             Action::Key(code, down) => self.keys.key(code, down),
@@ -442,6 +455,9 @@ impl Playground {
         }
         if let Some(p) = self.pending_inspect.take() {
             self.inspect(p);
+        }
+        if self.inspector.is_some() {
+            self.refresh_inspector();
         }
     }
 

@@ -367,7 +367,7 @@ impl App {
             .duration_since(std::time::UNIX_EPOCH)
             .map_or(0.0, |d| d.as_secs_f64());
         log::debug!("key {key:?} handled at {unix:.4} (unix seconds)");
-        let Some(action) = key_action(key) else {
+        let Some(action) = key_action(key, self.ctrl) else {
             if *key == Key::Named(NamedKey::Escape) {
                 event_loop.exit();
             }
@@ -411,7 +411,7 @@ impl ApplicationHandler for App {
                     p.handle(Action::Key(js, k.state == ElementState::Pressed));
                 }
             }
-            let ours = key_action(&k.logical_key).is_some() || k.logical_key == Key::Named(NamedKey::Escape);
+            let ours = key_action(&k.logical_key, self.ctrl).is_some() || k.logical_key == Key::Named(NamedKey::Escape);
             if ours && !typing(&self.egui) {
                 // a synthetic press is a key held down as the window gains the focus (winit
                 // on X11): it was pressed for another window, and does nothing here
@@ -619,8 +619,13 @@ impl App {
 }
 
 /// What a documented key does (Esc, which closes the window, aside).
-fn key_action(key: &Key) -> Option<Action> {
+fn key_action(key: &Key, ctrl: bool) -> Option<Action> {
     Some(match key.as_ref() {
+        // the inspector steps to the neighbouring pixel
+        Key::Named(NamedKey::ArrowRight) if ctrl => Action::InspectStep(1, 0),
+        Key::Named(NamedKey::ArrowLeft) if ctrl => Action::InspectStep(-1, 0),
+        Key::Named(NamedKey::ArrowUp) if ctrl => Action::InspectStep(0, -1),
+        Key::Named(NamedKey::ArrowDown) if ctrl => Action::InspectStep(0, 1),
         Key::Named(NamedKey::F1) | Key::Named(NamedKey::Tab) => Action::ToggleOverlay,
         Key::Named(NamedKey::Space) => Action::TogglePause,
         Key::Named(NamedKey::ArrowRight) => Action::Step(1.0 / 60.0),

@@ -307,21 +307,15 @@ pub fn history_text(h: &History) -> String {
         s.push_str(&format!("note: {note}\n"));
     }
     let live = h.fragments.iter().filter(|f| !f.clipped).count();
-    let plural = |k: usize| if k == 1 { "" } else { "s" };
+    let plural = if n == 1 { "" } else { "s" };
     match (h.visibility, n) {
         (_, 0) => s.push_str("no triangle's coverage test passed at this pixel\n"),
         (Visibility::ZBuffer, _) => s.push_str(&format!(
-            "z-buffer: {n} fragment{} passed the coverage test here, nearest first\n",
-            plural(n)
+            "z-buffer: {n} fragment{plural} passed the coverage test here, nearest first\n"
         )),
         (Visibility::Painter, _) => s.push_str(&format!(
-            "painter's algorithm: {n} fragment{} passed the coverage test here, in the order painted \
-             (far centroids first)\n",
-            plural(n)
+            "painter's algorithm: {n} fragment{plural} passed the coverage test here, in the order painted\n"
         )),
-    }
-    if n > 0 {
-        s.push_str("  triangle  depth (stored)  painter's order  centroid depth\n");
     }
     let winner = h.fragments.iter().find(|f| f.visible);
     let nearest = h
@@ -332,55 +326,71 @@ pub fn history_text(h: &History) -> String {
     let last = h.fragments.iter().filter(|f| !f.clipped).max_by_key(|f| f.order);
     for f in &h.fragments {
         let why = if f.clipped {
-            "clipped: its depth lies outside 0..1 (the near or far plane), never z-tested".to_string()
+            "clipped: its depth is outside 0..1 (near or far plane), never z-tested".to_string()
         } else if f.visible {
             match h.visibility {
                 Visibility::ZBuffer if f.tie => "visible: the nearest, tied, and the smaller id wins".into(),
                 Visibility::ZBuffer => "visible: the nearest".into(),
-                Visibility::Painter => {
-                    let tie = if f.tie {
-                        " (a centroid as far as another's: the larger id is painted later)"
-                    } else {
-                        ""
-                    };
-                    match nearest.filter(|m| m.id != f.id) {
-                        Some(m) => format!(
-                            "visible: painted last{tie}, over triangle {}, which is nearer here",
-                            m.id
-                        ),
-                        None => format!("visible: painted last{tie}"),
-                    }
-                }
+                Visibility::Painter => match nearest.filter(|m| m.id != f.id) {
+                    Some(m) => format!("visible: painted last, over triangle {}, which is nearer here", m.id),
+                    None => "visible: painted last".into(),
+                },
             }
         } else {
             match (h.visibility, winner) {
                 (Visibility::ZBuffer, Some(w)) if f.tie => {
-                    format!("hidden: tied with triangle {}, whose id is smaller", w.id)
+                    format!("hidden: as near as triangle {}, whose id is smaller", w.id)
                 }
                 (Visibility::ZBuffer, Some(w)) => format!("hidden: triangle {} is nearer", w.id),
                 (Visibility::Painter, Some(w)) => format!("painted over by triangle {}", w.id),
                 (_, None) => "hidden".into(),
             }
         };
+        let painted = if f.clipped {
+            "not painted".to_string()
+        } else {
+            format!("painted {} of {live}", f.order)
+        };
         s.push_str(&format!(
-            "  {:<8}  {:<14}  {:<15}  {:<14}  {why}\n",
+            "  triangle {:<6} depth {:<11} {painted:<15} {why}\n",
             f.id,
-            format!("{}", f.depth),
-            if f.clipped {
-                "-".into()
-            } else {
-                format!("{} of {live}", f.order)
-            },
-            format!("{}", f.centroid_depth),
+            format!("{}", f.depth)
         ));
     }
-    if let (Visibility::ZBuffer, Some(w), Some(l)) = (h.visibility, winner, last) {
-        if live > 1 && w.id != l.id {
-            s.push_str(&format!(
-                "the painter's algorithm would paint triangle {} last, over the nearer {}: \
-                 it sorts whole triangles by their centroids, not each pixel by its depth\n",
+    // why the painter's algorithm picks another: its sort key, the centroid's depth
+    if let (Some(w), Some(l)) = (winner, last) {
+        let tie = h
+            .fragments
+            .iter()
+            .filter(|f| !f.clipped && f.centroid_depth == l.centroid_depth)
+            .count()
+            > 1;
+        let sort = if tie {
+            format!(
+                "their centroids are equally far ({}), so it paints them in id order",
+                l.centroid_depth
+            )
+        } else {
+            format!(
+                "it sorts whole triangles by the depth of their centroid ({} is triangle {}'s, the nearest), \
+                 not each pixel by its depth",
+                l.centroid_depth, l.id
+            )
+        };
+        match h.visibility {
+            Visibility::ZBuffer if live > 1 && w.id != l.id => s.push_str(&format!(
+                "the painter's algorithm would paint triangle {} last, over the nearer {}:\n  {sort}\n",
                 l.id, w.id
-            ));
+            )),
+            Visibility::Painter if live > 1 => {
+                if let Some(m) = nearest.filter(|m| m.id != w.id) {
+                    s.push_str(&format!(
+                        "the z-buffer would show triangle {}, the nearest here:\n  {sort}\n",
+                        m.id
+                    ));
+                }
+            }
+            _ => {}
         }
     }
     if h.dropped > 0 {
@@ -390,7 +400,7 @@ pub fn history_text(h: &History) -> String {
 }
 
 /// The shader's values as the inspector prints them: fragment()'s at the pixel, then
-/// vertex()'s at each vertex, by file and line.
+/// vertex()'s at each vertex; by file, function and line, the arguments after the rest.
 pub fn values_text(v: &Values) -> String {
     let c = v.returned;
     let mut s = format!(
@@ -402,24 +412,39 @@ pub fn values_text(v: &Values) -> String {
         let mut sorted: Vec<&Recorded> = recorded.iter().collect();
         sorted.sort_by_key(|r| {
             let site = &v.sites[r.site];
-            (site.file != root, site.file.clone(), site.line, site.column, r.site)
+            let argument = site.role == values::Role::Argument;
+            (
+                site.file != root,
+                site.file.clone(),
+                site.function.clone(),
+                argument,
+                site.line,
+                site.column,
+                r.site,
+            )
         });
-        let mut file = "";
+        let (mut file, mut function, mut arguments) = ("", "", false);
         for r in sorted {
             let site = &v.sites[r.site];
             if site.file != file {
-                file = &site.file;
+                (file, function) = (&site.file, "");
                 s.push_str(&format!("  {file}\n"));
+            }
+            if site.function != function {
+                (function, arguments) = (&site.function, false);
+                s.push_str(&format!("    {function}()\n"));
+            }
+            if site.role == values::Role::Argument && !arguments {
+                arguments = true;
+                s.push_str("      its arguments:\n");
             }
             let value = values::text(site.kind, &r.last);
             let runs = match r.count {
                 1 => String::new(),
                 n => format!("   (ran {n} times; first {})", values::text(site.kind, &r.first)),
             };
-            s.push_str(&format!(
-                "    {:>4}:{:<3} {:<10} {} = {value}{runs}\n",
-                site.line, site.column, site.function, site.name
-            ));
+            let at = format!("{}:{}", site.line, site.column);
+            s.push_str(&format!("      {at:<8} {} = {value}{runs}\n", site.name));
         }
         if recorded.is_empty() {
             s.push_str("  (no named values in your files ran)\n");

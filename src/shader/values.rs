@@ -122,6 +122,31 @@ pub struct Site {
     pub column: usize,
     pub kind: Kind,
     pub components: u32,
+    pub role: Role,
+}
+
+/// What a recorded name is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Role {
+    /// an argument, as the function begins
+    Argument,
+    /// a `let`
+    Let,
+    /// a `var`, after its declaration or an assignment
+    Var,
+    /// what a `return` gives back
+    Return,
+}
+
+impl Role {
+    pub fn name(self) -> &'static str {
+        match self {
+            Role::Argument => "argument",
+            Role::Let => "let",
+            Role::Var => "var",
+            Role::Return => "return",
+        }
+    }
 }
 
 /// The instrumented module and its recording sites (slot k is `sites[k]`).
@@ -176,6 +201,7 @@ pub fn instrument(
             fn_span: span,
             sites: &mut sites,
             pending: Vec::new(),
+            role: Role::Let,
         };
         w.instrument();
         out.functions[h] = w.function;
@@ -205,6 +231,8 @@ struct Writer<'a> {
     sites: &'a mut Vec<Site>,
     /// constants not yet recorded, in the order of their expressions
     pending: Vec<(Handle<Expression>, Pending)>,
+    /// what the values recorded now are
+    role: Role,
 }
 
 /// A constant to record where the source has it.
@@ -243,6 +271,7 @@ impl Writer<'_> {
                 .expressions
                 .append(Expression::FunctionArgument(i as u32), self.fn_span);
             let at = self.find_after(self.fn_span, &name);
+            self.role = Role::Argument;
             self.record(&mut start, e, arg.ty, &name, at, 0);
         }
         // the named values that no statement evaluates (constants) and the constant
@@ -281,6 +310,7 @@ impl Writer<'_> {
             match p {
                 Pending::Let(name) => {
                     let span = self.let_span(h, &name);
+                    self.role = Role::Let;
                     self.record_expr(block, h, &name, span);
                 }
                 Pending::Init(lv) => {
@@ -289,6 +319,7 @@ impl Writer<'_> {
                     let span = self.function.local_variables.get_span(lv);
                     let ptr = self.function.expressions.append(Expression::LocalVariable(lv), span);
                     let load = self.emit(block, Expression::Load { pointer: ptr }, span);
+                    self.role = Role::Var;
                     self.record(block, load, ty, &name, span, 0);
                 }
             }
@@ -308,6 +339,7 @@ impl Writer<'_> {
                     for h in range {
                         if let Some(name) = self.function.named_expressions.get(&h).cloned() {
                             let at = self.let_span(h, &name);
+                            self.role = Role::Let;
                             self.record_expr(&mut out, h, &name, at);
                         }
                     }
@@ -319,6 +351,7 @@ impl Writer<'_> {
                         let (name, ty) = (var.name.clone().unwrap_or_default(), var.ty);
                         let ptr = self.function.expressions.append(Expression::LocalVariable(lv), span);
                         let load = self.emit(&mut out, Expression::Load { pointer: ptr }, span);
+                        self.role = Role::Var;
                         self.record(&mut out, load, ty, &name, span, 0);
                     }
                 }
@@ -338,11 +371,13 @@ impl Writer<'_> {
                     if let Some(r) = result {
                         if let Some(name) = self.function.named_expressions.get(&r).cloned() {
                             let at = self.let_span(r, &name);
+                            self.role = Role::Let;
                             self.record_expr(&mut out, r, &name, at);
                         }
                     }
                 }
                 Statement::Return { value: Some(v) } => {
+                    self.role = Role::Return;
                     self.record_expr(&mut out, v, "return", span);
                     out.push(Statement::Return { value: Some(v) }, span);
                 }
@@ -500,6 +535,7 @@ impl Writer<'_> {
             column,
             kind,
             components: n,
+            role: self.role,
         });
         let lit = self
             .function
@@ -666,6 +702,7 @@ pub fn json(site: &Site, r: &Recorded, stage: &str, vertex: Option<usize>) -> se
         "value": json_value(site.kind, &r.last),
         "function": site.function,
         "stage": stage,
+        "kind": site.role.name(),
         "count": r.count,
     });
     if r.count > 1 {

@@ -2,7 +2,7 @@
 //! inspector (a Ctrl+click), which reads back one pixel of any panel.
 
 use super::Playground;
-use crate::raster::PixelInfo;
+use crate::raster::{history_text, values_text, History, PixelInfo, Values};
 use glam::{Vec2, Vec4};
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
@@ -81,7 +81,7 @@ impl Playground {
         }
     }
 
-    /// The inspector on the pixel under `cursor`.
+    /// The inspector on the pixel under `window` (a window position).
     pub fn inspect(&mut self, window: Vec2) {
         let cursor = match self.scaled {
             Some(((rw, rh), (ww, wh))) => window * Vec2::new(rw as f32 / ww as f32, rh as f32 / wh as f32),
@@ -89,38 +89,112 @@ impl Playground {
         };
         let (mut x, y) = (cursor.x.max(0.0) as u32, cursor.y.max(0.0) as u32);
         let n = self.last_panels.max(1);
-        let names = self.panel_names();
-        let mut panel = String::new();
-        if n > 1 {
-            let pane = self.session.renderer.panel_size(n).0.max(1);
-            let k = ((x / pane) as usize).min(n - 1);
-            x -= pane * k as u32;
-            panel = names.get(k).cloned().unwrap_or_default();
-            // the renderer holds the last panel drawn: another one is drawn again
-            if k != n - 1 {
-                let Some((panels, frame)) = self.last_drawn.clone() else {
-                    return;
-                };
-                let Some(opts) = panels.get(k) else { return };
-                if let Err(e) = self.session.renderer.draw(&frame, opts) {
-                    self.say(format!("inspector: {e}"));
-                    return;
-                }
-                // the next frame draws every panel again, the last one last
-            }
+        let pane = self.session.renderer.panel_size(n).0.max(1);
+        let k = ((x / pane) as usize).min(n - 1);
+        x -= pane * k as u32;
+        self.explain(k, x, y);
+    }
+
+    /// The inspector one pixel over (Ctrl+arrow keys), within the panel.
+    pub fn inspect_step(&mut self, dx: i32, dy: i32) {
+        let Some((k, x, y)) = self.inspected_pixel else { return };
+        let n = self.last_panels.max(1);
+        let (pane, h) = self.session.renderer.panel_size(n);
+        let x = (x as i64 + dx as i64).clamp(0, pane.max(1) as i64 - 1) as u32;
+        let y = (y as i64 + dy as i64).clamp(0, h.max(1) as i64 - 1) as u32;
+        self.explain(k, x, y);
+    }
+
+    /// Inspects pixel (x, y) of panel `k`: the panel is drawn again with the probing
+    /// raster (its pixel history), then the shader's values there are recorded.
+    pub(super) fn explain(&mut self, k: usize, x: u32, y: u32) {
+        let Some((panels, frame)) = self.last_drawn.clone() else {
+            return;
+        };
+        let Some(opts) = panels.get(k) else { return };
+        let (info, history) = match self.session.renderer.history(&frame, opts, x, y) {
+            Ok(r) => r,
+            Err(e) => return self.say(format!("inspector: {e}")),
+        };
+        // the next frame draws every panel again, the last one last
+        if self.debug_shader.as_ref().is_none_or(|(g, _)| *g != self.generation) {
+            let user = self.root_shader().unwrap_or_else(|| self.session.user.clone());
+            self.debug_shader = Some((self.generation, self.session.renderer.debug_shader(&user)));
         }
-        match self.session.renderer.inspect(x, y) {
-            Ok(info) => {
-                let named = if panel.is_empty() {
-                    String::new()
-                } else {
-                    format!("panel {panel}: ")
-                };
-                eprintln!("{named}{}", inspector_text(&info).replace('\n', "\n  "));
-                self.inspector = Some(info);
-                self.inspected = Some((panel, window));
-            }
-            Err(e) => self.say(format!("inspector: {e}")),
+        let values = match &self.debug_shader {
+            Some((_, Ok(debug))) => match self.session.renderer.shader_values(debug, &info) {
+                Ok(v) => v.map(Ok),
+                Err(e) => Some(Err(e.to_string())),
+            },
+            Some((_, Err(e))) => Some(Err(e.clone())),
+            None => None,
+        };
+        let names = self.panel_names();
+        let panel = if self.last_panels.max(1) > 1 {
+            names.get(k).cloned().unwrap_or_default()
+        } else {
+            String::new()
+        };
+        // the cross goes on the pixel, in window coordinates
+        let pane = self.session.renderer.panel_size(self.last_panels.max(1)).0;
+        let mut at = Vec2::new((x + pane * k as u32) as f32 + 0.5, y as f32 + 0.5);
+        if let Some(((rw, rh), (ww, wh))) = self.scaled {
+            at *= Vec2::new(ww as f32 / rw as f32, wh as f32 / rh as f32);
+        }
+        let named = if panel.is_empty() {
+            String::new()
+        } else {
+            format!("panel {panel}: ")
+        };
+        let explained = Explained {
+            history,
+            values,
+            generation: self.generation,
+        };
+        eprintln!(
+            "{named}{}\n  {}",
+            inspector_text(&info).replace('\n', "\n  "),
+            explained.text().trim_end().replace('\n', "\n  ")
+        );
+        self.inspector = Some(info);
+        self.inspected = Some((panel, at));
+        self.inspected_pixel = Some((k, x, y));
+        self.explained = Some(explained);
+    }
+
+    /// After a save that installed a new shader, the open inspector's values again.
+    pub(super) fn refresh_inspector(&mut self) {
+        let stale = self.explained.as_ref().is_some_and(|e| e.generation != self.generation);
+        if let (true, Some((k, x, y))) = (stale, self.inspected_pixel) {
+            self.explain(k, x, y);
+        }
+    }
+}
+
+/// The inspected pixel's history and the shader's values there.
+pub struct Explained {
+    pub history: History,
+    /// None on a background pixel; an error when the values could not be recorded
+    pub values: Option<Result<Values, String>>,
+    /// the shader generation they were recorded with
+    pub generation: u64,
+}
+
+impl Explained {
+    /// The history and the values, as the terminal shows them.
+    pub fn text(&self) -> String {
+        format!("{}\n{}", self.history_text(), self.values_text())
+    }
+
+    pub fn history_text(&self) -> String {
+        history_text(&self.history)
+    }
+
+    pub fn values_text(&self) -> String {
+        match &self.values {
+            Some(Ok(v)) => values_text(v),
+            Some(Err(e)) => format!("the shader's values could not be recorded: {e}\n"),
+            None => "background: fragment() does not run here\n".into(),
         }
     }
 }
