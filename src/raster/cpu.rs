@@ -40,6 +40,10 @@ pub struct CpuRaster {
     /// 0: full f32 depth; N: quantised to N bits
     pub depth_bits: u32,
     pub keys: Vec<u64>,
+    /// the pixel whose fragments are kept in `probed` (the inspector's history)
+    pub probe: Option<(u32, u32)>,
+    /// every fragment at `probe`: (id, depth as stored, or the plane's where clipped; clipped)
+    pub probed: Vec<(u32, f32, bool)>,
 }
 
 /// hi·2^32 + lo in f32, as `wide_to_f32` in wide.wgsl.
@@ -94,6 +98,8 @@ impl CpuRaster {
             mode,
             depth_bits: 0,
             keys: vec![fill; (width * height) as usize],
+            probe: None,
+            probed: Vec::new(),
         }
     }
 
@@ -122,12 +128,20 @@ impl CpuRaster {
         let b1 = wide_to_f32(e1) * inv_area;
         let b2 = wide_to_f32(e2) * inv_area;
         let mut depth = z[0] + b1 * (z[1] - z[0]) + b2 * (z[2] - z[0]);
+        let probed = self.probe == Some((x, y));
         if !(0.0..=1.0).contains(&depth) {
+            if probed {
+                self.probed.push((id, depth, true));
+            }
             return;
         }
         if self.depth_bits > 0 {
             let levels = ((1u32 << self.depth_bits.min(24)) - 1) as f32;
             depth = (depth * levels).round_ties_even() / levels;
+        }
+        if probed {
+            self.probed
+                .push((id, f32::from_bits(depth.to_bits() & 0x7fff_ffff), false));
         }
         let slot = &mut self.keys[(y * self.width + x) as usize];
         match self.mode {
