@@ -7,6 +7,12 @@
 //   specular  ks·(I/r²)·max(0, n·h)^p: the highlight, where n is near the half vector
 //   sum       the three added: the picture of the lecture notes
 //
+// Inspect:  Ctrl+click the brightest spot of the specular panel: the inspector lists
+//       every value of fragment() there, line by line. spec_angle (this file's n·h) is
+//       close to 1 at the highlight, and pow(spec_angle, p) stays large only there;
+//       Ctrl+arrows step away from it and watch spec_angle fall. Headless:
+//         rastertoy inspect playground/blinn_phong.wgsl --pixel 524,269
+//
 // Try:  ka, kd, ks, p, intensity; falloff = 0 to drop the 1/r²
 //       model = 1 for Phong's reflection vector, max(0, v·r)^p, r = 2(n·l)n − l
 //       --panel sum (one alone); --view light for the light without the colour

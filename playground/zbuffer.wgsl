@@ -6,6 +6,15 @@
 // order of whole triangles can be right. The z-buffer keeps, per pixel, the fragment
 // with the smallest depth: z = z0 + β(z1 − z0) + γ(z2 − z0), interpolated in screen space.
 //
+// Inspect:  Ctrl+click where red and blue overlap in the right (z-buffer) panel: the
+//       inspector lists both triangles that passed the coverage test there, with the
+//       depth each stored; the nearer one wins the atomicMin. Its "painted" column is the
+//       painter's order: the three centroids are equally far, so the painter paints in
+//       id order and blue (triangle 2), painted last, covers red even where red is nearer.
+//       Ctrl+click the same place in the left panel to see it. Headless, the same:
+//         rastertoy inspect playground/zbuffer.wgsl --pixel 674,260
+//         rastertoy inspect playground/zbuffer.wgsl --pixel 274,260   (the painter's panel)
+//
 // Try:  --visibility painter   (the painter alone)
 //       --visibility both      (painter left, z-buffer right)
 //       --mesh builtin:interpenetrating   (two triangles through each other)

@@ -87,13 +87,31 @@ pub fn inspect(args: InspectArgs) -> Result<ExitCode> {
     let local = x - pane * k as u32;
     let (info, history) = session.renderer.history(&frame, &panels[k], local, y)?;
     let values = match session.renderer.debug_shader(&session.user) {
-        Ok(debug) => session.renderer.shader_values(&debug, &info)?.map(Ok),
+        Ok(debug) => Some(Ok(session.renderer.shader_values(&debug, &info)?)),
         Err(e) => Some(Err(e)),
     };
-    let panel = match session.module.panels.get(k) {
-        Some(name) if panels.len() > 1 => Some(name.clone()),
-        _ => None,
-    };
+    // the panel's name, as the window labels it: the shader's @panels name, and the
+    // visibility where --visibility both draws the two side by side
+    let both = panels.iter().any(|p| p.visibility == rastertoy::Visibility::Painter)
+        && panels.iter().any(|p| p.visibility == rastertoy::Visibility::ZBuffer);
+    let mut words: Vec<String> = session
+        .module
+        .panels
+        .get(panels[k].panel as usize)
+        .cloned()
+        .into_iter()
+        .collect();
+    if both {
+        words.push(
+            if panels[k].visibility == rastertoy::Visibility::Painter {
+                "painter"
+            } else {
+                "zbuffer"
+            }
+            .into(),
+        );
+    }
+    let panel = (panels.len() > 1).then(|| words.join(", "));
     let picture = Picture {
         x,
         y,
@@ -169,6 +187,11 @@ impl Picture<'_> {
                         values.push(rastertoy::shader::values::json(&v.sites[r.site], r, "vertex", Some(k)));
                     }
                 }
+                for (pass, recorded) in &v.passes {
+                    for r in recorded {
+                        values.push(rastertoy::shader::values::json(&v.sites[r.site], r, pass, None));
+                    }
+                }
             }
             Some(Err(e)) => errors.push(json!({ "severity": "error", "message": e })),
             None => {}
@@ -209,7 +232,7 @@ impl Picture<'_> {
         match self.values {
             Some(Ok(v)) => s.push_str(&format!("\n{}", rastertoy::raster::values_text(v))),
             Some(Err(e)) => s.push_str(&format!("\nthe shader's values could not be recorded: {e}\n")),
-            None => s.push_str("\nno triangle covers the pixel: fragment() does not run here (background() does)\n"),
+            None => {}
         }
         s
     }

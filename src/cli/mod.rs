@@ -53,7 +53,9 @@ In the window:
   → / ←               while paused: step one frame (← steps the time back)
   R                   reset: the camera home, the screen passes cleared, globals.frame to 0
   S or F12            screenshot PNG of the rendered pixels in the current folder (never over a file)
-  Ctrl+click          pixel inspector: triangle id, barycentrics, depth, varyings, fragment()'s colour
+  Ctrl+click          pixel inspector: triangle id, barycentrics, depth, varyings; the triangles the z-test
+                      compared there; every value of your fragment() there, by line (`rastertoy inspect`)
+  Ctrl+arrow keys     the inspector's neighbouring pixel
   F1 or Tab           show or hide the overlay (click its title to open it)
   Esc                 quit
 A shader with errors opens on the default shader with the errors shown, until a save fixes it.";

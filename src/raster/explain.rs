@@ -11,6 +11,7 @@ use super::renderer::Renderer;
 use super::resources::probe_bytes;
 use crate::gpu::GpuError;
 use crate::scene::Frame;
+use crate::shader::passes::PASS_FUNCTIONS;
 use crate::shader::values::{self, Recorded, Site};
 use crate::shader::UserShader;
 
@@ -56,8 +57,10 @@ pub struct Values {
     pub fragment: Vec<Recorded>,
     /// vertex() at the three vertices of the pixel's triangle
     pub vertices: [Vec<Recorded>; 3],
-    /// what fragment() returned
-    pub returned: [f32; 4],
+    /// each screen pass's function at the pixel: (its name, its values)
+    pub passes: Vec<(&'static str, Vec<Recorded>)>,
+    /// what fragment() returned (None: a background pixel)
+    pub returned: Option<[f32; 4]>,
     /// the user's own (first) file, listed first
     pub root: Option<String>,
 }
@@ -66,6 +69,8 @@ pub struct Values {
 pub struct DebugShader {
     fragment: wgpu::ComputePipeline,
     vertex: wgpu::ComputePipeline,
+    /// each screen pass's debug entry (pass id, pipeline)
+    passes: Vec<(usize, wgpu::ComputePipeline)>,
     layout: wgpu::BindGroupLayout,
     pub sites: Vec<Site>,
     root: String,
@@ -161,12 +166,31 @@ impl Renderer {
             });
             let fragment = compute_pipeline(device, &pl, &module, "inspect.fragment", "rt_debug_fragment");
             let vertex = compute_pipeline(device, &pl, &module, "inspect.vertex", "rt_debug_vertex");
-            (fragment, vertex, layout)
+            // the passes bind their inputs at group 2
+            let passes = match &l.passes {
+                Some(group) if !composed.passes.is_empty() => {
+                    let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                        label: Some("inspect.debug.passes"),
+                        bind_group_layouts: &[Some(&l.globals), Some(&l.shading), Some(group), Some(&layout)],
+                        immediate_size: 0,
+                    });
+                    (0..PASS_FUNCTIONS.len())
+                        .filter(|&p| composed.passes.has(p))
+                        .map(|p| {
+                            let entry = values::pass_entry(p);
+                            (p, compute_pipeline(device, &pl, &module, &entry, &entry))
+                        })
+                        .collect()
+                }
+                _ => Vec::new(),
+            };
+            (fragment, vertex, passes, layout)
         });
-        let (fragment, vertex, layout) = built.map_err(|e| e.to_string())?;
+        let (fragment, vertex, passes, layout) = built.map_err(|e| e.to_string())?;
         Ok(DebugShader {
             fragment,
             vertex,
+            passes,
             layout,
             sites: inst.sites,
             root: composed.composition.root_user_file().to_string(),
@@ -174,27 +198,28 @@ impl Renderer {
     }
 
     /// The values of `debug`'s shader at the pixel `info` inspected (drawn last): its
-    /// fragment() there, and vertex() at its triangle's vertices. None on a background
-    /// pixel (fragment() does not run there).
-    pub fn shader_values(&self, debug: &DebugShader, info: &PixelInfo) -> Result<Option<Values>, GpuError> {
-        let (Some(t), Some(mesh), Some(bound)) = (&info.triangle, &self.mesh, &self.bound) else {
-            return Ok(None);
+    /// fragment() there and vertex() at its triangle's vertices (none on a background
+    /// pixel, where fragment() does not run), and each screen pass's function there.
+    pub fn shader_values(&self, debug: &DebugShader, info: &PixelInfo) -> Result<Values, GpuError> {
+        let (Some(mesh), Some(bound)) = (&self.mesh, &self.bound) else {
+            return Err(GpuError::NotReady("no frame rendered"));
         };
-        let Some((part, local)) = mesh.part_of(t.id) else {
-            return Ok(None);
-        };
-        let k = mesh.parts.iter().position(|p| std::ptr::eq(p, part)).unwrap_or(0);
-        let idx = self.gpu.read_copy("inspect.indices", 12, |enc, staging| {
-            enc.copy_buffer_to_buffer(&part.indices, local as u64 * 12, staging, 0, 12);
-        })?;
-        let vertices: [u32; 3] = bytemuck::pod_read_unaligned(&idx);
         let n = values::buffer_words(debug.sites.len());
         let mut words = vec![0u32; n];
         words[values::H_X] = info.x;
         words[values::H_Y] = info.y;
-        words[values::H_TRIANGLE] = local;
-        words[values::H_VERTICES..values::H_VERTICES + 3].copy_from_slice(&vertices);
         words[values::H_SLOTS] = debug.sites.len() as u32;
+        // the part that holds the pixel's triangle, and the triangle's vertices in it
+        let mut part_index = None;
+        if let Some((part, local)) = info.triangle.as_ref().and_then(|t| mesh.part_of(t.id)) {
+            let idx = self.gpu.read_copy("inspect.indices", 12, |enc, staging| {
+                enc.copy_buffer_to_buffer(&part.indices, local as u64 * 12, staging, 0, 12);
+            })?;
+            let vertices: [u32; 3] = bytemuck::pod_read_unaligned(&idx);
+            words[values::H_TRIANGLE] = local;
+            words[values::H_VERTICES..values::H_VERTICES + 3].copy_from_slice(&vertices);
+            part_index = mesh.parts.iter().position(|p| std::ptr::eq(p, part));
+        }
         let gpu = &self.gpu;
         let size = (n * 4) as u64;
         let buffer = gpu.scoped("allocating the inspector's debug buffer", || {
@@ -216,31 +241,58 @@ impl Renderer {
                 }],
             })
         })?;
+        let passes: Vec<(usize, &wgpu::ComputePipeline, &wgpu::BindGroup)> = match &self.passes {
+            Some(state) => debug
+                .passes
+                .iter()
+                .filter_map(|(p, pipeline)| state.debug_group(*p).map(|g| (*p, pipeline, g)))
+                .collect(),
+            None => Vec::new(),
+        };
         let out = gpu.read_copy("inspect.values", size, |enc, staging| {
             {
-                let mut p = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                let mut c = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("inspect.values"),
                     timestamp_writes: None,
                 });
-                p.set_bind_group(0, &bound.globals, &[]);
-                p.set_bind_group(1, &bound.parts[k].shading, &[]);
-                p.set_bind_group(3, &group, &[]);
-                p.set_pipeline(&debug.vertex);
-                p.dispatch_workgroups(1, 1, 1);
-                p.set_pipeline(&debug.fragment);
-                p.dispatch_workgroups(1, 1, 1);
+                if let Some(k) = part_index {
+                    c.set_bind_group(0, &bound.globals, &[]);
+                    c.set_bind_group(1, &bound.parts[k].shading, &[]);
+                    c.set_bind_group(3, &group, &[]);
+                    c.set_pipeline(&debug.vertex);
+                    c.dispatch_workgroups(1, 1, 1);
+                    c.set_pipeline(&debug.fragment);
+                    c.dispatch_workgroups(1, 1, 1);
+                }
+                for (_, pipeline, inputs) in &passes {
+                    c.set_bind_group(0, &bound.globals, &[]);
+                    c.set_bind_group(1, &bound.parts[0].shading, &[]);
+                    c.set_bind_group(2, *inputs, &[]);
+                    c.set_bind_group(3, &group, &[]);
+                    c.set_pipeline(pipeline);
+                    c.dispatch_workgroups(1, 1, 1);
+                }
             }
             enc.copy_buffer_to_buffer(&buffer, 0, staging, 0, size);
         })?;
         let w: &[u32] = bytemuck::cast_slice(&out);
         let returned = std::array::from_fn(|i| f32::from_bits(w[values::H_RETURNED + i]));
-        Ok(Some(Values {
+        Ok(Values {
             fragment: values::decode(&debug.sites, w, 0),
             vertices: [1, 2, 3].map(|a| values::decode(&debug.sites, w, a)),
+            passes: passes
+                .iter()
+                .map(|(p, _, _)| {
+                    (
+                        PASS_FUNCTIONS[*p],
+                        values::decode(&debug.sites, w, values::pass_area(*p)),
+                    )
+                })
+                .collect(),
             sites: debug.sites.clone(),
-            returned,
+            returned: part_index.map(|_| returned),
             root: Some(debug.root.clone()),
-        }))
+        })
     }
 }
 
@@ -402,11 +454,13 @@ pub fn history_text(h: &History) -> String {
 /// The shader's values as the inspector prints them: fragment()'s at the pixel, then
 /// vertex()'s at each vertex; by file, function and line, the arguments after the rest.
 pub fn values_text(v: &Values) -> String {
-    let c = v.returned;
-    let mut s = format!(
-        "fragment() at this pixel returned ({}, {}, {}, {})\n",
-        c[0], c[1], c[2], c[3]
-    );
+    let mut s = match v.returned {
+        Some(c) => format!(
+            "fragment() at this pixel returned ({}, {}, {}, {})\n",
+            c[0], c[1], c[2], c[3]
+        ),
+        None => "background: no triangle here, fragment() does not run\n".into(),
+    };
     let root = v.root.as_deref().unwrap_or("");
     let list = |s: &mut String, recorded: &[Recorded]| {
         let mut sorted: Vec<&Recorded> = recorded.iter().collect();
@@ -450,7 +504,13 @@ pub fn values_text(v: &Values) -> String {
             s.push_str("  (no named values in your files ran)\n");
         }
     };
-    list(&mut s, &v.fragment);
+    if v.returned.is_some() {
+        list(&mut s, &v.fragment);
+    }
+    for (name, recorded) in &v.passes {
+        s.push_str(&format!("{name}() at this pixel\n"));
+        list(&mut s, recorded);
+    }
     for (k, vertex) in v.vertices.iter().enumerate() {
         if vertex.is_empty() {
             continue;

@@ -176,6 +176,17 @@ impl PassState {
         }
     }
 
+    /// The inputs pass `pass` had in the last frame that advanced (for the inspector's
+    /// debug render): the image pass reads the latest set; a buffer pass wrote it, and
+    /// read the set before for its own buffer and those after it.
+    pub fn debug_group(&self, pass: usize) -> Option<&wgpu::BindGroup> {
+        if pass == IMAGE {
+            Some(&self.reads[self.latest])
+        } else {
+            self.writes[1 - self.latest].get(pass)?.as_ref()
+        }
+    }
+
     /// The frame recorded last was submitted: its buffers are now the latest.
     pub fn advance(&mut self) {
         if self.set.keeps_state() {

@@ -89,6 +89,7 @@ pub fn stages(raster: Raster) -> Stages {
             ]
             .join("\n"),
             pass_entries: true,
+            debug: false,
         },
         Raster::Hardware => Stages {
             directives: "enable primitive_index;".into(),
@@ -103,6 +104,7 @@ pub fn stages(raster: Raster) -> Stages {
             ]
             .join("\n"),
             pass_entries: false,
+            debug: false,
         },
     }
 }
@@ -114,6 +116,7 @@ pub fn debug_stages() -> Stages {
     let mut s = stages(Raster::Compute);
     let debug = DEBUG.replace("RT_DEBUG_HELPERS", &crate::shader::values::helpers_wgsl());
     s.code = [debug.as_str(), s.code.as_str()].join("\n");
+    s.debug = true;
     s
 }
 

@@ -63,6 +63,9 @@ pub struct Stages {
     pub code: String,
     /// whether the screen passes the user defines get entry points (the compute path)
     pub pass_entries: bool,
+    /// the inspector's debug render: each pass gets a debug entry point too, and a GLSL
+    /// file's translation records its values (shader/values.rs)
+    pub debug: bool,
 }
 
 /// One file that went into a composition.
@@ -496,6 +499,9 @@ fn compose_inner(
     if stages.pass_entries {
         internal.push_str(&entry_points(passes));
     }
+    if stages.debug {
+        internal.push_str(&super::values::pass_entries(passes));
+    }
     let full = assemble(&g, &scan, stages, Some(&internal));
     let module = match naga::front::wgsl::parse_str(&full.source) {
         Ok(m) => m,
@@ -611,6 +617,7 @@ mod tests {
             directives: String::new(),
             code: "fn rt_broken() -> f32 { return vec2<f32>(1.0); }\n".into(),
             pass_entries: false,
+            debug: false,
         };
         let d = compose(&user, naga::valid::Capabilities::default(), &broken).expect_err("broken stages");
         assert_eq!(d[0].file, INTERNAL_NAME, "{}", d[0].render());

@@ -13,6 +13,7 @@
 //! times it ran.
 
 use super::compose::Composition;
+use super::passes::{PassSet, PASS_FUNCTIONS};
 use naga::{Expression, Handle, Literal, Scalar, ScalarKind, Span, Statement, TypeInner};
 
 /// The words of the debug buffer's header (raster/debug.wgsl).
@@ -27,8 +28,13 @@ pub const H_TRIANGLE: usize = 2;
 pub const H_VERTICES: usize = 3;
 pub const H_SLOTS: usize = 6;
 pub const H_RETURNED: usize = 8;
-/// The areas: fragment() at the pixel, then vertex() at each of the triangle's vertices.
-pub const AREAS: usize = 4;
+/// The areas: fragment() at the pixel, then vertex() at each of the triangle's vertices,
+/// then each screen pass (buffer_a … buffer_d, image) at the pixel.
+pub const AREAS: usize = 4 + PASS_FUNCTIONS.len();
+/// The area of screen pass `p`.
+pub fn pass_area(p: usize) -> usize {
+    4 + p
+}
 /// At most this many recording sites (each name in each function, struct members apart).
 pub const MAX_SITES: usize = 4096;
 
@@ -107,6 +113,29 @@ pub fn helpers_wgsl() -> String {
         }
     }
     s
+}
+
+/// The debug entry point of pass `p`: its function at the probed pixel, recording.
+pub fn pass_entry(p: usize) -> String {
+    format!("rt_debug_pass_{}", PASS_FUNCTIONS[p])
+}
+
+/// The debug entry points of the passes in `set` (raster/debug.wgsl's fragment one's
+/// twins): the pass's function at the pixel (rt_debug[0], rt_debug[1]), recording into
+/// its area.
+pub fn pass_entries(set: PassSet) -> String {
+    let mut code = String::new();
+    for p in (0..PASS_FUNCTIONS.len()).filter(|&p| set.has(p)) {
+        code.push_str(&format!(
+            "@compute @workgroup_size(1)\nfn {}() {{\n    \
+             let gid = vec3<u32>(rt_debug[0], rt_debug[1], 0u);\n    \
+             rt_debug_area = {}u;\n    _ = {}(rt_pass_at(gid));\n    rt_debug_area = 0u;\n}}\n",
+            pass_entry(p),
+            pass_area(p) + 1,
+            PASS_FUNCTIONS[p]
+        ));
+    }
+    code
 }
 
 /// Where a recorded value comes from.

@@ -123,7 +123,7 @@ impl Playground {
         }
         let values = match &self.debug_shader {
             Some((_, Ok(debug))) => match self.session.renderer.shader_values(debug, &info) {
-                Ok(v) => v.map(Ok),
+                Ok(v) => Some(Ok(v)),
                 Err(e) => Some(Err(e.to_string())),
             },
             Some((_, Err(e))) => Some(Err(e.clone())),
