@@ -138,7 +138,7 @@ impl Renderer {
         let caps = crate::shader::capabilities(self.gpu.device.features());
         let composed = crate::shader::compose(user, caps, &super::wgsl::debug_stages())
             .map_err(|d| crate::shader::Diagnostics(d).to_string())?;
-        let inst = values::instrument(&composed.module, &composed.composition, caps)?;
+        let inst = values::instrument(&composed.module, &composed.composition, caps, &composed.debug_sites)?;
         let device = &self.gpu.device;
         let l = &self.layouts;
         let built = self.gpu.scoped("building the inspector's debug pipelines", || {

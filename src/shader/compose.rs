@@ -235,6 +235,9 @@ pub struct ShadingModule {
     /// Whether the picture moves by itself (it reads the time, the frame, the time step
     /// or the date, or its passes keep state): see [`super::motion`].
     pub moves: bool,
+    /// the recording sites of a GLSL file's translation, for the inspector's debug
+    /// render (shader/values); empty otherwise
+    pub debug_sites: Vec<super::values::Site>,
 }
 
 /// naga capabilities that match the device features wgpu will enable.
@@ -266,7 +269,8 @@ pub fn compose(
     // composed as any shader; what the composer says of the translation is not the
     // user's to read line by line
     let u = user.clone();
-    let t = guarded(TIME_BUDGET, move || super::glsl::translate(&u, caps)).map_err(|m| {
+    let debug = stages.debug;
+    let t = guarded(TIME_BUDGET, move || super::glsl::translate(&u, caps, debug)).map_err(|m| {
         vec![Diagnostic::file_level(
             Severity::Error,
             m.replace("WGSL", "GLSL"),
@@ -282,6 +286,7 @@ pub fn compose(
         .map_err(|d| d.iter().map(|d| super::glsl::untranslated(user, d)).collect::<Vec<_>>())?;
     m.warnings = m.warnings.iter().map(|d| super::glsl::untranslated(user, d)).collect();
     m.composition.stand_for(&user.name, &t.files);
+    m.debug_sites = t.sites;
     m.warnings.extend(
         t.notes
             .into_iter()
@@ -542,6 +547,7 @@ fn compose_inner(
     let moves = super::motion::moves_by_itself(&module, passes);
     Ok(ShadingModule {
         moves,
+        debug_sites: Vec::new(),
         composition: full,
         module,
         params,

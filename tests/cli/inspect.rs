@@ -277,3 +277,81 @@ fn inspect_errors_and_the_background() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("give X,Y"), "{}", stderr(&o));
 }
+
+/// GLSL gives its values at the GLSL's lines: a file in the notes' style, and a Shadertoy
+/// folder whose Common's function names common.frag.
+#[test]
+fn values_of_glsl_shaders() {
+    if gpu().is_none() {
+        return;
+    }
+    let dir = fresh_dir("cli", "inspect-glsl");
+    let notes = dir.join("notes.frag");
+    std::fs::write(
+        &notes,
+        "// rastertoy: --mesh builtin:plane\n\
+         varying vec2 uv;\n\
+         void main()\n\
+         {\n    \
+             float a = uv.x * 2.0;\n    \
+             gl_FragColor = vec4(a * 0.5, 0.0, 0.0, 1.0);\n\
+         }\n",
+    )
+    .unwrap();
+    let (o, v) = inspect(&[notes.to_str().unwrap(), "--size", "64x48", "--pixel", "32,24"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let a = value(&v, "a");
+    assert_eq!(
+        (a["line"].as_u64(), a["file"].as_str()),
+        (Some(5), notes.to_str()),
+        "{a}"
+    );
+    let u = a["value"].as_f64().unwrap() / 2.0;
+    let red = v["color"][0].as_f64().unwrap();
+    assert!((u - red).abs() <= 1.0 / 255.0, "a/2 = {u}, the pixel's red {red}");
+    // a Shadertoy folder: Common's luma() and the image pass's loop
+    let folder = dir.join("toy");
+    std::fs::create_dir_all(&folder).unwrap();
+    std::fs::write(
+        folder.join("common.frag"),
+        "float luma(vec3 c) {\n    return dot(c, vec3(0.3, 0.6, 0.1));\n}\n",
+    )
+    .unwrap();
+    std::fs::write(
+        folder.join("image.frag"),
+        "void mainImage(out vec4 fragColor, in vec2 fragCoord)\n\
+         {\n    \
+             float total = 0.0;\n    \
+             for (int i = 0; i < 4; i++) {\n        \
+                 total += float(i);\n    \
+             }\n    \
+             float l = luma(vec3(fragCoord / iResolution.xy, 0.5));\n    \
+             fragColor = vec4(vec3(l), total / 6.0);\n\
+         }\n",
+    )
+    .unwrap();
+    let (o, v) = inspect(&[folder.to_str().unwrap(), "--size", "64x48", "--pixel", "16,12"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let in_image = |name: &str, line: u64| {
+        v["values"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|x| x["name"] == name && x["line"] == line && x["stage"] == "image")
+            .unwrap_or_else(|| panic!("no {name} at line {line}: {v:#}"))
+            .clone()
+    };
+    let total = in_image("total", 5);
+    assert_eq!(
+        (total["count"].as_u64(), total["value"].as_f64()),
+        (Some(4), Some(6.0)),
+        "{total}"
+    );
+    assert!(total["file"].as_str().unwrap().ends_with("image.frag"));
+    let coord = in_image("fragCoord", 1);
+    // Shadertoy's fragCoord: y up
+    assert_eq!(coord["value"], serde_json::json!([16.5, 35.5]), "{coord}");
+    let ret = in_image("return", 2);
+    assert!(ret["file"].as_str().unwrap().ends_with("common.frag"), "{ret}");
+    assert_eq!(ret["function"], "luma");
+}

@@ -83,7 +83,7 @@ impl Joined {
     }
 
     /// The file and offset in it of joined offset `off`.
-    fn locate(&self, off: usize) -> (usize, usize) {
+    pub(super) fn locate(&self, off: usize) -> (usize, usize) {
         match self.pieces.iter().rposition(|p| p.at <= off) {
             None => (0, 0),
             Some(i) => {

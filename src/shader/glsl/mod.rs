@@ -57,12 +57,21 @@ pub struct Translated {
     pub wgsl: String,
     pub notes: Vec<String>,
     pub files: Vec<(String, String)>,
+    /// the inspector's recording sites, where the translation was for its debug render
+    pub sites: Vec<crate::shader::values::Site>,
 }
 
 /// The file translated to WGSL that the composer takes, or the errors at the user's
 /// lines. A Shadertoy image file named `image` brings the buffers and Common of its
 /// folder (see [`project`]).
-pub fn translate(user: &UserShader, caps: naga::valid::Capabilities) -> Result<Translated, Vec<Diagnostic>> {
+///
+/// `debug`: the translation records its named values for the inspector's debug render
+/// (shader/values), its sites in `sites`.
+pub fn translate(
+    user: &UserShader,
+    caps: naga::valid::Capabilities,
+    debug: bool,
+) -> Result<Translated, Vec<Diagnostic>> {
     let entry = |text: &str| scan::main_image_at(&lex::glsl_tokens(text).0, text).is_some();
     // the folder's other passes (none unless the file is named `image`); its Common may
     // define the entry (in a macro the image file names)
@@ -75,11 +84,12 @@ pub fn translate(user: &UserShader, caps: naga::valid::Capabilities) -> Result<T
             .is_some_and(|c| entry(&c.text))
     };
     if !entry(&user.text) && !common_entry() {
-        let t = translate_one(user, None, None, caps)?;
+        let t = translate_one(user, None, None, caps, debug.then_some(0))?;
         return Ok(Translated {
             wgsl: format!("{}{}{}", t.head, t.wgsl, t.tail),
             notes: t.notes,
             files: t.files,
+            sites: t.sites,
         });
     }
     let parts = parts?;
@@ -94,6 +104,7 @@ pub fn translate(user: &UserShader, caps: naga::valid::Capabilities) -> Result<T
         wgsl: String::new(),
         notes: Vec::new(),
         files: Vec::new(),
+        sites: Vec::new(),
     };
     for (id, u) in passes {
         let pass = adapter::Pass {
@@ -102,7 +113,14 @@ pub fn translate(user: &UserShader, caps: naga::valid::Capabilities) -> Result<T
             file: u.name.clone(),
             channels: channels::wiring(&u.name, &u.text)?,
         };
-        let t = translate_one(u, parts.common.as_ref(), Some(&pass), caps)?;
+        let t = translate_one(
+            u,
+            parts.common.as_ref(),
+            Some(&pass),
+            caps,
+            debug.then_some(out.sites.len()),
+        )?;
+        out.sites.extend(t.sites.iter().cloned());
         // a parameter that two passes declare is one parameter
         for line in t.head.lines() {
             let name = |l: &str| l.split(':').next().map(str::trim).map(str::to_string);
@@ -137,6 +155,27 @@ struct One {
     tail: String,
     notes: Vec<String>,
     files: Vec<(String, String)>,
+    sites: Vec<crate::shader::values::Site>,
+}
+
+/// A GLSL module's spans (into `mapped`'s text) in the user's files.
+struct GlslMap<'a> {
+    mapped: &'a Mapped,
+    joined: &'a joined::Joined,
+}
+
+impl crate::shader::values::SourceMap for GlslMap<'_> {
+    fn text(&self) -> &str {
+        &self.mapped.text
+    }
+
+    fn place(&self, span: naga::Span) -> (String, usize, usize) {
+        let at = span.to_range().map_or(0, |r| self.mapped.to_user(r.start));
+        let (file, offset) = self.joined.locate(at);
+        let (name, text) = &self.joined.files[file];
+        let (line, column) = crate::shader::values::line_column(text, offset);
+        (name.clone(), line, column)
+    }
 }
 
 /// `user` translated, after `common`: as the mesh's fragment stage (`pass` None) or as
@@ -146,6 +185,7 @@ fn translate_one(
     common: Option<&UserShader>,
     pass: Option<&adapter::Pass>,
     caps: naga::valid::Capabilities,
+    debug: Option<usize>,
 ) -> Result<One, Vec<Diagnostic>> {
     let joined = joined::Joined::read(user, common)?;
     let relocate = |d: Vec<Diagnostic>| d.into_iter().map(|d| joined.relocate(d)).collect::<Vec<_>>();
@@ -217,6 +257,20 @@ fn translate_one(
     let cubemap = cube_read(&module);
     let names = rename(&mut module, prefix);
     module.entry_points.clear();
+    // the inspector's debug render: the user's functions record their values
+    let mut sites = Vec::new();
+    if let Some(first_slot) = debug {
+        let first_user = mapped.runs.first().map_or(0, |r| r.0);
+        let is_user = |span: naga::Span| span.to_range().is_some_and(|r| r.start >= first_user);
+        let glsl_names: Vec<String> = names.functions.iter().map(|(old, _)| old.clone()).collect();
+        let map = GlslMap {
+            mapped: &mapped,
+            joined: &joined,
+        };
+        sites =
+            crate::shader::values::instrument_glsl(&mut module, caps, &map, &is_user, &glsl_names, prefix, first_slot)
+                .map_err(|e| vec![internal(user, &e)])?;
+    }
     let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps)
         .validate(&module)
         .map_err(|e| vec![internal(user, &error_chain(e.as_inner()))])?;
@@ -248,6 +302,7 @@ fn translate_one(
         tail,
         notes,
         files: joined.files.clone(),
+        sites,
     })
 }
 

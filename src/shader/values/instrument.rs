@@ -1,182 +1,10 @@
-//! The values of the user's shader at one pixel: the composed module, instrumented in
-//! naga's IR for the inspector's debug render alone (the normal frame's module is never
-//! touched, so it costs nothing).
-//!
-//! Every function of the user's files gets a call of a recording helper after each
-//! named value is computed: each `let` (after the statement that evaluates it), each
-//! `var` after each assignment (a store to any part of it records the whole variable),
-//! the arguments at the function's start, a `var`'s constant initial value there too,
-//! and the value each `return` gives back. A helper writes nothing unless the debug entry
-//! point switched recording on (`rt_debug_area`, raster/debug.wgsl), so only the probed
-//! pixel and the three vertices of its triangle record. Each recording site keeps its
-//! count, its first value and its last: a loop's first and last iterations and how many
-//! times it ran.
+//! The instrumentation itself: a walk over each user function's statements that adds
+//! a call of a recording helper after each named value (see the module above).
 
-use super::compose::Composition;
-use super::passes::{PassSet, PASS_FUNCTIONS};
-use naga::{Expression, Handle, Literal, Scalar, ScalarKind, Span, Statement, TypeInner};
-
-/// The words of the debug buffer's header (raster/debug.wgsl).
-pub const HEADER_WORDS: usize = 16;
-/// The words a recording site keeps per area: count, components, first[4], last[4].
-pub const SLOT_WORDS: usize = 10;
-/// Header words: the pixel, the part's triangle, its three vertices, the site count, and
-/// fragment()'s returned colour (four words from `RETURNED`).
-pub const H_X: usize = 0;
-pub const H_Y: usize = 1;
-pub const H_TRIANGLE: usize = 2;
-pub const H_VERTICES: usize = 3;
-pub const H_SLOTS: usize = 6;
-pub const H_RETURNED: usize = 8;
-/// The areas: fragment() at the pixel, then vertex() at each of the triangle's vertices,
-/// then each screen pass (buffer_a … buffer_d, image) at the pixel.
-pub const AREAS: usize = 4 + PASS_FUNCTIONS.len();
-/// The area of screen pass `p`.
-pub fn pass_area(p: usize) -> usize {
-    4 + p
-}
-/// At most this many recording sites (each name in each function, struct members apart).
-pub const MAX_SITES: usize = 4096;
-
-/// The scalar kinds a value can be recorded as.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Kind {
-    F32,
-    I32,
-    U32,
-    Bool,
-}
-
-impl Kind {
-    fn of(s: Scalar) -> Option<Kind> {
-        match (s.kind, s.width) {
-            (ScalarKind::Float, 4) => Some(Kind::F32),
-            (ScalarKind::Sint, 4) => Some(Kind::I32),
-            (ScalarKind::Uint, 4) => Some(Kind::U32),
-            (ScalarKind::Bool, _) => Some(Kind::Bool),
-            _ => None,
-        }
-    }
-
-    fn name(self) -> &'static str {
-        match self {
-            Kind::F32 => "f32",
-            Kind::I32 => "i32",
-            Kind::U32 => "u32",
-            Kind::Bool => "bool",
-        }
-    }
-
-    fn value(self, bits: u32) -> f64 {
-        match self {
-            Kind::F32 => f32::from_bits(bits) as f64,
-            Kind::I32 => bits as i32 as f64,
-            Kind::U32 => bits as f64,
-            Kind::Bool => f64::from(u8::from(bits != 0)),
-        }
-    }
-}
-
-/// The name of the helper that records a `kind` value of `n` components.
-fn helper_name(kind: Kind, n: u32) -> String {
-    format!("rt_debug_put_{}x{n}", kind.name())
-}
-
-/// The recording helpers, one per kind and component count: WGSL that the debug stage
-/// code holds before its entry points (so that naga places them before the user's
-/// functions, which may then call them).
-pub fn helpers_wgsl() -> String {
-    let mut s = String::new();
-    for kind in [Kind::F32, Kind::I32, Kind::U32, Kind::Bool] {
-        for n in 1..=4u32 {
-            let ty = match (kind, n) {
-                (k, 1) => k.name().to_string(),
-                (k, n) => format!("vec{n}<{}>", k.name()),
-            };
-            let bits = match (kind, n) {
-                (Kind::Bool, 1) => "select(0u, 1u, v)".to_string(),
-                (Kind::Bool, n) => format!("select(vec{n}<u32>(0u), vec{n}<u32>(1u), v)"),
-                (Kind::U32, _) => "v".to_string(),
-                (_, 1) => "bitcast<u32>(v)".to_string(),
-                (_, n) => format!("bitcast<vec{n}<u32>>(v)"),
-            };
-            let wide = match n {
-                1 => format!("vec4<u32>({bits}, 0u, 0u, 0u)"),
-                2 => format!("vec4<u32>({bits}, 0u, 0u)"),
-                3 => format!("vec4<u32>({bits}, 0u)"),
-                _ => bits,
-            };
-            s.push_str(&format!(
-                "fn {}(slot: u32, v: {ty}) {{\n    rt_debug_put(slot, {wide}, {n}u);\n}}\n",
-                helper_name(kind, n)
-            ));
-        }
-    }
-    s
-}
-
-/// The debug entry point of pass `p`: its function at the probed pixel, recording.
-pub fn pass_entry(p: usize) -> String {
-    format!("rt_debug_pass_{}", PASS_FUNCTIONS[p])
-}
-
-/// The debug entry points of the passes in `set` (raster/debug.wgsl's fragment one's
-/// twins): the pass's function at the pixel (rt_debug[0], rt_debug[1]), recording into
-/// its area.
-pub fn pass_entries(set: PassSet) -> String {
-    let mut code = String::new();
-    for p in (0..PASS_FUNCTIONS.len()).filter(|&p| set.has(p)) {
-        code.push_str(&format!(
-            "@compute @workgroup_size(1)\nfn {}() {{\n    \
-             let gid = vec3<u32>(rt_debug[0], rt_debug[1], 0u);\n    \
-             rt_debug_area = {}u;\n    _ = {}(rt_pass_at(gid));\n    rt_debug_area = 0u;\n}}\n",
-            pass_entry(p),
-            pass_area(p) + 1,
-            PASS_FUNCTIONS[p]
-        ));
-    }
-    code
-}
-
-/// Where a recorded value comes from.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Site {
-    /// `a`, `in.uv`, `m[1]`, `return`
-    pub name: String,
-    /// the user's function it is in
-    pub function: String,
-    pub file: String,
-    /// 1-based, in the file's characters
-    pub line: usize,
-    pub column: usize,
-    pub kind: Kind,
-    pub components: u32,
-    pub role: Role,
-}
-
-/// What a recorded name is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Role {
-    /// an argument, as the function begins
-    Argument,
-    /// a `let`
-    Let,
-    /// a `var`, after its declaration or an assignment
-    Var,
-    /// what a `return` gives back
-    Return,
-}
-
-impl Role {
-    pub fn name(self) -> &'static str {
-        match self {
-            Role::Argument => "argument",
-            Role::Let => "let",
-            Role::Var => "var",
-            Role::Return => "return",
-        }
-    }
-}
+use super::{helper_key, Kind, Role, Site, MAX_SITES};
+use crate::shader::compose::Composition;
+use naga::{Expression, Handle, Literal, Span, Statement, TypeInner};
+use std::collections::HashMap;
 
 /// The instrumented module and its recording sites (slot k is `sites[k]`).
 pub struct Instrumented {
@@ -185,28 +13,76 @@ pub struct Instrumented {
     pub sites: Vec<Site>,
 }
 
+/// Where a module's spans point: the text they index, and the user's file, line and
+/// column (1-based, in characters) of a span.
+pub trait SourceMap {
+    fn text(&self) -> &str;
+    fn place(&self, span: Span) -> (String, usize, usize);
+}
+
+/// A composed module's spans, through its composition.
+struct Composed<'a>(&'a Composition);
+
+impl SourceMap for Composed<'_> {
+    fn text(&self) -> &str {
+        &self.0.source
+    }
+
+    fn place(&self, span: Span) -> (String, usize, usize) {
+        match span.to_range().and_then(|r| self.0.locate(r.start)) {
+            Some((file, offset)) => {
+                let (line, column) = line_column(&file.text, offset);
+                (file.name.clone(), line, column)
+            }
+            None => (self.0.root_user_file().to_string(), 0, 0),
+        }
+    }
+}
+
+/// The 1-based line and column (in characters) of byte `offset` of `text`.
+pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let mut at = offset.min(text.len());
+    while !text.is_char_boundary(at) {
+        at -= 1;
+    }
+    let before = &text[..at];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+fn validate(
+    m: &naga::Module,
+    caps: naga::valid::Capabilities,
+    source: &str,
+) -> Result<naga::valid::ModuleInfo, String> {
+    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps)
+        .validate(m)
+        .map_err(|e| format!("the instrumented module is invalid: {}", e.emit_to_string(source)))
+}
+
 /// Instruments the user's functions of `module` (composed as `c`, with the debug stage
-/// code and its helpers) and validates the result.
+/// code and its helpers) and validates the result. `glsl`: the sites a GLSL file's
+/// translation recorded already (its calls of the stubs [`instrument_glsl`] added go to
+/// the helpers now), whose slots come first.
 pub fn instrument(
     module: &naga::Module,
     c: &Composition,
     caps: naga::valid::Capabilities,
+    glsl: &[Site],
 ) -> Result<Instrumented, String> {
-    let validate = |m: &naga::Module| {
-        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps)
-            .validate(m)
-            .map_err(|e| format!("the instrumented module is invalid: {}", e.emit_to_string(&c.source)))
-    };
-    let info = validate(module)?;
-    let mut helpers = std::collections::HashMap::new();
+    let info = validate(module, caps, &c.source)?;
+    let mut helpers = HashMap::new();
     for (h, f) in module.functions.iter() {
-        if let Some(n) = f.name.as_deref().filter(|n| n.starts_with("rt_debug_put_")) {
-            helpers.insert(n.to_string(), h);
+        if let Some(key) = f.name.as_deref().and_then(|n| n.strip_prefix("rt_debug_put_")) {
+            helpers.insert(key.to_string(), h);
         }
     }
     let last_helper = helpers.values().max().copied().ok_or("the debug helpers are missing")?;
     let mut out = module.clone();
-    let mut sites = Vec::new();
+    retarget_glsl(&mut out, &helpers);
+    let mut sites = glsl.to_vec();
+    let map = Composed(c);
     for (h, f) in module.functions.iter() {
         let span = module.functions.get_span(h);
         let user = span.to_range().is_some_and(|r| c.in_user_file(r.start));
@@ -220,20 +96,18 @@ pub fn instrument(
                 f.name.as_deref().unwrap_or("a function")
             ));
         }
-        let mut w = Writer {
+        let name = f.name.clone().unwrap_or_default();
+        out.functions[h] = Writer::new(
             module,
-            c,
-            info: &info[h],
-            helpers: &helpers,
-            function: out.functions[h].clone(),
-            name: f.name.clone().unwrap_or_default(),
-            fn_span: span,
-            sites: &mut sites,
-            pending: Vec::new(),
-            role: Role::Let,
-        };
-        w.instrument();
-        out.functions[h] = w.function;
+            &map,
+            &info[h],
+            &helpers,
+            &out.functions[h],
+            name,
+            span,
+            &mut sites,
+        )
+        .run();
     }
     if sites.len() > MAX_SITES {
         return Err(format!(
@@ -241,7 +115,7 @@ pub fn instrument(
             sites.len()
         ));
     }
-    let info = validate(&out)?;
+    let info = validate(&out, caps, &c.source)?;
     Ok(Instrumented {
         module: out,
         info,
@@ -249,15 +123,175 @@ pub fn instrument(
     })
 }
 
+/// The name of the stub of `key` that [`instrument_glsl`] adds to a GLSL translation.
+fn stub_name(prefix: &str, key: &str) -> String {
+    // not ending in a digit, which naga's WGSL writer would follow with `_`
+    format!("{prefix}rtdebug_{key}_stub")
+}
+
+/// The calls of a GLSL translation's recording stubs (`glsl_…rtdebug_f32x3`) made calls
+/// of the helpers of the same key.
+pub fn retarget_glsl(module: &mut naga::Module, helpers: &HashMap<String, Handle<naga::Function>>) {
+    let mut map = HashMap::new();
+    for (h, f) in module.functions.iter() {
+        let key = f
+            .name
+            .as_deref()
+            .filter(|n| n.starts_with("glsl_"))
+            .and_then(|n| n.split_once("rtdebug_"))
+            .and_then(|(_, k)| k.strip_suffix("_stub"));
+        if let Some(&helper) = key.and_then(|k| helpers.get(k)) {
+            map.insert(h, helper);
+        }
+    }
+    if map.is_empty() {
+        return;
+    }
+    let remap = |h: Handle<naga::Function>| map.get(&h).copied().unwrap_or(h);
+    for (_, f) in module.functions.iter_mut() {
+        remap_calls(&mut f.body, &remap);
+    }
+}
+
+/// Every call in `block` made to `remap(function)`.
+fn remap_calls(block: &mut naga::Block, remap: &dyn Fn(Handle<naga::Function>) -> Handle<naga::Function>) {
+    for (s, _) in block.span_iter_mut() {
+        match s {
+            Statement::Call { function, .. } => *function = remap(*function),
+            Statement::Block(b) => remap_calls(b, remap),
+            Statement::If { accept, reject, .. } => {
+                remap_calls(accept, remap);
+                remap_calls(reject, remap);
+            }
+            Statement::Switch { cases, .. } => cases.iter_mut().for_each(|c| remap_calls(&mut c.body, remap)),
+            Statement::Loop { body, continuing, .. } => {
+                remap_calls(body, remap);
+                remap_calls(continuing, remap);
+            }
+            _ => {}
+        }
+    }
+}
+
+/// Instruments a GLSL file's module (naga's GLSL front end's, before it is written as
+/// WGSL): recording stubs, one per kind and component count, are put first in its
+/// functions (a function may call only those before it), and the functions whose span
+/// `is_user` call them after each named value. Their slots start at `first_slot`;
+/// `names[i]` is function i's name in the GLSL. The stubs keep their names through the
+/// WGSL, where [`instrument`] sends their calls to the helpers.
+pub fn instrument_glsl(
+    module: &mut naga::Module,
+    caps: naga::valid::Capabilities,
+    map: &dyn SourceMap,
+    is_user: &dyn Fn(Span) -> bool,
+    names: &[String],
+    prefix: &str,
+    first_slot: usize,
+) -> Result<Vec<Site>, String> {
+    let u32_ty = module.types.insert(
+        naga::Type {
+            name: None,
+            inner: TypeInner::Scalar(naga::Scalar::U32),
+        },
+        Span::UNDEFINED,
+    );
+    let mut stubs = Vec::new();
+    for kind in [Kind::F32, Kind::I32, Kind::U32, Kind::Bool] {
+        let scalar = kind.scalar();
+        for n in 1..=4u32 {
+            let inner = match n {
+                1 => TypeInner::Scalar(scalar),
+                2 => TypeInner::Vector {
+                    size: naga::VectorSize::Bi,
+                    scalar,
+                },
+                3 => TypeInner::Vector {
+                    size: naga::VectorSize::Tri,
+                    scalar,
+                },
+                _ => TypeInner::Vector {
+                    size: naga::VectorSize::Quad,
+                    scalar,
+                },
+            };
+            let ty = module.types.insert(naga::Type { name: None, inner }, Span::UNDEFINED);
+            let arg = |name: &str, ty| naga::FunctionArgument {
+                name: Some(name.into()),
+                ty,
+                binding: None,
+            };
+            let mut f = naga::Function {
+                name: Some(stub_name(prefix, &helper_key(kind, n))),
+                ..Default::default()
+            };
+            f.arguments = vec![arg("slot", u32_ty), arg("v", ty)];
+            f.body.push(Statement::Return { value: None }, Span::UNDEFINED);
+            stubs.push((helper_key(kind, n), f));
+        }
+    }
+    // the stubs first, then the module's functions, their calls renumbered
+    let old = std::mem::take(&mut module.functions);
+    let mut helpers = HashMap::new();
+    for (key, f) in stubs {
+        helpers.insert(key, module.functions.append(f, Span::UNDEFINED));
+    }
+    let mut spans = Vec::new();
+    let mut new_of = Vec::new();
+    for (h, f) in old.iter() {
+        spans.push(old.get_span(h));
+        new_of.push(module.functions.append(f.clone(), old.get_span(h)));
+    }
+    let moved = |h: Handle<naga::Function>| new_of[h.index()];
+    let remap_function = |f: &mut naga::Function| {
+        remap_calls(&mut f.body, &moved);
+        for (_, e) in f.expressions.iter_mut() {
+            if let Expression::CallResult(c) = e {
+                *c = moved(*c);
+            }
+        }
+    };
+    for &h in &new_of {
+        remap_function(&mut module.functions[h]);
+    }
+    for ep in module.entry_points.iter_mut() {
+        remap_function(&mut ep.function);
+    }
+    let info = validate(module, caps, map.text())?;
+    let original = module.clone();
+    let mut sites: Vec<Site> = Vec::new();
+    for (i, span) in spans.into_iter().enumerate() {
+        if !is_user(span) {
+            continue;
+        }
+        let h = new_of[i];
+        let name = names.get(i).cloned().unwrap_or_default();
+        let mut w = Writer::new(
+            &original,
+            map,
+            &info[h],
+            &helpers,
+            &original.functions[h],
+            name,
+            span,
+            &mut sites,
+        );
+        w.first_slot = first_slot;
+        module.functions[h] = w.run();
+    }
+    Ok(sites)
+}
+
 struct Writer<'a> {
     module: &'a naga::Module,
-    c: &'a Composition,
+    src: &'a dyn SourceMap,
     info: &'a naga::valid::FunctionInfo,
-    helpers: &'a std::collections::HashMap<String, Handle<naga::Function>>,
+    helpers: &'a HashMap<String, Handle<naga::Function>>,
     function: naga::Function,
     name: String,
     fn_span: Span,
     sites: &'a mut Vec<Site>,
+    /// the slot of `sites[0]`
+    first_slot: usize,
     /// constants not yet recorded, in the order of their expressions
     pending: Vec<(Handle<Expression>, Pending)>,
     /// what the values recorded now are
@@ -289,7 +323,39 @@ fn first_new_expression(stmt: &Statement) -> Option<Handle<Expression>> {
     }
 }
 
-impl Writer<'_> {
+impl<'a> Writer<'a> {
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        module: &'a naga::Module,
+        src: &'a dyn SourceMap,
+        info: &'a naga::valid::FunctionInfo,
+        helpers: &'a HashMap<String, Handle<naga::Function>>,
+        function: &naga::Function,
+        name: String,
+        fn_span: Span,
+        sites: &'a mut Vec<Site>,
+    ) -> Writer<'a> {
+        Writer {
+            module,
+            src,
+            info,
+            helpers,
+            function: function.clone(),
+            name,
+            fn_span,
+            sites,
+            first_slot: 0,
+            pending: Vec::new(),
+            role: Role::Let,
+        }
+    }
+
+    /// The function, instrumented.
+    fn run(mut self) -> naga::Function {
+        self.instrument();
+        self.function
+    }
+
     fn instrument(&mut self) {
         let mut start = naga::Block::new();
         // the arguments, as the function begins
@@ -375,11 +441,12 @@ impl Writer<'_> {
                 }
                 Statement::Store { pointer, value } => {
                     out.push(Statement::Store { pointer, value }, span);
-                    if let Some(lv) = self.local_root(pointer) {
-                        let var = &self.function.local_variables[lv];
-                        let (name, ty) = (var.name.clone().unwrap_or_default(), var.ty);
-                        let ptr = self.function.expressions.append(Expression::LocalVariable(lv), span);
-                        let load = self.emit(&mut out, Expression::Load { pointer: ptr }, span);
+                    // (GLSL copies each argument into a variable of its name first:
+                    // the argument is recorded already)
+                    let copy = matches!(self.function.expressions[value], Expression::FunctionArgument(_));
+                    if let Some((root, name, ty)) = self.stored_root(pointer).filter(|(_, n, _)| !n.is_empty() && !copy)
+                    {
+                        let load = self.emit(&mut out, Expression::Load { pointer: root }, span);
                         self.role = Role::Var;
                         self.record(&mut out, load, ty, &name, span, 0);
                     }
@@ -457,11 +524,23 @@ impl Writer<'_> {
         out
     }
 
-    /// The local variable a pointer expression reaches into (`v`, `v.x`, `a[i].y`).
-    fn local_root(&self, mut e: Handle<Expression>) -> Option<Handle<naga::LocalVariable>> {
+    /// The variable a store through `e` changes (`v`, `v.x`, `a[i].y`): a local one, or
+    /// what a pointer argument points to (GLSL's `out` arguments, `fragColor`), as its
+    /// pointer expression, its name and its type.
+    fn stored_root(&self, mut e: Handle<Expression>) -> Option<(Handle<Expression>, String, Handle<naga::Type>)> {
         loop {
             match self.function.expressions[e] {
-                Expression::LocalVariable(lv) => return Some(lv),
+                Expression::LocalVariable(lv) => {
+                    let var = &self.function.local_variables[lv];
+                    return Some((e, var.name.clone().unwrap_or_default(), var.ty));
+                }
+                Expression::FunctionArgument(i) => {
+                    let arg = self.function.arguments.get(i as usize)?;
+                    return match self.module.types[arg.ty].inner {
+                        TypeInner::Pointer { base, .. } => Some((e, arg.name.clone().unwrap_or_default(), base)),
+                        _ => None,
+                    };
+                }
                 Expression::Access { base, .. } | Expression::AccessIndex { base, .. } => e = base,
                 _ => return None,
             }
@@ -551,10 +630,10 @@ impl Writer<'_> {
             _ => return,
         };
         let Some(kind) = Kind::of(scalar) else { return };
-        let Some(&helper) = self.helpers.get(&helper_name(kind, n)) else {
+        let Some(&helper) = self.helpers.get(&helper_key(kind, n)) else {
             return;
         };
-        let slot = self.sites.len() as u32;
+        let slot = (self.first_slot + self.sites.len()) as u32;
         let (file, line, column) = self.place(span);
         self.sites.push(Site {
             name: name.to_string(),
@@ -585,7 +664,7 @@ impl Writer<'_> {
     fn let_span(&self, h: Handle<Expression>, name: &str) -> Span {
         let span = self.function.expressions.get_span(h);
         let Some(r) = span.to_range() else { return span };
-        let src = &self.c.source;
+        let src = self.src.text();
         let line_start = src[..r.start.min(src.len())].rfind('\n').map_or(0, |i| i + 1);
         let before = &src[line_start..r.start.min(src.len())];
         match find_word(before, name, true) {
@@ -597,7 +676,7 @@ impl Writer<'_> {
     /// The first `name` after `span`'s start (an argument after its function's name).
     fn find_after(&self, span: Span, name: &str) -> Span {
         let Some(r) = span.to_range() else { return span };
-        let src = &self.c.source;
+        let src = self.src.text();
         let rest = &src[r.start.min(src.len())..];
         let end = rest.find('{').unwrap_or(rest.len());
         match find_word(&rest[..end], name, false) {
@@ -606,15 +685,9 @@ impl Writer<'_> {
         }
     }
 
-    /// The user's file, line and column of a composed span.
+    /// The user's file, line and column of a span.
     fn place(&self, span: Span) -> (String, usize, usize) {
-        let Some((file, offset)) = span.to_range().and_then(|r| self.c.locate(r.start)) else {
-            return (self.c.root_user_file().to_string(), 0, 0);
-        };
-        let before = &file.text[..offset.min(file.text.len())];
-        let line = before.matches('\n').count() + 1;
-        let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-        (file.name.clone(), line, column)
+        self.src.place(span)
     }
 }
 
@@ -660,94 +733,6 @@ fn emitted(block: &naga::Block) -> std::collections::HashSet<Handle<Expression>>
     set
 }
 
-/// One recording site's values in one area: how often it ran, its first and last value.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Recorded {
-    pub site: usize,
-    pub count: u32,
-    pub first: Vec<f64>,
-    pub last: Vec<f64>,
-}
-
-/// The sites of `area` that ran, from the debug buffer's words.
-pub fn decode(sites: &[Site], words: &[u32], area: usize) -> Vec<Recorded> {
-    let mut out = Vec::new();
-    for (k, s) in sites.iter().enumerate() {
-        let o = HEADER_WORDS + (area * sites.len() + k) * SLOT_WORDS;
-        let Some(w) = words.get(o..o + SLOT_WORDS) else { break };
-        if w[0] == 0 {
-            continue;
-        }
-        let n = s.components as usize;
-        out.push(Recorded {
-            site: k,
-            count: w[0],
-            first: w[2..2 + n].iter().map(|&b| s.kind.value(b)).collect(),
-            last: w[6..6 + n].iter().map(|&b| s.kind.value(b)).collect(),
-        });
-    }
-    out
-}
-
-/// A recorded component as the shader's type prints it: f32 at its shortest (0.41234502,
-/// not the f64 it was widened to), integers whole, bools as 0 or 1.
-pub fn shortest(kind: Kind, v: f64) -> f64 {
-    match kind {
-        Kind::F32 => format!("{}", v as f32).parse().unwrap_or(v),
-        _ => v,
-    }
-}
-
-/// A value as text: `0.5` or `(0.5, 1, 0)`; bools as true/false.
-pub fn text(kind: Kind, v: &[f64]) -> String {
-    let one = |x: f64| match kind {
-        Kind::Bool => (x != 0.0).to_string(),
-        Kind::F32 => format!("{}", x as f32),
-        _ => format!("{x}"),
-    };
-    match v {
-        [x] => one(*x),
-        _ => format!("({})", v.iter().map(|x| one(*x)).collect::<Vec<_>>().join(", ")),
-    }
-}
-
-/// A value as JSON: a number, or a list of numbers.
-fn json_value(kind: Kind, v: &[f64]) -> serde_json::Value {
-    let n = |x: f64| serde_json::json!(shortest(kind, x));
-    match v {
-        [x] => n(*x),
-        _ => serde_json::Value::Array(v.iter().map(|x| n(*x)).collect()),
-    }
-}
-
-/// One recorded value as `inspect --json` lists it: name, file, line, column, value
-/// (the last), and where it ran more than once, its first value and its count.
-pub fn json(site: &Site, r: &Recorded, stage: &str, vertex: Option<usize>) -> serde_json::Value {
-    let mut v = serde_json::json!({
-        "name": site.name,
-        "file": site.file,
-        "line": site.line,
-        "column": site.column,
-        "value": json_value(site.kind, &r.last),
-        "function": site.function,
-        "stage": stage,
-        "kind": site.role.name(),
-        "count": r.count,
-    });
-    if r.count > 1 {
-        v["first"] = json_value(site.kind, &r.first);
-    }
-    if let Some(k) = vertex {
-        v["vertex"] = serde_json::json!(k);
-    }
-    v
-}
-
-/// The words of a debug buffer for `sites`.
-pub fn buffer_words(sites: usize) -> usize {
-    HEADER_WORDS + AREAS * sites.max(1) * SLOT_WORDS
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -758,13 +743,5 @@ mod tests {
         assert_eq!(find_word("let a = 1", "a", true), Some(4));
         assert_eq!(find_word("fn f(in: Fragment, int: u32)", "in", false), Some(5));
         assert_eq!(find_word("x_in", "in", false), None);
-    }
-
-    #[test]
-    fn helpers_cover_every_kind() {
-        let s = helpers_wgsl();
-        assert!(s.contains("fn rt_debug_put_boolx3(slot: u32, v: vec3<bool>)"));
-        assert!(s.contains("fn rt_debug_put_f32x4(slot: u32, v: vec4<f32>)"));
-        assert_eq!(s.matches("fn rt_debug_put_").count(), 16);
     }
 }
