@@ -701,3 +701,95 @@ fn a_folder_of_passes_runs_in_the_window_and_reloads_its_buffers() {
     std::fs::write(dir.join("buffer_a.frag"), buffer("1.0, 0.0, 1.0")).unwrap();
     wait_pixel(&d.name, 10, 10, "the saved buffer A", &app, |p| p == [255, 0, 255]);
 }
+
+/// Ctrl+click opens the inspector on a real display: the terminal and the overlay show
+/// the pixel's history and the shader's values; a save records them again with the new
+/// shader, and Ctrl+→ steps to the next pixel.
+#[test]
+fn the_inspector_shows_the_history_and_the_values() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let Some(d) = x11::grabbable_display(800, 600) else {
+        return;
+    };
+    let dir = tmp("inspector");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("inspected.wgsl");
+    let shader = |k: &str| {
+        format!(
+            "// rastertoy: --mesh builtin:plane\nfn fragment(in: Fragment) -> vec4<f32> {{\n    \
+             let shade = in.uv.x * {k};\n    return vec4<f32>(shade, 0.2, 0.2, 1.0);\n}}\n"
+        )
+    };
+    std::fs::write(&file, shader("0.5")).unwrap();
+    let args = ["run", file.to_str().unwrap(), "--size", "320x240", "--hide-overlay"];
+    let app = App::start_in(&d.name, &args, Some(&dir), &[]);
+    let before = wait_pixel(&d.name, 160, 120, "the plane", &app, |p| p[1] > 40 && p[1] < 60);
+    let wait_log = |what: &str, pred: &dyn Fn(&str) -> bool| {
+        let deadline = Instant::now() + common::patient(Duration::from_secs(30));
+        while !pred(&app.log()) {
+            assert!(Instant::now() < deadline, "{what}; the app said: {}", app.log());
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    };
+    let ctrl = |then: &[&str]| {
+        let mut a = vec![
+            "windowfocus",
+            "--sync",
+            "mousemove",
+            "160",
+            "120",
+            "keydown",
+            "Control_L",
+            "sleep",
+            "0.3",
+        ];
+        a.extend_from_slice(then);
+        a.extend_from_slice(&["sleep", "0.3", "keyup", "Control_L"]);
+        x11::xdotool(&d.name, &a)
+    };
+    if !ctrl(&["click", "1"]) {
+        return;
+    }
+    wait_log("the inspector printed no values", &|l| l.contains("shade = "));
+    let log = app.log();
+    assert!(log.contains("pixel (160, 120)"), "{log}");
+    assert!(
+        log.contains("z-buffer: 1 fragment passed the coverage test here"),
+        "{log}"
+    );
+    assert!(log.contains("visible: the nearest"), "{log}");
+    // the overlay's inspector covers the picture's top right, in the frame after
+    let deadline = Instant::now() + common::patient(Duration::from_secs(30));
+    loop {
+        let shown = grab(&d.name).unwrap();
+        let changed = (200..310)
+            .filter(|&x| shown.get_pixel(x, 60) != before.get_pixel(x, 60))
+            .count();
+        if changed > 50 {
+            break;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "the inspector window is not on the screen ({changed} pixels changed)"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let shade = |l: &str| -> Vec<f64> {
+        l.lines()
+            .filter_map(|line| line.split("shade = ").nth(1))
+            .filter_map(|v| v.split_whitespace().next()?.parse().ok())
+            .collect()
+    };
+    let first = shade(&app.log())[0];
+    // a save: the inspector records the new shader's values at the same pixel
+    std::fs::write(&file, shader("0.25")).unwrap();
+    wait_log("no values after the save", &|l| shade(l).len() >= 2);
+    let again = shade(&app.log())[1];
+    assert!((again - first / 2.0).abs() < 1e-5, "{first} then {again}");
+    // the next pixel
+    ctrl(&["key", "Right"]);
+    wait_log("Ctrl+Right did not step", &|l| l.contains("pixel (161, 120)"));
+}
