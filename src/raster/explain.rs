@@ -459,7 +459,7 @@ pub fn values_text(v: &Values) -> String {
             "fragment() at this pixel returned ({}, {}, {}, {})\n",
             c[0], c[1], c[2], c[3]
         ),
-        None => "background: no triangle here, fragment() does not run\n".into(),
+        None => "no triangle known here (the background, or the hardware path's raster): fragment()'s values are not recorded\n".into(),
     };
     let root = v.root.as_deref().unwrap_or("");
     let list = |s: &mut String, recorded: &[Recorded]| {

@@ -2,7 +2,7 @@
 //! bytes, not the frame), with its fragment recomputed as the resolve pass does.
 
 use super::cpu;
-use super::options::{View, Visibility};
+use super::options::{Raster, View, Visibility};
 use super::renderer::Renderer;
 use super::types::{RtVertexIn, RtVertexRecord};
 use crate::gpu::GpuError;
@@ -75,6 +75,8 @@ impl Renderer {
         // the painter; in the overdraw view the id word is a count, not a triangle
         let empty = match self.plan.as_ref().map(|p| p.opts) {
             Some(o) if o.view == View::Overdraw => true,
+            // the hardware path writes no visibility buffer: its keys are stale
+            Some(o) if o.raster == Raster::Hardware => true,
             Some(o) if o.visibility == Visibility::Painter => depth_bits == 0,
             _ => id == u32::MAX,
         };

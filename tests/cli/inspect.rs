@@ -273,6 +273,16 @@ fn inspect_errors_and_the_background() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("outside the 64×48 picture"), "{}", stderr(&o));
     assert!(v["errors"].is_array());
+    // the hardware path keeps no visibility buffer: no history, no triangle, and no
+    // values of a triangle that is not the pixel's (it once read stale keys)
+    let (o, v) = inspect(&["--size", "64x48", "--pixel", "32,24", "--raster", "hardware"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(v["note"].as_str().unwrap().contains("hardware path"), "{v:#}");
+    assert_eq!(v["triangles"].as_array().map(Vec::len), Some(0), "{v:#}");
+    assert!(
+        v["values"].as_array().unwrap().iter().all(|x| x["stage"] != "fragment"),
+        "{v:#}"
+    );
     let o = rastertoy(&["inspect", "--pixel", "12"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("give X,Y"), "{}", stderr(&o));

@@ -15,8 +15,10 @@
 use super::passes::{PassSet, PASS_FUNCTIONS};
 use naga::{Scalar, ScalarKind};
 
+mod glsl;
 mod instrument;
-pub use instrument::{instrument, instrument_glsl, line_column, retarget_glsl, Instrumented, SourceMap};
+pub use glsl::{instrument_glsl, retarget_glsl};
+pub use instrument::{instrument, line_column, Instrumented, SourceMap};
 
 /// The words of the debug buffer's header (raster/debug.wgsl).
 pub const HEADER_WORDS: usize = 16;
