@@ -2,7 +2,10 @@
 // α + β + γ = 1, and any vertex attribute is interpolated the same way:
 // colour = α·red + β·green + γ·blue.
 //
-// Try:  show = 1: (α, β, γ) as RGB; show = 2: the isolines of α
+// The corners are pure red, green and blue, so the colour is (α, β, γ) itself.
+//
+// Try:  show = 1: α alone, as grey: 1 at the red corner, falling to 0 along the edge
+//       opposite it; show = 2: the isolines of α (α = 0.1, 0.2, …), parallel to that edge
 //       the white dot is the centroid, α = β = γ = 1/3
 //       --view wireframe
 //
@@ -14,7 +17,7 @@ fn fragment(in: Fragment) -> vec4<f32> {
     let b = in.barycentric;
     var c = in.color.rgb;
     if params.show == 1u {
-        c = b;
+        c = vec3<f32>(b.x);
     } else if params.show == 2u {
         c = vec3<f32>(step(0.9, fract(b.x * 10.0)));
     }

@@ -319,3 +319,64 @@ fn every_panel_shows_the_whole_mesh() {
     }
     assert!(boxes.windows(2).all(|b| b[0] == b[1]), "the panels differ: {boxes:?}");
 }
+
+/// Every slider of every lesson does something: each `// @param` with a range, moved from
+/// one end of it to the other, changes the picture, and each value of a switch (a whole
+/// number range of at most five values) gives a picture of its own. A lesson with screen
+/// passes is looked at after nine frames, as its golden is.
+#[test]
+fn every_slider_changes_the_picture() {
+    if common::gpu().is_none() {
+        return;
+    }
+    use rastertoy::shader::params::{parse_annotations, ParamType};
+    let mut files: Vec<PathBuf> = std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("playground"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "wgsl" || e == "frag"))
+        .collect();
+    files.sort();
+    let mut still = Vec::new();
+    let mut checked = 0;
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        let (mut params, mut errors) = (Vec::new(), Vec::new());
+        parse_annotations(&f.to_string_lossy(), &text, &mut params, &mut errors);
+        assert!(errors.is_empty(), "{}: {errors:?}", f.display());
+        let stateful = text.contains("fn buffer_") || text.contains("--channel");
+        let shader = format!("playground/{}", f.file_name().unwrap().to_string_lossy());
+        for p in params {
+            let Some((lo, hi)) = p.range else { continue };
+            let whole = matches!(p.ty, ParamType::U32 | ParamType::I32);
+            let values: Vec<String> = if whole && hi - lo <= 4.0 {
+                (lo as i64..=hi as i64).map(|v| v.to_string()).collect()
+            } else if whole {
+                vec![(lo as i64).to_string(), (hi as i64).to_string()]
+            } else {
+                vec![lo.to_string(), hi.to_string()]
+            };
+            let pictures: Vec<(String, Vec<u8>)> = values
+                .iter()
+                .map(|v| {
+                    let set = format!("{}={v}", p.name);
+                    let test = format!("slider-{}-{}-{v}", f.file_stem().unwrap().to_string_lossy(), p.name);
+                    let mut extra = vec!["--set", set.as_str()];
+                    if stateful {
+                        extra.extend(["--frames", "8-8"]);
+                    }
+                    (v.clone(), render(&test, &shader, &extra).into_raw())
+                })
+                .collect();
+            for (i, (a, pa)) in pictures.iter().enumerate() {
+                for (b, pb) in &pictures[i + 1..] {
+                    if pa == pb {
+                        still.push(format!("{shader}: {} = {a} and = {b} give the same picture", p.name));
+                    }
+                }
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked >= 30, "only {checked} sliders found");
+    assert!(still.is_empty(), "sliders that change nothing:\n{}", still.join("\n"));
+}
