@@ -11,8 +11,14 @@
 // precision sits close to the near plane, so a near plane close to the eye makes the
 // steps far away coarser still.
 //
-// Try:  --depth-bits 12, 14 (fewer, wider stripes); --depth-bits 24: f32's precision, clean
-//       gap: the distance between the layers (moved in vertex())
+// Try:  --depth-bits 8, 11: a stripe is one depth step, and blue wins where both layers
+//       fall into the same step, so more bits give finer steps and thinner blue stripes
+//       (blue is 62% of the squares' pixels at 8 bits, 46% at 11, and from 12 bits on
+//       35%, its own uncovered part); from 12 bits on
+//       the steps are finer than the layers' depth gap and red wins everywhere, as with
+//       --depth-bits 24 (f32's precision)
+//       gap: the distance between the layers (moved in vertex()); gap = 0.003 with
+//       --depth-bits 12, 14: the layers closer, and those fight too (16: clean)
 //       --near 0.5: a near plane further out buys precision far away
 //       the overlay's depth-bits slider
 //

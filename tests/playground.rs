@@ -380,3 +380,66 @@ fn every_slider_changes_the_picture() {
     assert!(checked >= 30, "only {checked} sliders found");
     assert!(still.is_empty(), "sliders that change nothing:\n{}", still.join("\n"));
 }
+
+/// zfighting.wgsl's Try lines, measured: the blue layer's share of the squares' pixels
+/// falls from 8 to 11 depth bits, and from 12 bits it is only its own uncovered part, as
+/// with 24; with gap = 0.003, 12 and 14 bits fight too and 16 is clean.
+#[test]
+fn z_fighting_try_lines_show_what_they_say() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let blue_share = |bits: &str, gap: &str| {
+        let test = format!("zfight-try-{bits}-{gap}");
+        let img = render(
+            &test,
+            "playground/zfighting.wgsl",
+            &[
+                "--size",
+                "400x300",
+                "--depth-bits",
+                bits,
+                "--set",
+                &format!("gap={gap}"),
+            ],
+        );
+        let (mut blue, mut red) = (0u32, 0u32);
+        for p in img.pixels() {
+            let (r, b) = (p[0] as i32, p[2] as i32);
+            if b > r + 40 {
+                blue += 1;
+            } else if r > b + 40 {
+                red += 1;
+            }
+        }
+        blue as f64 / (blue + red).max(1) as f64
+    };
+    let clean = blue_share("24", "0.05");
+    let (b8, b11, b12) = (
+        blue_share("8", "0.05"),
+        blue_share("11", "0.05"),
+        blue_share("12", "0.05"),
+    );
+    assert!(
+        b8 > b11 + 0.05 && b11 > clean + 0.05,
+        "8 bits {b8}, 11 bits {b11}, f32 {clean}"
+    );
+    assert!(
+        (b12 - clean).abs() < 0.005,
+        "12 bits should be clean: {b12} against {clean}"
+    );
+    let (g12, g14, g16) = (
+        blue_share("12", "0.003"),
+        blue_share("14", "0.003"),
+        blue_share("16", "0.003"),
+    );
+    let clean_close = blue_share("24", "0.003");
+    assert!(
+        g12 > g14 + 0.02 && g14 > clean_close + 0.05,
+        "gap 0.003: 12 bits {g12}, 14 bits {g14}, f32 {clean_close}"
+    );
+    assert!(
+        (g16 - clean_close).abs() < 0.005,
+        "gap 0.003, 16 bits should be clean: {g16}"
+    );
+}
