@@ -1,5 +1,5 @@
-// Why interpolation must be perspective-correct. A plane seen at a slant, whole in each
-// panel: on the left, uv from the perspective-correct barycentrics (uv = Σ bᵢ·uvᵢ, with
+// Why interpolation must be perspective-correct. A plane seen at a slant, the same view
+// in each panel (its near corners lie off the screen, below and beside it): on the left, uv from the perspective-correct barycentrics (uv = Σ bᵢ·uvᵢ, with
 // bᵢ ∝ sᵢ/wᵢ); on the right, uv interpolated linearly in screen space (the affine
 // uv_screen = Σ sᵢ·uvᵢ).
 // The two triangles of the quad bend the affine checkerboard along their diagonal.
