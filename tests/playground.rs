@@ -443,3 +443,48 @@ fn z_fighting_try_lines_show_what_they_say() {
         "gap 0.003, 16 bits should be clean: {g16}"
     );
 }
+
+/// barycentric_areas.wgsl: each colour's share of the triangle's pixels is P's coordinate
+/// for the corner it leaves out, for the default P and another.
+#[test]
+fn barycentric_areas_are_the_weights() {
+    if common::gpu().is_none() {
+        return;
+    }
+    for (alpha, beta) in [(0.5f64, 0.3f64), (0.6, 0.2), (0.2, 0.7)] {
+        let test = format!("bary-areas-{alpha}-{beta}");
+        let (a, b) = (alpha.to_string(), beta.to_string());
+        let img = render(
+            &test,
+            "playground/barycentric_areas.wgsl",
+            &[
+                "--size",
+                "400x300",
+                "--set",
+                &format!("alpha={a}"),
+                "--set",
+                &format!("beta={b}"),
+            ],
+        );
+        // the three fill colours (0.85, 0.2, 0.2), (0.2, 0.75, 0.3), (0.25, 0.35, 0.9)
+        let fills = [[217, 51, 51], [51, 191, 77], [64, 89, 230]];
+        let mut n = [0f64; 3];
+        for p in img.pixels() {
+            for (k, f) in fills.iter().enumerate() {
+                if (0..3).map(|i| (p[i] as i32 - f[i]).abs()).sum::<i32>() < 12 {
+                    n[k] += 1.0;
+                }
+            }
+        }
+        let total: f64 = n.iter().sum();
+        let want = [alpha, beta, 1.0 - alpha - beta];
+        for k in 0..3 {
+            let share = n[k] / total;
+            assert!(
+                (share - want[k]).abs() < 0.02,
+                "P = {want:?}: the shares are {:?}",
+                n.map(|x| x / total)
+            );
+        }
+    }
+}
