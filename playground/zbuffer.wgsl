@@ -12,15 +12,15 @@
 //       painter's order: the three centroids are equally far, so the painter paints in
 //       id order and blue (triangle 2), painted last, covers red even where red is nearer.
 //       Ctrl+click the same place in the left panel to see it. Headless, the same:
-//         rastertoy inspect playground/zbuffer.wgsl --pixel 674,260
-//         rastertoy inspect playground/zbuffer.wgsl --pixel 274,260   (the painter's panel)
+//         rastertoy inspect playground/zbuffer.wgsl --pixel 695,240
+//         rastertoy inspect playground/zbuffer.wgsl --pixel 295,240   (the painter's panel)
 //
 // Try:  --visibility painter   (the painter alone)
 //       --visibility both      (painter left, z-buffer right)
 //       --mesh builtin:interpenetrating   (two triangles through each other)
 //       zfighting.wgsl         (too few depth bits: z-fighting)
 //
-// rastertoy: --mesh builtin:cyclic --eye 0,0,5.5 --target 0,0,0 --visibility both
+// rastertoy: --mesh builtin:cyclic --eye 0,0,4.3 --target 0,0,0 --visibility both
 
 // @param shade_depth: f32 = 1.0 range(0, 1)
 
