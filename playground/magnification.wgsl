@@ -3,6 +3,12 @@
 // 4 nearest texels, weighted by the fraction f: mix(mix(t00, t10, fx), mix(t01, t11, fx), fy)),
 // bicubic (Catmull-Rom over 4×4 texels). A grid marks the texel edges.
 //
+// What to look for: bilinear is continuous, but its slope jumps at every texel centre,
+// and a lone texel (the white ones) spreads as a four-pointed star, since it blends along
+// x and y separately. Catmull-Rom's weights go negative beyond the nearest texels, so it
+// overshoots: between the red texels (230, 40, 40) it reaches (255, 29, 19), redder than
+// any texel, and it leaves dark fringes beside the white ones.
+//
 // Try:  zoom (smaller shows more texels), grid = 0, --panel bilinear for one alone
 //       --tex0 assets/uv-grid.png
 //
