@@ -131,6 +131,13 @@ pub const PASSES: Group = Group {
     ],
 };
 
+/// The inspector's debug render (debug.wgsl): the recorded values, group 3 of its pipelines.
+pub const DEBUG: Group = Group {
+    label: "inspect.debug",
+    stages: COMPUTE,
+    entries: &[e("rt_debug", RW)],
+};
+
 /// The hardware reference path (hardware_bindings.wgsl), group 1.
 pub const HARDWARE: Group = Group {
     label: "hardware.bindings",
@@ -467,6 +474,9 @@ mod tests {
                 .unwrap_or_else(|d| panic!("{}", crate::shader::Diagnostics(d)));
             check_module(&m.module, &[&GLOBALS, group, &PASSES]).unwrap_or_else(|e| panic!("{raster:?}: {e}"));
         }
+        let m = crate::shader::compose(&user, C::empty(), &wgsl::debug_stages())
+            .unwrap_or_else(|d| panic!("{}", crate::shader::Diagnostics(d)));
+        check_module(&m.module, &[&GLOBALS, &SHADING, &PASSES, &DEBUG]).unwrap_or_else(|e| panic!("debug: {e}"));
         let present = naga::front::wgsl::parse_str(include_str!("../live/present.wgsl")).expect("present");
         check_module(&present, &[&PRESENT]).unwrap_or_else(|e| panic!("present: {e}"));
     }

@@ -4,6 +4,7 @@
 //! composed module, shader/values.rs). Both run only when asked: the normal frame's
 //! modules hold neither.
 
+use super::bindings::DEBUG;
 use super::commands::compute_pipeline;
 use super::inspect::PixelInfo;
 use super::options::{DrawOptions, Raster, Switch, Visibility, PROBE_CAPACITY};
@@ -62,7 +63,7 @@ pub struct Values {
     /// what fragment() returned (None: a background pixel)
     pub returned: Option<[f32; 4]>,
     /// the user's own (first) file, listed first
-    pub root: Option<String>,
+    pub root: String,
 }
 
 /// The instrumented pipelines of one shader (built once, used for any pixel).
@@ -142,19 +143,7 @@ impl Renderer {
         let device = &self.gpu.device;
         let l = &self.layouts;
         let built = self.gpu.scoped("building the inspector's debug pipelines", || {
-            let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("inspect.debug"),
-                entries: &[wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Storage { read_only: false },
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                }],
-            });
+            let layout = DEBUG.layout(device);
             let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("inspect.debug"),
                 bind_group_layouts: &[Some(&l.globals), Some(&l.shading), None, Some(&layout)],
@@ -209,16 +198,15 @@ impl Renderer {
         words[values::H_X] = info.x;
         words[values::H_Y] = info.y;
         words[values::H_SLOTS] = debug.sites.len() as u32;
-        // the part that holds the pixel's triangle, and the triangle's vertices in it
-        let mut part_index = None;
-        if let Some((part, local)) = info.triangle.as_ref().and_then(|t| mesh.part_of(t.id)) {
-            let idx = self.gpu.read_copy("inspect.indices", 12, |enc, staging| {
-                enc.copy_buffer_to_buffer(&part.indices, local as u64 * 12, staging, 0, 12);
-            })?;
-            let vertices: [u32; 3] = bytemuck::pod_read_unaligned(&idx);
-            words[values::H_TRIANGLE] = local;
-            words[values::H_VERTICES..values::H_VERTICES + 3].copy_from_slice(&vertices);
-            part_index = mesh.parts.iter().position(|p| std::ptr::eq(p, part));
+        // the part that holds the pixel's triangle, the triangle and its vertices in it
+        let part_index = info
+            .triangle
+            .as_ref()
+            .map(|t| t.part)
+            .filter(|&k| k < bound.parts.len());
+        if let (Some(t), Some(part)) = (&info.triangle, part_index.and_then(|k| mesh.parts.get(k))) {
+            words[values::H_TRIANGLE] = t.id - part.tri_base;
+            words[values::H_VERTICES..values::H_VERTICES + 3].copy_from_slice(&t.part_vertices);
         }
         let gpu = &self.gpu;
         let size = (n * 4) as u64;
@@ -232,15 +220,8 @@ impl Renderer {
         })?;
         gpu.queue.write_buffer(&buffer, 0, bytemuck::cast_slice(&words));
         let group = gpu.scoped("binding the inspector's debug buffer", || {
-            gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("inspect.debug"),
-                layout: &debug.layout,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: buffer.as_entire_binding(),
-                }],
-            })
-        })?;
+            DEBUG.bind(&gpu.device, &debug.layout, &[("rt_debug", buffer.as_entire_binding())])
+        })??;
         let passes: Vec<(usize, &wgpu::ComputePipeline, &wgpu::BindGroup)> = match &self.passes {
             Some(state) => debug
                 .passes
@@ -291,7 +272,7 @@ impl Renderer {
                 .collect(),
             sites: debug.sites.clone(),
             returned: part_index.map(|_| returned),
-            root: Some(debug.root.clone()),
+            root: debug.root.clone(),
         })
     }
 }
@@ -461,7 +442,7 @@ pub fn values_text(v: &Values) -> String {
         ),
         None => "no triangle known here (the background, or the hardware path's raster): fragment()'s values are not recorded\n".into(),
     };
-    let root = v.root.as_deref().unwrap_or("");
+    let root = v.root.as_str();
     let list = |s: &mut String, recorded: &[Recorded]| {
         let mut sorted: Vec<&Recorded> = recorded.iter().collect();
         sorted.sort_by_key(|r| {

@@ -22,6 +22,9 @@ pub struct PixelInfo {
 pub struct TriangleInfo {
     pub id: u32,
     pub vertices: [u32; 3],
+    /// the part of the mesh that holds it, and its vertices' numbers in that part
+    pub part: usize,
+    pub part_vertices: [u32; 3],
     pub barycentric: glam::Vec3,
     pub barycentric_screen: glam::Vec3,
     /// NDC depth as stored in the visibility key
@@ -80,7 +83,7 @@ impl Renderer {
             Some(o) if o.visibility == Visibility::Painter => depth_bits == 0,
             _ => id == u32::MAX,
         };
-        let Some((part, local)) = mesh.part_of(id).filter(|_| !empty) else {
+        let Some((part_index, part, local)) = mesh.part_of(id).filter(|_| !empty) else {
             return Ok(PixelInfo {
                 x,
                 y,
@@ -132,6 +135,8 @@ impl Renderer {
             triangle: Some(TriangleInfo {
                 id,
                 vertices: global,
+                part: part_index,
+                part_vertices: vertices,
                 barycentric: b,
                 barycentric_screen: b * ws / wsum,
                 depth: f32::from_bits(depth_bits),

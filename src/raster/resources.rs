@@ -329,11 +329,12 @@ impl MeshBuffers {
     }
 
     /// The part that holds triangle `id`, and the id within it.
-    pub fn part_of(&self, id: u32) -> Option<(&MeshPart, u32)> {
+    pub fn part_of(&self, id: u32) -> Option<(usize, &MeshPart, u32)> {
         self.parts
             .iter()
-            .find(|p| id >= p.tri_base && id - p.tri_base < p.triangle_count)
-            .map(|p| (p, id - p.tri_base))
+            .enumerate()
+            .find(|(_, p)| id >= p.tri_base && id - p.tri_base < p.triangle_count)
+            .map(|(k, p)| (k, p, id - p.tri_base))
     }
 }
 

@@ -263,23 +263,11 @@ pub const MAX_INLINED_EXPRESSIONS: u64 = 2_500_000;
 
 /// The functions a block calls, with their repeats.
 fn calls_in(block: &naga::Block, out: &mut Vec<naga::Handle<naga::Function>>) {
-    use naga::Statement as S;
-    for s in block.iter() {
-        match s {
-            S::Call { function, .. } => out.push(*function),
-            S::Block(b) => calls_in(b, out),
-            S::If { accept, reject, .. } => {
-                calls_in(accept, out);
-                calls_in(reject, out);
-            }
-            S::Switch { cases, .. } => cases.iter().for_each(|c| calls_in(&c.body, out)),
-            S::Loop { body, continuing, .. } => {
-                calls_in(body, out);
-                calls_in(continuing, out);
-            }
-            _ => {}
+    super::ir::each_statement(block, &mut |s| {
+        if let naga::Statement::Call { function, .. } = s {
+            out.push(*function);
         }
-    }
+    });
 }
 
 /// Refuses a module whose functions, each with its calls inlined, come to more than

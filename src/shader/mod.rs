@@ -5,6 +5,7 @@ pub mod diagnostics;
 mod gather;
 pub mod glsl;
 mod guard;
+mod ir;
 pub mod lex;
 pub mod limits;
 pub mod motion;

@@ -199,25 +199,14 @@ pub(super) fn calls_in(
     block: &naga::Block,
     out: &mut Vec<(naga::Handle<naga::Function>, Vec<naga::Handle<naga::Expression>>)>,
 ) {
-    use naga::Statement as S;
-    for s in block.iter() {
-        match s {
-            S::Call {
-                function, arguments, ..
-            } => out.push((*function, arguments.clone())),
-            S::Block(b) => calls_in(b, out),
-            S::If { accept, reject, .. } => {
-                calls_in(accept, out);
-                calls_in(reject, out);
-            }
-            S::Switch { cases, .. } => cases.iter().for_each(|case| calls_in(&case.body, out)),
-            S::Loop { body, continuing, .. } => {
-                calls_in(body, out);
-                calls_in(continuing, out);
-            }
-            _ => {}
+    super::ir::each_statement(block, &mut |s| {
+        if let naga::Statement::Call {
+            function, arguments, ..
+        } = s
+        {
+            out.push((*function, arguments.clone()));
         }
-    }
+    });
 }
 
 /// The value of `e` when it is a constant integer (a literal, or a `const`).

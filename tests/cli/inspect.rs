@@ -32,14 +32,19 @@ fn ids_view(shader: &str, visibility: &str, name: &str) -> Vec<Option<u32>> {
     ids_from_image(&image::open(&out).unwrap().to_rgba8())
 }
 
-/// The value named `name` of fragment() in `v`'s values.
-fn value<'a>(v: &'a Value, name: &str) -> &'a Value {
+/// The first of `v`'s values that `pred` takes (`what` names it when there is none).
+fn value_where<'a>(v: &'a Value, what: &str, pred: impl Fn(&Value) -> bool) -> &'a Value {
     v["values"]
         .as_array()
         .unwrap()
         .iter()
-        .find(|x| x["name"] == name && x["stage"] == "fragment")
-        .unwrap_or_else(|| panic!("no value {name} in {v:#}"))
+        .find(|x| pred(x))
+        .unwrap_or_else(|| panic!("no value {what} in {v:#}"))
+}
+
+/// The value named `name` of fragment() in `v`'s values.
+fn value<'a>(v: &'a Value, name: &str) -> &'a Value {
+    value_where(v, name, |x| x["name"] == name && x["stage"] == "fragment")
 }
 
 /// At a pixel where the painter and the z-buffer show different triangles of the cyclic
@@ -201,12 +206,9 @@ fn values_of_the_users_shader() {
             "{v:#}"
         );
         // and the returned colour is the pixel's
-        let ret = v["values"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|x| x["name"] == "return" && x["function"] == "fragment")
-            .unwrap();
+        let ret = value_where(&v, "fragment()'s return", |x| {
+            x["name"] == "return" && x["function"] == "fragment"
+        });
         let c = v["color"].as_array().unwrap();
         for k in 0..3 {
             let r = ret["value"][k].as_f64().unwrap();
@@ -343,13 +345,10 @@ fn values_of_glsl_shaders() {
     let (o, v) = inspect(&[folder.to_str().unwrap(), "--size", "64x48", "--pixel", "16,12"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let in_image = |name: &str, line: u64| {
-        v["values"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|x| x["name"] == name && x["line"] == line && x["stage"] == "image")
-            .unwrap_or_else(|| panic!("no {name} at line {line}: {v:#}"))
-            .clone()
+        value_where(&v, &format!("{name} at line {line}"), |x| {
+            x["name"] == name && x["line"] == line && x["stage"] == "image"
+        })
+        .clone()
     };
     let total = in_image("total", 5);
     assert_eq!(

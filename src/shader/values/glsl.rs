@@ -39,22 +39,11 @@ pub fn retarget_glsl(module: &mut naga::Module, helpers: &HashMap<String, Handle
 
 /// Every call in `block` made to `remap(function)`.
 fn remap_calls(block: &mut naga::Block, remap: &dyn Fn(Handle<naga::Function>) -> Handle<naga::Function>) {
-    for (s, _) in block.span_iter_mut() {
-        match s {
-            Statement::Call { function, .. } => *function = remap(*function),
-            Statement::Block(b) => remap_calls(b, remap),
-            Statement::If { accept, reject, .. } => {
-                remap_calls(accept, remap);
-                remap_calls(reject, remap);
-            }
-            Statement::Switch { cases, .. } => cases.iter_mut().for_each(|c| remap_calls(&mut c.body, remap)),
-            Statement::Loop { body, continuing, .. } => {
-                remap_calls(body, remap);
-                remap_calls(continuing, remap);
-            }
-            _ => {}
+    crate::shader::ir::each_statement_mut(block, &mut |s| {
+        if let Statement::Call { function, .. } = s {
+            *function = remap(*function);
         }
-    }
+    });
 }
 
 /// Instruments a GLSL file's module (naga's GLSL front end's, before it is written as

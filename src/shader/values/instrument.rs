@@ -6,10 +6,9 @@ use crate::shader::compose::Composition;
 use naga::{Expression, Handle, Literal, Span, Statement, TypeInner};
 use std::collections::HashMap;
 
-/// The instrumented module and its recording sites (slot k is `sites[k]`).
+/// The instrumented module (validated) and its recording sites (slot k is `sites[k]`).
 pub struct Instrumented {
     pub module: naga::Module,
-    pub info: naga::valid::ModuleInfo,
     pub sites: Vec<Site>,
 }
 
@@ -115,12 +114,8 @@ pub fn instrument(
             sites.len()
         ));
     }
-    let info = validate(&out, caps, &c.source)?;
-    Ok(Instrumented {
-        module: out,
-        info,
-        sites,
-    })
+    validate(&out, caps, &c.source)?;
+    Ok(Instrumented { module: out, sites })
 }
 
 pub(super) struct Writer<'a> {
@@ -476,7 +471,7 @@ impl<'a> Writer<'a> {
             return;
         };
         let slot = (self.first_slot + self.sites.len()) as u32;
-        let (file, line, column) = self.place(span);
+        let (file, line, column) = self.src.place(span);
         self.sites.push(Site {
             name: name.to_string(),
             function: self.name.clone(),
@@ -526,11 +521,6 @@ impl<'a> Writer<'a> {
             None => span,
         }
     }
-
-    /// The user's file, line and column of a span.
-    fn place(&self, span: Span) -> (String, usize, usize) {
-        self.src.place(span)
-    }
 }
 
 /// The byte offset of `word` as a whole word in `text` (the last one, or the first).
@@ -553,25 +543,11 @@ fn find_word(text: &str, word: &str, last: bool) -> Option<usize> {
 /// Every expression some Emit statement of `block` evaluates.
 fn emitted(block: &naga::Block) -> std::collections::HashSet<Handle<Expression>> {
     let mut set = std::collections::HashSet::new();
-    fn visit(b: &naga::Block, set: &mut std::collections::HashSet<Handle<Expression>>) {
-        for s in b.iter() {
-            match s {
-                Statement::Emit(r) => set.extend(r.clone()),
-                Statement::Block(b) => visit(b, set),
-                Statement::If { accept, reject, .. } => {
-                    visit(accept, set);
-                    visit(reject, set);
-                }
-                Statement::Switch { cases, .. } => cases.iter().for_each(|c| visit(&c.body, set)),
-                Statement::Loop { body, continuing, .. } => {
-                    visit(body, set);
-                    visit(continuing, set);
-                }
-                _ => {}
-            }
+    crate::shader::ir::each_statement(block, &mut |s| {
+        if let Statement::Emit(r) = s {
+            set.extend(r.clone());
         }
-    }
-    visit(block, &mut set);
+    });
     set
 }
 
