@@ -271,6 +271,35 @@ pub fn panels(draw: DrawOptions, side_by_side: bool, shader_panels: usize, only:
         .collect()
 }
 
+/// The names of `panels` as the window and `render` label them: the shader's `@panels`
+/// name, with the visibility where `--visibility both` draws the two side by side ("sum,
+/// painter"); none for a single panel.
+pub fn panel_labels(shader_panels: &[String], panels: &[DrawOptions]) -> Vec<String> {
+    if panels.len() < 2 {
+        return Vec::new();
+    }
+    let both = panels.iter().any(|p| p.visibility == Visibility::Painter)
+        && panels.iter().any(|p| p.visibility == Visibility::ZBuffer);
+    panels
+        .iter()
+        .map(|p| {
+            let mut words: Vec<&str> = shader_panels
+                .get(p.panel as usize)
+                .map(String::as_str)
+                .into_iter()
+                .collect();
+            if both {
+                words.push(if p.visibility == Visibility::Painter {
+                    "painter"
+                } else {
+                    "zbuffer"
+                });
+            }
+            words.join(", ")
+        })
+        .collect()
+}
+
 /// A session's inputs, read from disk.
 pub struct Loaded {
     pub user: UserShader,

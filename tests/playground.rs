@@ -45,7 +45,15 @@ fn golden(name: &str, img: &image::RgbaImage) {
 
 /// Renders `shader` into a file named after the test: tests run in parallel, and
 /// several render the same shader with other arguments.
+/// The panels' names are left out (`--no-labels`): the goldens hold what the shader drew.
 fn render(test: &str, shader: &str, extra: &[&str]) -> image::RgbaImage {
+    let mut args = vec!["--no-labels"];
+    args.extend_from_slice(extra);
+    render_labelled(test, shader, &args)
+}
+
+/// [`render`], with the panels' names as `render` writes them by default.
+fn render_labelled(test: &str, shader: &str, extra: &[&str]) -> image::RgbaImage {
     let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("playground-{test}.png"));
     let mut args = vec!["render", shader, "--size", SIZE, "-o", out.to_str().unwrap()];
     args.extend_from_slice(extra);
@@ -486,5 +494,32 @@ fn barycentric_areas_are_the_weights() {
                 n.map(|x| x / total)
             );
         }
+    }
+}
+
+/// `render` names the panels at their feet and draws a line between them (as the
+/// window's overlay does); `--no-labels` writes the panels alone.
+#[test]
+fn rendered_panels_carry_their_names() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let size = ["--size", "480x150"];
+    let labelled = render_labelled("labels-on", "playground/blinn_phong.wgsl", &size);
+    let bare = render("labels-off", "playground/blinn_phong.wgsl", &size);
+    let differs = |x: u32, y: u32| labelled.get_pixel(x, y) != bare.get_pixel(x, y);
+    // four panels of 120: the lines at their first columns, from top to bottom
+    for x in [120, 240, 360] {
+        assert!((0..150).all(|y| differs(x, y) && labelled.get_pixel(x, y).0 == [160, 160, 160, 255]));
+    }
+    // each panel's name: white letters at its foot, nothing else changed above it
+    for k in 0..4u32 {
+        let inside = |x: u32| x % 120 != 0 && x / 120 == k;
+        let white = (130..150).any(|y| (0..480).any(|x| inside(x) && labelled.get_pixel(x, y).0 == [255; 4]));
+        assert!(white, "panel {k} has no name at its foot");
+        assert!(
+            (0..125).all(|y| (0..480).all(|x| !inside(x) || !differs(x, y))),
+            "panel {k}"
+        );
     }
 }

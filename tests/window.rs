@@ -14,7 +14,8 @@ use std::time::{Duration, Instant};
 use x11::{bin, ci, display, grab, tmp, wait_pixel, wait_pixel_for, App, Display};
 
 fn headless(args: &[&str], out: &Path) -> image::RgbaImage {
-    let mut a = vec!["render"];
+    // the window's screenshot has no panel names (the overlay draws them)
+    let mut a = vec!["render", "--no-labels"];
     a.extend_from_slice(args);
     a.extend(["-o", out.to_str().unwrap()]);
     let o = Command::new(bin()).args(&a).output().unwrap();
@@ -278,7 +279,15 @@ fn assert_window_matches(d: &Display, shader: &str, extra: &[&str], render_only:
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let out = tmp(&format!("render-{name}.png"));
     let window = window_screenshot(d, shader, extra, name);
-    let mut render_args = vec!["render", shader, "--size", "160x120", "-o", out.to_str().unwrap()];
+    let mut render_args = vec![
+        "render",
+        shader,
+        "--size",
+        "160x120",
+        "--no-labels",
+        "-o",
+        out.to_str().unwrap(),
+    ];
     render_args.extend_from_slice(extra);
     render_args.extend_from_slice(render_only);
     let o = Command::new(bin())

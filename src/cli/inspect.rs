@@ -90,28 +90,9 @@ pub fn inspect(args: InspectArgs) -> Result<ExitCode> {
         Ok(debug) => Some(Ok(session.renderer.shader_values(&debug, &info)?)),
         Err(e) => Some(Err(e)),
     };
-    // the panel's name, as the window labels it: the shader's @panels name, and the
-    // visibility where --visibility both draws the two side by side
-    let both = panels.iter().any(|p| p.visibility == rastertoy::Visibility::Painter)
-        && panels.iter().any(|p| p.visibility == rastertoy::Visibility::ZBuffer);
-    let mut words: Vec<String> = session
-        .module
-        .panels
-        .get(panels[k].panel as usize)
-        .cloned()
-        .into_iter()
-        .collect();
-    if both {
-        words.push(
-            if panels[k].visibility == rastertoy::Visibility::Painter {
-                "painter"
-            } else {
-                "zbuffer"
-            }
-            .into(),
-        );
-    }
-    let panel = (panels.len() > 1).then(|| words.join(", "));
+    let panel = rastertoy::session::panel_labels(&session.module.panels, &panels)
+        .get(k)
+        .cloned();
     let picture = Picture {
         x,
         y,

@@ -55,6 +55,11 @@ pub struct RenderArgs {
     /// storage binding holds, only when the image does not fit whole]
     #[arg(long, value_name = "WxH", value_parser = rastertoy::args::parse_size)]
     pub tile_size: Option<(u32, u32)>,
+    /// Write the panels of a `// @panels` shader (or of --visibility both) without their
+    /// names at their feet and the lines between them, as the window shows them with the
+    /// overlay hidden
+    #[arg(long)]
+    pub no_labels: bool,
 }
 
 /// Watches `render`'s stages: says "still …" every 5 s after the first 3 s of a stage,
@@ -320,7 +325,14 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
         Format::Raw => "the program reading stdout".to_string(),
         _ => "the encoder".to_string(),
     };
-    let report = run.render(&mut session, &frames, &mut |_, f, image| {
+    // the panels' names on the picture, as the window shows them
+    let labels = if args.no_labels {
+        Vec::new()
+    } else {
+        rastertoy::session::panel_labels(&session.module.panels, &spec.panels(&session.module.panels)?)
+    };
+    let report = run.render(&mut session, &frames, &mut |_, f, mut image| {
+        rastertoy::sequence::labels::label_panels(&mut image, &labels);
         let path = matches!(format, Format::Images).then(|| sequence::frame_path(&output, f, several));
         // a writer that stops taking frames holds this send: the watchdog names it
         set_stage(format!("waiting for {writer} to take frame {f}"));

@@ -139,7 +139,8 @@ pub fn ui(ctx: &egui::Context, p: &mut Playground) {
     }
 }
 
-/// The panels' names on the picture, at the top of each, and the overdraw view's key.
+/// The panels' names on the picture, at the foot of each, the lines between them, and the
+/// overdraw view's key.
 fn labels(ctx: &egui::Context, p: &Playground) {
     let names = p.panel_names();
     let screen = ctx.content_rect();
@@ -147,6 +148,12 @@ fn labels(ctx: &egui::Context, p: &Playground) {
     let font = egui::FontId::proportional(14.0);
     if !names.is_empty() {
         let w = screen.width() / names.len() as f32;
+        for k in 1..names.len() {
+            // the panels' borders, as `render` draws them
+            let x = screen.left() + w * k as f32;
+            let line = [egui::pos2(x, screen.top()), egui::pos2(x, screen.bottom())];
+            painter.line_segment(line, egui::Stroke::new(1.0, egui::Color32::from_gray(160)));
+        }
         for (k, n) in names.iter().enumerate() {
             // at the bottom, where the controls (top left) do not cover them
             let pos = egui::pos2(screen.left() + w * (k as f32 + 0.5), screen.bottom() - 8.0);

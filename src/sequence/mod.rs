@@ -1,9 +1,10 @@
 //! Frame sequences: ranges (`range`), where frames go (`encode`), the run that renders
 //! them (`run`: a stateful shader's replay, the read-back overlapped with the next
 //! frame, the stop flag) and the pipeline that writes them on worker threads while the
-//! next frame renders.
+//! next frame renders; `labels` names the panels on the pictures.
 
 pub mod encode;
+pub mod labels;
 pub mod range;
 pub mod run;
 
