@@ -523,3 +523,38 @@ fn rendered_panels_carry_their_names() {
         );
     }
 }
+
+/// The bounding box (width, height) and count of the pixels of columns `x0..x1` whose red
+/// is above half: a highlight on a dark surface.
+fn highlight(img: &image::RgbaImage, x0: u32, x1: u32) -> (u32, u32, usize) {
+    let (mut lo, mut hi, mut n) = ((u32::MAX, u32::MAX), (0, 0), 0);
+    for (x, y, p) in img.enumerate_pixels() {
+        if (x0..x1).contains(&x) && p.0[0] > 128 {
+            (lo, hi, n) = ((lo.0.min(x), lo.1.min(y)), (hi.0.max(x), hi.1.max(y)), n + 1);
+        }
+    }
+    assert!(n > 0, "no highlight in columns {x0}..{x1}");
+    (hi.0 - lo.0 + 1, hi.1 - lo.1 + 1, n)
+}
+
+/// blinn_vs_phong.wgsl: with Blinn-Phong's exponent 4× Phong's, the grazing floor gets a
+/// streak (tall and thin) against a round blob, as its text says; head-on on a sphere
+/// the two highlights are alike.
+#[test]
+fn blinn_phong_streaks_where_phong_is_round() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let floor = render("bvp-floor", "playground/blinn_vs_phong.wgsl", &["--size", "400x300"]);
+    let (bw, bh, _) = highlight(&floor, 0, 200);
+    let (pw, ph, _) = highlight(&floor, 200, 400);
+    eprintln!("floor: Blinn-Phong {bw} × {bh}, Phong {pw} × {ph}");
+    assert!(bh as f32 > 3.0 * bw as f32, "Blinn-Phong's highlight is no streak: {bw} × {bh}");
+    assert!((ph as f32) < 1.2 * pw as f32, "Phong's highlight is no blob: {pw} × {ph}");
+    let head_on = ["--size", "400x300", "--mesh", "builtin:sphere:64", "--eye", "0.5,2,-5", "--target", "0,0,0"];
+    let sphere = render("bvp-sphere", "playground/blinn_vs_phong.wgsl", &head_on);
+    let (_, _, b) = highlight(&sphere, 0, 200);
+    let (_, _, p) = highlight(&sphere, 200, 400);
+    eprintln!("sphere: {b} and {p} pixels");
+    assert!((b as f32 / p as f32 - 1.0).abs() < 0.15, "head-on, {b} against {p} pixels");
+}
