@@ -86,6 +86,7 @@ playground_golden!(depth, "depth");
 playground_golden!(blinn_phong, "blinn_phong");
 playground_golden!(specular_exponent, "specular");
 playground_golden!(blinn_vs_phong, "blinn_vs_phong");
+playground_golden!(no_shadows, "no_shadows");
 playground_golden!(shading_frequency, "shading_frequency");
 playground_golden!(vertex_normals, "normals");
 playground_golden!(barycentric, "barycentric");
@@ -557,4 +558,35 @@ fn blinn_phong_streaks_where_phong_is_round() {
     let (_, _, p) = highlight(&sphere, 200, 400);
     eprintln!("sphere: {b} and {p} pixels");
     assert!((b as f32 / p as f32 - 1.0).abs() < 0.15, "head-on, {b} against {p} pixels");
+}
+
+/// no_shadows.wgsl: the local panel lights the floor under the sphere as brightly as the
+/// floor beside it; the shadow-ray panel darkens a patch of it (a shadow), and nowhere
+/// else do the panels differ.
+#[test]
+fn local_shading_draws_no_shadow() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let img = render("no-shadows", "playground/no_shadows.wgsl", &["--size", "400x300"]);
+    let luma = |x: u32, y: u32| img.get_pixel(x, y).0[..3].iter().map(|&c| c as u32).sum::<u32>();
+    let (mut shadow, mut other) = (0, 0);
+    let mut darkest_left = u32::MAX;
+    for y in 0..300 {
+        for x in 0..200 {
+            let (l, r) = (luma(x, y), luma(x + 200, y));
+            if r + 90 < l {
+                shadow += 1;
+                darkest_left = darkest_left.min(l);
+            } else if l.abs_diff(r) > 3 {
+                other += 1;
+            }
+        }
+    }
+    eprintln!("shadow {shadow} pixels, the local panel there at least {darkest_left}, elsewhere {other} differ");
+    assert!(shadow > 200 * 300 / 50, "the shadow-ray panel has no shadow: {shadow} pixels");
+    // where the right panel has its shadow, the left floor is lit (the floor's light
+    // grey, not the sphere's dark underside)
+    assert!(darkest_left > 250, "the local panel is dark under the sphere: {darkest_left}");
+    assert_eq!(other, 0, "the panels differ outside the shadow");
 }

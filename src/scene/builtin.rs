@@ -47,6 +47,10 @@ pub const BUILTINS: &[(&str, &str)] = &[
         "layers",
         "two overlapping squares 0.01 apart, blue under red: nearly coplanar, for z-fighting",
     ),
+    (
+        "stage",
+        "a unit sphere (centre 0,0,0) above a floor 6×6 at y = −1.6: where a shadow would fall",
+    ),
 ];
 
 /// `builtin:cube, builtin:sphere[:N], …`
@@ -75,6 +79,7 @@ pub fn builtin(spec: &str) -> Result<Mesh, MeshError> {
         "cyclic" if arg.is_none() => Ok(cyclic()),
         "interpenetrating" if arg.is_none() => Ok(interpenetrating()),
         "layers" if arg.is_none() => Ok(layers()),
+        "stage" if arg.is_none() => Ok(stage()),
         _ => Err(MeshError::UnknownBuiltin(spec.to_string())),
     }
 }
@@ -405,6 +410,21 @@ pub fn torus(n: u32) -> Mesh {
             m.indices.push([a + 1, a + row + 1, a + row]);
         }
     }
+    finish(m)
+}
+
+/// A unit sphere at the origin above a floor (−3..3 in x and z, at y = −1.6), one mesh:
+/// the sphere's triangles first.
+pub fn stage() -> Mesh {
+    let mut m = sphere(32);
+    let floor = plane(12);
+    let base = m.positions.len() as u32;
+    m.positions
+        .extend(floor.positions.iter().map(|p| *p * 3.0 + Vec3::new(0.0, -1.6, 0.0)));
+    m.normals.extend(&floor.normals);
+    m.uvs.extend(&floor.uvs);
+    m.indices
+        .extend(floor.indices.iter().map(|t| t.map(|i| i + base)));
     finish(m)
 }
 
