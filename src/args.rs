@@ -4,7 +4,7 @@
 //! `rastertoy render` does.
 
 use crate::raster::{Cull, Raster, View, MAX_SIZE};
-use crate::scene::{Filter, Normals};
+use crate::scene::{Filter, LightSpace, Normals};
 use crate::{Atomics, CameraSpec, SessionSpec, VisibilityChoice};
 use glam::Vec3;
 use std::path::PathBuf;
@@ -46,6 +46,15 @@ pub struct SceneArgs {
     /// Vertical field of view in degrees
     #[arg(long, default_value_t = 45.0)]
     pub fov: f32,
+    /// Where the default lights are: beside the camera, moving with it (camera), or fixed
+    /// around the mesh whatever the camera does (world: what the view-independence of
+    /// diffuse light needs)
+    #[arg(long, value_enum, default_value = "camera")]
+    pub light_space: LightSpace,
+    /// Turn the camera about its target by DEG degrees a second of shader time (around
+    /// --up): frame f at time t looks from the eye turned by DEG·t
+    #[arg(long, value_name = "DEG", default_value_t = 0.0, allow_hyphen_values = true)]
+    pub orbit: f32,
     /// Near plane distance [default: max((d−r)/2, r/1000), d = eye to sphere centre, r = radius]
     #[arg(long)]
     pub near: Option<f32>,
@@ -145,6 +154,8 @@ impl SessionArgs {
                 near: s.near,
                 far: s.far,
             },
+            light_space: s.light_space,
+            orbit: s.orbit,
             atomics: s.atomics,
             raster: s.raster,
             view: s.view,
@@ -207,6 +218,8 @@ pub const FILE_OPTIONS: &[&str] = &[
     "--fov",
     "--near",
     "--far",
+    "--light-space",
+    "--orbit",
     "--cull",
     "--view",
     "--visibility",

@@ -36,7 +36,7 @@ pub mod testing;
 
 pub use gpu::{Atomics, Gpu, GpuError};
 pub use raster::{Cull, DrawOptions, Raster, Renderer, View, Visibility};
-pub use scene::{frame_for, Camera, CameraSpec, Frame, Mesh};
+pub use scene::{frame_for, frame_lit, Camera, CameraSpec, Frame, LightSpace, Mesh};
 pub use session::{PipelineCache, Session, SessionError, SessionSpec, VisibilityChoice};
 pub use shader::{Diagnostic, Diagnostics, ShadingModule, UserShader};
 

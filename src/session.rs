@@ -14,7 +14,7 @@ use crate::raster::{
 };
 use crate::scene::mesh::MeshError;
 use crate::scene::texture::{TextureData, TextureError};
-use crate::scene::{frame_for, Camera, CameraSpec, Filter, Frame, Mesh, Normals};
+use crate::scene::{frame_lit, Camera, CameraSpec, Filter, Frame, LightSpace, Mesh, Normals};
 use crate::shader::params::ParamError;
 use crate::shader::{Diagnostics, ShadingModule, UserShader};
 use std::path::PathBuf;
@@ -47,6 +47,10 @@ pub struct SessionSpec {
     /// the output size (all panels together)
     pub size: (u32, u32),
     pub camera: CameraSpec,
+    /// where the default lights are (`--light-space`)
+    pub light_space: LightSpace,
+    /// degrees a second the camera turns about its target (`--orbit`)
+    pub orbit: f32,
     pub atomics: Atomics,
     pub raster: Raster,
     pub view: View,
@@ -87,6 +91,8 @@ impl Default for SessionSpec {
             sets: Vec::new(),
             size: (800, 600),
             camera: CameraSpec::default(),
+            light_space: LightSpace::Camera,
+            orbit: 0.0,
             atomics: Atomics::Auto,
             raster: Raster::Compute,
             view: View::Shaded,
@@ -360,6 +366,12 @@ impl Session {
         let poster = poster_plan(&gpu, spec, pane, panels.len())?;
         let camera = spec.camera.resolve(&mesh, pane.0 as f32 / pane.1 as f32);
         check_camera(&camera)?;
+        if !spec.orbit.is_finite() {
+            return Err(SessionError::Options(format!(
+                "--orbit is the camera's turn in degrees a second, a finite number: not {}",
+                spec.orbit
+            )));
+        }
         if !spec.time.is_finite() {
             return Err(SessionError::Options(format!(
                 "--time must be a finite number of seconds, not {}",
@@ -412,7 +424,9 @@ impl Session {
 
     /// Frame `index` of a sequence at `fps` (time = spec.time + index / fps).
     pub fn frame(&self, index: u32, fps: f32) -> Frame {
-        let mut frame = frame_for(&self.mesh, self.camera, frame_time(self.spec.time, index, fps));
+        let time = frame_time(self.spec.time, index, fps);
+        let camera = self.camera.orbited(self.spec.orbit * time);
+        let mut frame = frame_lit(&self.mesh, camera, time, self.spec.light_space);
         frame.frame = index;
         frame.delta = if index == 0 { 0.0 } else { 1.0 / fps };
         frame.filter = self.spec.filter;

@@ -459,3 +459,36 @@ fn a_slow_new_shader_can_be_undone_or_kept() {
     p.handle(Action::KeepShader);
     assert!(p.slow_frames().is_none());
 }
+
+/// The overlay's "lights follow": beside the camera, a sphere looks the same after a half
+/// turn round it (the lights turned too); fixed in the world, the half turn shows its
+/// unlit side. A window opened with `--light-space world` starts so.
+#[test]
+fn lights_follow_the_camera_or_stay_in_the_world() {
+    let spec = SessionSpec {
+        size: (96, 72),
+        ..Default::default()
+    };
+    let Some(mut p) = playground(&spec) else { return };
+    let mean = |img: &image::RgbaImage| img.pixels().map(|q| q.0[0] as f64).sum::<f64>() / img.pixels().len() as f64;
+    let before = mean(&frame(&mut p, spec.size));
+    // a drag of one view height turns the camera by half a turn
+    p.handle(Action::Orbit(Vec2::new(72.0, 0.0), 72.0));
+    let camera = mean(&frame(&mut p, spec.size));
+    p.controls.light_space = rastertoy::LightSpace::World;
+    let world = mean(&frame(&mut p, spec.size));
+    assert!(
+        (camera - before).abs() < 2.0,
+        "lights beside the camera: {camera} after the turn, {before} before"
+    );
+    assert!(
+        world < 0.7 * before,
+        "lights in the world: {world} from behind, {before} in front"
+    );
+    let world_spec = SessionSpec {
+        light_space: rastertoy::LightSpace::World,
+        ..spec.clone()
+    };
+    let Some(q) = playground(&world_spec) else { return };
+    assert_eq!(q.controls.light_space, rastertoy::LightSpace::World);
+}

@@ -87,6 +87,7 @@ playground_golden!(blinn_phong, "blinn_phong");
 playground_golden!(specular_exponent, "specular");
 playground_golden!(blinn_vs_phong, "blinn_vs_phong");
 playground_golden!(no_shadows, "no_shadows");
+playground_golden!(view_independence, "view_independence");
 playground_golden!(shading_frequency, "shading_frequency");
 playground_golden!(vertex_normals, "normals");
 playground_golden!(barycentric, "barycentric");
@@ -550,14 +551,32 @@ fn blinn_phong_streaks_where_phong_is_round() {
     let (bw, bh, _) = highlight(&floor, 0, 200);
     let (pw, ph, _) = highlight(&floor, 200, 400);
     eprintln!("floor: Blinn-Phong {bw} × {bh}, Phong {pw} × {ph}");
-    assert!(bh as f32 > 3.0 * bw as f32, "Blinn-Phong's highlight is no streak: {bw} × {bh}");
-    assert!((ph as f32) < 1.2 * pw as f32, "Phong's highlight is no blob: {pw} × {ph}");
-    let head_on = ["--size", "400x300", "--mesh", "builtin:sphere:64", "--eye", "0.5,2,-5", "--target", "0,0,0"];
+    assert!(
+        bh as f32 > 3.0 * bw as f32,
+        "Blinn-Phong's highlight is no streak: {bw} × {bh}"
+    );
+    assert!(
+        (ph as f32) < 1.2 * pw as f32,
+        "Phong's highlight is no blob: {pw} × {ph}"
+    );
+    let head_on = [
+        "--size",
+        "400x300",
+        "--mesh",
+        "builtin:sphere:64",
+        "--eye",
+        "0.5,2,-5",
+        "--target",
+        "0,0,0",
+    ];
     let sphere = render("bvp-sphere", "playground/blinn_vs_phong.wgsl", &head_on);
     let (_, _, b) = highlight(&sphere, 0, 200);
     let (_, _, p) = highlight(&sphere, 200, 400);
     eprintln!("sphere: {b} and {p} pixels");
-    assert!((b as f32 / p as f32 - 1.0).abs() < 0.15, "head-on, {b} against {p} pixels");
+    assert!(
+        (b as f32 / p as f32 - 1.0).abs() < 0.15,
+        "head-on, {b} against {p} pixels"
+    );
 }
 
 /// no_shadows.wgsl: the local panel lights the floor under the sphere as brightly as the
@@ -584,9 +603,15 @@ fn local_shading_draws_no_shadow() {
         }
     }
     eprintln!("shadow {shadow} pixels, the local panel there at least {darkest_left}, elsewhere {other} differ");
-    assert!(shadow > 200 * 300 / 50, "the shadow-ray panel has no shadow: {shadow} pixels");
+    assert!(
+        shadow > 200 * 300 / 50,
+        "the shadow-ray panel has no shadow: {shadow} pixels"
+    );
     // where the right panel has its shadow, the left floor is lit (the floor's light
     // grey, not the sphere's dark underside)
-    assert!(darkest_left > 250, "the local panel is dark under the sphere: {darkest_left}");
+    assert!(
+        darkest_left > 250,
+        "the local panel is dark under the sphere: {darkest_left}"
+    );
     assert_eq!(other, 0, "the panels differ outside the shadow");
 }

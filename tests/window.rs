@@ -214,8 +214,9 @@ fn every_playground_shader_opens_in_the_window() {
         let rel = s.strip_prefix(root).unwrap().to_str().unwrap().to_string();
         let name = s.file_stem().unwrap().to_string_lossy().to_string();
         let text = std::fs::read_to_string(&s).unwrap();
-        if text.contains("globals.time") {
-            // the window's time is the clock's: it opens and draws, without a twin
+        if text.contains("globals.time") || text.contains("--orbit") {
+            // the window's time is the clock's (and --orbit turns the camera with it): it
+            // opens and draws, without a twin
             assert_window_opens(&d, &rel, &name);
         } else if text.contains("\nfn buffer_") {
             // the screenshot after three frames is frame 2: its state after frames 0 and 1

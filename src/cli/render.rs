@@ -286,7 +286,7 @@ pub fn render(args: RenderArgs) -> Result<ExitCode> {
             2,
         ),
     };
-    if frames.len() > 1 && !session.module.moves {
+    if frames.len() > 1 && !session.module.moves && spec.orbit == 0.0 {
         eprintln!(
             "note: {} reads neither the time nor the frame number (globals.time, frame, delta, date) and keeps \
              no state in screen passes: its {} frames are the same picture",

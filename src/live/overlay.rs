@@ -5,7 +5,7 @@
 use super::playground::{inspector_text, Action, HardwareState, Playground};
 use crate::raster::options::cli_name;
 use crate::raster::{Cull, Raster, View, Visibility};
-use crate::scene::Filter;
+use crate::scene::{Filter, LightSpace};
 use crate::shader::params::ParamType;
 use std::sync::Arc;
 use std::time::Duration;
@@ -417,6 +417,12 @@ fn controls(ctx: &egui::Context, p: &mut Playground) {
                     );
                 });
                 ui.collapsing("light and material", |ui| {
+                    choice(
+                        ui,
+                        "lights follow",
+                        &mut c.light_space,
+                        &[LightSpace::Camera, LightSpace::World],
+                    );
                     ui.add(egui::Slider::new(&mut c.light_strength, 0.0..=4.0).text("light strength I"));
                     let m = &mut c.lighting.material;
                     ui.add(egui::Slider::new(&mut m.ka[0], 0.0..=1.0).text("ka"));

@@ -14,7 +14,7 @@ use super::input::{Keyboard, MouseState};
 use super::orbit::Orbit;
 use super::watch::{HotReload, Inputs};
 use crate::raster::{Cull, DrawOptions, PixelInfo, Raster, ShadingPipelines, View, Visibility};
-use crate::scene::{Filter, Lighting};
+use crate::scene::{Filter, LightSpace, Lighting};
 use crate::session::{panels, Loaded, Session, SessionError, SessionSpec, VisibilityChoice};
 use crate::shader::{Diagnostic, ShadingModule, UserShader};
 use crate::{Frame, Gpu, GpuError};
@@ -56,8 +56,12 @@ pub struct Controls {
     pub cull: Cull,
     pub filter: Filter,
     pub paused: bool,
+    /// the material and ambient light the overlay edits (the lights' places come from
+    /// `light_space` each frame)
     pub lighting: Lighting,
     pub light_strength: f32,
+    /// where the default lights are: beside the camera, or fixed around the mesh
+    pub light_space: LightSpace,
     /// the `// @param` values
     pub params: Vec<[f32; 4]>,
     /// one of the shader's `// @panels` alone (None: all of them)
@@ -286,6 +290,7 @@ impl Playground {
             paused: false,
             lighting: Lighting::default_for(&session.camera, centre, radius),
             light_strength: 1.0,
+            light_space: spec.light_space,
             params: session.params.clone(),
             panel: spec
                 .panel
@@ -546,7 +551,14 @@ impl Playground {
             None => dt,
         };
         self.time += dt;
-        let mut lighting = self.controls.lighting.clone();
+        // the camera (turned by --orbit as the time goes), and the lights beside it or
+        // fixed around the mesh
+        let camera = self.orbit.camera().orbited(self.opts.spec.orbit * self.time);
+        let placed = Lighting::in_space(self.controls.light_space, &camera, self.orbit.centre, self.orbit.radius);
+        let mut lighting = Lighting {
+            lights: placed.lights,
+            ..self.controls.lighting.clone()
+        };
         for l in &mut lighting.lights {
             for c in &mut l.intensity[..3] {
                 *c *= self.controls.light_strength;
@@ -563,7 +575,7 @@ impl Playground {
             self.frame.saturating_sub(1)
         };
         Frame {
-            camera: self.orbit.camera(),
+            camera,
             lighting,
             time: self.time,
             delta: dt,

@@ -423,8 +423,7 @@ pub fn stage() -> Mesh {
         .extend(floor.positions.iter().map(|p| *p * 3.0 + Vec3::new(0.0, -1.6, 0.0)));
     m.normals.extend(&floor.normals);
     m.uvs.extend(&floor.uvs);
-    m.indices
-        .extend(floor.indices.iter().map(|t| t.map(|i| i + base)));
+    m.indices.extend(floor.indices.iter().map(|t| t.map(|i| i + base)));
     finish(m)
 }
 

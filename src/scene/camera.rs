@@ -20,6 +20,20 @@ pub const FRAMING_DIRECTION: Vec3 = Vec3::new(0.45, 0.35, 1.0);
 pub const DEFAULT_FOV: f32 = 45.0;
 
 impl Camera {
+    /// The camera turned `degrees` about its target, around its up direction (a turntable:
+    /// positive turns the eye to its right, so the scene seems to turn left).
+    pub fn orbited(&self, degrees: f32) -> Camera {
+        if degrees == 0.0 {
+            return *self;
+        }
+        let axis = self.up.normalize_or(Vec3::Y);
+        let turn = glam::Quat::from_axis_angle(axis, degrees.to_radians());
+        Camera {
+            eye: self.target + turn * (self.eye - self.target),
+            ..*self
+        }
+    }
+
     /// A camera that frames the bounding sphere (`centre`, `radius`) for the given aspect.
     pub fn framing(centre: Vec3, radius: f32, fov_y_deg: f32, aspect: f32) -> Camera {
         let half_v = (fov_y_deg.to_radians() * 0.5).max(1e-3);

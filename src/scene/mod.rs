@@ -24,7 +24,30 @@ pub struct Lighting {
     pub material: Material,
 }
 
+/// Where the default lights are placed (`--light-space`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum LightSpace {
+    /// beside the camera, wherever it is: they move with it (a headlamp)
+    #[default]
+    Camera,
+    /// fixed around the mesh, as seen from the default framing direction, wherever the
+    /// camera is: moving it (--eye, --orbit, dragging) changes the view, not the lighting
+    World,
+}
+
 impl Lighting {
+    /// The default lights for `camera` in `space`: placed around the camera, or around
+    /// the mesh (`centre`, `radius`) from the framing direction whatever the camera.
+    pub fn in_space(space: LightSpace, camera: &Camera, centre: Vec3, radius: f32) -> Lighting {
+        match space {
+            LightSpace::Camera => Lighting::default_for(camera, centre, radius),
+            LightSpace::World => {
+                let anchor = Camera::framing(centre, radius, camera::DEFAULT_FOV, 1.0);
+                Lighting::default_for(&anchor, centre, radius)
+            }
+        }
+    }
+
     /// A warm key light above right of the camera and a cool fill light on the left,
     /// each with I = colour·strength·r², so that I/r² ≈ strength at the mesh centre.
     pub fn default_for(camera: &Camera, centre: Vec3, radius: f32) -> Lighting {
@@ -127,11 +150,16 @@ impl Frame {
     }
 }
 
-/// A frame at time `time` for `camera`, with default lights for `mesh`.
+/// A frame at time `time` for `camera`, with default lights for `mesh` beside the camera.
 pub fn frame_for(mesh: &Mesh, camera: Camera, time: f32) -> Frame {
+    frame_lit(mesh, camera, time, LightSpace::Camera)
+}
+
+/// [`frame_for`], with the default lights placed in `space`.
+pub fn frame_lit(mesh: &Mesh, camera: Camera, time: f32, space: LightSpace) -> Frame {
     let (centre, radius) = mesh.bounding_sphere();
     Frame {
-        lighting: Lighting::default_for(&camera, centre, radius),
+        lighting: Lighting::in_space(space, &camera, centre, radius),
         camera,
         time,
         delta: 0.0,

@@ -364,3 +364,65 @@ fn values_of_glsl_shaders() {
     assert!(ret["file"].as_str().unwrap().ends_with("common.frag"), "{ret}");
     assert_eq!(ret["function"], "luma");
 }
+
+/// view_independence.wgsl, as its text says: with the lights fixed in the world, a facet's
+/// `diffuse` is the same from every eye and its `specular` is not; with the lights beside
+/// the camera, `diffuse` changes with the eye too.
+#[test]
+fn diffuse_does_not_depend_on_the_eye() {
+    let shader = "playground/view_independence.wgsl";
+    // the last value of a fragment() variable at its last line (the loop over the lights)
+    let last = |v: &Value, name: &str| -> Vec<f64> {
+        let x = v["values"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|x| x["name"] == name && x["stage"] == "fragment")
+            .max_by_key(|x| x["line"].as_u64())
+            .unwrap_or_else(|| panic!("no {name} in {v:#}"));
+        x["value"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c.as_f64().unwrap())
+            .collect()
+    };
+    let (o, start) = inspect(&[shader, "--pixel", "430,250"]);
+    if common::gpu().is_none() {
+        return;
+    }
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        start["triangles"][0]["id"], 95,
+        "the pixel shows another facet: {start:#}"
+    );
+    let (d0, s0) = (last(&start, "diffuse"), last(&start, "specular"));
+    assert!(s0[0] > 0.5, "no highlight on facet 95 from the starting eye: {s0:?}");
+    let at = |space: &str, eye: &str| {
+        let args = [shader, "--panel", "diffuse", "--light-space", space, "--eye", eye];
+        let mut all = args.to_vec();
+        all.extend(["--target", "0.5193,0.6401,0.5419", "--pixel", "400,300"]);
+        let (o, v) = inspect(&all);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert_eq!(v["triangles"][0]["id"], 95, "from {eye}");
+        (last(&v, "diffuse"), last(&v, "specular"))
+    };
+    let mut camera_reds = Vec::new();
+    for eye in ["2.5,1.5,-0.5", "0.5,3,1", "-1,1.5,2.5"] {
+        let (d, s) = at("world", eye);
+        for c in 0..3 {
+            assert!(
+                (d[c] - d0[c]).abs() < 0.01,
+                "world lights, eye {eye}: diffuse {d:?} against {d0:?}"
+            );
+        }
+        assert!(s[0] < 0.1, "eye {eye}: the highlight did not move: {s:?}");
+        camera_reds.push(at("camera", eye).0[0]);
+    }
+    let spread =
+        camera_reds.iter().cloned().fold(f64::MIN, f64::max) - camera_reds.iter().cloned().fold(f64::MAX, f64::min);
+    assert!(
+        spread > 0.3,
+        "lights beside the camera: diffuse's red {camera_reds:?} hardly changes"
+    );
+}

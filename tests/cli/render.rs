@@ -378,3 +378,66 @@ fn raw_frames_to_a_closed_stdout_are_refused() {
     assert!(said.contains("stdout is closed"), "{said}");
     assert!(!said.contains("wrote"), "{said}");
 }
+
+/// `--orbit DEG` turns the eye about the target by DEG a second: at time 1, 90 degrees
+/// from 0,0,3 is 3,0,0. With `--light-space camera` the lights turn with it (the same
+/// picture of the sphere from every side); with `world` they stay, so the sphere seen
+/// from behind its lights is darker.
+#[test]
+fn orbit_turns_the_camera_and_world_lights_stay() {
+    if gpu().is_none() {
+        return;
+    }
+    let shot = |name: &str, args: &[&str]| {
+        let out = tmp(name);
+        let mut all = vec!["render", "--size", "96x72", "-o", out.to_str().unwrap()];
+        all.extend_from_slice(args);
+        let o = rastertoy(&all);
+        assert!(o.status.success(), "{}", stderr(&o));
+        image::open(&out).unwrap().to_rgba8()
+    };
+    let mean = |img: &image::RgbaImage| img.pixels().map(|p| p.0[0] as f64).sum::<f64>() / img.pixels().len() as f64;
+    let turned = shot("orbit-turned.png", &["--eye", "0,0,3", "--orbit", "90", "--time", "1"]);
+    let placed = shot("orbit-placed.png", &["--eye", "3,0,0"]);
+    let off = turned
+        .pixels()
+        .zip(placed.pixels())
+        .filter(|(a, b)| a.0.iter().zip(b.0).any(|(x, y)| x.abs_diff(y) > 2))
+        .count();
+    assert!(off < 20, "--orbit 90 at time 1 is not --eye 3,0,0: {off} pixels differ");
+    // camera lights: the far side looks as the near side; world lights: darker from behind
+    let front = shot("orbit-front.png", &["--eye", "0,0,3", "--light-space", "world"]);
+    let back = shot(
+        "orbit-back.png",
+        &[
+            "--eye",
+            "0,0,3",
+            "--orbit",
+            "180",
+            "--time",
+            "1",
+            "--light-space",
+            "world",
+        ],
+    );
+    let back_camera = shot(
+        "orbit-back-camera.png",
+        &["--eye", "0,0,3", "--orbit", "180", "--time", "1"],
+    );
+    let camera_front = shot("orbit-front-camera.png", &["--eye", "0,0,3"]);
+    assert!(
+        mean(&back) < 0.7 * mean(&front),
+        "world lights: {} from behind, {} in front",
+        mean(&back),
+        mean(&front)
+    );
+    assert!(
+        (mean(&back_camera) - mean(&camera_front)).abs() < 2.0,
+        "camera lights: {} against {}",
+        mean(&back_camera),
+        mean(&camera_front)
+    );
+    let o = rastertoy(&["render", "--orbit", "inf", "-o", tmp("orbit-inf.png").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("--orbit"), "{}", stderr(&o));
+}

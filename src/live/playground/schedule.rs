@@ -34,13 +34,13 @@ impl Playground {
     }
 
     /// Whether a new frame should begin for a window of `size`: the shader's picture
-    /// moves by itself ([`crate::ShadingModule::moves`]) and time runs, a step was asked
-    /// for, a reload or a reset happened, or the picture's inputs changed since the last
-    /// frame. An idle window draws nothing.
+    /// moves by itself ([`crate::ShadingModule::moves`], or `--orbit` turns the camera)
+    /// and time runs, a step was asked for, a reload or a reset happened, or the
+    /// picture's inputs changed since the last frame. An idle window draws nothing.
     pub fn wants_frame(&self, size: (u32, u32)) -> bool {
         self.redraw
             || self.step.is_some()
-            || (self.session.module.moves && !self.controls.paused)
+            || ((self.session.module.moves || self.opts.spec.orbit != 0.0) && !self.controls.paused)
             || self.drawn.as_ref() != Some(&self.picture_key(size))
     }
 
