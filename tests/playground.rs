@@ -88,6 +88,7 @@ playground_golden!(specular_exponent, "specular");
 playground_golden!(blinn_vs_phong, "blinn_vs_phong");
 playground_golden!(no_shadows, "no_shadows");
 playground_golden!(view_independence, "view_independence");
+playground_golden!(coverage, "coverage");
 playground_golden!(shading_frequency, "shading_frequency");
 playground_golden!(vertex_normals, "normals");
 playground_golden!(barycentric, "barycentric");
@@ -614,4 +615,42 @@ fn local_shading_draws_no_shadow() {
         "the local panel is dark under the sphere: {darkest_left}"
     );
     assert_eq!(other, 0, "the panels differ outside the shadow");
+}
+
+/// coverage.wgsl: the square with its corners on pixel centres covers 8 × 8 pixels (the
+/// top-left rule keeps its top row and left column, drops its bottom row and right
+/// column) split 36 and 28 between its triangles, the diagonal's 7 centres to one; moved
+/// off the centres, still 64.
+#[test]
+fn the_fill_rule_covers_the_square_once() {
+    if common::gpu().is_none() {
+        return;
+    }
+    // a shift of a fraction of a pixel moves the square's first covered column or row by one
+    for (k, (shift, dx, dy)) in [("shift_x=0", 0, 0), ("shift_x=0.3", 1, 0), ("shift_y=0.5", 0, 1)]
+        .into_iter()
+        .enumerate()
+    {
+        let ids = render(
+            &format!("coverage-{k}"),
+            "playground/coverage.wgsl",
+            &["--size", "200x100", "--view", "triangle-id", "--set", shift],
+        );
+        let mut count = [0usize; 2];
+        for (x, y, p) in ids.enumerate_pixels() {
+            // --view triangle-id writes id + 1 in the low bits (0: uncovered)
+            let id = u32::from_be_bytes([0, p.0[0], p.0[1], p.0[2]]);
+            match id {
+                0 => {}
+                1 | 2 => {
+                    count[id as usize - 1] += 1;
+                    // unshifted, the square's pixels are 96..104 × 46..54 (its middle (100.5, 50.5))
+                    let inside = (96 + dx..104 + dx).contains(&x) && (46 + dy..54 + dy).contains(&y);
+                    assert!(inside, "{shift}: ({x}, {y}) covered");
+                }
+                _ => panic!("{shift}: id {id} at ({x}, {y})"),
+            }
+        }
+        assert_eq!(count, [36, 28], "{shift}");
+    }
 }
