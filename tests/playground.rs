@@ -89,6 +89,7 @@ playground_golden!(blinn_vs_phong, "blinn_vs_phong");
 playground_golden!(no_shadows, "no_shadows");
 playground_golden!(view_independence, "view_independence");
 playground_golden!(coverage, "coverage");
+playground_golden!(pipeline, "pipeline");
 playground_golden!(shading_frequency, "shading_frequency");
 playground_golden!(vertex_normals, "normals");
 playground_golden!(barycentric, "barycentric");
@@ -653,4 +654,61 @@ fn the_fill_rule_covers_the_square_once() {
         }
         assert_eq!(count, [36, 28], "{shift}");
     }
+}
+
+/// pipeline.wgsl: dividing by w without clipping throws the corner behind the eye above
+/// the horizon (the middle panel covers sky), while the clipped triangle (right) stays on
+/// the floor; with that corner ahead of the eye, the two agree.
+#[test]
+fn dividing_before_clipping_goes_wrong_behind_the_eye() {
+    if common::gpu().is_none() {
+        return;
+    }
+    // the triangle's pixels: a mix of pure red, green and blue has a channel of at least
+    // a third (85), the dark background none above 60
+    // (the white rings round the divided corners are left out: the triangle never has
+    // all three channels up)
+    let coloured = |p: &image::Rgba<u8>| match p.0[..3].iter().all(|&c| c == 255) {
+        true => None,
+        false => Some(p.0[..3].iter().any(|&c| c > 70)),
+    };
+    let masks = |test: &str, behind: &str| {
+        let img = render(
+            test,
+            "playground/pipeline.wgsl",
+            &["--size", "480x200", "--set", behind],
+        );
+        let mask = |x0: u32| -> Vec<Option<bool>> {
+            (0..200)
+                .flat_map(|y| (x0..x0 + 160).map(move |x| (x, y)))
+                .map(|(x, y)| coloured(img.get_pixel(x, y)))
+                .collect()
+        };
+        (mask(160), mask(320))
+    };
+    let (divided, clipped) = masks("pipeline-behind", "behind=1");
+    let top = |m: &[Option<bool>], rows: usize| m[..rows * 160].iter().filter(|&&c| c == Some(true)).count();
+    assert!(
+        top(&divided, 50) > 500,
+        "the divided triangle does not reach the sky: {}",
+        top(&divided, 50)
+    );
+    assert_eq!(top(&clipped, 100), 0, "the clipped triangle is above the horizon");
+    assert!(
+        top(&clipped, 200) > 2000,
+        "the clipped triangle is missing"
+    );
+    let (divided, clipped) = masks("pipeline-ahead", "behind=0");
+    let both: Vec<(bool, bool)> = divided
+        .iter()
+        .zip(&clipped)
+        .filter_map(|(a, b)| Some(((*a)?, (*b)?)))
+        .collect();
+    let union = both.iter().filter(|(a, b)| *a || *b).count();
+    let differ = both.iter().filter(|(a, b)| a != b).count();
+    eprintln!("ahead of the eye: {differ} of {union} pixels differ");
+    assert!(
+        differ * 50 < union,
+        "ahead of the eye, {differ} of {union} pixels differ"
+    );
 }
