@@ -403,7 +403,15 @@ fn accumulated_frames_converge_to_the_supersampled_picture() {
     let dir = fresh("accumulate");
     let render = |name: &str, extra: &[&str]| {
         let out = dir.join(name);
-        let mut a = vec!["render", "playground/accumulate.wgsl", "-o", out.to_str().unwrap()];
+        // zoom = 1: without the magnified insets
+        let mut a = vec![
+            "render",
+            "playground/accumulate.wgsl",
+            "--set",
+            "zoom=1",
+            "-o",
+            out.to_str().unwrap(),
+        ];
         a.extend_from_slice(extra);
         ok(&rastertoy(&a));
         image::open(&out).unwrap().to_rgba8()

@@ -694,10 +694,7 @@ fn dividing_before_clipping_goes_wrong_behind_the_eye() {
         top(&divided, 50)
     );
     assert_eq!(top(&clipped, 100), 0, "the clipped triangle is above the horizon");
-    assert!(
-        top(&clipped, 200) > 2000,
-        "the clipped triangle is missing"
-    );
+    assert!(top(&clipped, 200) > 2000, "the clipped triangle is missing");
     let (divided, clipped) = masks("pipeline-ahead", "behind=0");
     let both: Vec<(bool, bool)> = divided
         .iter()
