@@ -12,6 +12,7 @@ use crate::raster::{
     self, Cull, DrawOptions, HardwareBuildError, HardwarePipelines, Raster, Renderer, ShadingPipelines, View,
     Visibility,
 };
+pub use crate::raster::{panel_labels, panels};
 use crate::scene::mesh::MeshError;
 use crate::scene::texture::{TextureData, TextureError};
 use crate::scene::{frame_lit, Camera, CameraSpec, Filter, Frame, LightSpace, Mesh, Normals};
@@ -251,61 +252,6 @@ fn say_once(notes: &[String]) {
     }
 }
 
-/// The panels of a frame, left to right: one per shader panel (of `shader_panels`,
-/// or `only` that one), each as the painter beside the z-buffer when `side_by_side`.
-pub fn panels(draw: DrawOptions, side_by_side: bool, shader_panels: usize, only: Option<u32>) -> Vec<DrawOptions> {
-    let count = shader_panels.max(1) as u32;
-    let chosen: Vec<u32> = match only {
-        Some(k) if k < count => vec![k],
-        _ => (0..count).collect(),
-    };
-    let visibilities: &[Visibility] = if side_by_side && draw.raster == Raster::Compute {
-        &[Visibility::Painter, Visibility::ZBuffer]
-    } else {
-        std::slice::from_ref(&draw.visibility)
-    };
-    chosen
-        .iter()
-        .flat_map(|&panel| {
-            visibilities.iter().map(move |&visibility| DrawOptions {
-                visibility,
-                panel,
-                panel_count: count,
-                ..draw
-            })
-        })
-        .collect()
-}
-
-/// The names of `panels` as the window and `render` label them: the shader's `@panels`
-/// name, with the visibility where `--visibility both` draws the two side by side ("sum,
-/// painter"); none for a single panel.
-pub fn panel_labels(shader_panels: &[String], panels: &[DrawOptions]) -> Vec<String> {
-    if panels.len() < 2 {
-        return Vec::new();
-    }
-    let both = panels.iter().any(|p| p.visibility == Visibility::Painter)
-        && panels.iter().any(|p| p.visibility == Visibility::ZBuffer);
-    panels
-        .iter()
-        .map(|p| {
-            let mut words: Vec<&str> = shader_panels
-                .get(p.panel as usize)
-                .map(String::as_str)
-                .into_iter()
-                .collect();
-            if both {
-                words.push(if p.visibility == Visibility::Painter {
-                    "painter"
-                } else {
-                    "zbuffer"
-                });
-            }
-            words.join(", ")
-        })
-        .collect()
-}
-
 /// A session's inputs, read from disk.
 pub struct Loaded {
     pub user: UserShader,
@@ -406,6 +352,7 @@ impl Session {
         }
         renderer.set_param_bytes(&module.params.bytes(&params))?;
         renderer.set_mesh(&mesh)?;
+        renderer.set_panel_normals(&mesh, &module.panel_normals)?;
         match &poster {
             Some(plan) => renderer.resize(plan.piece.0, plan.piece.1)?,
             None => renderer.resize(spec.size.0, spec.size.1)?,
@@ -431,6 +378,12 @@ impl Session {
         frame.delta = if index == 0 { 0.0 } else { 1.0 / fps };
         frame.filter = self.spec.filter;
         frame
+    }
+
+    /// Gives the panels the normals of the shader's `// @panel-normals` (after a new
+    /// shader or mesh): see [`Renderer::set_panel_normals`].
+    pub fn apply_panel_normals(&mut self) -> Result<(), GpuError> {
+        self.renderer.set_panel_normals(&self.mesh, &self.module.panel_normals)
     }
 
     /// How a poster is tiled, in words; None: one render.

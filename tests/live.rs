@@ -35,7 +35,8 @@ fn render(spec: &SessionSpec) -> image::RgbaImage {
 }
 
 /// The window's first frame is `render`'s picture, byte for byte, for the options that
-/// change how a frame is drawn (panels, views, culling, the painter, depth bits).
+/// change how a frame is drawn (panels, views, culling, the painter, depth bits, each
+/// panel's normals).
 #[test]
 fn the_playground_draws_what_render_writes() {
     let base = SessionSpec {
@@ -65,6 +66,12 @@ fn the_playground_draws_what_render_writes() {
             visibility: VisibilityChoice::Painter,
             depth_bits: 8,
             mesh: "builtin:interpenetrating".into(),
+            ..base.clone()
+        },
+        // each panel its own normals (// @panel-normals)
+        SessionSpec {
+            shader: Some(playground_file("normals.wgsl")),
+            mesh: "builtin:cut-cube".into(),
             ..base.clone()
         },
     ];

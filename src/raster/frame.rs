@@ -86,6 +86,7 @@ impl Renderer {
         }
         let run_passes = self.prepare_passes(opts)?;
         self.bind()?;
+        self.show_panel_normals(opts.panel)?;
         let (Some(mesh), Some(target)) = (&self.mesh, &self.target) else {
             return Err(GpuError::NotReady("nothing bound"));
         };

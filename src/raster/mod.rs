@@ -19,6 +19,7 @@ mod hardware;
 mod hiz;
 mod inspect;
 pub mod options;
+mod panel_normals;
 mod panels;
 mod passes;
 pub mod poster;
@@ -44,6 +45,7 @@ pub use inspect::{PixelInfo, TriangleInfo};
 pub use options::{
     Counter, Cull, DrawOptions, Raster, Switch, Tuning, View, Visibility, ITEM_CAPACITY, MAX_SIZE, RECORD_CAPACITY,
 };
+pub use panels::{panel_labels, panels};
 pub use renderer::{Crop, RasterCounts, Renderer};
 pub use resources::{largest_fitting, mesh_fits, target_fits};
 pub use shading::{compose, HardwareBuildError, PipelineBuilder, ShadingPipelines};

@@ -5,6 +5,7 @@
 use super::commands::black_attachment;
 use super::frame::Listed;
 use super::options::DrawOptions;
+use super::options::{Raster, Visibility};
 use super::renderer::Renderer;
 use super::resources;
 use crate::gpu::{GpuError, PendingRead};
@@ -119,4 +120,59 @@ impl Renderer {
         let x = k as u32 * self.panel_size(self.panels).0;
         self.copy_panel(x, k == 0, read_back)
     }
+}
+
+/// The panels of a frame, left to right: one per shader panel (of `shader_panels`,
+/// or `only` that one), each as the painter beside the z-buffer when `side_by_side`.
+pub fn panels(draw: DrawOptions, side_by_side: bool, shader_panels: usize, only: Option<u32>) -> Vec<DrawOptions> {
+    let count = shader_panels.max(1) as u32;
+    let chosen: Vec<u32> = match only {
+        Some(k) if k < count => vec![k],
+        _ => (0..count).collect(),
+    };
+    let visibilities: &[Visibility] = if side_by_side && draw.raster == Raster::Compute {
+        &[Visibility::Painter, Visibility::ZBuffer]
+    } else {
+        std::slice::from_ref(&draw.visibility)
+    };
+    chosen
+        .iter()
+        .flat_map(|&panel| {
+            visibilities.iter().map(move |&visibility| DrawOptions {
+                visibility,
+                panel,
+                panel_count: count,
+                ..draw
+            })
+        })
+        .collect()
+}
+
+/// The names of `panels` as the window and `render` label them: the shader's `@panels`
+/// name, with the visibility where `--visibility both` draws the two side by side ("sum,
+/// painter"); none for a single panel.
+pub fn panel_labels(shader_panels: &[String], panels: &[DrawOptions]) -> Vec<String> {
+    if panels.len() < 2 {
+        return Vec::new();
+    }
+    let both = panels.iter().any(|p| p.visibility == Visibility::Painter)
+        && panels.iter().any(|p| p.visibility == Visibility::ZBuffer);
+    panels
+        .iter()
+        .map(|p| {
+            let mut words: Vec<&str> = shader_panels
+                .get(p.panel as usize)
+                .map(String::as_str)
+                .into_iter()
+                .collect();
+            if both {
+                words.push(if p.visibility == Visibility::Painter {
+                    "painter"
+                } else {
+                    "zbuffer"
+                });
+            }
+            words.join(", ")
+        })
+        .collect()
 }

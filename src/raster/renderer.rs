@@ -68,6 +68,10 @@ pub struct Renderer {
     pub(super) passes_held: bool,
     /// the frames record the inspector's pixel history (probe_on.wgsl)
     pub(super) probing: bool,
+    /// each panel's vertex inputs, with its own normals (`// @panel-normals`; empty:
+    /// the mesh's own in every panel), and the panel whose are in the mesh's buffer now
+    pub(super) panel_inputs: Vec<wgpu::Buffer>,
+    pub(super) inputs_shown: Option<usize>,
 }
 
 /// One piece of a poster, an image too large for one render: the target covers the
@@ -138,6 +142,8 @@ impl Renderer {
             clear_passes: false,
             passes_off: false,
             passes_held: false,
+            panel_inputs: Vec::new(),
+            inputs_shown: None,
             probing: false,
         };
         // the raster pipelines are built when a frame first needs them: a renderer
@@ -255,6 +261,7 @@ impl Renderer {
     pub fn set_mesh(&mut self, mesh: &Mesh) -> Result<(), GpuError> {
         self.mesh = Some(MeshBuffers::upload(&self.gpu, mesh)?);
         self.bound = None;
+        (self.panel_inputs, self.inputs_shown) = (Vec::new(), None);
         Ok(())
     }
 
@@ -274,6 +281,7 @@ impl Renderer {
             max_triangles,
         )?);
         self.bound = None;
+        (self.panel_inputs, self.inputs_shown) = (Vec::new(), None);
         Ok(())
     }
 

@@ -202,6 +202,25 @@ pub(super) struct MeshBuffers {
     pub sphere: (glam::Vec3, f32),
 }
 
+/// What the vertex pass reads for the mesh's `vertices` (indices into the mesh).
+pub(super) fn vertex_records(mesh: &Mesh, vertices: &[u32]) -> Vec<RtVertexIn> {
+    vertices
+        .iter()
+        .map(|&v| {
+            let i = v as usize;
+            RtVertexIn {
+                position: mesh.positions[i].extend(1.0).into(),
+                normal: mesh.normals.get(i).copied().unwrap_or(glam::Vec3::Y).extend(0.0).into(),
+                // z: the mesh's index of the vertex (a part numbers its own)
+                uv: mesh.uvs.get(i).map_or([0.0, 0.0, f32::from_bits(v), 0.0], |u| {
+                    [u.x, u.y, f32::from_bits(v), 0.0]
+                }),
+                color: mesh.colors.get(i).copied().unwrap_or(glam::Vec4::ONE).into(),
+            }
+        })
+        .collect()
+}
+
 /// The most vertices and triangles one part holds on an adapter with `limits`.
 pub(super) fn part_capacity(limits: &wgpu::Limits) -> (usize, usize) {
     let binding = limits.max_storage_buffer_binding_size as usize;
@@ -267,21 +286,7 @@ impl MeshBuffers {
         let mut parts = Vec::new();
         let mut tri_base = 0u32;
         for (vertices, triangles) in split_mesh(mesh, max_vertices.max(3), max_triangles.max(1)) {
-            let mut verts: Vec<RtVertexIn> = vertices
-                .iter()
-                .map(|&v| {
-                    let i = v as usize;
-                    RtVertexIn {
-                        position: mesh.positions[i].extend(1.0).into(),
-                        normal: mesh.normals.get(i).copied().unwrap_or(glam::Vec3::Y).extend(0.0).into(),
-                        // z: the mesh's index of the vertex (a part numbers its own)
-                        uv: mesh.uvs.get(i).map_or([0.0, 0.0, f32::from_bits(v), 0.0], |u| {
-                            [u.x, u.y, f32::from_bits(v), 0.0]
-                        }),
-                        color: mesh.colors.get(i).copied().unwrap_or(glam::Vec4::ONE).into(),
-                    }
-                })
-                .collect();
+            let mut verts = vertex_records(mesh, &vertices);
             let mut indices: Vec<u32> = triangles.iter().flatten().copied().collect();
             // a binding cannot be empty
             if verts.is_empty() {

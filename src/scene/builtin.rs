@@ -48,6 +48,10 @@ pub const BUILTINS: &[(&str, &str)] = &[
         "two overlapping squares 0.01 apart, blue under red: nearly coplanar, for z-fighting",
     ),
     (
+        "cut-cube",
+        "a cube whose faces are cut into 2, 4 or 8 triangles, in fans from a corner or the centre: its averaged normals depend on the weighting",
+    ),
+    (
         "stage",
         "a unit sphere (centre 0,0,0) above a floor 6×6 at y = −1.6: where a shadow would fall",
     ),
@@ -80,6 +84,7 @@ pub fn builtin(spec: &str) -> Result<Mesh, MeshError> {
         "interpenetrating" if arg.is_none() => Ok(interpenetrating()),
         "layers" if arg.is_none() => Ok(layers()),
         "stage" if arg.is_none() => Ok(stage()),
+        "cut-cube" if arg.is_none() => Ok(cut_cube()),
         _ => Err(MeshError::UnknownBuiltin(spec.to_string())),
     }
 }
@@ -413,6 +418,65 @@ pub fn torus(n: u32) -> Mesh {
     finish(m)
 }
 
+/// How a face of [`cut_cube`] is cut into triangles.
+#[derive(Clone, Copy)]
+enum Cut {
+    /// two, along the diagonal from the first corner
+    Diagonal,
+    /// four, in a fan from the first corner through the midpoints of the far edges
+    CornerFan,
+    /// four, in a fan from the centre
+    CentreFan,
+    /// eight, in a fan from the centre through the edges' midpoints
+    FineFan,
+}
+
+/// A cube (−1..1) whose six faces are cut differently: a corner of it touches one, two or
+/// four triangles of each face, so an unweighted average of the triangles' normals leans
+/// towards the finely cut faces, an area-weighted one towards the large triangles, and an
+/// angle-weighted one neither (a face's angles at a corner add up to 90° however it is
+/// cut). Each face has its own vertices, normal (the face's) and uvs.
+pub fn cut_cube() -> Mesh {
+    let mut m = Mesh::default();
+    let faces = [
+        (Vec3::Z, Vec3::X, Vec3::Y, Cut::CornerFan),
+        (Vec3::X, Vec3::NEG_Z, Vec3::Y, Cut::Diagonal),
+        (Vec3::Y, Vec3::X, Vec3::NEG_Z, Cut::FineFan),
+        (Vec3::NEG_X, Vec3::Z, Vec3::Y, Cut::CentreFan),
+        (Vec3::NEG_Y, Vec3::X, Vec3::Z, Cut::Diagonal),
+        (Vec3::NEG_Z, Vec3::NEG_X, Vec3::Y, Cut::CornerFan),
+    ];
+    for (n, u, v, cut) in faces {
+        // the face's points by (s, t) in −1..1, counter-clockwise seen from outside
+        let base = m.positions.len() as u32;
+        let mut point = |s: f32, t: f32| {
+            m.positions.push(n + u * s + v * t);
+            m.normals.push(n);
+            m.uvs.push(Vec2::new((s + 1.0) * 0.5, (1.0 - t) * 0.5));
+            m.positions.len() as u32 - 1 - base
+        };
+        // the corners, then the midpoints of the edges, then the centre
+        let c = [point(-1.0, -1.0), point(1.0, -1.0), point(1.0, 1.0), point(-1.0, 1.0)];
+        let mid = [point(0.0, -1.0), point(1.0, 0.0), point(0.0, 1.0), point(-1.0, 0.0)];
+        let centre = point(0.0, 0.0);
+        let tris: Vec<[u32; 3]> = match cut {
+            Cut::Diagonal => vec![[c[0], c[1], c[2]], [c[0], c[2], c[3]]],
+            Cut::CornerFan => vec![
+                [c[0], c[1], mid[1]],
+                [c[0], mid[1], c[2]],
+                [c[0], c[2], mid[2]],
+                [c[0], mid[2], c[3]],
+            ],
+            Cut::CentreFan => (0..4).map(|k| [centre, c[k], c[(k + 1) % 4]]).collect(),
+            Cut::FineFan => (0..4)
+                .flat_map(|k| [[centre, c[k], mid[k]], [centre, mid[k], c[(k + 1) % 4]]])
+                .collect(),
+        };
+        m.indices.extend(tris.iter().map(|t| t.map(|i| i + base)));
+    }
+    finish(m)
+}
+
 /// A unit sphere at the origin above a floor (−3..3 in x and z, at y = −1.6), one mesh:
 /// the sphere's triangles first.
 pub fn stage() -> Mesh {
@@ -440,6 +504,7 @@ mod tests {
             ("torus", torus(16)),
             ("sphere", sphere(16)),
             ("cube", cube()),
+            ("cut-cube", cut_cube()),
         ] {
             for t in &m.indices {
                 let p = t.map(|i| m.positions[i as usize]);
@@ -451,6 +516,31 @@ mod tests {
         assert_eq!(icosphere(0).triangle_count(), 20);
         assert_eq!(icosphere(3).triangle_count(), 1280);
         assert_eq!(torus(48).triangle_count(), 48 * 48);
+    }
+
+    /// On the cut cube, angle-weighted normals point along the corners' diagonals, as on
+    /// any cube, whatever the cuts; unweighted and area-weighted ones lean, each its own way.
+    #[test]
+    fn only_angle_weighting_ignores_how_the_faces_are_cut() {
+        use crate::scene::mesh::NormalWeighting;
+        let corner = Vec3::new(1.0, 1.0, 1.0);
+        let at = |w: NormalWeighting| {
+            let mut m = cut_cube();
+            m.recompute_normals(w);
+            let i = m.positions.iter().position(|p| *p == corner).unwrap();
+            m.normals[i]
+        };
+        let diagonal = corner.normalize();
+        assert!(at(NormalWeighting::Angle).distance(diagonal) < 1e-5);
+        let (unweighted, area) = (at(NormalWeighting::Unweighted), at(NormalWeighting::Area));
+        eprintln!("at (1, 1, 1): unweighted {unweighted}, area {area}");
+        // the right face has one triangle at the corner, the top and the front two each,
+        // of areas 2, 1 (two of ½) and 2 (two of 1)
+        assert!(
+            unweighted.distance(Vec3::new(1.0, 2.0, 2.0) / 3.0) < 1e-5,
+            "{unweighted}"
+        );
+        assert!(area.distance(Vec3::new(2.0, 1.0, 2.0) / 3.0) < 1e-5, "{area}");
     }
 
     #[test]

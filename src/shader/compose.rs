@@ -229,6 +229,8 @@ pub struct ShadingModule {
     pub params: ParamLayout,
     /// The `// @panels` names (empty: one panel).
     pub panels: Vec<String>,
+    /// The vertex normals of each panel (`// @panel-normals`; empty: the mesh's own).
+    pub panel_normals: Vec<crate::scene::Normals>,
     /// The screen passes the file defines (`buffer_a` … `buffer_d`, `image`).
     pub passes: PassSet,
     pub warnings: Vec<Diagnostic>,
@@ -552,6 +554,7 @@ fn compose_inner(
         module,
         params,
         panels: g.panels.clone(),
+        panel_normals: g.panel_normals.normals.clone(),
         passes,
         warnings: g
             .files

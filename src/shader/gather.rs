@@ -2,7 +2,7 @@
 //! and missing files reported at the `#include` line), and the `// @param` lines.
 
 use super::diagnostics::{Diagnostic, Severity};
-use super::panels::parse_panels;
+use super::panels::{parse_panel_normals, parse_panels, PanelNormals};
 use super::params::{parse_annotations, Param};
 use super::source::UserShader;
 use std::ops::Range;
@@ -22,6 +22,8 @@ pub struct Gathered {
     pub params: Vec<Param>,
     /// the `// @panels` names (empty: one panel)
     pub panels: Vec<String>,
+    /// the `// @panel-normals` (empty: the mesh's own in every panel)
+    pub panel_normals: PanelNormals,
     pub errors: Vec<Diagnostic>,
 }
 
@@ -84,6 +86,9 @@ pub fn gather_after(user: &UserShader, done: &[String]) -> Gathered {
             .collect(),
     };
     g.file(&user.name, &user.text);
+    if let Some(d) = g.out.panel_normals.check(g.out.panels.len()) {
+        g.out.errors.push(d);
+    }
     g.out
 }
 
@@ -140,6 +145,7 @@ impl Gather {
         self.out.files.push((name.to_string(), text.to_string()));
         parse_annotations(name, text, &mut self.out.params, &mut self.out.errors);
         parse_panels(name, text, &mut self.out.panels, &mut self.out.errors);
+        parse_panel_normals(name, text, &mut self.out.panel_normals, &mut self.out.errors);
         self.stack.push(canonical(name));
         let mut offset = 0;
         let mut chunk_start = 0;

@@ -2,6 +2,7 @@
 //! with its own whole view of the mesh; `globals.panel` says which one is being drawn.
 
 use super::diagnostics::{Diagnostic, Severity};
+use crate::scene::Normals;
 
 /// At most this many panels (each needs its own pass over the mesh).
 pub const MAX_PANELS: usize = 8;
@@ -31,6 +32,66 @@ pub fn parse_panels(file: &str, text: &str, out: &mut Vec<String>, errors: &mut 
         } else {
             *out = names;
         }
+    }
+}
+
+/// `// @panel-normals unweighted | area | angle`: the vertex normals each panel draws with
+/// (`--normals`'s averagings, or `file`), one per `// @panels` name.
+#[derive(Clone, Debug, Default)]
+pub struct PanelNormals {
+    pub normals: Vec<Normals>,
+    /// the error if the count differs from the panels' (the line is known only here)
+    mismatch: Option<Diagnostic>,
+}
+
+impl PanelNormals {
+    /// The diagnostic when `panels` names differ in number from the normals given.
+    pub fn check(&self, panels: usize) -> Option<Diagnostic> {
+        let mut d = self.mismatch.clone()?;
+        if self.normals.len() == panels {
+            return None;
+        }
+        d.message = format!(
+            "{} panel normals for {panels} panels: give one per `// @panels` name",
+            self.normals.len()
+        );
+        Some(d)
+    }
+}
+
+/// Finds the `// @panel-normals` line of one file (the first of all the files counts).
+pub fn parse_panel_normals(file: &str, text: &str, out: &mut PanelNormals, errors: &mut Vec<Diagnostic>) {
+    for (line, rest) in super::params::tagged_lines(text, "@panel-normals") {
+        let diagnostic = |m: String| {
+            let mut d = Diagnostic::at(Severity::Error, m, file, text, line.clone());
+            d.label = "in this @panel-normals".into();
+            d.notes.push(
+                "the form is `// @panel-normals unweighted | area | angle`, one per panel: file, unweighted, area \
+                 or angle (flat splits the mesh's vertices: use Fragment.face_normal for face normals)"
+                    .into(),
+            );
+            d
+        };
+        if out.mismatch.is_some() {
+            errors.push(diagnostic(
+                "a shader has one @panel-normals line; this is a second".into(),
+            ));
+            continue;
+        }
+        let mut normals = Vec::new();
+        for name in rest.split('|').map(str::trim) {
+            match <Normals as clap::ValueEnum>::from_str(name, true) {
+                Ok(Normals::Flat) | Err(_) => {
+                    errors.push(diagnostic(format!("{name:?} is not file, unweighted, area or angle")));
+                    return;
+                }
+                Ok(n) => normals.push(n),
+            }
+        }
+        *out = PanelNormals {
+            normals,
+            mismatch: Some(diagnostic(String::new())),
+        };
     }
 }
 
@@ -88,6 +149,29 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("\"flat\", \"Gouraud\", \"Phong\""));
+    }
+
+    #[test]
+    fn panel_normals_are_one_a_panel() {
+        let parse = |src: &str| {
+            let (mut n, mut e) = (PanelNormals::default(), Vec::new());
+            parse_panel_normals("s.wgsl", src, &mut n, &mut e);
+            (n, e)
+        };
+        let (n, e) = parse("// @panel-normals file | Unweighted | area |angle\n");
+        assert!(e.is_empty());
+        assert_eq!(
+            n.normals,
+            [Normals::File, Normals::Unweighted, Normals::Area, Normals::Angle]
+        );
+        assert!(n.check(4).is_none());
+        let d = n.check(3).unwrap();
+        assert!(d.message.contains("4 panel normals for 3 panels"), "{}", d.message);
+        for bad in ["// @panel-normals flat | area\n", "// @panel-normals area | wobbly\n"] {
+            let (_, e) = parse(bad);
+            assert_eq!(e.len(), 1, "{bad}");
+        }
+        assert!(PanelNormals::default().check(3).is_none());
     }
 
     #[test]

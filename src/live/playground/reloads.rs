@@ -85,6 +85,7 @@ impl Playground {
                 if !self.errors.is_empty() {
                     eprintln!("shader fixed: {}", s.module.composition.root_user_file());
                 }
+                self.panel_normals();
                 self.tell_notes();
                 self.errors.clear();
                 self.latency = Some((written, seen));
@@ -122,6 +123,7 @@ impl Playground {
                     }
                     let n = mesh.triangle_count();
                     s.mesh = *mesh;
+                    self.panel_normals();
                     self.say(format!("mesh reloaded: {}", crate::plural(n as u64, "triangle")));
                 }
                 Err(e) => self.say(format!("{e}; keeping the previous mesh")),
@@ -131,6 +133,14 @@ impl Playground {
                 Err(e) => self.say(format!("{e}; keeping the previous tex{slot}")),
             },
             Reload::InputFailed { message } => self.say(message),
+        }
+    }
+
+    /// Gives the panels the normals the shader's `// @panel-normals` asks for (after a
+    /// new shader or mesh); one that cannot be is said, and the panels keep the mesh's own.
+    fn panel_normals(&mut self) {
+        if let Err(e) = self.session.apply_panel_normals() {
+            self.say(format!("{e}; every panel draws the mesh's own normals"));
         }
     }
 
@@ -153,6 +163,7 @@ impl Playground {
         self.baseline = None;
         self.redraw = true;
         let name = s.module.composition.root_user_file().to_string();
+        self.panel_normals();
         self.say(format!(
             "back to the earlier shader ({name}); saving the file again rebuilds it"
         ));
