@@ -10,7 +10,7 @@
 // Try:  `edges = 1` for the triangle edges; `depth_step` (in world units, relative to the
 //       distance) and `crease` (the cosine below which normals differ)
 //       `width` for thicker lines (neighbours that far away); `bands` for more or fewer
-//       tones; --mesh builtin:torus, or a mesh of your own
+//       tones; --mesh builtin:cube (creases where its faces meet), or a mesh of your own
 //
 // rastertoy: --mesh builtin:torus --eye 0,2.1,3.0
 

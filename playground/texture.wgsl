@@ -4,7 +4,7 @@
 //
 // Try:  show = 1: uv as colour (u red, v green)
 //       --tex0 assets/checkerboard.png, or any PNG/JPEG of yours
-//       --filter nearest | bilinear | bicubic | trilinear
+//       --filter nearest | bicubic | trilinear (bilinear is the default)
 //       spot, with its own texture (one of the public test meshes, docs/meshes.md):
 //         --mesh "$RASTERTOY_MESH_CORPUS/spot/spot_triangulated.obj"
 //         --tex0 "$RASTERTOY_MESH_CORPUS/spot/spot_texture.png" --eye 2.4,0.9,-1.8 --target 0,0.15,0.1

@@ -16,9 +16,10 @@
 //
 // Try:  --light-space camera (the lights ride with the camera)
 //       rastertoy render playground/view_independence.wgsl --frames 0-89 -o orbit.gif
-//       rastertoy inspect playground/view_independence.wgsl --pixel 430,250 (facet 95),
-//       then add --panel diffuse --eye 2.5,1.5,-0.5 --target 0.5193,0.6401,0.5419
-//       --pixel 400,300 (the same point from elsewhere); the overlay's "lights follow"
+//       rastertoy inspect playground/view_independence.wgsl --pixel 430,250 (facet 95)
+//       rastertoy inspect playground/view_independence.wgsl --panel diffuse --pixel 400,300
+//         --eye 2.5,1.5,-0.5 --target 0.5193,0.6401,0.5419 (the same point from elsewhere)
+//       the overlay's "lights follow"
 //
 // rastertoy: --mesh builtin:icosphere:2 --normals flat --light-space world --orbit 30
 

@@ -16,7 +16,7 @@
 //         rastertoy inspect playground/zbuffer.wgsl --pixel 295,240   (the painter's panel)
 //
 // Try:  --visibility painter   (the painter alone)
-//       --visibility both      (painter left, z-buffer right)
+//       --visibility zbuffer   (the z-buffer alone)
 //       --mesh builtin:interpenetrating   (two triangles through each other)
 //       zfighting.wgsl         (too few depth bits: z-fighting)
 //

@@ -17,8 +17,9 @@
 //       35%, its own uncovered part); from 12 bits on
 //       the steps are finer than the layers' depth gap and red wins everywhere, as with
 //       --depth-bits 24 (f32's precision)
-//       gap: the distance between the layers (moved in vertex()); gap = 0.003 with
-//       --depth-bits 12, 14: the layers closer, and those fight too (16: clean)
+//       gap: the distance between the layers (moved in vertex())
+//       gap = 0.003 with --depth-bits 12, 14: the layers closer, and those fight too
+//       (16: clean)
 //       --near 0.5: a near plane further out buys precision far away
 //       the overlay's depth-bits slider
 //

@@ -5,6 +5,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 mod lessons;
+mod try_lines;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
