@@ -16,12 +16,13 @@
 //
 // Try:  shift_x, shift_y move the square by a fraction of a pixel: off the centres, no
 //       centre lies on an edge and the rule has nothing to decide (shift_x = 0.3 or
-//       shift_y = 0.5: still 64 pixels, 36 and 28); zoom
+//       shift_y = 0.5: still 64 pixels, 36 and 28); cells (how many pixels the picture
+//       is tall)
 //       --view triangle-id for the real picture, 8 pixels wide in the middle
 //
 // rastertoy: --mesh builtin:plane:1
 
-// @param zoom: f32 = 40.0 range(12, 80)
+// @param cells: f32 = 14.0 range(10, 40)
 // @param shift_x: f32 = 0.0 range(0, 1)
 // @param shift_y: f32 = 0.0 range(0, 1)
 
@@ -52,21 +53,23 @@ fn to_segment(q: vec2<f32>, a: vec2<f32>, b: vec2<f32>) -> f32 {
 }
 
 fn image(p: Pass) -> vec4<f32> {
-    // the point of the real render under this pixel of the magnified one
+    // the point of the real render under this pixel of the magnified one: `cells` pixels
+    // of it fill the picture's height
+    let zoom = globals.resolution.y / params.cells;
     let middle = floor(globals.resolution * 0.5) + 0.5;
-    let q = middle + (p.pixel - globals.resolution * 0.5) / params.zoom;
+    let q = middle + (p.pixel - globals.resolution * 0.5) / zoom;
     let cell = vec2<i32>(floor(q));
     let s = scene_at(cell);
     var c = select(vec3<f32>(0.22, 0.22, 0.25), s.color.rgb, s.covered);
     // the pixel grid
     let f = fract(q);
-    let grid = min(min(f.x, 1.0 - f.x), min(f.y, 1.0 - f.y)) * params.zoom;
-    if grid < 0.75 {
+    let grid = min(min(f.x, 1.0 - f.x), min(f.y, 1.0 - f.y)) * zoom;
+    if grid < max(0.5, 0.018 * zoom) {
         c = c * 0.55;
     }
     // the sample point: filled where covered, a ring where not
-    let d = length(f - 0.5) * params.zoom;
-    if d < 4.0 && (s.covered || d > 2.5) {
+    let d = length(f - 0.5) * zoom;
+    if d < 0.1 * zoom && (s.covered || d > 0.0625 * zoom) {
         c = select(vec3<f32>(0.05), vec3<f32>(1.0), s.covered);
     }
     // the triangles' edges (plane:1's corners: 0 (−1,−1), 1 (1,−1), 2 (−1,1), 3 (1,1))
@@ -75,10 +78,11 @@ fn image(p: Pass) -> vec4<f32> {
     let v2 = corner(vec3<f32>(-1.0, 0.0, 1.0));
     let v3 = corner(vec3<f32>(1.0, 0.0, 1.0));
     let outline = min(min(to_segment(q, v0, v1), to_segment(q, v0, v2)), min(to_segment(q, v1, v3), to_segment(q, v2, v3)));
-    if outline * params.zoom < 1.5 {
+    let line = max(0.75, 0.035 * zoom);
+    if outline * zoom < line {
         c = vec3<f32>(0.0);
     }
-    if to_segment(q, v1, v2) * params.zoom < 1.5 {
+    if to_segment(q, v1, v2) * zoom < line {
         c = vec3<f32>(1.0, 1.0, 0.3);
     }
     return vec4<f32>(c, 1.0);
