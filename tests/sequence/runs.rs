@@ -294,7 +294,8 @@ fn a_tiled_poster_equals_the_whole_render() {
             "--mesh",
             "builtin:cyclic",
         ],
-        &["playground/normals.wgsl", "--atomics", "32"],
+        // one panel alone, with its own normals (// @panel-normals)
+        &["playground/normals.wgsl", "--atomics", "32", "--panel", "angle"],
     ];
     for (k, args) in cases.iter().enumerate() {
         let whole = dir.join(format!("{k}-whole.png"));
