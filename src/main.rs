@@ -50,6 +50,8 @@ fn main() -> ExitCode {
         Some(Command::Bench(a)) => cli::bench::bench(a),
         Some(Command::Test(a)) => Ok(cli::test::test(a)),
         Some(Command::Import(a)) => Ok(cli::import::import(a)),
+        Some(Command::Lsp(a)) => Ok(cli::lsp::lsp(a)),
+        Some(Command::Prelude(a)) => Ok(cli::prelude::prelude(a)),
     };
     match result {
         Ok(code) => code,

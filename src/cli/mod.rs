@@ -6,6 +6,8 @@ pub mod check;
 pub mod import;
 pub mod info;
 pub mod inspect;
+pub mod lsp;
+pub mod prelude;
 pub mod render;
 pub mod run;
 pub mod test;
@@ -79,6 +81,11 @@ pub enum Command {
     Test(test::TestArgs),
     /// Read a Shadertoy JSON export (offline) into a folder of passes that `rastertoy DIR` opens.
     Import(import::ImportArgs),
+    /// A language server over stdio for your editor: check's diagnostics as you type, hover
+    /// docs, completion and go to definition for the prelude (docs/editors.md)
+    Lsp(lsp::LspArgs),
+    /// Write the prelude as a WGSL file, for an editor's own WGSL language server (docs/editors.md)
+    Prelude(prelude::PreludeArgs),
 }
 
 /// The shader file's `// rastertoy:` lines (line number, words), and the options the
@@ -154,8 +161,13 @@ pub fn check_default_lines(file: &std::path::Path) -> Result<(), LineError> {
     let Ok(text) = rastertoy::shader::source::read_text_file(file) else {
         return Ok(()); // the shader's own check says why
     };
-    let name = file.display().to_string();
-    let lines = file_default_lines(&text);
+    check_default_lines_of(&file.display().to_string(), &text)
+}
+
+/// [`check_default_lines`] of a file `name` whose text is `text` (an editor's buffer).
+pub fn check_default_lines_of(name: &str, text: &str) -> Result<(), LineError> {
+    let name = name.to_string();
+    let lines = file_default_lines(text);
     let mut argv = vec!["rastertoy".to_string(), "render".to_string(), name.clone()];
     for (n, words) in &lines {
         check_file_options(&name, *n, words).map_err(|e| LineError::Usage(e.to_string()))?;
@@ -196,7 +208,7 @@ pub fn check_default_lines(file: &std::path::Path) -> Result<(), LineError> {
 /// They may set [`FILE_OPTIONS`] only.
 pub fn with_file_defaults(mut args: Vec<std::ffi::OsString>) -> Result<Vec<std::ffi::OsString>, String> {
     let commands = [
-        "render", "run", "inspect", "check", "info", "bench", "test", "import", "help",
+        "render", "run", "inspect", "check", "info", "bench", "test", "import", "lsp", "prelude", "help",
     ];
     let first = args.get(1).and_then(|a| a.to_str()).map(str::to_string);
     let insert_at = match first.as_deref() {

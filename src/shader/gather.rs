@@ -57,6 +57,8 @@ struct Gather {
     stack: Vec<PathBuf>,
     /// files already spliced
     done: Vec<PathBuf>,
+    /// an editor's unsaved buffers, by canonical path
+    unsaved: std::sync::Arc<Vec<(PathBuf, String)>>,
 }
 
 /// Gathers `user` and everything it includes.
@@ -84,6 +86,7 @@ pub fn gather_after(user: &UserShader, done: &[String]) -> Gathered {
             .chain(done.iter().map(String::as_str))
             .map(canonical)
             .collect(),
+        unsaved: user.unsaved.clone(),
     };
     g.file(&user.name, &user.text);
     if let Some(d) = g.out.panel_normals.check(g.out.panels.len()) {
@@ -91,6 +94,9 @@ pub fn gather_after(user: &UserShader, done: &[String]) -> Gathered {
     }
     g.out
 }
+
+/// The `#import` a shader may carry for wgsl-analyzer: rastertoy reads nothing for it.
+pub const PRELUDE_IMPORT: &str = "rastertoy::prelude";
 
 /// File extensions of shader sources: what an `#include` may read (a diagnostic quotes
 /// the lines of what it reads).
@@ -152,8 +158,30 @@ impl Gather {
         for line in text.split_inclusive('\n') {
             let line_start = offset;
             offset += line.len();
-            let Some(target) = include_target(line) else { continue };
             let span = line_start + (line.len() - line.trim_start().len())..line_start + line.trim_end().len();
+            if let Some(what) = line.trim().strip_prefix("#import") {
+                // `#import rastertoy::prelude` is for wgsl-analyzer (its customImports):
+                // the prelude is always there, so the line reads nothing
+                self.out.chunks.push((idx, chunk_start..line_start));
+                chunk_start = offset;
+                if what.trim() != PRELUDE_IMPORT {
+                    let mut d = Diagnostic::at(
+                        Severity::Error,
+                        format!("#import{what}: rastertoy reads `#include \"file.wgsl\"`"),
+                        name,
+                        text,
+                        span,
+                    );
+                    d.label = "in this #import".into();
+                    d.notes.push(format!(
+                        "`#import {PRELUDE_IMPORT}` is the one #import it takes (and ignores): the line that tells \
+                         wgsl-analyzer where the prelude is (docs/editors.md)"
+                    ));
+                    self.out.errors.push(d);
+                }
+                continue;
+            }
+            let Some(target) = include_target(line) else { continue };
             let error = |m: String| {
                 let mut d = Diagnostic::at(Severity::Error, m, name, text, span.clone());
                 d.label = "in this #include".into();
@@ -192,7 +220,12 @@ impl Gather {
                     .push(error(format!("#includes nest deeper than {MAX_INCLUDE_DEPTH}")));
                 continue;
             }
-            match UserShader::load(&path) {
+            let unsaved = self.unsaved.iter().find(|(p, _)| *p == key).map(|(_, t)| t.clone());
+            let read = match unsaved {
+                Some(text) => Ok(UserShader::new(path_name.clone(), text)),
+                None => UserShader::load(&path),
+            };
+            match read {
                 Ok(inc) => {
                     self.done.push(key);
                     self.file(&path_name, &inc.text);

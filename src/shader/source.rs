@@ -23,6 +23,9 @@ pub struct UserShader {
     /// Folders an `#include` may read besides the root file's own folder and those
     /// below it (`--include-dir`)
     pub include_dirs: Vec<std::path::PathBuf>,
+    /// Files whose text is not what is on disk (an editor's unsaved buffers, by
+    /// canonical path): an `#include` of one reads this text
+    pub unsaved: std::sync::Arc<Vec<(std::path::PathBuf, String)>>,
 }
 
 /// The default shader, embedded so that rastertoy runs with no files at all.
@@ -39,6 +42,7 @@ impl UserShader {
             name: name.into(),
             text: text.into(),
             include_dirs: Vec::new(),
+            unsaved: Default::default(),
         }
     }
 
@@ -48,6 +52,7 @@ impl UserShader {
             name: DEFAULT_NAME.to_string(),
             text: DEFAULT_SHADER.to_string(),
             include_dirs: Vec::new(),
+            unsaved: Default::default(),
         }
     }
 
@@ -109,6 +114,7 @@ impl UserShader {
             name: name.to_string(),
             text: text.to_string(),
             include_dirs: Vec::new(),
+            unsaved: Default::default(),
         })
     }
 }

@@ -219,6 +219,7 @@ impl Playground {
             name: f.name.clone(),
             text: f.text.clone(),
             include_dirs: self.session.spec.include_dirs.clone(),
+            unsaved: Default::default(),
         })
     }
 }
