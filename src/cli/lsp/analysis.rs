@@ -88,8 +88,9 @@ pub fn receiver_before(text: &str, at: usize) -> Option<String> {
     (!expr.is_empty()).then(|| expr.to_string())
 }
 
-/// The type the declaration of `name` in `text` gives it: a parameter or a typed
-/// `let`/`var` (`in: Fragment`), or the type of what it is set to (`let s = scene_at(c)`).
+/// The type the last declaration of `name` in `text` gives it (the text before the
+/// cursor: the nearest one in scope, as a rule): a parameter or a typed `let`/`var`
+/// (`in: Fragment`), or the type of what it is set to (`let s = scene_at(c)`).
 fn declared_type(name: &str, text: &str, docs: &Docs, depth: u32) -> Option<String> {
     let mut best = None;
     for (i, _) in text.match_indices(name) {
@@ -102,7 +103,8 @@ fn declared_type(name: &str, text: &str, docs: &Docs, depth: u32) -> Option<Stri
         if let Some(ty) = after.strip_prefix(':') {
             let ty: String = ty.trim_start().chars().take_while(|c| is_word(*c)).collect();
             if !ty.is_empty() {
-                return Some(ty);
+                best = Some(ty);
+                continue;
             }
         }
         let decl = text[..i].trim_end();
@@ -203,7 +205,7 @@ pub fn hover(text: &str, offset: usize, docs: &Docs) -> Option<String> {
         }
     }
     if let Some(r) = receiver {
-        let ty = type_of(&r, text, docs, 0)?;
+        let ty = type_of(&r, &text[..range.start], docs, 0)?;
         let item = docs.items.get(&format!("{ty}.{word}"))?;
         return Some(render(item, &format!("{ty}.{}", word)));
     }
@@ -413,6 +415,12 @@ mod tests {
         );
         let p = format!("{SHADER}fn f() {{ let g = params.");
         assert_eq!(complete(&p, p.len(), &d)[0].0, "gloss");
+        let two = "fn vertex(in: VertexInput) -> VertexOutput { return default_vertex(in); }\n\
+                   fn fragment(in: Fragment) -> vec4<f32> { let x = in.";
+        assert!(
+            complete(two, two.len(), &d).iter().any(|c| c.0 == "barycentric"),
+            "the nearer `in`"
+        );
         let g = "fn f() { globals.";
         assert!(complete(g, g.len(), &d).iter().any(|c| c.0 == "time"));
         for (text, word, want) in [

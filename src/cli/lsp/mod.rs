@@ -10,7 +10,7 @@ mod docs;
 
 use analysis::{complete, declaration, hover, include_at, offset_at, position_of, position_of_line_column};
 use docs::Docs;
-use lsp_server::{Connection, Message, Notification, Request, Response};
+use lsp_server::{Connection, ErrorCode, Message, Notification, Request, Response};
 use rastertoy::shader::diagnostics::Severity;
 use rastertoy::{Diagnostic, UserShader};
 use serde_json::{json, Value};
@@ -77,18 +77,20 @@ pub fn serve(connection: &Connection) -> Result<(), String> {
                 if connection.handle_shutdown(&req).map_err(|e| e.to_string())? {
                     return Ok(());
                 }
-                let result = answer(&req, &open, &docs, &prelude);
-                let response = match result {
+                let response = match answer(&req, &open, &docs, &prelude) {
                     Ok(v) => Response::new_ok(req.id.clone(), v),
-                    Err(m) => Response::new_err(req.id.clone(), lsp_server::ErrorCode::InvalidParams as i32, m),
+                    Err((code, m)) => Response::new_err(req.id.clone(), code as i32, m),
                 };
                 let _ = connection.sender.send(Message::Response(response));
             }
             Message::Notification(n) => {
                 if update(&n, &mut open) {
                     let g = generation.fetch_add(1, Ordering::SeqCst) + 1;
-                    let docs = open.values().map(|d| (d.path.clone(), d.text.clone())).collect();
-                    let _ = jobs.send(Job { generation: g, docs });
+                    let texts = open.values().map(|d| (d.path.clone(), d.text.clone())).collect();
+                    let _ = jobs.send(Job {
+                        generation: g,
+                        docs: texts,
+                    });
                 }
             }
             Message::Response(_) => {}
@@ -105,7 +107,8 @@ fn uri_path(uri: &str) -> Option<PathBuf> {
     let mut i = 0;
     while i < bytes.len() {
         if bytes[i] == b'%' && i + 2 < bytes.len() {
-            if let Ok(b) = u8::from_str_radix(&rest[i + 1..i + 3], 16) {
+            let hex = std::str::from_utf8(&bytes[i + 1..i + 3]).ok();
+            if let Some(b) = hex.and_then(|h| u8::from_str_radix(h, 16).ok()) {
                 out.push(b);
                 i += 3;
                 continue;
@@ -162,9 +165,28 @@ fn update(n: &Notification, open: &mut BTreeMap<String, Doc>) -> bool {
 }
 
 /// Answers a hover, completion or definition request.
-fn answer(req: &Request, open: &BTreeMap<String, Doc>, docs: &Docs, prelude: &Path) -> Result<Value, String> {
+fn answer(
+    req: &Request,
+    open: &BTreeMap<String, Doc>,
+    docs: &Docs,
+    prelude: &Path,
+) -> Result<Value, (ErrorCode, String)> {
+    if ![
+        "textDocument/hover",
+        "textDocument/completion",
+        "textDocument/definition",
+    ]
+    .contains(&req.method.as_str())
+    {
+        return Err((
+            ErrorCode::MethodNotFound,
+            format!("rastertoy lsp does not answer {}", req.method),
+        ));
+    }
     let p = &req.params;
-    let uri = p["textDocument"]["uri"].as_str().ok_or("no textDocument.uri")?;
+    let uri = p["textDocument"]["uri"]
+        .as_str()
+        .ok_or((ErrorCode::InvalidParams, "no textDocument.uri".to_string()))?;
     let Some(doc) = open.get(uri) else {
         return Ok(Value::Null);
     };
@@ -183,8 +205,7 @@ fn answer(req: &Request, open: &BTreeMap<String, Doc>, docs: &Docs, prelude: &Pa
                 .collect();
             Ok(json!({ "isIncomplete": false, "items": items }))
         }
-        "textDocument/definition" => Ok(definition(doc, at, open, prelude).unwrap_or(Value::Null)),
-        _ => Err(format!("rastertoy lsp does not answer {}", req.method)),
+        _ => Ok(definition(doc, at, open, prelude).unwrap_or(Value::Null)),
     }
 }
 
@@ -429,4 +450,38 @@ fn line_diagnostic(name: &str, text: &str, message: &str) -> Diagnostic {
             .find('\n')
             .unwrap_or(text.len() - start.min(text.len()));
     Diagnostic::at(Severity::Error, message, name, text, start..end)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uris_and_paths_round_trip() {
+        for p in ["/tmp/a b/шейдер.wgsl", "/x/100%.wgsl", "/plain/file.frag"] {
+            let path = PathBuf::from(p);
+            assert_eq!(uri_path(&path_uri(&path)), Some(path.clone()), "{p}");
+        }
+        // a stray % (or one before bytes that are no hex digits) is kept as it is
+        assert_eq!(uri_path("file:///a%zz%é"), Some(PathBuf::from("/a%zz%é")));
+        assert_eq!(uri_path("untitled:Untitled-1"), None);
+    }
+
+    #[test]
+    fn unknown_requests_are_method_not_found() {
+        let docs = Docs::load();
+        let req = Request::new(1.into(), "textDocument/rename".into(), json!({}));
+        let got = answer(&req, &BTreeMap::new(), &docs, Path::new("/nonexistent"));
+        assert!(matches!(got, Err((ErrorCode::MethodNotFound, _))));
+        // a hover in a document that is not open answers nothing, not an error
+        let req = Request::new(
+            2.into(),
+            "textDocument/hover".into(),
+            json!({ "textDocument": { "uri": "file:///nope.wgsl" }, "position": { "line": 0, "character": 0 } }),
+        );
+        assert_eq!(
+            answer(&req, &BTreeMap::new(), &docs, Path::new("/nonexistent")).unwrap(),
+            Value::Null
+        );
+    }
 }
