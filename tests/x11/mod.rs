@@ -56,7 +56,10 @@ pub fn grabbable_display(w: u32, h: u32) -> Option<Display> {
 pub fn private_display(w: u32, h: u32) -> Option<Display> {
     let screen = format!("{w}x{h}x24");
     let child = Command::new("Xvfb")
-        .args(["-displayfd", "1", "-screen", "0", &screen, "-nolisten", "tcp"])
+        // -noreset: an X server resets when its last client leaves, and a client that
+        // connects during the reset is refused ("Failed to open connection to X
+        // server"): tests that open one window after another saw it
+        .args(["-displayfd", "1", "-screen", "0", &screen, "-nolisten", "tcp", "-noreset"])
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
         .spawn();
