@@ -1,6 +1,9 @@
 //! Screen passes (buffer_a … buffer_d, image): state from frame to frame, reloads,
 //! determinism, sharded sequences, and the playground's life and accumulate shaders
 //! checked against what they claim.
+//!
+//! Over 600 lines, and whole: one test binary for the passes, whose cases share the
+//! helpers that open a session on a pass shader, run its frames and read its buffers.
 
 mod common;
 

@@ -4,6 +4,9 @@
 //! samplers passed to functions; `#include`; errors in the file they are in; `rastertoy
 //! import` of a Shadertoy JSON export; and the folder on the command line. Each against
 //! a WGSL twin or a value computed here.
+//!
+//! Over 600 lines, and whole: one binary for Shadertoy folders, whose cases share the
+//! helpers that write a folder of passes, open it, and read its picture and its errors.
 
 mod common;
 

@@ -11,17 +11,7 @@ mod x11;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
-use x11::{bin, ci, display, grab, tmp, wait_pixel, wait_pixel_for, App, Display};
-
-fn headless(args: &[&str], out: &Path) -> image::RgbaImage {
-    // the window's screenshot has no panel names (the overlay draws them)
-    let mut a = vec!["render", "--no-labels"];
-    a.extend_from_slice(args);
-    a.extend(["-o", out.to_str().unwrap()]);
-    let o = Command::new(bin()).args(&a).output().unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    image::open(out).unwrap().to_rgba8()
-}
+use x11::{bin, ci, display, grab, headless, tmp, wait_pixel, wait_pixel_for, App, Display};
 
 /// The window's own screenshot of its rendered pixels equals a headless render.
 #[test]
@@ -451,49 +441,6 @@ fn the_window_refuses_the_scene_values_render_refuses() {
     }
 }
 
-/// The shader's keyboard under a real display: a held key is down, a press toggles, and
-/// letting go puts it up again (xdotool sends the keys). Headless, every key is up.
-#[test]
-fn the_shaders_keyboard_follows_the_keys() {
-    if common::gpu().is_none() {
-        return;
-    }
-    let dir = tmp("keyboard");
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("keys.wgsl");
-    // red while A (65) is held, blue once T (84) toggled, green otherwise
-    let colour = "fn keyed() -> vec4<f32> {\n    if key_down(65u) { return vec4<f32>(1.0, 0.0, 0.0, 1.0); }\n    \
-                  if key_toggled(84u) { return vec4<f32>(0.0, 0.0, 1.0, 1.0); }\n    return vec4<f32>(0.0, 1.0, 0.0, 1.0);\n}\n\
-                  fn fragment(in: Fragment) -> vec4<f32> { return keyed(); }\n\
-                  fn background(pixel: vec2<f32>) -> vec4<f32> { return keyed(); }\n";
-    std::fs::write(&file, colour).unwrap();
-    let still = headless(&[file.to_str().unwrap(), "--size", "64x48"], &dir.join("headless.png"));
-    assert_eq!(still.get_pixel(32, 24).0, [0, 255, 0, 255], "headless: every key up");
-    let Some(d) = x11::grabbable_display(800, 600) else {
-        return;
-    };
-    let args = ["run", file.to_str().unwrap(), "--size", "640x480"];
-    let app = App::start_in(&d.name, &args, Some(&dir), &[]);
-    let is = |c: [u8; 3]| move |p: [u8; 3]| p == c;
-    wait_pixel(
-        &d.name,
-        400,
-        300,
-        "the first frame, every key up",
-        &app,
-        is([0, 255, 0]),
-    );
-    assert!(x11::xdotool(&d.name, &["windowfocus", "--sync", "keydown", "a"]));
-    wait_pixel(&d.name, 400, 300, "A held down", &app, is([255, 0, 0]));
-    assert!(x11::xdotool(&d.name, &["windowfocus", "--sync", "keyup", "a"]));
-    wait_pixel(&d.name, 400, 300, "A let go", &app, is([0, 255, 0]));
-    x11::key(&d.name, "t");
-    wait_pixel(&d.name, 400, 300, "T toggled on", &app, is([0, 0, 255]));
-    x11::key(&d.name, "t");
-    wait_pixel(&d.name, 400, 300, "T toggled off", &app, is([0, 255, 0]));
-}
-
 /// A resize clears the screen passes' buffers: a buffer that counts the frames shows a
 /// count past 200, then, after the window is resized, a count that started again; R
 /// clears them as well. A hot reload with the same passes keeps them, one that adds a
@@ -582,78 +529,6 @@ fn pass_buffers_clear_on_resize_and_r_and_survive_a_reload() {
     wait_pixel(&d.name, 100, 100, "a new pass cleared the count", &app, |p| {
         p[2] == 2 && p[0] < 150
     });
-}
-
-/// life.wgsl paints live cells where Shift + drag touches the mesh: scene_at() gives the
-/// uv under the pointer, and the cells there turn yellow (with no soup, none were).
-#[test]
-fn life_paints_cells_under_the_pointer() {
-    if common::gpu().is_none() {
-        return;
-    }
-    let Some(d) = x11::grabbable_display(800, 600) else {
-        return;
-    };
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let args = [
-        "run",
-        "playground/life.wgsl",
-        "--size",
-        "640x480",
-        "--hide-overlay",
-        "--set",
-        "soup=0",
-    ];
-    let app = App::start_in(&d.name, &args, Some(root), &[]);
-    // the torus's near side, below the hole
-    let (x, y) = (320u32, 420u32);
-    let yellow = |img: &image::RgbImage| {
-        (x - 40..x + 40)
-            .flat_map(|px| (y - 25..y + 25).map(move |py| (px, py)))
-            .filter(|&(px, py)| {
-                let p = img.get_pixel(px, py).0;
-                p[0] > 120 && p[1] > 90 && p[2] < 90
-            })
-            .count()
-    };
-    // the mesh is drawn (its lit grey-blue), with no live cells near the pointer
-    let before = wait_pixel(&d.name, x, y, "the torus under the pointer", &app, |p| p[2] > 40);
-    assert_eq!(yellow(&before), 0, "live cells before any painting");
-    let (xs, ys, x2) = (x.to_string(), y.to_string(), (x + 20).to_string());
-    assert!(x11::xdotool(
-        &d.name,
-        &[
-            "mousemove",
-            &xs,
-            &ys,
-            "keydown",
-            "shift",
-            "mousedown",
-            "1",
-            "mousemove",
-            &x2,
-            &ys
-        ]
-    ));
-    let deadline = Instant::now() + Duration::from_secs(30);
-    let mut painted = 0;
-    while Instant::now() < deadline && painted < 20 {
-        painted = yellow(&grab(&d.name).unwrap());
-        std::thread::sleep(Duration::from_millis(100));
-    }
-    assert!(x11::xdotool(&d.name, &["mouseup", "1", "keyup", "shift"]));
-    assert!(
-        painted >= 20,
-        "{painted} yellow pixels near the pointer while painting; app said: {}",
-        app.log()
-    );
-    // the camera stayed: the drag did not orbit (the hole is still at the centre)
-    let after = grab(&d.name).unwrap();
-    assert!(
-        after.get_pixel(320, 240).0[2] < 60,
-        "the camera moved: {:?}",
-        after.get_pixel(320, 240).0
-    );
 }
 
 /// A Shadertoy shader in the window: `mainImage` draws over the scene, and a save of it

@@ -1,14 +1,16 @@
 //! The window's state under Xvfb, as a user sees it and as /proc measures it: an idle
 //! window (a still picture, or a moving one paused) uses almost no CPU and still ends
 //! on SIGTERM, a paused life.wgsl stays as it is until → steps it, and a shader broken at
-//! start opens the window, which shows the fix. The logic behind it is in
+//! start opens the window, which shows the fix; the shader's keyboard follows the keys,
+//! and life.wgsl's cells are painted under the pointer. The logic behind it is in
 //! tests/live_state.rs and tests/live.rs.
 
 mod common;
 mod x11;
 
+use std::path::Path;
 use std::time::{Duration, Instant};
-use x11::{grab, key, private_display, wait_pixel, App, Display};
+use x11::{grab, headless, key, private_display, tmp, wait_pixel, App, Display};
 
 /// The most of one core an idle window may use.
 const IDLE_SHARE: f64 = 0.05;
@@ -213,4 +215,119 @@ fn a_bad_save_shows_its_error_in_a_still_window() {
     wait_pixel(&d.name, 30, 440, "the error box", &app, |p| p != before);
     // the last good picture stays
     assert_eq!(grab(&d.name).unwrap().get_pixel(320, 200).0, [255, 0, 0]);
+}
+
+/// The shader's keyboard under a real display: a held key is down, a press toggles, and
+/// letting go puts it up again (xdotool sends the keys). Headless, every key is up.
+#[test]
+fn the_shaders_keyboard_follows_the_keys() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let dir = tmp("keyboard");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("keys.wgsl");
+    // red while A (65) is held, blue once T (84) toggled, green otherwise
+    let colour = "fn keyed() -> vec4<f32> {\n    if key_down(65u) { return vec4<f32>(1.0, 0.0, 0.0, 1.0); }\n    \
+                  if key_toggled(84u) { return vec4<f32>(0.0, 0.0, 1.0, 1.0); }\n    return vec4<f32>(0.0, 1.0, 0.0, 1.0);\n}\n\
+                  fn fragment(in: Fragment) -> vec4<f32> { return keyed(); }\n\
+                  fn background(pixel: vec2<f32>) -> vec4<f32> { return keyed(); }\n";
+    std::fs::write(&file, colour).unwrap();
+    let still = headless(&[file.to_str().unwrap(), "--size", "64x48"], &dir.join("headless.png"));
+    assert_eq!(still.get_pixel(32, 24).0, [0, 255, 0, 255], "headless: every key up");
+    let Some(d) = x11::grabbable_display(800, 600) else {
+        return;
+    };
+    let args = ["run", file.to_str().unwrap(), "--size", "640x480"];
+    let app = App::start_in(&d.name, &args, Some(&dir), &[]);
+    let is = |c: [u8; 3]| move |p: [u8; 3]| p == c;
+    wait_pixel(
+        &d.name,
+        400,
+        300,
+        "the first frame, every key up",
+        &app,
+        is([0, 255, 0]),
+    );
+    assert!(x11::xdotool(&d.name, &["windowfocus", "--sync", "keydown", "a"]));
+    wait_pixel(&d.name, 400, 300, "A held down", &app, is([255, 0, 0]));
+    assert!(x11::xdotool(&d.name, &["windowfocus", "--sync", "keyup", "a"]));
+    wait_pixel(&d.name, 400, 300, "A let go", &app, is([0, 255, 0]));
+    x11::key(&d.name, "t");
+    wait_pixel(&d.name, 400, 300, "T toggled on", &app, is([0, 0, 255]));
+    x11::key(&d.name, "t");
+    wait_pixel(&d.name, 400, 300, "T toggled off", &app, is([0, 255, 0]));
+}
+
+/// life.wgsl paints live cells where Shift + drag touches the mesh: scene_at() gives the
+/// uv under the pointer, and the cells there turn yellow (with no soup, none were).
+#[test]
+fn life_paints_cells_under_the_pointer() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let Some(d) = x11::grabbable_display(800, 600) else {
+        return;
+    };
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let args = [
+        "run",
+        "playground/life.wgsl",
+        "--size",
+        "640x480",
+        "--hide-overlay",
+        "--set",
+        "soup=0",
+    ];
+    let app = App::start_in(&d.name, &args, Some(root), &[]);
+    // the torus's near side, below the hole
+    let (x, y) = (320u32, 420u32);
+    let yellow = |img: &image::RgbImage| {
+        (x - 40..x + 40)
+            .flat_map(|px| (y - 25..y + 25).map(move |py| (px, py)))
+            .filter(|&(px, py)| {
+                let p = img.get_pixel(px, py).0;
+                p[0] > 120 && p[1] > 90 && p[2] < 90
+            })
+            .count()
+    };
+    // the mesh is drawn (its lit grey-blue), with no live cells near the pointer
+    let before = wait_pixel(&d.name, x, y, "the torus under the pointer", &app, |p| p[2] > 40);
+    assert_eq!(yellow(&before), 0, "live cells before any painting");
+    let (xs, ys, x2) = (x.to_string(), y.to_string(), (x + 20).to_string());
+    assert!(x11::xdotool(
+        &d.name,
+        &[
+            "mousemove",
+            &xs,
+            &ys,
+            "keydown",
+            "shift",
+            "mousedown",
+            "1",
+            "mousemove",
+            &x2,
+            &ys
+        ]
+    ));
+    let deadline = Instant::now() + Duration::from_secs(30);
+    let mut painted = 0;
+    while Instant::now() < deadline && painted < 20 {
+        painted = yellow(&grab(&d.name).unwrap());
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    assert!(x11::xdotool(&d.name, &["mouseup", "1", "keyup", "shift"]));
+    assert!(
+        painted >= 20,
+        "{painted} yellow pixels near the pointer while painting; app said: {}",
+        app.log()
+    );
+    // the camera stayed: the drag did not orbit (the hole is still at the centre)
+    let after = grab(&d.name).unwrap();
+    assert!(
+        after.get_pixel(320, 240).0[2] < 60,
+        "the camera moved: {:?}",
+        after.get_pixel(320, 240).0
+    );
 }

@@ -90,9 +90,14 @@ pub fn inspect(args: InspectArgs) -> Result<ExitCode> {
         Ok(debug) => Some(Ok(session.renderer.shader_values(&debug, &info)?)),
         Err(e) => Some(Err(e)),
     };
-    let panel = rastertoy::session::panel_labels(&session.module.panels, &panels)
-        .get(k)
-        .cloned();
+    // the panel's name, as the window labels it (none with one panel)
+    let panel = (panels.len() > 1)
+        .then(|| {
+            rastertoy::session::panel_labels(&session.module.panels, &panels)
+                .get(k)
+                .cloned()
+        })
+        .flatten();
     let picture = Picture {
         x,
         y,

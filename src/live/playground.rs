@@ -513,27 +513,17 @@ impl Playground {
         panels(draw, c.side_by_side, shader_panels, c.panel)
     }
 
-    /// The names of the panels this frame draws, left to right (empty for one unnamed).
+    /// The names of the panels this frame draws, left to right (empty for one unnamed),
+    /// as `render` writes them ([`crate::raster::panel_labels`]).
     pub fn panel_names(&self) -> Vec<String> {
-        let names = &self.session.module.panels;
-        let chosen: Vec<&String> = match self.controls.panel {
-            Some(k) if (k as usize) < names.len() => vec![&names[k as usize]],
-            _ => names.iter().collect(),
+        let c = &self.controls;
+        let draw = DrawOptions {
+            visibility: c.visibility,
+            raster: c.raster,
+            ..Default::default()
         };
-        let both = self.controls.side_by_side && self.controls.raster == Raster::Compute;
-        let mut out = Vec::new();
-        for n in chosen {
-            if both {
-                out.push(format!("{n}, painter"));
-                out.push(format!("{n}, zbuffer"));
-            } else {
-                out.push(n.clone());
-            }
-        }
-        if out.is_empty() && both {
-            out = vec!["painter".into(), "zbuffer".into()];
-        }
-        out
+        let names = &self.session.module.panels;
+        crate::raster::panel_labels(names, &panels(draw, c.side_by_side, names.len(), c.panel))
     }
 
     /// The frame's inputs after `dt` seconds; `advancing`: the frame moves the time and

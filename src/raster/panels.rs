@@ -150,14 +150,11 @@ pub fn panels(draw: DrawOptions, side_by_side: bool, shader_panels: usize, only:
 
 /// The names of `panels` as the window and `render` label them: the shader's `@panels`
 /// name, with the visibility where `--visibility both` draws the two side by side ("sum,
-/// painter"); none for a single panel.
+/// painter"); none when no panel has a name (one panel of a shader without `@panels`).
 pub fn panel_labels(shader_panels: &[String], panels: &[DrawOptions]) -> Vec<String> {
-    if panels.len() < 2 {
-        return Vec::new();
-    }
     let both = panels.iter().any(|p| p.visibility == Visibility::Painter)
         && panels.iter().any(|p| p.visibility == Visibility::ZBuffer);
-    panels
+    let labels = panels
         .iter()
         .map(|p| {
             let mut words: Vec<&str> = shader_panels
@@ -174,5 +171,9 @@ pub fn panel_labels(shader_panels: &[String], panels: &[DrawOptions]) -> Vec<Str
             }
             words.join(", ")
         })
-        .collect()
+        .collect::<Vec<_>>();
+    if labels.iter().all(String::is_empty) {
+        return Vec::new();
+    }
+    labels
 }

@@ -38,7 +38,7 @@ pub fn included_paths(text: &str) -> Vec<&str> {
 
 /// `#include "path"` (or `<path>`, as GLSL tools write it) on a line of its own: the path
 /// (Err when malformed).
-fn include_target(line: &str) -> Option<Result<&str, ()>> {
+pub fn include_target(line: &str) -> Option<Result<&str, ()>> {
     let rest = line.trim().strip_prefix("#include")?.trim();
     let quoted = |open: char, close: char| rest.strip_prefix(open).and_then(|r| r.strip_suffix(close));
     Some(

@@ -22,7 +22,6 @@ pub mod values;
 
 pub use compose::{capabilities, compose, ShadingModule, Stages};
 pub use diagnostics::{Diagnostic, Diagnostics, Severity};
-pub use gather::included_paths;
-pub use gather::PRELUDE_IMPORT;
+pub use gather::{include_target, included_paths, PRELUDE_IMPORT};
 pub use source::{UserShader, DEFAULT_SHADER, MAX_SOURCE_BYTES};
 pub use validate::ty_to_string;

@@ -59,7 +59,16 @@ pub fn private_display(w: u32, h: u32) -> Option<Display> {
         // -noreset: an X server resets when its last client leaves, and a client that
         // connects during the reset is refused ("Failed to open connection to X
         // server"): tests that open one window after another saw it
-        .args(["-displayfd", "1", "-screen", "0", &screen, "-nolisten", "tcp", "-noreset"])
+        .args([
+            "-displayfd",
+            "1",
+            "-screen",
+            "0",
+            &screen,
+            "-nolisten",
+            "tcp",
+            "-noreset",
+        ])
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
         .spawn();
@@ -314,4 +323,15 @@ pub fn wait_pixel_for(
         );
         std::thread::sleep(Duration::from_millis(100));
     }
+}
+
+/// `rastertoy render ARGS -o OUT` (without panel names: the window's screenshot has none,
+/// the overlay draws them), read back.
+pub fn headless(args: &[&str], out: &std::path::Path) -> image::RgbaImage {
+    let mut a = vec!["render", "--no-labels"];
+    a.extend_from_slice(args);
+    a.extend(["-o", out.to_str().unwrap()]);
+    let o = Command::new(bin()).args(&a).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    image::open(out).unwrap().to_rgba8()
 }

@@ -179,13 +179,28 @@ pub fn type_of(expr: &str, text: &str, docs: &Docs, depth: u32) -> Option<String
     Some(ty)
 }
 
-/// A `// @param` of the file: its name and the declaration's text after the colon.
+/// The file's `// @param`s, read as the composer reads them (a declaration with an error
+/// is left out: the diagnostics say why): each name, and its declaration after the colon
+/// (`f32 = 32 range(1, 128)`).
 pub fn params_of(text: &str) -> Vec<(String, String)> {
-    text.lines()
-        .filter_map(|l| {
-            let rest = l.trim_start().strip_prefix("//")?.trim_start().strip_prefix("@param")?;
-            let (name, decl) = rest.trim().split_once(':')?;
-            Some((name.trim().to_string(), decl.trim().to_string()))
+    let (mut params, mut errors) = (Vec::new(), Vec::new());
+    rastertoy::shader::params::parse_annotations("", text, &mut params, &mut errors);
+    params
+        .into_iter()
+        .map(|p| {
+            let n = p.ty.components();
+            let default = match n {
+                1 => p.default[0].to_string(),
+                _ => {
+                    let parts: Vec<String> = p.default[..n].iter().map(f32::to_string).collect();
+                    format!("{}({})", p.ty.wgsl(), parts.join(", "))
+                }
+            };
+            let range = p
+                .range
+                .map(|(lo, hi)| format!(" range({lo}, {hi})"))
+                .unwrap_or_default();
+            (p.name, format!("{} = {default}{range}", p.ty.wgsl()))
         })
         .collect()
 }
@@ -273,7 +288,7 @@ pub fn complete(text: &str, offset: usize, docs: &Docs) -> Vec<Completion> {
         if r == "params" {
             return params_of(text).into_iter().map(|(n, d)| (n, FIELD, d)).collect();
         }
-        let Some(ty) = type_of(&r, text, docs, 0) else {
+        let Some(ty) = type_of(&r, &text[..start], docs, 0) else {
             return Vec::new();
         };
         return docs
@@ -353,12 +368,7 @@ pub fn declaration(text: &str, name: &str) -> Option<Range<usize>> {
 pub fn include_at(text: &str, offset: usize) -> Option<String> {
     let start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
     let line = text[start..].lines().next()?;
-    let rest = line.trim().strip_prefix("#include")?.trim();
-    let inner = rest
-        .strip_prefix('"')
-        .and_then(|r| r.strip_suffix('"'))
-        .or_else(|| rest.strip_prefix('<').and_then(|r| r.strip_suffix('>')))?;
-    Some(inner.to_string())
+    rastertoy::shader::include_target(line)?.ok().map(str::to_string)
 }
 
 #[cfg(test)]
