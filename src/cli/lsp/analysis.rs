@@ -70,11 +70,10 @@ pub fn word_at(text: &str, offset: usize) -> Option<(Range<usize>, &str)> {
 pub fn receiver_before(text: &str, at: usize) -> Option<String> {
     let before = text[..at].trim_end();
     let before = before.strip_suffix('.')?;
-    let bytes = before.as_bytes();
-    let mut i = bytes.len();
+    // back over the expression, a character at a time (never inside one: `α.` is text too)
+    let mut i = before.len();
     let mut depth = 0i32;
-    while i > 0 {
-        let c = bytes[i - 1] as char;
+    for (at, c) in before.char_indices().rev() {
         match c {
             ')' | ']' => depth += 1,
             '(' | '[' if depth > 0 => depth -= 1,
@@ -82,7 +81,7 @@ pub fn receiver_before(text: &str, at: usize) -> Option<String> {
             c if depth > 0 || is_word(c) || c == '.' => {}
             _ => break,
         }
-        i -= 1;
+        i = at;
     }
     let expr = before[i..].trim();
     (!expr.is_empty()).then(|| expr.to_string())
@@ -399,6 +398,12 @@ mod tests {
             Some("globals.lights[i]")
         );
         assert_eq!(receiver_before("f(in.", 5).as_deref(), Some("in"));
+        // non-ASCII text before the dot: whole characters, no panic
+        assert_eq!(
+            receiver_before("let x = αβ.", "let x = αβ.".len()).as_deref(),
+            Some("αβ")
+        );
+        assert_eq!(receiver_before("« ª.", "« ª.".len()).as_deref(), Some("ª"));
     }
 
     #[test]
